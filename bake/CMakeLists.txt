@@ -1,0 +1,24 @@
+# The Scene model: header plus the small helpers every pass may use.
+add_library(toonbake_scene STATIC scene_ops.cpp)
+target_include_directories(toonbake_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(toonbake_scene PUBLIC nlohmann_json::nlohmann_json PRIVATE toonbake_warnings)
+
+# I/O and orchestration: loader, writer, inspect.
+add_library(toonbake_bake STATIC
+  accessors.cpp
+  bake_pipeline.cpp
+  binary_data.cpp
+  draco_decode.cpp
+  error.cpp
+  file_access.cpp
+  glb_container.cpp
+  inspect.cpp
+  json_fields.cpp
+  loader.cpp
+  primitive_topology.cpp
+  writer.cpp
+)
+target_include_directories(toonbake_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+  ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(toonbake_bake PUBLIC toonbake_scene fmt::fmt
+  PRIVATE toonbake_warnings draco::draco meshoptimizer::meshoptimizer)

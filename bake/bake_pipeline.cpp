@@ -1,0 +1,73 @@
+#include "bake_pipeline.h"
+
+#include <chrono>
+
+#include "file_access.h"
+#include "glb_container.h"
+#include "loader.h"
+#include "toonbake_version.h"
+
+namespace toonbake {
+
+namespace {
+class Stopwatch {
+ public:
+  double elapsedMs() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+}  // namespace
+
+void readDeclaredExtensions(const std::filesystem::path& file, std::vector<std::string>& used,
+                            std::vector<std::string>& required) {
+  const std::string name = file.filename().string();
+  const std::vector<uint8_t> bytes = readWholeFile(file, name, "");
+  std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  if (looksLikeGlb(bytes)) text = parseGlb(bytes, name).json;
+  const Json doc = Json::parse(text.begin(), text.end(), nullptr, false);
+  used.clear();
+  required.clear();
+  if (!doc.is_object()) return;
+  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+    auto it = doc.find(key);
+    if (it == doc.end() || !it->is_array()) continue;
+    for (const Json& e : *it)
+      if (e.is_string()) (std::string(key) == "extensionsUsed" ? used : required).push_back(e.get<std::string>());
+  }
+}
+
+BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::path& output, const BakeOptions& options) {
+  BakeResult result;
+  Stopwatch load;
+  LoadReport loadReport;
+  Scene scene = loadAsset(input, &loadReport);
+  result.timings.push_back({"load", load.elapsedMs()});
+  result.warnings = loadReport.warnings;
+  result.input = inspectScene(scene);
+
+  // Passes go here, each timed and reported (material, outline normals, LOD, batching).
+
+  Stopwatch write;
+  writeAsset(scene, output, options.write);
+  result.timings.push_back({"write", write.elapsedMs()});
+  result.output = inspectScene(scene);
+  readDeclaredExtensions(output, result.output.extensionsUsed, result.output.extensionsRequired);
+  return result;
+}
+
+Json bakeReportToJson(const BakeResult& result, const std::filesystem::path& input, const std::filesystem::path& output) {
+  Json j = Json::object();
+  j["toonbake"] = TOONBAKE_VERSION;
+  j["input"] = {{"file", input.string()}, {"figures", figuresToJson(result.input)}};
+  j["output"] = {{"file", output.string()}, {"figures", figuresToJson(result.output)}};
+  Json timings = Json::array();
+  for (const StepTiming& t : result.timings) timings.push_back({{"step", t.name}, {"milliseconds", t.milliseconds}});
+  j["timings"] = timings;
+  j["warnings"] = result.warnings;
+  return j;
+}
+
+}  // namespace toonbake

@@ -1,0 +1,40 @@
+// `toonbake bake`: load, run the passes in order, write, and report what each
+// step did and how long it took. Passes are free functions over the Scene;
+// none exist yet beyond the validated round trip.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "inspect.h"
+#include "writer.h"
+
+namespace toonbake {
+
+struct BakeOptions {
+  WriteOptions write;
+};
+
+struct StepTiming {
+  std::string name;  // "load", "write", later one per pass
+  double milliseconds = 0;
+};
+
+struct BakeResult {
+  InspectFigures input;
+  InspectFigures output;
+  std::vector<StepTiming> timings;
+  std::vector<std::string> warnings;
+};
+
+BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::path& output, const BakeOptions& options);
+
+Json bakeReportToJson(const BakeResult& result, const std::filesystem::path& input, const std::filesystem::path& output);
+
+// extensionsUsed / extensionsRequired as a written file declares them (reads
+// only the JSON of a .gltf or the JSON chunk of a .glb).
+void readDeclaredExtensions(const std::filesystem::path& file, std::vector<std::string>& used,
+                            std::vector<std::string>& required);
+
+}  // namespace toonbake

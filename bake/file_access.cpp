@@ -1,0 +1,152 @@
+#include "file_access.h"
+
+#include <cstdio>
+#include <memory>
+
+#include "error.h"
+
+namespace toonbake {
+
+namespace fs = std::filesystem;
+
+std::vector<uint8_t> readWholeFile(const fs::path& path, const std::string& displayName,
+                                   const std::string& pointer) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec))
+    throw AssetError(displayName, pointer, "is a directory, not a file: " + path.string());
+  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) throw AssetError(displayName, pointer, "cannot open " + path.string());
+  std::vector<uint8_t> bytes;
+  // Grow by reading rather than trusting a reported size (pipes, races).
+  constexpr size_t kBlock = size_t(1) << 20;
+  size_t used = 0;
+  for (;;) {
+    bytes.resize(used + kBlock);
+    const size_t got = std::fread(bytes.data() + used, 1, kBlock, f.get());
+    used += got;
+    if (got < kBlock) break;
+  }
+  if (std::ferror(f.get())) throw AssetError(displayName, pointer, "read error on " + path.string());
+  bytes.resize(used);
+  bytes.shrink_to_fit();
+  return bytes;
+}
+
+bool isDataUri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
+
+namespace {
+
+int base64Value(unsigned char c) {
+  if (c >= 'A' && c <= 'Z') return c - 'A';
+  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+  if (c >= '0' && c <= '9') return c - '0' + 52;
+  if (c == '+' || c == '-') return 62;
+  if (c == '/' || c == '_') return 63;
+  return -1;
+}
+
+int hexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+std::string percentDecode(const std::string& s, const std::string& file, const std::string& pointer) {
+  std::string out;
+  out.reserve(s.size());
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] != '%') {
+      out += s[i];
+      continue;
+    }
+    const int hi = i + 1 < s.size() ? hexValue(s[i + 1]) : -1;
+    const int lo = i + 2 < s.size() ? hexValue(s[i + 2]) : -1;
+    if (hi < 0 || lo < 0) throw AssetError(file, pointer, "URI has an invalid percent escape");
+    out += char(hi * 16 + lo);
+    i += 2;
+  }
+  return out;
+}
+
+}  // namespace
+
+DataUri decodeDataUri(const std::string& uri, const std::string& file, const std::string& pointer) {
+  const size_t comma = uri.find(',');
+  if (comma == std::string::npos) throw AssetError(file, pointer, "data URI has no ',' separator");
+  std::string header = uri.substr(5, comma - 5);
+  DataUri result;
+  const std::string kBase64 = ";base64";
+  const bool base64 =
+      header.size() >= kBase64.size() && header.compare(header.size() - kBase64.size(), kBase64.size(), kBase64) == 0;
+  if (!base64) {
+    // Percent-encoded payload (RFC 2397 without ;base64).
+    result.mimeType = header.substr(0, header.find(';'));
+    const std::string payload = percentDecode(uri.substr(comma + 1), file, pointer);
+    result.bytes.assign(payload.begin(), payload.end());
+    return result;
+  }
+  result.mimeType = header.substr(0, header.size() - kBase64.size());
+  const size_t n = uri.size() - comma - 1;
+  result.bytes.reserve(n / 4 * 3 + 3);
+  uint32_t acc = 0;
+  int bits = 0;
+  size_t padding = 0;
+  for (size_t i = comma + 1; i < uri.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(uri[i]);
+    if (c == '=') {
+      ++padding;
+      continue;
+    }
+    if (padding) throw AssetError(file, pointer, "data URI has base64 data after '=' padding");
+    const int v = base64Value(c);
+    if (v < 0) throw AssetError(file, pointer, "data URI has an invalid base64 character at offset " + std::to_string(i));
+    acc = (acc << 6) | uint32_t(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      result.bytes.push_back(uint8_t((acc >> bits) & 0xFF));
+    }
+  }
+  if (padding > 2) throw AssetError(file, pointer, "data URI has too much base64 padding");
+  return result;
+}
+
+fs::path resolveAssetUri(const fs::path& assetDir, const std::string& uri, const std::string& file,
+                         const std::string& pointer) {
+  if (uri.empty()) throw AssetError(file, pointer, "empty URI");
+  // A scheme is letters followed by ':' before any '/', '?' or '#'.
+  const size_t colon = uri.find(':');
+  const size_t slash = uri.find_first_of("/?#");
+  if (colon != std::string::npos && (slash == std::string::npos || colon < slash))
+    throw AssetError(file, pointer, "URI scheme not allowed (only relative paths and data URIs): " + uri.substr(0, 64));
+  if (uri.find('?') != std::string::npos || uri.find('#') != std::string::npos)
+    throw AssetError(file, pointer, "URI with a query or fragment is not a file reference");
+  const std::string decoded = percentDecode(uri, file, pointer);
+  if (decoded.find('\0') != std::string::npos) throw AssetError(file, pointer, "URI contains a NUL character");
+  if (decoded.find('\\') != std::string::npos) throw AssetError(file, pointer, "URI contains a backslash");
+  if (decoded.front() == '/') throw AssetError(file, pointer, "absolute URI paths are not allowed");
+  // Reject any '..' segment outright, even one that would stay inside.
+  size_t start = 0;
+  while (start <= decoded.size()) {
+    size_t end = decoded.find('/', start);
+    if (end == std::string::npos) end = decoded.size();
+    if (decoded.compare(start, end - start, "..") == 0)
+      throw AssetError(file, pointer, "URI leaves the asset's directory ('..'): " + uri.substr(0, 128));
+    start = end + 1;
+  }
+  const fs::path candidate = assetDir / fs::path(decoded);
+  // Symlinks could still point out of the directory: compare canonical forms.
+  std::error_code ec;
+  const fs::path root = fs::weakly_canonical(assetDir.empty() ? fs::path(".") : assetDir, ec);
+  const fs::path real = fs::weakly_canonical(candidate, ec);
+  if (ec) throw AssetError(file, pointer, "cannot resolve URI " + uri.substr(0, 128));
+  auto r = root.begin();
+  auto p = real.begin();
+  for (; r != root.end(); ++r, ++p)
+    if (p == real.end() || *p != *r)
+      throw AssetError(file, pointer, "URI resolves outside the asset's directory: " + uri.substr(0, 128));
+  return candidate;
+}
+
+}  // namespace toonbake

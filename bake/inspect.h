@@ -1,0 +1,37 @@
+// The figures `toonbake inspect` prints and the bake report records, computed
+// from the Scene model. Draw calls follow DESIGN.md (the same as gltfpack -v's
+// drawCount): every primitive of every mesh node reachable from the drawn
+// scene, once per primitive even when instanced, MSFT_lod's highest level only.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "scene.h"
+
+namespace toonbake {
+
+struct InspectFigures {
+  size_t nodes = 0;
+  size_t meshes = 0;
+  size_t primitives = 0;  // in all meshes, drawn or not
+  size_t drawCalls = 0;
+  size_t materials = 0;
+  size_t textures = 0;
+  size_t images = 0;
+  size_t triangles = 0;  // drawn per frame: instanced nodes count every instance
+  size_t vertices = 0;   // likewise
+  std::vector<std::string> extensionsUsed;
+  std::vector<std::string> extensionsRequired;
+};
+
+InspectFigures inspectScene(const Scene& scene);
+
+// Exactly the keys listed in InspectFigures, in that order.
+Json figuresToJson(const InspectFigures& f);
+
+// A human-readable listing; with `after`, a before/after table with ratios.
+std::string formatFigures(const InspectFigures& f);
+std::string formatComparison(const InspectFigures& before, const InspectFigures& after);
+
+}  // namespace toonbake

@@ -1,0 +1,112 @@
+// toonbake command line: a thin front end over bake/ and fixtures/.
+// Exit codes: 0 ok, 1 the input could not be processed, 2 usage error.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <new>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "atomic_file.h"
+#include "bake_pipeline.h"
+#include "error.h"
+#include "inspect.h"
+#include "loader.h"
+#include "toonbake_version.h"
+#include "vr_level.h"
+#include "writer.h"
+
+namespace {
+
+using namespace toonbake;
+
+void printError(const std::string& message) { std::fprintf(stderr, "toonbake: error: %s\n", message.c_str()); }
+
+int runInspect(const std::string& file, bool json) {
+  LoadReport report;
+  const Scene scene = loadAsset(file, &report);
+  const InspectFigures f = inspectScene(scene);
+  if (json) std::cout << figuresToJson(f).dump(2) << "\n";
+  else std::cout << formatFigures(f);
+  for (const auto& w : report.warnings) std::fprintf(stderr, "toonbake: warning: %s: %s\n", file.c_str(), w.c_str());
+  return 0;
+}
+
+int runBake(const std::string& in, const std::string& out, const std::string& reportPath, const BakeOptions& options,
+            bool quiet) {
+  const BakeResult result = bakeFile(in, out, options);
+  for (const auto& w : result.warnings) std::fprintf(stderr, "toonbake: warning: %s: %s\n", in.c_str(), w.c_str());
+  if (!reportPath.empty()) {
+    const std::string text = bakeReportToJson(result, in, out).dump(2) + "\n";
+    writeFileAtomically(reportPath, text.data(), text.size());
+  }
+  if (!quiet) std::cout << formatComparison(result.input, result.output);
+  return 0;
+}
+
+int runFixture(const std::string& kind, const std::string& out, uint32_t seed, int scale) {
+  if (kind != "vr-level") throw CLI::ValidationError("fixture", "unknown fixture '" + kind + "' (known: vr-level)");
+  const Scene scene = makeVrLevel({seed, scale});
+  writeAsset(scene, out, WriteOptions{});
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"toonbake: glTF 2.0 baking for stylized toon rendering in VR"};
+  app.set_version_flag("--version", std::string("toonbake ") + TOONBAKE_VERSION);
+  app.require_subcommand(1);
+
+  std::string inspectFile;
+  bool inspectJson = false;
+  auto* inspect = app.add_subcommand("inspect", "Print the figures of a glTF/GLB file (draw calls, triangles, ...)");
+  inspect->add_option("FILE", inspectFile, "input .gltf/.glb/.vrm")->required();
+  inspect->add_flag("--json", inspectJson, "print JSON with the keys nodes, meshes, primitives, drawCalls, ...");
+
+  std::string bakeIn, bakeOut, bakeReport;
+  bool bakeQuiet = false;
+  BakeOptions bakeOptions;
+  auto* bake = app.add_subcommand("bake", "Load, run the baking passes, write the result");
+  bake->add_option("IN", bakeIn, "input .gltf/.glb/.vrm")->required();
+  bake->add_option("-o,--output", bakeOut, "output file: .glb (default) or .gltf (+ .bin)")->required();
+  bake->add_option("--report", bakeReport, "write a JSON report: input/output figures, per-step timings");
+  bake->add_flag("--draco", bakeOptions.write.draco, "compress triangle geometry with KHR_draco_mesh_compression");
+  bake->add_flag("-q,--quiet", bakeQuiet, "do not print the before/after table");
+
+  std::string fixtureKind, fixtureOut;
+  uint32_t fixtureSeed = 1;
+  int fixtureScale = 1;
+  auto* fixture = app.add_subcommand("fixture", "Generate a procedural test asset");
+  fixture->add_option("KIND", fixtureKind, "vr-level")->required();
+  fixture->add_option("-o,--output", fixtureOut, "output file")->required();
+  fixture->add_option("--seed", fixtureSeed, "random seed")->capture_default_str();
+  fixture->add_option("--scale", fixtureScale, "multiply the level K times")->check(CLI::Range(1, 1000))->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  try {
+    if (*inspect) return runInspect(inspectFile, inspectJson);
+    if (*bake) return runBake(bakeIn, bakeOut, bakeReport, bakeOptions, bakeQuiet);
+    if (*fixture) return runFixture(fixtureKind, fixtureOut, fixtureSeed, fixtureScale);
+  } catch (const CLI::ValidationError& e) {
+    printError(e.what());
+    return 2;
+  } catch (const AssetError& e) {
+    printError(e.what());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    printError("out of memory");
+    return 1;
+  } catch (const std::exception& e) {
+    printError(std::string("internal error: ") + e.what());
+    return 1;
+  }
+  return 2;
+}
