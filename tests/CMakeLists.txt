@@ -16,5 +16,5 @@ function(toonbake_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-#toonbake_test(loader_test loader_test.cpp test_util.cpp)
+toonbake_test(loader_test loader_test.cpp test_util.cpp)
 toonbake_test(validator_suite_test validator_suite_test.cpp test_util.cpp)
