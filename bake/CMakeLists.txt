@@ -6,9 +6,11 @@ target_link_libraries(toonbake_scene PUBLIC nlohmann_json::nlohmann_json PRIVATE
 # I/O and orchestration: loader, writer, inspect.
 add_library(toonbake_bake STATIC
   accessors.cpp
+  atomic_file.cpp
   bake_pipeline.cpp
   binary_data.cpp
   draco_decode.cpp
+  draco_encode.cpp
   error.cpp
   file_access.cpp
   glb_container.cpp

@@ -204,7 +204,11 @@ int DocumentBuilder::writeFloatAccessor(const std::vector<float>& data, int comp
   if (count == 0) throw AssetError("", pointer, "accessor has no elements");
 
   Json accessor;
-  accessor["bufferView"] = addView(data.data(), data.size() * sizeof(float), target);
+  // glTF defines an accessor without a bufferView as all zeros: write zero
+  // data that way (common for morph-target deltas), which also keeps the
+  // meaning of sources that relied on it.
+  const bool allZero = std::all_of(data.begin(), data.end(), [](float v) { return v == 0.0f; });
+  if (!allZero) accessor["bufferView"] = addView(data.data(), data.size() * sizeof(float), target);
   accessor["componentType"] = int(ComponentType::Float);
   accessor["count"] = count;
   accessor["type"] = type;
@@ -304,6 +308,16 @@ int DocumentBuilder::writeVertexAttribute(const Attribute& a, const std::string&
 std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, const std::string& pointer) {
   if (!options_.draco || p.mode != PrimitiveMode::Triangles || !p.targets.empty() || p.attributes.empty())
     return std::nullopt;
+  // Draco refuses meshes without a single proper triangle; those stay uncompressed.
+  bool anyTriangle = false;
+  const size_t elements = p.elementCount() / 3 * 3;
+  for (size_t t = 0; t < elements && !anyTriangle; t += 3) {
+    const uint32_t a = p.hasIndices ? p.indices[t] : uint32_t(t);
+    const uint32_t b = p.hasIndices ? p.indices[t + 1] : uint32_t(t + 1);
+    const uint32_t c = p.hasIndices ? p.indices[t + 2] : uint32_t(t + 2);
+    anyTriangle = a != b && b != c && a != c;
+  }
+  if (!anyTriangle) return std::nullopt;
   if (p.hasIndices ? p.indices.size() < 3 : p.vertexCount() < 3) return std::nullopt;
 
   std::vector<DracoInputAttribute> inputs;
@@ -324,8 +338,14 @@ std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, con
   settings.colorBits = options_.dracoColorBits;
   settings.genericBits = options_.dracoGenericBits;
   settings.speed = options_.dracoSpeed;
-  const DracoEncodedMesh encoded =
-      encodeDracoMesh(inputs, p.vertexCount(), p.hasIndices ? &p.indices : nullptr, settings, pointer);
+  // Draco is an optional size optimisation: a primitive it cannot encode and
+  // decode back (e.g. every triangle collapsed to one point) stays uncompressed.
+  DracoEncodedMesh encoded;
+  try {
+    encoded = encodeDracoMesh(inputs, p.vertexCount(), p.hasIndices ? &p.indices : nullptr, settings, pointer);
+  } catch (const AssetError&) {
+    return std::nullopt;
+  }
 
   Json prim;
   Json attributes = Json::object();
@@ -545,7 +565,7 @@ Json DocumentBuilder::build() {
   const Scene& s = scene_;
 
   Json asset;
-  asset["version"] = "2.0";
+  asset["version"] = s.asset.version.empty() ? "2.0" : s.asset.version;
   asset["generator"] = options_.generator.empty() ? std::string("toonbake ") + TOONBAKE_VERSION : options_.generator;
   if (!s.asset.copyright.empty()) asset["copyright"] = s.asset.copyright;
   if (!s.asset.minVersion.empty()) asset["minVersion"] = s.asset.minVersion;
@@ -675,6 +695,15 @@ Json DocumentBuilder::build() {
   std::set<std::string> used;
   collectExtensionNames(asset, used);
   collectExtensionNames(body, used);
+  // Image formats that glTF only allows when their extension is declared,
+  // even if no texture names the extension (the source declared it so).
+  for (const Image& image : s.images) {
+    const char* ext = image.mimeType == "image/webp"   ? "EXT_texture_webp"
+                      : image.mimeType == "image/ktx2" ? "KHR_texture_basisu"
+                      : image.mimeType == "image/avif" ? "EXT_texture_avif"
+                                                       : nullptr;
+    if (ext && std::find(s.extensionsUsed.begin(), s.extensionsUsed.end(), ext) != s.extensionsUsed.end()) used.insert(ext);
+  }
   std::set<std::string> required;
   for (const std::string& name : s.extensionsRequired)
     if (used.count(name)) required.insert(name);

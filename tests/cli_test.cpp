@@ -1,0 +1,112 @@
+// The toonbake command line as a user and a CI job meet it: exit codes, the
+// one-line error format, inspect's JSON keys, deterministic and atomic output.
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "scene.h"
+#include "test_util.h"
+
+namespace toonbake {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kCli = TOONBAKE_CLI;
+
+int run(const std::string& args, std::string* out = nullptr) { return test::runCommand(kCli + " " + args, out); }
+
+std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+TEST(Cli, VersionHelpAndUsageErrors) {
+  std::string out;
+  EXPECT_EQ(run("--version", &out), 0);
+  EXPECT_EQ(out, "toonbake 0.1.0\n");
+  EXPECT_EQ(run("", &out), 2);
+  EXPECT_EQ(run("bake in.glb", &out), 2);  // -o missing
+  EXPECT_NE(out.find("--output is required"), std::string::npos) << out;
+  EXPECT_EQ(run("frobnicate", &out), 2);
+  for (const char* sub : {"inspect", "bake", "fixture"}) {
+    EXPECT_EQ(run(std::string(sub) + " --help", &out), 0) << sub;
+    EXPECT_NE(out.find("Usage"), std::string::npos) << sub;
+  }
+}
+
+TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
+  const fs::path assets = test::assetsDir();
+  if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
+  std::string out;
+  ASSERT_EQ(run("inspect --json " + quoted(assets / "assimp/test/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"), &out), 0);
+  const Json j = Json::parse(out);
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"nodes", "meshes", "primitives", "drawCalls", "materials", "textures", "images",
+                                            "triangles", "vertices", "extensionsUsed", "extensionsRequired"}));
+  // gltfpack -v on this file: 82 nodes, 29 meshes (34 primitives), 34 materials,
+  // 115 draw calls, 121496 triangles.
+  EXPECT_EQ(j["nodes"], 82);
+  EXPECT_EQ(j["meshes"], 29);
+  EXPECT_EQ(j["primitives"], 34);
+  EXPECT_EQ(j["materials"], 34);
+  EXPECT_EQ(j["drawCalls"], 115);
+  EXPECT_EQ(j["triangles"], 121496);
+}
+
+TEST(Cli, BadInputIsOneErrorLineWithFileAndPointerAndExitOne) {
+  const fs::path dir = test::freshDir("cli_bad");
+  test::writeText(dir / "scene.gltf", R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"data:application/octet-stream;base64,AAAAAA=="}],
+    "bufferViews":[{"buffer":0,"byteLength":4}],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}]})");
+  test::writeText(dir / "out.glb", "old");
+  std::string out;
+  EXPECT_EQ(run("bake " + quoted(dir / "scene.gltf") + " -o " + quoted(dir / "out.glb"), &out), 1);
+  EXPECT_EQ(out, "toonbake: error: scene.gltf: /accessors/0: reads 32 bytes past the end of bufferView 0\n");
+  // The failed bake left the existing output alone and created nothing else.
+  EXPECT_EQ(test::readBytes(dir / "out.glb"), (std::vector<uint8_t>{'o', 'l', 'd'}));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
+  EXPECT_EQ(run("inspect " + quoted(dir / "missing.glb"), &out), 1);
+  EXPECT_EQ(out, "toonbake: error: missing.glb: cannot open " + (dir / "missing.glb").string() + "\n");
+}
+
+TEST(Cli, BakeIsDeterministicAndAtomic) {
+  const fs::path dir = test::freshDir("cli_bake");
+  ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.glb")), 0);
+  ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level2.glb")), 0);
+  EXPECT_EQ(test::readBytes(dir / "level.glb"), test::readBytes(dir / "level2.glb"));
+  fs::create_directories(dir / "first");
+  fs::create_directories(dir / "second");
+  for (const char* ext : {".glb", ".gltf"}) {
+    const fs::path a = dir / "first" / (std::string("out") + ext), b = dir / "second" / (std::string("out") + ext);
+    ASSERT_EQ(run("bake -q " + quoted(dir / "level.glb") + " -o " + quoted(a)), 0);
+    ASSERT_EQ(run("bake -q " + quoted(dir / "level.glb") + " -o " + quoted(b)), 0);
+    EXPECT_EQ(test::readBytes(a), test::readBytes(b)) << ext;
+    if (std::string(ext) == ".gltf") {
+      EXPECT_EQ(test::readBytes(dir / "first/out.bin"), test::readBytes(dir / "second/out.bin"));
+    }
+  }
+  // No temporary files stay behind.
+  for (const auto& e : fs::recursive_directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  // A write that cannot happen leaves no file.
+  std::string out;
+  EXPECT_EQ(run("bake -q " + quoted(dir / "level.glb") + " -o " + quoted(dir / "no/such/dir/x.glb"), &out), 1);
+  EXPECT_FALSE(fs::exists(dir / "no"));
+  EXPECT_EQ(out.rfind("toonbake: error: ", 0), 0u) << out;
+}
+
+TEST(Cli, BakeReportHoldsInputOutputFiguresAndTimings) {
+  const fs::path dir = test::freshDir("cli_report");
+  ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.glb")), 0);
+  std::string table;
+  ASSERT_EQ(run("bake " + quoted(dir / "level.glb") + " -o " + quoted(dir / "out.glb") + " --report " + quoted(dir / "r.json"), &table), 0);
+  EXPECT_NE(table.find("drawCalls"), std::string::npos) << table;
+  const Json r = Json::parse(test::readBytes(dir / "r.json"));
+  EXPECT_GE(r["input"]["figures"]["drawCalls"].get<int>(), 340);
+  // No passes yet: the round trip keeps every figure.
+  EXPECT_EQ(r["input"]["figures"], r["output"]["figures"]);
+  ASSERT_EQ(r["timings"].size(), 2u);
+  EXPECT_EQ(r["timings"][0]["step"], "load");
+  EXPECT_EQ(r["timings"][1]["step"], "write");
+}
+
+}  // namespace
+}  // namespace toonbake
