@@ -1,5 +1,7 @@
 #include "accessors.h"
 
+#include "huge_pages.h"
+
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -218,7 +220,31 @@ std::vector<float> Accessors::readFloats(int index) const {
   const int cs = componentSize(info.componentType);
   const int rows = matrixRows(info.type);
   const size_t n = size_t(info.components);
-  std::vector<float> out(size_t(info.count) * n, 0.0f);
+  std::vector<float> out;
+  if (info.componentType == 5126 && !info.sparse && info.bufferView >= 0 && !rows) {
+    // Plain floats: copy straight out of the view, without zero-filling first.
+    const BufferViewData& view = data_.views[size_t(info.bufferView)];
+    if (!view.hasData) c_.fail(pointer(index), "reads bufferView " + std::to_string(info.bufferView) + ", whose buffer has no data (no uri)");
+    const size_t stride = view.byteStride ? view.byteStride : info.elementSize;
+    const uint8_t* base = view.bytes.data() + info.byteOffset;
+    out.reserve(size_t(info.count) * n);
+    adviseHugePages(out.data(), out.capacity() * sizeof(float));
+    if (stride == info.elementSize) {
+      // Offsets are validated to be multiples of 4 and buffers start aligned,
+      // so the view can be read as floats directly: one copy, no zero-fill.
+      const float* first = reinterpret_cast<const float*>(base);
+      out.insert(out.end(), first, first + size_t(info.count) * n);
+    } else {
+      for (size_t e = 0; e < info.count; ++e)
+        for (size_t k = 0; k < n; ++k) {
+          float f;
+          std::memcpy(&f, base + e * stride + k * 4, 4);
+          out.push_back(f);
+        }
+    }
+    return out;  // finiteness was checked for every float accessor when the document was opened
+  }
+  out.assign(size_t(info.count) * n, 0.0f);
   auto decodeElement = [&](float* dst, const uint8_t* src) {
     if (rows && cs < 4) {
       const size_t column = (size_t(rows * cs) + 3u) & ~size_t(3);
@@ -258,7 +284,10 @@ std::vector<uint32_t> Accessors::readIndices(int index) const {
     std::vector<float> f = readFloats(index);
     return std::vector<uint32_t>(f.begin(), f.end());
   }
-  std::vector<uint32_t> out(size_t(info.count), 0);
+  std::vector<uint32_t> out;
+  out.reserve(size_t(info.count));
+  adviseHugePages(out.data(), out.capacity() * sizeof(uint32_t));
+  out.resize(size_t(info.count));
   readRaw(index, [&](size_t i, const uint8_t* src) { out[i] = decodeIndex(src, info.componentType); });
   return out;
 }

@@ -60,7 +60,11 @@ fs::path directoryOf(const fs::path& target) {
 
 }  // namespace
 
-StagedFile::StagedFile(fs::path target, const void* data, size_t size) : target_(std::move(target)) {
+StagedFile::StagedFile(fs::path target, const void* data, size_t size)
+    : StagedFile(std::move(target), {std::span<const uint8_t>(static_cast<const uint8_t*>(data), size)}) {}
+
+StagedFile::StagedFile(fs::path target, std::initializer_list<std::span<const uint8_t>> pieces)
+    : target_(std::move(target)) {
   const std::string targetName = target_.string();
   const std::string fileName = target_.filename().string();
   if (fileName.empty() || fileName == "." || fileName == "..")
@@ -86,15 +90,18 @@ StagedFile::StagedFile(fs::path target, const void* data, size_t size) : target_
     throw AssetError(targetName, "", what + " " + temp_.string() + ": " + errnoMessage(err));
   };
 
-  const auto* bytes = static_cast<const unsigned char*>(data);
-  size_t written = 0;
-  while (written < size) {
-    ssize_t n = ::write(fd, bytes + written, size - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("cannot write", errno);
+  for (const std::span<const uint8_t>& piece : pieces) {
+    const unsigned char* bytes = piece.data();
+    const size_t size = piece.size();
+    size_t written = 0;
+    while (written < size) {
+      ssize_t n = ::write(fd, bytes + written, size - written);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        fail("cannot write", errno);
+      }
+      written += size_t(n);
     }
-    written += size_t(n);
   }
   if (::fchmod(fd, modeForNewFile(target_)) != 0) fail("cannot set the mode of", errno);
   if (::fsync(fd) != 0) fail("cannot fsync", errno);

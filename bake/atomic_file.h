@@ -5,7 +5,10 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
+#include <initializer_list>
+#include <span>
 
 namespace toonbake {
 
@@ -20,6 +23,9 @@ namespace toonbake {
 class StagedFile {
  public:
   StagedFile(std::filesystem::path target, const void* data, size_t size);
+  // The file is the concatenation of `pieces` (so a GLB never needs one
+  // contiguous copy of header, JSON and binary data).
+  StagedFile(std::filesystem::path target, std::initializer_list<std::span<const uint8_t>> pieces);
   ~StagedFile();
   StagedFile(const StagedFile&) = delete;
   StagedFile& operator=(const StagedFile&) = delete;

@@ -24,7 +24,7 @@ class Stopwatch {
 void readDeclaredExtensions(const std::filesystem::path& file, std::vector<std::string>& used,
                             std::vector<std::string>& required) {
   const std::string name = file.filename().string();
-  const std::vector<uint8_t> bytes = readWholeFile(file, name, "");
+  const ByteVector bytes = readWholeFile(file, name, "");
   std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   if (looksLikeGlb(bytes)) text = parseGlb(bytes, name).json;
   const Json doc = Json::parse(text.begin(), text.end(), nullptr, false);

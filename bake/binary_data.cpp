@@ -10,7 +10,7 @@ namespace {
 
 // EXT_meshopt_compression: the view's bytes are produced by decoding a range
 // of another buffer with meshoptimizer's decoders.
-std::vector<uint8_t> decodeMeshoptView(const JsonContext& c, const Json& ext, const std::string& p,
+ByteVector decodeMeshoptView(const JsonContext& c, const Json& ext, const std::string& p,
                                        const BinaryData& data) {
   const int buffer = readIndex(c, ext, p, "buffer", data.buffers.size(), "buffer", true);
   if (!data.bufferHasData[size_t(buffer)]) c.fail(childPointer(p, "buffer"), "compressed data refers to a buffer without data");
@@ -28,7 +28,7 @@ std::vector<uint8_t> decodeMeshoptView(const JsonContext& c, const Json& ext, co
   // The decoded size is count * stride; refuse sizes no real asset has before allocating.
   if (count > (uint64_t(1) << 32) || count * stride > (uint64_t(1) << 34))
     c.fail(childPointer(p, "count"), "decoded size " + std::to_string(count) + " x " + std::to_string(stride) + " is too large");
-  std::vector<uint8_t> out(size_t(count * stride));
+  ByteVector out(size_t(count * stride));
   const unsigned char* in = src.data() + offset;
   int rc = -1;
   if (mode == "ATTRIBUTES") {
@@ -60,16 +60,6 @@ std::vector<uint8_t> decodeMeshoptView(const JsonContext& c, const Json& ext, co
   return out;
 }
 
-bool isMeshoptFallback(const Json& buffer) {
-  const Json* ext = findMember(buffer, "extensions");
-  if (!ext) return false;
-  const Json* m = findMember(*ext, "EXT_meshopt_compression");
-  if (!m) m = findMember(*ext, "KHR_meshopt_compression");
-  if (!m) return false;
-  const Json* fb = findMember(*m, "fallback");
-  return fb && fb->is_boolean() && fb->get<bool>();
-}
-
 }  // namespace
 
 BinaryData loadBinaryData(const JsonContext& c, const Json& doc, const std::filesystem::path& assetDir,
@@ -92,7 +82,7 @@ BinaryData loadBinaryData(const JsonContext& c, const Json& doc, const std::file
         DataUri d = decodeDataUri(uri, c.file, childPointer(p, "uri"));
         if (d.mimeType != "application/octet-stream" && d.mimeType != "application/gltf-buffer")
           c.fail(childPointer(p, "uri"), "data URI media type '" + d.mimeType + "' is not a buffer type");
-        data.owned.push_back(std::move(d.bytes));
+        data.owned.emplace_back(d.bytes.begin(), d.bytes.end());
       } else {
         const auto path = resolveAssetUri(assetDir, uri, c.file, childPointer(p, "uri"));
         data.owned.push_back(readWholeFile(path, c.file, childPointer(p, "uri")));

@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "file_access.h"
 #include "glb_container.h"
 #include "json_fields.h"
 
@@ -23,7 +24,7 @@ struct BufferViewData {
 };
 
 struct BinaryData {
-  std::deque<std::vector<uint8_t>> owned;       // storage for external, data-URI and decoded bytes
+  std::deque<ByteVector> owned;       // storage for external, data-URI and decoded bytes
   std::vector<std::span<const uint8_t>> buffers;  // one per glTF buffer
   std::vector<bool> bufferHasData;
   std::vector<BufferViewData> views;

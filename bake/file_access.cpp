@@ -4,31 +4,37 @@
 #include <memory>
 
 #include "error.h"
+#include "huge_pages.h"
 
 namespace toonbake {
 
 namespace fs = std::filesystem;
 
-std::vector<uint8_t> readWholeFile(const fs::path& path, const std::string& displayName,
+ByteVector readWholeFile(const fs::path& path, const std::string& displayName,
                                    const std::string& pointer) {
   std::error_code ec;
   if (fs::is_directory(path, ec))
     throw AssetError(displayName, pointer, "is a directory, not a file: " + path.string());
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw AssetError(displayName, pointer, "cannot open " + path.string());
-  std::vector<uint8_t> bytes;
-  // Grow by reading rather than trusting a reported size (pipes, races).
-  constexpr size_t kBlock = size_t(1) << 20;
-  size_t used = 0;
+  // Size the buffer from the file's size so a large asset is held once, then
+  // keep reading in case the file grew (or is not a regular file).
+  const auto reported = fs::file_size(path, ec);
+  ByteVector bytes;
+  bytes.reserve(ec ? 0 : size_t(reported));
+  adviseHugePages(bytes.data(), bytes.capacity());
+  bytes.resize(ec ? 0 : size_t(reported));
+  size_t used = bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), f.get());
+  bytes.resize(used);
+  uint8_t block[1 << 16];
   for (;;) {
-    bytes.resize(used + kBlock);
-    const size_t got = std::fread(bytes.data() + used, 1, kBlock, f.get());
-    used += got;
-    if (got < kBlock) break;
+    const size_t got = std::fread(block, 1, sizeof block, f.get());
+    if (got == 0) break;
+    bytes.insert(bytes.end(), block, block + got);
   }
+  used = bytes.size();
   if (std::ferror(f.get())) throw AssetError(displayName, pointer, "read error on " + path.string());
   bytes.resize(used);
-  bytes.shrink_to_fit();
   return bytes;
 }
 

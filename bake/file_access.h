@@ -4,13 +4,37 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace toonbake {
 
+// std::allocator that leaves bytes uninitialised on resize: file contents are
+// overwritten at once, and zero-filling a large asset first costs a full pass
+// over its memory.
+template <typename T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <typename U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+using ByteVector = std::vector<uint8_t, DefaultInitAllocator<uint8_t>>;
+
 // Reads a whole file. Throws AssetError(displayName, pointer, ...) on failure.
-std::vector<uint8_t> readWholeFile(const std::filesystem::path& path, const std::string& displayName,
+ByteVector readWholeFile(const std::filesystem::path& path, const std::string& displayName,
                                    const std::string& pointer);
 
 bool isDataUri(const std::string& uri);

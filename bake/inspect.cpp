@@ -75,11 +75,11 @@ std::string formatFigures(const InspectFigures& f) {
 }
 
 std::string formatComparison(const InspectFigures& before, const InspectFigures& after) {
-  std::string s = fmt::format("{:<20}{:>12}{:>12}{:>10}\n", "", "before", "after", "after/before");
+  std::string s = fmt::format("{:<20}{:>12}{:>12}{:>14}\n", "", "before", "after", "after/before");
   for (const Row& r : kRows) {
     const size_t b = before.*r.field, a = after.*r.field;
     const std::string ratio = b ? fmt::format("{:.3f}", double(a) / double(b)) : "-";
-    s += fmt::format("{:<20}{:>12}{:>12}{:>10}\n", r.label, b, a, ratio);
+    s += fmt::format("{:<20}{:>12}{:>12}{:>14}\n", r.label, b, a, ratio);
   }
   s += fmt::format("{:<20}{}\n", "extensionsUsed", joinNames(before.extensionsUsed) + "  ->  " + joinNames(after.extensionsUsed));
   s += fmt::format("{:<20}{}\n", "extensionsRequired",

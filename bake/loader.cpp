@@ -256,7 +256,8 @@ void Loader::readImages(Scene& s) {
         img.data = std::move(d.bytes);
       } else {
         img.uri = u;
-        img.data = readWholeFile(resolveAssetUri(assetDir_, u, c_.file, childPointer(p, "uri")), c_.file, childPointer(p, "uri"));
+        const ByteVector file = readWholeFile(resolveAssetUri(assetDir_, u, c_.file, childPointer(p, "uri")), c_.file, childPointer(p, "uri"));
+        img.data.assign(file.begin(), file.end());
       }
     }
     const std::string sniffed = sniffImageType(img.data);
@@ -824,7 +825,7 @@ Scene parseAsset(std::span<const uint8_t> bytes, const std::string& displayName,
 
 Scene loadAsset(const fs::path& path, LoadReport* report) {
   const std::string display = path.filename().string();
-  std::vector<uint8_t> bytes = readWholeFile(path, display, "");
+  const ByteVector bytes = readWholeFile(path, display, "");
   fs::path dir = path.parent_path();
   if (dir.empty()) dir = ".";
   return parseAsset(bytes, display, dir, report);

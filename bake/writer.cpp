@@ -15,6 +15,7 @@
 
 #include "atomic_file.h"
 #include "draco_encode.h"
+#include "huge_pages.h"
 #include "error.h"
 #include "toonbake_version.h"
 
@@ -561,8 +562,31 @@ Json buildLight(const Light& l) {
   return j;
 }
 
+// An upper estimate of the binary payload, so the buffer grows once instead
+// of doubling (which would briefly hold up to twice the output in memory).
+size_t estimateBinarySize(const Scene& s) {
+  size_t bytes = 0;
+  auto attrs = [&](const std::vector<Attribute>& list) {
+    for (const Attribute& a : list) bytes += a.data.size() * 4 + 4;
+  };
+  for (const Mesh& m : s.meshes)
+    for (const Primitive& p : m.primitives) {
+      attrs(p.attributes);
+      for (const MorphTarget& t : p.targets) attrs(t.attributes);
+      bytes += p.indices.size() * 4 + 4;
+    }
+  for (const Node& n : s.nodes) attrs(n.instanceAttributes);
+  for (const Image& i : s.images) bytes += i.data.size() + 4;
+  for (const Skin& k : s.skins) bytes += k.inverseBindMatrices.size() * 4 + 4;
+  for (const Animation& a : s.animations)
+    for (const AnimationSampler& smp : a.samplers) bytes += (smp.input.size() + smp.output.data.size()) * 4 + 8;
+  return bytes;
+}
+
 Json DocumentBuilder::build() {
   const Scene& s = scene_;
+  bin_.reserve(estimateBinarySize(s));
+  adviseHugePages(bin_.data(), bin_.capacity());
 
   Json asset;
   asset["version"] = s.asset.version.empty() ? "2.0" : s.asset.version;
@@ -742,11 +766,23 @@ OutputFormat outputFormatForPath(const fs::path& path) {
   return ext == ".gltf" ? OutputFormat::Gltf : OutputFormat::Glb;
 }
 
-EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::string& binFileName,
+namespace {
+
+// The output in the pieces it is written from: for GLB the header, JSON
+// chunk and BIN chunk header in `head` and the padded payload in `bin`; for
+// .gltf the JSON text in `head` and the .bin file in `bin`.
+struct EncodedParts {
+  std::vector<uint8_t> head;
+  std::vector<uint8_t> bin;
+};
+
+EncodedParts encodeParts(const Scene& scene, OutputFormat format, const std::string& binFileName,
                          const WriteOptions& options) {
   DocumentBuilder builder(scene, options);
   Json root = builder.build();
-  std::vector<uint8_t>& bin = builder.bin();
+  EncodedParts out;
+  out.bin = std::move(builder.bin());
+  std::vector<uint8_t>& bin = out.bin;
 
   if (!bin.empty()) {
     Json buffer;
@@ -755,35 +791,49 @@ EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::str
     putBuffers(root, std::move(buffer));
   }
 
-  EncodedAsset out;
   if (format == OutputFormat::Gltf) {
     std::string text = root.dump(2, ' ', false, Json::error_handler_t::replace);
     text += '\n';
-    out.document.assign(text.begin(), text.end());
-    out.bin = std::move(bin);
+    out.head.assign(text.begin(), text.end());
     return out;
   }
 
   std::string json = root.dump(-1, ' ', false, Json::error_handler_t::replace);
+  root = Json();
   json.resize(align4(json.size()), ' ');
   const size_t binChunk = align4(bin.size());
   const size_t total = 12 + 8 + json.size() + (bin.empty() ? 0 : 8 + binChunk);
   if (total > std::numeric_limits<uint32_t>::max())
     throw AssetError("", "", fmt::format("GLB would be {} bytes, more than the format's 4 GiB limit", total));
 
-  std::vector<uint8_t>& glb = out.document;
-  glb.reserve(total);
-  appendU32(glb, kGlbMagic);
-  appendU32(glb, 2);
-  appendU32(glb, uint32_t(total));
-  appendU32(glb, uint32_t(json.size()));
-  appendU32(glb, kGlbChunkJson);
-  glb.insert(glb.end(), json.begin(), json.end());
+  std::vector<uint8_t>& head = out.head;
+  head.reserve(12 + 8 + json.size() + 8);
+  appendU32(head, kGlbMagic);
+  appendU32(head, 2);
+  appendU32(head, uint32_t(total));
+  appendU32(head, uint32_t(json.size()));
+  appendU32(head, kGlbChunkJson);
+  head.insert(head.end(), json.begin(), json.end());
   if (!bin.empty()) {
-    appendU32(glb, uint32_t(binChunk));
-    appendU32(glb, kGlbChunkBin);
-    glb.insert(glb.end(), bin.begin(), bin.end());
-    glb.resize(total, 0);
+    appendU32(head, uint32_t(binChunk));
+    appendU32(head, kGlbChunkBin);
+    bin.resize(binChunk, 0);
+  }
+  return out;
+}
+
+}  // namespace
+
+EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::string& binFileName,
+                         const WriteOptions& options) {
+  EncodedParts parts = encodeParts(scene, format, binFileName, options);
+  EncodedAsset out;
+  if (format == OutputFormat::Gltf) {
+    out.document = std::move(parts.head);
+    out.bin = std::move(parts.bin);
+  } else {
+    out.document = std::move(parts.head);
+    out.document.insert(out.document.end(), parts.bin.begin(), parts.bin.end());
   }
   return out;
 }
@@ -793,22 +843,23 @@ void writeAsset(const Scene& scene, const fs::path& outPath, const WriteOptions&
   const OutputFormat format = outputFormatForPath(outPath);
   const fs::path binPath = outPath.parent_path() / (outPath.stem().string() + ".bin");
 
-  EncodedAsset encoded;
+  EncodedParts encoded;
   try {
-    encoded = encodeAsset(scene, format, binPath.filename().string(), options);
+    encoded = encodeParts(scene, format, binPath.filename().string(), options);
   } catch (const AssetError& e) {
     throw AssetError(outName, e.pointer(), e.message());
   }
 
   try {
-    if (encoded.bin.empty()) {
-      writeFileAtomically(outPath, encoded.document.data(), encoded.document.size());
+    if (format == OutputFormat::Glb || encoded.bin.empty()) {
+      StagedFile file(outPath, {std::span<const uint8_t>(encoded.head), std::span<const uint8_t>(encoded.bin)});
+      file.commit();
       return;
     }
     // Stage both files before renaming either, so an I/O failure (disk full,
     // permissions) cannot leave a new .bin beside an old .gltf.
     StagedFile bin(binPath, encoded.bin.data(), encoded.bin.size());
-    StagedFile document(outPath, encoded.document.data(), encoded.document.size());
+    StagedFile document(outPath, encoded.head.data(), encoded.head.size());
     bin.commit();
     try {
       document.commit();
