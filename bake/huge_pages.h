@@ -1,7 +1,8 @@
 // Large buffers (a whole asset, its vertex streams, the output) are touched
 // once, page by page; on the VMs this runs on every 4 KiB page fault is
-// expensive. Asking for transparent huge pages before the first touch cut a
-// 27 MiB load + write from 0.55 s to about 0.3 s here (see README).
+// expensive. Asking for transparent huge pages before the first touch was the
+// largest part of taking a 27 MiB load + write from 0.57 s to 0.29 s here
+// (README, Performance).
 #pragma once
 
 #include <cstddef>

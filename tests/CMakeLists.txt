@@ -43,3 +43,11 @@ set_tests_properties(RoundTripValidator PROPERTIES FIXTURES_REQUIRED roundtrip_f
 
 toonbake_test(cli_test cli_test.cpp test_util.cpp)
 add_dependencies(cli_test toonbake)
+
+# tinygltf as an independent reader of our output, with its Draco decoder
+# compiled in (one TU, see DESIGN.md); Debian's libtinygltf is not linked.
+add_executable(tinygltf_crosscheck_test tinygltf_crosscheck_test.cpp test_util.cpp)
+target_link_libraries(tinygltf_crosscheck_test PRIVATE toonbake_bake draco::draco GTest::gtest_main)
+target_compile_definitions(tinygltf_crosscheck_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
+add_test(NAME TinygltfCrossCheck COMMAND tinygltf_crosscheck_test)
+set_tests_properties(TinygltfCrossCheck PROPERTIES FIXTURES_REQUIRED roundtrip_files TIMEOUT 600)
