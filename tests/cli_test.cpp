@@ -5,6 +5,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstring>
+
 #include "scene.h"
 #include "test_util.h"
 
@@ -66,6 +68,26 @@ TEST(Cli, BadInputIsOneErrorLineWithFileAndPointerAndExitOne) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2);
   EXPECT_EQ(run("inspect " + quoted(dir / "missing.glb"), &out), 1);
   EXPECT_EQ(out, "toonbake: error: missing.glb: cannot open " + (dir / "missing.glb").string() + "\n");
+}
+
+// Hostile sizes are refused from the header and JSON alone: with the address
+// space capped at 100 MB, a document claiming gigabytes gets the bounds
+// error, not an allocation failure.
+TEST(Cli, HostileSizesAreRefusedBeforeAllocating) {
+  const fs::path dir = test::freshDir("cli_hostile");
+  test::writeText(dir / "count.gltf", R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],
+    "bufferViews":[{"buffer":0,"byteLength":12}],"accessors":[{"bufferView":0,"componentType":5126,"count":268435455,"type":"MAT4"}]})");
+  const std::string json = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":2147483640}]})";
+  std::vector<uint8_t> glb = test::makeGlb(json, {1, 2, 3, 4});
+  const uint32_t huge = 0x7FFFFFF8u;
+  std::memcpy(glb.data() + 12 + 8 + ((json.size() + 3) & ~size_t(3)), &huge, 4);  // the BIN chunk's length
+  test::writeBytes(dir / "chunk.glb", glb);
+  const std::string cap = "ulimit -v 100000; ";
+  std::string out;
+  EXPECT_EQ(test::runCommand(cap + kCli + " inspect " + quoted(dir / "count.gltf"), &out), 1);
+  EXPECT_EQ(out, "toonbake: error: count.gltf: /accessors/0: reads 17179869108 bytes past the end of bufferView 0\n");
+  EXPECT_EQ(test::runCommand(cap + kCli + " inspect " + quoted(dir / "chunk.glb"), &out), 1);
+  EXPECT_EQ(out, "toonbake: error: chunk.glb: GLB: chunk 1 length 2147483640 runs past the end of the file\n");
 }
 
 TEST(Cli, BakeIsDeterministicAndAtomic) {

@@ -130,6 +130,24 @@ std::string outputName(const std::string& rel, const char* suffix) {
   return s + suffix;
 }
 
+// Writes `scene` to `path` and loads it back; a failure is recorded and
+// yields false.
+bool writeAndReload(const Scene& scene, const fs::path& path, const WriteOptions& options, Scene& again) {
+  try {
+    writeAsset(scene, path, options);
+  } catch (const AssetError& e) {
+    ADD_FAILURE() << "write failed: " << e.what();
+    return false;
+  }
+  try {
+    again = loadAsset(path);
+  } catch (const AssetError& e) {
+    ADD_FAILURE() << "reload failed: " << e.what();
+    return false;
+  }
+  return true;
+}
+
 TEST(RoundTrip, EveryLoadableAssetWritesAndReloadsIdentically) {
   const fs::path assets = test::assetsDir();
   if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
@@ -140,19 +158,8 @@ TEST(RoundTrip, EveryLoadableAssetWritesAndReloadsIdentically) {
     SCOPED_TRACE(l.rel);
     const Scene original = loadAsset(l.path);
     const fs::path glb = out / outputName(l.rel, ".glb");
-    try {
-      writeAsset(original, glb, WriteOptions{});
-    } catch (const AssetError& e) {
-      ADD_FAILURE() << "write failed: " << e.what();
-      continue;
-    }
     Scene again;
-    try {
-      again = loadAsset(glb);
-    } catch (const AssetError& e) {
-      ADD_FAILURE() << "reload failed: " << e.what();
-      continue;
-    }
+    if (!writeAndReload(original, glb, WriteOptions{}, again)) continue;
     EXPECT_EQ(compareScenes(original, again), "");
     manifest << l.path.string() << "\t" << glb.string() << "\n";
     ++checked;
@@ -194,19 +201,8 @@ TEST(RoundTrip, DracoOutputDecodesWithinQuantizationError) {
     const InspectFigures before = inspectScene(original);
     if (before.vertices > 300000) continue;  // keeps the suite's run time in bounds
     const fs::path glb = out / outputName(l.rel, ".draco.glb");
-    try {
-      writeAsset(original, glb, options);
-    } catch (const AssetError& e) {
-      ADD_FAILURE() << "write failed: " << e.what();
-      continue;
-    }
     Scene again;
-    try {
-      again = loadAsset(glb);
-    } catch (const AssetError& e) {
-      ADD_FAILURE() << "reload failed: " << e.what();
-      continue;
-    }
+    if (!writeAndReload(original, glb, options, again)) continue;
     const InspectFigures after = inspectScene(again);
     EXPECT_EQ(after.drawCalls, before.drawCalls);
     // Draco's edgebreaker may split vertices and drops degenerate faces, so

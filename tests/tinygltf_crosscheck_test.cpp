@@ -4,21 +4,23 @@
 // opens every round-trip output, plain and Draco, and must see the same
 // meshes, counts and, for plain files, the same position values as our
 // loader.
-#define TINYGLTF_IMPLEMENTATION
-#define TINYGLTF_ENABLE_DRACO
-#define TINYGLTF_NO_STB_IMAGE
-#define TINYGLTF_NO_STB_IMAGE_WRITE
-#define TINYGLTF_NO_EXTERNAL_IMAGE
-#include <tiny_gltf.h>
+// Our headers first: tiny_gltf.h includes nlohmann/json.hpp under hidden
+// visibility, which must not become the visibility of our Scene's Json.
+#include "error.h"
+#include "loader.h"
+#include "test_util.h"
 
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <fstream>
 
-#include "error.h"
-#include "loader.h"
-#include "test_util.h"
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_ENABLE_DRACO
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#include <tiny_gltf.h>
 
 namespace toonbake {
 namespace {
