@@ -48,7 +48,17 @@ BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::p
   result.warnings = loadReport.warnings;
   result.input = inspectScene(scene);
 
-  // Passes go here, each timed and reported (material, outline normals, LOD, batching).
+  // Passes, in order, each a free function over the Scene that returns what it
+  // did: toon materials, outline normals, cel LOD, batching. Each is timed
+  // and reported through runPass().
+  auto runPass = [&](const std::string& name, auto&& pass) {
+    Stopwatch clock;
+    Json details = pass(scene);
+    const double ms = clock.elapsedMs();
+    result.timings.push_back({name, ms});
+    result.passes.push_back({name, ms, std::move(details)});
+  };
+  (void)runPass;
 
   Stopwatch write;
   writeAsset(scene, output, options.write);
@@ -66,6 +76,10 @@ Json bakeReportToJson(const BakeResult& result, const std::filesystem::path& inp
   Json timings = Json::array();
   for (const StepTiming& t : result.timings) timings.push_back({{"step", t.name}, {"milliseconds", t.milliseconds}});
   j["timings"] = timings;
+  Json passes = Json::array();
+  for (const PassReport& p : result.passes)
+    passes.push_back({{"pass", p.name}, {"milliseconds", p.milliseconds}, {"details", p.details}});
+  j["passes"] = passes;
   j["warnings"] = result.warnings;
   return j;
 }

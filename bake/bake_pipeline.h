@@ -21,10 +21,19 @@ struct StepTiming {
   double milliseconds = 0;
 };
 
+// What one pass did, for the report: its name, time, and its own figures
+// (counts, errors measured) as JSON.
+struct PassReport {
+  std::string name;
+  double milliseconds = 0;
+  Json details = Json::object();
+};
+
 struct BakeResult {
   InspectFigures input;
   InspectFigures output;
-  std::vector<StepTiming> timings;
+  std::vector<StepTiming> timings;  // load, each pass, write
+  std::vector<PassReport> passes;
   std::vector<std::string> warnings;
 };
 
