@@ -35,6 +35,8 @@ configure_file(bake/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/toonbake_
 
 add_subdirectory(bake)
 add_subdirectory(fixtures)
+add_subdirectory(mesh)
+add_subdirectory(material)
 add_subdirectory(cli)
 
 if(TOONBAKE_TESTS)

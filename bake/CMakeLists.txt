@@ -7,7 +7,11 @@ target_link_libraries(toonbake_scene PUBLIC nlohmann_json::nlohmann_json PRIVATE
 add_library(toonbake_bake STATIC
   accessors.cpp
   atomic_file.cpp
+  bake_cache.cpp
+  bake_options_json.cpp
   bake_pipeline.cpp
+  batch.cpp
+  batch_inputs.cpp
   binary_data.cpp
   draco_decode.cpp
   draco_encode.cpp
@@ -18,9 +22,10 @@ add_library(toonbake_bake STATIC
   json_fields.cpp
   loader.cpp
   primitive_topology.cpp
+  sha256.cpp
   writer.cpp
 )
 target_include_directories(toonbake_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(toonbake_bake PUBLIC toonbake_scene fmt::fmt
+target_link_libraries(toonbake_bake PUBLIC toonbake_scene toonbake_mesh toonbake_material fmt::fmt
   PRIVATE toonbake_warnings draco::draco meshoptimizer::meshoptimizer)

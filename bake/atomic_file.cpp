@@ -1,10 +1,12 @@
 #include "atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <fstream>
 #include <string>
 #include <system_error>
@@ -71,7 +73,9 @@ StagedFile::StagedFile(fs::path target, std::initializer_list<std::span<const ui
     throw AssetError(targetName, "", "not a file name");
   const fs::path dir = directoryOf(target_);
 
-  std::string pattern = (dir / ("." + fileName + ".tmp-XXXXXX")).string();
+  // The pid in the name lets a later run tell a dead writer's leftovers
+  // (removeStaleTemporaries) from a live writer's work in progress.
+  std::string pattern = (dir / ("." + fileName + ".tmp-" + std::to_string(::getpid()) + "-XXXXXX")).string();
   std::vector<char> buffer(pattern.begin(), pattern.end());
   buffer.push_back('\0');
   int fd = ::mkstemp(buffer.data());
@@ -132,6 +136,24 @@ void StagedFile::commit() {
 void writeFileAtomically(const fs::path& path, const void* data, size_t size) {
   StagedFile staged(path, data, size);
   staged.commit();
+}
+
+size_t removeStaleTemporaries(const fs::path& dir) {
+  size_t removed = 0;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    const size_t mark = name.rfind(".tmp-");
+    if (name.empty() || name[0] != '.' || mark == std::string::npos) continue;
+    const std::string rest = name.substr(mark + 5);  // "<pid>-XXXXXX"
+    const size_t dash = rest.find('-');
+    if (dash == std::string::npos || rest.size() - dash - 1 != 6) continue;
+    const long pid = std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
+    if (pid <= 0 || (::kill(pid_t(pid), 0) == 0 || errno != ESRCH)) continue;
+    std::error_code rm;
+    if (fs::remove(it->path(), rm)) ++removed;
+  }
+  return removed;
 }
 
 }  // namespace toonbake

@@ -12,7 +12,7 @@
 
 namespace toonbake {
 
-// One file staged under a temporary name (".<name>.tmp-XXXXXX", made by
+// One file staged under a temporary name (".<name>.tmp-<pid>-XXXXXX", made by
 // mkstemp next to the target), already written and fsynced, waiting for
 // commit() to rename it over the target. Destroying it uncommitted removes the
 // temporary file. Staging several files first and committing them last keeps
@@ -42,6 +42,10 @@ class StagedFile {
   std::filesystem::path temp_;
   bool pending_ = false;
 };
+
+// Removes, below dir, temporaries of StagedFile whose writing process no
+// longer runs (a killed bake); returns how many.
+size_t removeStaleTemporaries(const std::filesystem::path& dir);
 
 // StagedFile + commit in one call. Throws AssetError(path, "", message).
 void writeFileAtomically(const std::filesystem::path& path, const void* data, size_t size);

@@ -1,8 +1,35 @@
 #include "bake_options_json.h"
 
 #include "batch_inputs.h"
+#include "toon_materials.h"
 
 namespace toonbake {
+
+namespace {
+
+template <typename T>
+void putOptional(Json& j, const char* key, const std::optional<T>& v) {
+  if (v) j[key] = *v;
+}
+
+Json overrideToJson(const ToonOverride& o) {
+  Json j = Json::object();
+  putOptional(j, "bands", o.bands);
+  putOptional(j, "bandSoftness", o.bandSoftness);
+  putOptional(j, "bandShift", o.bandShift);
+  putOptional(j, "ambientFloor", o.ambientFloor);
+  putOptional(j, "shadeColor", o.shadeColor);
+  putOptional(j, "shadeTint", o.shadeTint);
+  putOptional(j, "rimColor", o.rimColor);
+  putOptional(j, "rimPower", o.rimPower);
+  putOptional(j, "rimStrength", o.rimStrength);
+  if (o.outlineMode) j["outlineMode"] = outlineModeName(*o.outlineMode);
+  putOptional(j, "outlineWidth", o.outlineWidth);
+  putOptional(j, "outlineColor", o.outlineColor);
+  return j;
+}
+
+}  // namespace
 
 Json bakeOptionsToJson(const BakeOptions& o) {
   Json j = Json::object();
@@ -12,6 +39,23 @@ Json bakeOptionsToJson(const BakeOptions& o) {
                       o.write.dracoColorBits, o.write.dracoGenericBits};
     j["dracoSpeed"] = o.write.dracoSpeed;
   }
+  j["toonMaterials"] = o.toonMaterials;
+  if (o.toonMaterials) {
+    Json t = Json::object();
+    t["defaults"] = overrideToJson(o.toon.defaults);
+    Json rules = Json::array();
+    for (const ToonMaterialRule& r : o.toon.rules) rules.push_back({{"match", r.match}, {"values", overrideToJson(r.values)}});
+    t["rules"] = rules;
+    t["maxTextureSize"] = o.toon.maxTextureSize;
+    t["allowMissingTextures"] = o.toon.allowMissingTextures;
+    t["dedupMaterials"] = o.toon.dedupMaterials;
+    t["dedupImages"] = o.toon.dedupImages;
+    j["toon"] = t;
+  }
+  // Threads are left out on purpose: the output is identical for any count.
+  j["outlineNormals"] = {{"mode", outlineNormalModeName(o.outlineNormals.mode)},
+                         {"weldTolerance", o.outlineNormals.weldTolerance},
+                         {"autoTangent", o.outlineNormals.autoTangent}};
   return j;
 }
 
@@ -27,8 +71,30 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
     if (key == "draco") {
       if (!v.is_boolean()) fail("true or false");
       o.write.draco = v.get<bool>();
+    } else if (key == "toonMaterials") {
+      if (!v.is_boolean()) fail("true or false");
+      o.toonMaterials = v.get<bool>();
+    } else if (key == "maxTextureSize") {
+      if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > 65536) fail("an integer in 0..65536");
+      o.toon.maxTextureSize = v.get<int>();
+    } else if (key == "allowMissingTextures") {
+      if (!v.is_boolean()) fail("true or false");
+      o.toon.allowMissingTextures = v.get<bool>();
+    } else if (key == "config") {
+      if (!v.is_string()) fail("a config file path");
+      const ToonOptions parsed = parseToonConfig(v.get<std::string>());
+      o.toon.defaults = parsed.defaults;
+      o.toon.rules = parsed.rules;
+    } else if (key == "outlineNormals") {
+      if (!v.is_string() || !parseOutlineNormalMode(v.get<std::string>(), o.outlineNormals.mode))
+        fail("one of \"auto\", \"object\", \"tangent\", \"none\"");
+    } else if (key == "weldTolerance") {
+      if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 0.01) fail("a number in 0..0.01");
+      o.outlineNormals.weldTolerance = v.get<double>();
     } else {
-      throw BatchUsageError(where + "/options/" + key + ": unknown option (known: draco)");
+      throw BatchUsageError(where + "/options/" + key +
+                            ": unknown option (known: draco, toonMaterials, config, maxTextureSize, "
+                            "allowMissingTextures, outlineNormals, weldTolerance)");
     }
   }
   return o;

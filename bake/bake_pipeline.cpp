@@ -2,9 +2,11 @@
 
 #include <chrono>
 
+#include "error.h"
 #include "file_access.h"
 #include "glb_container.h"
 #include "loader.h"
+#include "outline_normal_storage.h"
 #include "toonbake_version.h"
 
 namespace toonbake {
@@ -58,7 +60,23 @@ BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::p
     result.timings.push_back({name, ms});
     result.passes.push_back({name, ms, std::move(details)});
   };
-  (void)runPass;
+  if (options.toonMaterials)
+    runPass("materials", [&](Scene& s) {
+      try {
+        Json details = convertMaterialsToToon(s, options.toon);
+        for (const Json& w : details["warnings"]) result.warnings.push_back(w.get<std::string>());
+        return details;
+      } catch (const MaterialError& e) {
+        throw AssetError(input.filename().string(), e.pointer(), e.message());
+      }
+    });
+  runPass("outline-normals", [&](Scene& s) {
+    try {
+      return bakeOutlineNormals(s, options.outlineNormals);
+    } catch (const OutlineNormalRefusal& e) {
+      throw AssetError(input.filename().string(), e.pointer(), e.what());
+    }
+  });
 
   Stopwatch write;
   writeAsset(scene, output, options.write);

@@ -8,12 +8,17 @@
 #include <vector>
 
 #include "inspect.h"
+#include "outline_normals.h"
+#include "toon_materials.h"
 #include "writer.h"
 
 namespace toonbake {
 
 struct BakeOptions {
   WriteOptions write;
+  bool toonMaterials = true;  // pass "materials" (material/toon_materials.h)
+  ToonOptions toon;
+  OutlineNormalOptions outlineNormals;  // mesh/outline_normals.h; pass "outline-normals"
 };
 
 struct StepTiming {

@@ -63,12 +63,17 @@ void addManifest(const fs::path& manifest, std::vector<BatchItem>& out) {
   }
   if (!doc.is_object()) throw BatchUsageError(name + ": /: the manifest must be a JSON object");
   for (auto it = doc.begin(); it != doc.end(); ++it)
-    if (it.key() != "assets" && it.key() != "options") throw BatchUsageError(name + ": /" + it.key() + ": unknown key (expected assets, options)");
+    if (it.key() != "assets" && it.key() != "options" && it.key() != "root")
+      throw BatchUsageError(name + ": /" + it.key() + ": unknown key (expected assets, options, root)");
   const Json defaults = doc.value("options", Json::object());
   if (!defaults.is_object()) throw BatchUsageError(name + ": /options: must be an object");
   auto assets = doc.find("assets");
   if (assets == doc.end() || !assets->is_array()) throw BatchUsageError(name + ": /assets: must be an array");
-  const fs::path base = canonicalOrSelf(manifest.parent_path().empty() ? fs::path(".") : manifest.parent_path());
+  fs::path base = canonicalOrSelf(manifest.parent_path().empty() ? fs::path(".") : manifest.parent_path());
+  if (doc.contains("root")) {
+    if (!doc["root"].is_string()) throw BatchUsageError(name + ": /root: must be a string (a directory)");
+    base = canonicalOrSelf(base / doc["root"].get<std::string>());
+  }
   for (size_t i = 0; i < assets->size(); ++i) {
     const Json& a = (*assets)[i];
     const std::string p = "/assets/" + std::to_string(i);
@@ -89,7 +94,7 @@ void addManifest(const fs::path& manifest, std::vector<BatchItem>& out) {
       throw BatchUsageError(name + ": " + p + ": must be a path or an object with 'input'");
     }
     const fs::path path = canonicalOrSelf(base / input);
-    if (!isInside(base, path)) throw BatchUsageError(name + ": " + p + "/input: '" + input + "' is outside the manifest's directory");
+    if (!isInside(base, path)) throw BatchUsageError(name + ": " + p + "/input: '" + input + "' is outside the manifest's root directory");
     out.push_back({path, fs::relative(path, base).generic_string(), options.empty() ? Json() : options});
   }
 }

@@ -26,8 +26,10 @@ class BatchUsageError : public std::runtime_error {
 };
 
 // Manifest format (a file ending in .json):
-//   {"options": {...defaults...}, "assets": ["a.glb", {"input": "b.gltf", "options": {"draco": true}}]}
-// Paths are relative to the manifest's directory and must stay inside it.
+//   {"root": "../art", "options": {...defaults...},
+//    "assets": ["a.glb", {"input": "b.gltf", "options": {"draco": true}}]}
+// Paths are relative to `root` (itself relative to the manifest; default:
+// the manifest's directory) and must stay inside it; outputs mirror them.
 // `exclude` lists directories never scanned (the output and cache folders).
 std::vector<BatchItem> collectBatchInputs(const std::vector<std::string>& inputs,
                                           const std::vector<std::filesystem::path>& exclude);

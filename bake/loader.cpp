@@ -798,7 +798,10 @@ Scene parseAsset(std::span<const uint8_t> bytes, const std::string& displayName,
   JsonContext c{displayName};
   std::string_view text;
   GlbChunks glb;
-  const bool isGlb = looksLikeGlb(bytes);
+  std::string ext = fs::path(displayName).extension().string();
+  for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+  // A .glb or .vrm must be a GLB container; other names are sniffed.
+  const bool isGlb = looksLikeGlb(bytes) || ext == ".glb" || ext == ".vrm";
   if (isGlb) {
     glb = parseGlb(bytes, displayName);
     text = glb.json;

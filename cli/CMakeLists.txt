@@ -1,3 +1,3 @@
-add_executable(toonbake main.cpp)
+add_executable(toonbake main.cpp bake_flags.cpp batch_command.cpp)
 target_link_libraries(toonbake PRIVATE toonbake_bake toonbake_fixtures CLI11::CLI11 fmt::fmt toonbake_warnings)
 install(TARGETS toonbake RUNTIME DESTINATION bin)

@@ -78,12 +78,13 @@ CLI::App* addBatchCommand(CLI::App& app, BatchCommand& c) {
   batch->add_option("--report", c.reportPath, "write a JSON report (per asset: status, timings, figures, error)");
   batch->add_option("--junit", c.junitPath, "write JUnit XML (one testcase per asset)");
   batch->add_flag("-q,--quiet", c.quiet, "one plain line per asset, no live progress line");
-  batch->add_flag("--draco", c.options.bake.write.draco, "compress triangle geometry with KHR_draco_mesh_compression");
+  addBakeFlags(batch, c.bake);
   return batch;
 }
 
 int runBatchCommand(BatchCommand& c) {
   std::tie(c.options.shardIndex, c.options.shardCount) = parseShard(c.shard);
+  c.options.bake = resolveBakeFlags(c.bake);
   if (!c.maxMemory.empty()) c.options.maxMemoryBytes = parseByteSize(c.maxMemory);
 
   std::signal(SIGTERM, onStopSignal);

@@ -4,12 +4,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "bake_flags.h"
 #include "batch.h"
 
 namespace toonbake {
 
 struct BatchCommand {
   BatchOptions options;
+  BakeFlags bake;
   std::string shard = "1/1";
   std::string maxMemory;
   std::string reportPath;

@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 
 #include "atomic_file.h"
+#include "bake_flags.h"
+#include "batch_command.h"
 #include "bake_pipeline.h"
 #include "error.h"
 #include "inspect.h"
@@ -67,13 +69,13 @@ int main(int argc, char** argv) {
 
   std::string bakeIn, bakeOut, bakeReport;
   bool bakeQuiet = false;
-  BakeOptions bakeOptions;
   auto* bake = app.add_subcommand("bake", "Load, run the baking passes, write the result");
   bake->add_option("IN", bakeIn, "input .gltf/.glb/.vrm")->required();
   bake->add_option("-o,--output", bakeOut, "output file: .glb (default) or .gltf (+ .bin)")->required();
   bake->add_option("--report", bakeReport, "write a JSON report: input/output figures, per-step timings");
-  bake->add_flag("--draco", bakeOptions.write.draco, "compress triangle geometry with KHR_draco_mesh_compression");
   bake->add_flag("-q,--quiet", bakeQuiet, "do not print the before/after table");
+  BakeFlags bakeFlags;
+  addBakeFlags(bake, bakeFlags);
 
   std::string fixtureKind, fixtureOut;
   uint32_t fixtureSeed = 1;
@@ -84,6 +86,9 @@ int main(int argc, char** argv) {
   fixture->add_option("--seed", fixtureSeed, "random seed")->capture_default_str();
   fixture->add_option("--scale", fixtureScale, "multiply the level K times")->check(CLI::Range(1, 1000))->capture_default_str();
 
+  BatchCommand batchCommand;
+  auto* batch = addBatchCommand(app, batchCommand);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -93,9 +98,16 @@ int main(int argc, char** argv) {
 
   try {
     if (*inspect) return runInspect(inspectFile, inspectJson);
-    if (*bake) return runBake(bakeIn, bakeOut, bakeReport, bakeOptions, bakeQuiet);
+    if (*bake) return runBake(bakeIn, bakeOut, bakeReport, resolveBakeFlags(bakeFlags), bakeQuiet);
     if (*fixture) return runFixture(fixtureKind, fixtureOut, fixtureSeed, fixtureScale);
+    if (*batch) return runBatchCommand(batchCommand);
   } catch (const CLI::ValidationError& e) {
+    printError(e.what());
+    return 2;
+  } catch (const BatchUsageError& e) {
+    printError(e.what());
+    return 2;
+  } catch (const ToonConfigError& e) {
     printError(e.what());
     return 2;
   } catch (const AssetError& e) {

@@ -51,3 +51,41 @@ target_link_libraries(tinygltf_crosscheck_test PRIVATE toonbake_bake draco::drac
 target_compile_definitions(tinygltf_crosscheck_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
 add_test(NAME TinygltfCrossCheck COMMAND tinygltf_crosscheck_test)
 set_tests_properties(TinygltfCrossCheck PROPERTIES FIXTURES_REQUIRED roundtrip_files TIMEOUT 600)
+
+toonbake_test(batch_test batch_test.cpp test_util.cpp)
+add_dependencies(batch_test toonbake)
+
+# Outline-normal benchmark driver (tests/bench/outline_bench.sh runs it; not a test).
+if(TOONBAKE_BENCH)
+  add_executable(outline_bench bench/outline_bench.cpp)
+  target_link_libraries(outline_bench PRIVATE toonbake_bake toonbake_mesh toonbake_warnings)
+endif()
+
+# Toon materials (material/): conversion rules, MToon/VRM inputs, config errors,
+# image dedup/resize, CLI exit code for a bad config.
+toonbake_test(toon_material_test toon_material_test.cpp test_util.cpp)
+target_link_libraries(toon_material_test PRIVATE toonbake_material)
+add_dependencies(toon_material_test toonbake)
+# The textured models baked with toon materials, then checked by gltf-validator.
+add_executable(toon_bake_test toon_bake_test.cpp test_util.cpp)
+target_link_libraries(toon_bake_test PRIVATE toonbake_bake toonbake_material GTest::gtest_main toonbake_warnings)
+target_compile_definitions(toon_bake_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
+add_test(NAME ToonBake COMMAND toon_bake_test)
+set_tests_properties(ToonBake PROPERTIES FIXTURES_SETUP toon_files TIMEOUT 900)
+add_test(NAME ToonValidator
+  COMMAND sh -c "${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate.mjs' '${TOONBAKE_TEST_OUT}'/toon/*.glb")
+set_tests_properties(ToonValidator PROPERTIES FIXTURES_REQUIRED toon_files TIMEOUT 600)
+
+# Outline normals: hard cases with exact answers, skinned assets, and every
+# asset against an in-test reference; the bakes go to test-output for the
+# validator step (OutlineNormalsValidator).
+toonbake_test(outline_normals_test outline_normals_test.cpp test_util.cpp)
+target_link_libraries(outline_normals_test PRIVATE toonbake_mesh)
+add_executable(outline_normals_assets_test outline_normals_assets_test.cpp test_util.cpp)
+target_link_libraries(outline_normals_assets_test PRIVATE toonbake_bake toonbake_mesh GTest::gtest_main toonbake_warnings)
+target_compile_definitions(outline_normals_assets_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
+add_test(NAME OutlineNormalsAssets COMMAND outline_normals_assets_test)
+set_tests_properties(OutlineNormalsAssets PROPERTIES FIXTURES_SETUP outline_normal_files TIMEOUT 900)
+add_test(NAME OutlineNormalsValidator
+  COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs ${TOONBAKE_TEST_OUT}/outline_normals/manifest.tsv)
+set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outline_normal_files TIMEOUT 600)

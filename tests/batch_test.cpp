@@ -176,7 +176,9 @@ TEST_F(Batch, ManifestOverridesAndUsageErrors) {
 
   test::writeText(in_ / "bad.json", R"({"assets":[{"input":"good/Box.gltf","options":{"drako":true}}]})");
   EXPECT_EQ(batch(quoted(in_ / "bad.json") + " -o " + quoted(o), &out), 2);
-  EXPECT_EQ(out, "toonbake: error: " + (in_ / "good/Box.gltf").string() + "/options/drako: unknown option (known: draco)\n");
+  EXPECT_EQ(out, "toonbake: error: " + (in_ / "good/Box.gltf").string() +
+                     "/options/drako: unknown option (known: draco, toonMaterials, config, maxTextureSize, "
+                     "allowMissingTextures, outlineNormals, weldTolerance)\n");
   EXPECT_EQ(batch(quoted(in_) + " -o " + quoted(o) + " --shard 4/3", &out), 2);
   EXPECT_EQ(out, "toonbake: error: --shard: 4/3 needs 1 <= K <= N\n");
   EXPECT_EQ(batch(quoted(in_ / "missing") + " -o " + quoted(o), &out), 2);
@@ -216,12 +218,16 @@ TEST_F(Batch, KilledRunsLeaveNothingPartialAndTheNextRunCompletes) {
     }
     // Whatever was written is complete.
     for (auto& [name, bytes] : treeOf(out)) {
-      if (name.find(".tmp-") == std::string::npos) EXPECT_EQ(bytes, reference) << name;
+      if (name.find(".tmp-") == std::string::npos) {
+        EXPECT_EQ(bytes, reference) << name;
+      }
     }
     // Every cache entry present is whole.
     if (fs::exists(cache)) {
       for (const auto& e : fs::recursive_directory_iterator(cache)) {
-        if (e.is_directory() && e.path().filename().string().size() == 64) EXPECT_TRUE(fs::exists(e.path() / "meta.json"));
+        if (e.is_directory() && e.path().filename().string().size() == 64) {
+          EXPECT_TRUE(fs::exists(e.path() / "meta.json"));
+        }
       }
     }
     std::string log;

@@ -71,8 +71,10 @@ TEST(Cli, BadInputIsOneErrorLineWithFileAndPointerAndExitOne) {
 }
 
 // Hostile sizes are refused from the header and JSON alone: with the address
-// space capped at 100 MB, a document claiming gigabytes gets the bounds
-// error, not an allocation failure.
+// space capped at 1 GB, a document claiming 2 and 17 GB gets the bounds
+// error, not an allocation failure. (The cap was 100 MB; since the CLI links
+// OpenImageIO, its ~260 shared libraries alone need ~500 MB of address space
+// before main() runs.)
 TEST(Cli, HostileSizesAreRefusedBeforeAllocating) {
   const fs::path dir = test::freshDir("cli_hostile");
   test::writeText(dir / "count.gltf", R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],
@@ -82,7 +84,7 @@ TEST(Cli, HostileSizesAreRefusedBeforeAllocating) {
   const uint32_t huge = 0x7FFFFFF8u;
   std::memcpy(glb.data() + 12 + 8 + ((json.size() + 3) & ~size_t(3)), &huge, 4);  // the BIN chunk's length
   test::writeBytes(dir / "chunk.glb", glb);
-  const std::string cap = "ulimit -v 100000; ";
+  const std::string cap = "ulimit -v 1000000; ";
   std::string out;
   EXPECT_EQ(test::runCommand(cap + kCli + " inspect " + quoted(dir / "count.gltf"), &out), 1);
   EXPECT_EQ(out, "toonbake: error: count.gltf: /accessors/0: reads 17179869108 bytes past the end of bufferView 0\n");
@@ -123,11 +125,17 @@ TEST(Cli, BakeReportHoldsInputOutputFiguresAndTimings) {
   EXPECT_NE(table.find("drawCalls"), std::string::npos) << table;
   const Json r = Json::parse(test::readBytes(dir / "r.json"));
   EXPECT_GE(r["input"]["figures"]["drawCalls"].get<int>(), 340);
-  // No passes yet: the round trip keeps every figure.
-  EXPECT_EQ(r["input"]["figures"], r["output"]["figures"]);
-  ASSERT_EQ(r["timings"].size(), 2u);
+  // The passes keep every figure (the 60 materials all differ after toon
+  // conversion too); the materials pass adds its two material extensions.
+  Json in = r["input"]["figures"], outFigures = r["output"]["figures"];
+  EXPECT_EQ(outFigures["extensionsUsed"], Json::parse(R"(["KHR_lights_punctual","TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
+  in.erase("extensionsUsed");
+  outFigures.erase("extensionsUsed");
+  EXPECT_EQ(in, outFigures);
+  ASSERT_GE(r["timings"].size(), 3u);
   EXPECT_EQ(r["timings"][0]["step"], "load");
-  EXPECT_EQ(r["timings"][1]["step"], "write");
+  EXPECT_EQ(r["timings"][1]["step"], "materials");
+  EXPECT_EQ(r["timings"].back()["step"], "write");
 }
 
 }  // namespace

@@ -1,0 +1,43 @@
+#include "bake_flags.h"
+
+#include "toon_materials.h"
+
+namespace toonbake {
+
+void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
+  BakeOptions& o = f.options;
+  cmd->add_flag("--draco", o.write.draco, "compress triangle geometry with KHR_draco_mesh_compression");
+  cmd->add_option("--config", f.toonConfig, "toon material config (JSON): defaults and per-material overrides by name glob");
+  cmd->add_option("--max-texture-size", o.toon.maxTextureSize,
+                  "downscale textures to fit inside N x N (sRGB-correct for colour textures; 0 = keep)")
+      ->check(CLI::Range(1, 65536));
+  cmd->add_flag("--allow-missing-textures", o.toon.allowMissingTextures,
+                "a missing or corrupt image becomes a 1x1 placeholder and a warning instead of an error");
+  cmd->add_flag("--no-toon-materials", f.noToonMaterials, "skip the toon material pass (materials and textures stay as they are)");
+  cmd->add_option_function<std::string>(
+         "--outline-normals",
+         [&o](const std::string& v) {
+           if (!parseOutlineNormalMode(v, o.outlineNormals.mode))
+             throw CLI::ValidationError("--outline-normals", "expected auto, object, tangent or none, got '" + v + "'");
+         },
+         "smoothed normals for hull outlines: auto (meshes whose material has a hull outline; default), object "
+         "(_OUTLINE_NORMAL on every triangle mesh), tangent (octahedral TEXCOORD in tangent space; needs TANGENT), none")
+      ->check(CLI::IsMember({"auto", "object", "tangent", "none"}));
+  cmd->add_option("--weld-tolerance", o.outlineNormals.weldTolerance,
+                  "outline normals: weld vertices closer than this fraction of the mesh's largest extent")
+      ->check(CLI::Range(0.0, 0.01))
+      ->capture_default_str();
+}
+
+BakeOptions resolveBakeFlags(const BakeFlags& f) {
+  BakeOptions o = f.options;
+  if (!f.toonConfig.empty()) {
+    const ToonOptions parsed = parseToonConfig(f.toonConfig);
+    o.toon.defaults = parsed.defaults;
+    o.toon.rules = parsed.rules;
+  }
+  o.toonMaterials = !f.noToonMaterials;
+  return o;
+}
+
+}  // namespace toonbake

@@ -1,0 +1,338 @@
+// Textures through OpenImageIO: validate, deduplicate, downscale.
+//
+// Changes: Image::data (and mimeType for placeholders) of images that are
+// resized or replaced; Texture::source and the "source" of texture
+// extensions (EXT_texture_webp, ...) when identical images are merged; the
+// image list loses the merged duplicates (indices remapped).
+// Every image a material references (core slots, and any "...Texture" object
+// inside material extensions) that is PNG, JPEG or WebP is decoded in memory
+// (IOMemReader). With maxTextureSize N, one larger than N×N is fitted inside
+// it (aspect kept, lanczos3): colour textures (base, emissive, shade, matcap,
+// rim, sheen/specular colour) in linear light with premultiplied alpha and
+// back to sRGB, data textures (normal, occlusion, metallic-roughness, masks)
+// as stored. Only resized images are re-encoded, in their own format with
+// fixed settings (PNG zlib level 6, JPEG/WebP quality 90, no metadata).
+// Refuses (MaterialError naming the image and a material that uses it): an
+// image with no bytes or that does not decode — unless allowMissingTextures,
+// then a 1×1 placeholder (white; flat normal for normal maps) and a warning.
+// KTX2 / AVIF / DDS images are left as they are (counted as skipped).
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "toon_materials.h"
+
+namespace toonbake {
+
+namespace {
+
+using namespace OIIO;
+
+enum Use : uint8_t { kData = 1, kColor = 2, kNormal = 4 };
+
+struct ImageUse {
+  uint8_t use = 0;
+  int material = -1;  // first material that references it
+};
+
+const std::set<std::string>& colorKeys() {
+  static const std::set<std::string> k = {"baseColorTexture", "emissiveTexture", "shadeTexture", "shadeMultiplyTexture",
+                                          "matcapTexture", "rimMultiplyTexture", "sheenColorTexture",
+                                          "specularColorTexture", "diffuseTexture", "specularGlossinessTexture"};
+  return k;
+}
+
+std::vector<int> imagesOfTexture(const Scene& s, int texture) {
+  std::vector<int> out;
+  if (texture < 0 || size_t(texture) >= s.textures.size()) return out;
+  const Texture& t = s.textures[size_t(texture)];
+  if (t.source >= 0) out.push_back(t.source);
+  if (t.extensions.is_object())
+    for (const auto& [name, ext] : t.extensions.items())
+      if (ext.is_object() && ext.contains("source") && ext["source"].is_number_integer()) out.push_back(ext["source"].get<int>());
+  return out;
+}
+
+void markTexture(const Scene& s, std::vector<ImageUse>& uses, int texture, uint8_t use, int material) {
+  for (int img : imagesOfTexture(s, texture)) {
+    if (img < 0 || size_t(img) >= uses.size()) continue;
+    ImageUse& u = uses[size_t(img)];
+    u.use |= use;
+    if (u.material < 0) u.material = material;
+  }
+}
+
+void walkExtension(const Scene& s, std::vector<ImageUse>& uses, const Json& j, int material) {
+  if (j.is_object()) {
+    for (const auto& [key, v] : j.items()) {
+      if (v.is_object() && key.size() > 7 && key.compare(key.size() - 7, 7, "Texture") == 0 && v.contains("index") &&
+          v["index"].is_number_integer()) {
+        uint8_t use = colorKeys().count(key) ? kColor : kData;
+        if (key == "normalTexture" || key == "clearcoatNormalTexture") use |= kNormal;
+        markTexture(s, uses, v["index"].get<int>(), use, material);
+      } else {
+        walkExtension(s, uses, v, material);
+      }
+    }
+  } else if (j.is_array()) {
+    for (const Json& v : j) walkExtension(s, uses, v, material);
+  }
+}
+
+std::vector<ImageUse> collectUses(const Scene& s) {
+  std::vector<ImageUse> uses(s.images.size());
+  for (size_t mi = 0; mi < s.materials.size(); ++mi) {
+    const Material& m = s.materials[mi];
+    const int i = int(mi);
+    markTexture(s, uses, m.baseColorTexture.texture, kColor, i);
+    markTexture(s, uses, m.emissiveTexture.texture, kColor, i);
+    markTexture(s, uses, m.metallicRoughnessTexture.texture, kData, i);
+    markTexture(s, uses, m.occlusionTexture.texture, kData, i);
+    markTexture(s, uses, m.normalTexture.texture, kData | kNormal, i);
+    walkExtension(s, uses, m.extensions, i);
+    walkExtension(s, uses, m.pbrExtensions, i);
+  }
+  return uses;
+}
+
+const char* oiioFormat(const std::string& mime) {
+  if (mime == "image/png") return "png";
+  if (mime == "image/jpeg") return "jpeg";
+  if (mime == "image/webp") return "webp";
+  return nullptr;
+}
+
+struct Decoded {
+  ImageSpec spec;
+  std::vector<float> pixels;
+};
+
+bool decode(const Image& img, const char* format, Decoded& out, std::string& error) {
+  Filesystem::IOMemReader mem(img.data.data(), img.data.size());
+  ImageSpec config;
+  void* proxy = &mem;
+  config.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = ImageInput::create(format, false, &config, &mem);
+  if (!in) {
+    error = OIIO::geterror();
+    return false;
+  }
+  if (!in->open(std::string("memory.") + format, out.spec, config)) {
+    error = in->geterror();
+    return false;
+  }
+  const ImageSpec& sp = out.spec;
+  if (sp.width <= 0 || sp.height <= 0 || sp.nchannels <= 0 || sp.nchannels > 4) {
+    error = "unsupported dimensions or channel count";
+    return false;
+  }
+  out.pixels.resize(size_t(sp.width) * size_t(sp.height) * size_t(sp.nchannels));
+  if (!in->read_image(0, 0, 0, sp.nchannels, TypeDesc::FLOAT, out.pixels.data())) {
+    error = in->geterror();
+    return false;
+  }
+  in->close();
+  return true;
+}
+
+std::vector<uint8_t> encode(const char* format, int w, int h, int nc, TypeDesc type, const float* pixels,
+                            std::string& error) {
+  std::vector<unsigned char> bytes;
+  Filesystem::IOVecOutput vec(bytes);
+  auto out = ImageOutput::create(format);
+  if (!out) {
+    error = OIIO::geterror();
+    return {};
+  }
+  ImageSpec spec(w, h, nc, type);
+  void* proxy = &vec;
+  spec.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
+  spec.attribute("oiio:UnassociatedAlpha", 1);
+  if (std::string(format) == "png") spec.attribute("png:compressionLevel", 6);
+  else spec.attribute("Compression", std::string(format) + ":90");
+  if (!out->open(std::string("memory.") + format, spec) || !out->write_image(TypeDesc::FLOAT, pixels) || !out->close()) {
+    error = out->geterror();
+    return {};
+  }
+  return std::vector<uint8_t>(bytes.begin(), bytes.end());
+}
+
+std::vector<uint8_t> placeholderPng(bool normal) {
+  const float px[4] = {normal ? 128.0f / 255.0f : 1.0f, normal ? 128.0f / 255.0f : 1.0f, 1.0f, 1.0f};
+  std::string error;
+  return encode("png", 1, 1, 4, TypeDesc::UINT8, px, error);
+}
+
+// Fits the decoded image inside maxSize × maxSize.
+bool resizeImage(Decoded& d, int maxSize, bool color, int& nw, int& nh, std::string& error) {
+  const int w = d.spec.width, h = d.spec.height, nc = d.spec.nchannels;
+  const double scale = double(maxSize) / double(std::max(w, h));
+  nw = std::max(1, int(std::lround(w * scale)));
+  nh = std::max(1, int(std::lround(h * scale)));
+  const int alpha = d.spec.alpha_channel >= 0 ? d.spec.alpha_channel : (nc == 4 ? 3 : nc == 2 ? 1 : -1);
+  std::vector<float>& p = d.pixels;
+  const size_t n = size_t(w) * size_t(h);
+  if (color) {
+    for (size_t i = 0; i < n; ++i) {
+      float* px = &p[i * size_t(nc)];
+      const float a = alpha >= 0 ? px[alpha] : 1.0f;
+      for (int c = 0; c < nc; ++c)
+        if (c != alpha) px[c] = srgbToLinear(px[c]) * a;
+    }
+  }
+  ImageBuf src(ImageSpec(w, h, nc, TypeDesc::FLOAT), p.data());
+  // Large reductions first halve with a 2x2 box (exact averaging, cheap),
+  // while the image stays at least twice the target; lanczos3 does the rest.
+  // A one-step lanczos3 from 2048 to 256 costs ~60x more for the same result
+  // within a quantization step.
+  ImageBuf cur = src;
+  int cw = w, ch = h;
+  while (cw >= 4 * nw && ch >= 4 * nh) {
+    const int hw = (cw + 1) / 2, hh = (ch + 1) / 2;
+    ImageBuf half;
+    if (!ImageBufAlgo::resize(half, cur, "box", 1.0f, ROI(0, hw, 0, hh, 0, 1, 0, nc))) {
+      error = half.geterror();
+      return false;
+    }
+    cur = std::move(half);
+    cw = hw, ch = hh;
+  }
+  ImageBuf dst;
+  if (!ImageBufAlgo::resize(dst, cur, "lanczos3", 0.0f, ROI(0, nw, 0, nh, 0, 1, 0, nc))) {
+    error = dst.geterror();
+    return false;
+  }
+  std::vector<float> out(size_t(nw) * size_t(nh) * size_t(nc));
+  if (!dst.get_pixels(ROI(0, nw, 0, nh, 0, 1, 0, nc), TypeDesc::FLOAT, out.data())) {
+    error = dst.geterror();
+    return false;
+  }
+  const size_t m = size_t(nw) * size_t(nh);
+  for (size_t i = 0; i < m; ++i) {
+    float* px = &out[i * size_t(nc)];
+    for (int c = 0; c < nc; ++c) px[c] = std::clamp(px[c], 0.0f, 1.0f);
+    if (!color) continue;
+    const float a = alpha >= 0 ? px[alpha] : 1.0f;
+    for (int c = 0; c < nc; ++c)
+      if (c != alpha) px[c] = a > 0 ? linearToSrgb(std::min(px[c] / a, 1.0f)) : 0.0f;
+  }
+  d.pixels = std::move(out);
+  d.spec.width = nw;
+  d.spec.height = nh;
+  return true;
+}
+
+std::string describeImage(const Scene& s, size_t i) {
+  const Image& img = s.images[i];
+  std::string d = "image " + std::to_string(i);
+  if (!img.name.empty()) d += " '" + img.name + "'";
+  if (!img.uri.empty()) d += " (" + img.uri + ")";
+  return d;
+}
+
+std::string describeMaterial(const Scene& s, int m) {
+  if (m < 0) return "no material";
+  std::string d = "material " + std::to_string(m);
+  if (!s.materials[size_t(m)].name.empty()) d += " '" + s.materials[size_t(m)].name + "'";
+  return d;
+}
+
+// Merges byte-identical images; returns how many were removed.
+int dedupImages(Scene& s) {
+  std::map<std::pair<uint64_t, size_t>, std::vector<size_t>> byHash;
+  std::vector<int> target(s.images.size());
+  for (size_t i = 0; i < s.images.size(); ++i) {
+    target[i] = int(i);
+    const Image& img = s.images[i];
+    if (img.data.empty()) continue;
+    auto& bucket = byHash[{fnv1a64(img.data.data(), img.data.size()), img.data.size()}];
+    for (size_t j : bucket)
+      if (s.images[j].data == img.data && s.images[j].mimeType == img.mimeType) {
+        target[i] = int(j);
+        break;
+      }
+    if (target[i] == int(i)) bucket.push_back(i);
+  }
+  std::vector<int> newIndex(s.images.size(), -1);
+  std::vector<Image> kept;
+  for (size_t i = 0; i < s.images.size(); ++i)
+    if (target[i] == int(i)) {
+      newIndex[i] = int(kept.size());
+      kept.push_back(std::move(s.images[i]));
+    }
+  const int removed = int(s.images.size() - kept.size());
+  if (removed == 0) {
+    for (size_t i = 0; i < kept.size(); ++i) s.images[i] = std::move(kept[i]);
+    return 0;
+  }
+  auto remap = [&](int old) { return old >= 0 && size_t(old) < target.size() ? newIndex[size_t(target[size_t(old)])] : old; };
+  for (Texture& t : s.textures) {
+    t.source = remap(t.source);
+    if (t.extensions.is_object())
+      for (auto& [name, ext] : t.extensions.items())
+        if (ext.is_object() && ext.contains("source") && ext["source"].is_number_integer())
+          ext["source"] = remap(ext["source"].get<int>());
+  }
+  s.images = std::move(kept);
+  return removed;
+}
+
+}  // namespace
+
+TextureReport processTextures(Scene& scene, const ToonOptions& options) {
+  TextureReport report;
+  if (options.dedupImages) report.imagesDeduplicated = dedupImages(scene);
+  const std::vector<ImageUse> uses = collectUses(scene);
+  for (size_t i = 0; i < scene.images.size(); ++i) {
+    const ImageUse& u = uses[i];
+    if (u.use == 0) continue;
+    Image& img = scene.images[i];
+    const std::string pointer = "/images/" + std::to_string(i);
+    auto failed = [&](const std::string& what) {
+      const std::string message =
+          describeImage(scene, i) + " used by " + describeMaterial(scene, u.material) + ": " + what;
+      if (!options.allowMissingTextures) throw MaterialError(pointer, message);
+      report.warnings.push_back(pointer + ": " + message + "; replaced by a 1x1 placeholder");
+      img.data = placeholderPng((u.use & kNormal) != 0 && (u.use & kColor) == 0);
+      img.mimeType = "image/png";
+    };
+    if (img.data.empty()) {
+      failed("is missing (no image data)");
+      continue;
+    }
+    const char* format = oiioFormat(img.mimeType);
+    if (!format) {
+      ++report.imagesSkipped;
+      continue;
+    }
+    Decoded d;
+    std::string error;
+    if (!decode(img, format, d, error)) {
+      failed("cannot decode " + img.mimeType + (error.empty() ? std::string() : ": " + error));
+      continue;
+    }
+    ++report.imagesDecoded;
+    const int w = d.spec.width, h = d.spec.height;
+    if (options.maxTextureSize <= 0 || std::max(w, h) <= options.maxTextureSize) continue;
+    const bool color = (u.use & kColor) != 0;
+    int nw = 0, nh = 0;
+    if (!resizeImage(d, options.maxTextureSize, color, nw, nh, error))
+      throw MaterialError(pointer, describeImage(scene, i) + ": resize failed: " + error);
+    const TypeDesc type = d.spec.format == TypeDesc::UINT16 && std::string(format) == "png" ? TypeDesc::UINT16 : TypeDesc::UINT8;
+    std::vector<uint8_t> bytes = encode(format, nw, nh, d.spec.nchannels, type, d.pixels.data(), error);
+    if (bytes.empty()) throw MaterialError(pointer, describeImage(scene, i) + ": encode failed: " + error);
+    img.data = std::move(bytes);
+    ++report.imagesResized;
+    report.resized.push_back({{"image", int(i)}, {"from", {w, h}}, {"to", {nw, nh}}, {"space", color ? "sRGB" : "linear"}});
+  }
+  return report;
+}
+
+}  // namespace toonbake
