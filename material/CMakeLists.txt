@@ -1,5 +1,6 @@
 # Material passes over the Scene model only: PBR / MToon → toon materials,
-# material dedup, textures through OpenImageIO (decode, resize, dedup).
+# material dedup, textures (decode, resize, dedup) through the image codec
+# plugin. OpenImageIO is linked by the plugin only (image_codec.h says why).
 find_package(OpenImageIO CONFIG REQUIRED)
 # Debian 12's OpenImageIO target lists /usr/include/opencv4, which does not
 # exist and makes CMake refuse the target (DESIGN.md): drop it.
@@ -13,6 +14,15 @@ foreach(target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
   endif()
 endforeach()
 
+# The image codec plugin: dlopen()ed by image_codec.cpp when a texture must be
+# decoded, encoded or resized. The only target that links OpenImageIO.
+add_library(toonbake_imagecodec MODULE image_codec_oiio.cpp)
+target_link_libraries(toonbake_imagecodec PRIVATE OpenImageIO::OpenImageIO toonbake_warnings)
+set_target_properties(toonbake_imagecodec PROPERTIES
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/toonbake)
+install(TARGETS toonbake_imagecodec LIBRARY DESTINATION lib/toonbake)
+
 add_library(toonbake_material STATIC
   toon_model.cpp
   pbr_to_toon.cpp
@@ -20,7 +30,16 @@ add_library(toonbake_material STATIC
   toon_config.cpp
   material_dedup.cpp
   texture_resize.cpp
+  image_codec.cpp
   toon_materials.cpp
 )
 target_include_directories(toonbake_material PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(toonbake_material PUBLIC toonbake_scene PRIVATE OpenImageIO::OpenImageIO toonbake_warnings)
+target_link_libraries(toonbake_material PUBLIC toonbake_scene PRIVATE ${CMAKE_DL_LIBS} toonbake_warnings)
+# Where image_codec.cpp looks for the plugin (after $TOONBAKE_PLUGIN_DIR, before
+# <exe>/../lib/toonbake). Executables that can reach texture code also
+# add_dependencies() on toonbake_imagecodec (cli/, tests/); this one makes any
+# other consumer of the static library wait for the module as well.
+target_compile_definitions(toonbake_material PRIVATE
+  TOONBAKE_IMAGECODEC_FILE="$<TARGET_FILE_NAME:toonbake_imagecodec>"
+  TOONBAKE_BUILD_PLUGIN_DIR="$<TARGET_FILE_DIR:toonbake_imagecodec>")
+add_dependencies(toonbake_material toonbake_imagecodec)

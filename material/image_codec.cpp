@@ -5,6 +5,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
@@ -34,13 +35,17 @@ std::vector<std::string> imageCodecCandidates() {
   namespace fs = std::filesystem;
   const std::string file = TOONBAKE_IMAGECODEC_FILE;
   std::vector<std::string> out;
-  if (const char* dir = std::getenv("TOONBAKE_PLUGIN_DIR"); dir && *dir) out.push_back((fs::path(dir) / file).string());
+  auto add = [&](const fs::path& dir) {
+    const std::string f = (dir / file).lexically_normal().string();
+    if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);  // build tree = <exe>/../lib/toonbake
+  };
+  if (const char* dir = std::getenv("TOONBAKE_PLUGIN_DIR"); dir && *dir) add(dir);
 #ifdef TOONBAKE_BUILD_PLUGIN_DIR
-  out.push_back((fs::path(TOONBAKE_BUILD_PLUGIN_DIR) / file).string());
+  add(TOONBAKE_BUILD_PLUGIN_DIR);
 #endif
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) out.push_back((exe.parent_path().parent_path() / "lib" / "toonbake" / file).string());
+  if (!ec) add(exe.parent_path().parent_path() / "lib" / "toonbake");
   return out;
 }
 

@@ -1,12 +1,13 @@
-// Textures through OpenImageIO: validate, deduplicate, downscale.
+// Textures through the image codec (image_codec.h; OpenImageIO in a plugin
+// loaded on first use): validate, deduplicate, downscale.
 //
 // Changes: Image::data (and mimeType for placeholders) of images that are
 // resized or replaced; Texture::source and the "source" of texture
 // extensions (EXT_texture_webp, ...) when identical images are merged; the
 // image list loses the merged duplicates (indices remapped).
 // Every image a material references (core slots, and any "...Texture" object
-// inside material extensions) that is PNG, JPEG or WebP is decoded in memory
-// (IOMemReader). With maxTextureSize N, one larger than N×N is fitted inside
+// inside material extensions) that is PNG, JPEG or WebP is decoded in memory.
+// With maxTextureSize N, one larger than N×N is fitted inside
 // it (aspect kept, lanczos3): colour textures (base, emissive, shade, matcap,
 // rim, sheen/specular colour) in linear light with premultiplied alpha and
 // back to sRGB, data textures (normal, occlusion, metallic-roughness, masks)
@@ -16,23 +17,21 @@
 // image with no bytes or that does not decode — unless allowMissingTextures,
 // then a 1×1 placeholder (white; flat normal for normal maps) and a warning.
 // KTX2 / AVIF / DDS images are left as they are (counted as skipped).
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
-
+// The codec plugin is loaded only when an image is decoded or a placeholder
+// encoded: a scene with no referenced images never loads it. If it cannot be
+// loaded, the pass fails with MaterialError (empty pointer) saying where it
+// looked.
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
 
+#include "image_codec.h"
 #include "toon_materials.h"
 
 namespace toonbake {
 
 namespace {
-
-using namespace OIIO;
 
 enum Use : uint8_t { kData = 1, kColor = 2, kNormal = 4 };
 
@@ -101,82 +100,30 @@ std::vector<ImageUse> collectUses(const Scene& s) {
   return uses;
 }
 
-const char* oiioFormat(const std::string& mime) {
+const char* codecFormat(const std::string& mime) {
   if (mime == "image/png") return "png";
   if (mime == "image/jpeg") return "jpeg";
   if (mime == "image/webp") return "webp";
   return nullptr;
 }
 
-struct Decoded {
-  ImageSpec spec;
-  std::vector<float> pixels;
-};
-
-bool decode(const Image& img, const char* format, Decoded& out, std::string& error) {
-  Filesystem::IOMemReader mem(img.data.data(), img.data.size());
-  ImageSpec config;
-  void* proxy = &mem;
-  config.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
-  config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = ImageInput::create(format, false, &config, &mem);
-  if (!in) {
-    error = OIIO::geterror();
-    return false;
-  }
-  if (!in->open(std::string("memory.") + format, out.spec, config)) {
-    error = in->geterror();
-    return false;
-  }
-  const ImageSpec& sp = out.spec;
-  if (sp.width <= 0 || sp.height <= 0 || sp.nchannels <= 0 || sp.nchannels > 4) {
-    error = "unsupported dimensions or channel count";
-    return false;
-  }
-  out.pixels.resize(size_t(sp.width) * size_t(sp.height) * size_t(sp.nchannels));
-  if (!in->read_image(0, 0, 0, sp.nchannels, TypeDesc::FLOAT, out.pixels.data())) {
-    error = in->geterror();
-    return false;
-  }
-  in->close();
-  return true;
-}
-
-std::vector<uint8_t> encode(const char* format, int w, int h, int nc, TypeDesc type, const float* pixels,
-                            std::string& error) {
-  std::vector<unsigned char> bytes;
-  Filesystem::IOVecOutput vec(bytes);
-  auto out = ImageOutput::create(format);
-  if (!out) {
-    error = OIIO::geterror();
-    return {};
-  }
-  ImageSpec spec(w, h, nc, type);
-  void* proxy = &vec;
-  spec.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
-  spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (std::string(format) == "png") spec.attribute("png:compressionLevel", 6);
-  else spec.attribute("Compression", std::string(format) + ":90");
-  if (!out->open(std::string("memory.") + format, spec) || !out->write_image(TypeDesc::FLOAT, pixels) || !out->close()) {
-    error = out->geterror();
-    return {};
-  }
-  return std::vector<uint8_t>(bytes.begin(), bytes.end());
-}
-
 std::vector<uint8_t> placeholderPng(bool normal) {
   const float px[4] = {normal ? 128.0f / 255.0f : 1.0f, normal ? 128.0f / 255.0f : 1.0f, 1.0f, 1.0f};
+  std::vector<uint8_t> bytes;
   std::string error;
-  return encode("png", 1, 1, 4, TypeDesc::UINT8, px, error);
+  if (!imageCodec().encode("png", 1, 1, 4, SampleType::Uint8, px, &bytes, &error))
+    throw MaterialError("", "cannot encode a placeholder PNG: " + error);
+  return bytes;
 }
 
 // Fits the decoded image inside maxSize × maxSize.
-bool resizeImage(Decoded& d, int maxSize, bool color, int& nw, int& nh, std::string& error) {
-  const int w = d.spec.width, h = d.spec.height, nc = d.spec.nchannels;
+bool resizeImage(const ImageCodec& codec, DecodedImage& d, int maxSize, bool color, int& nw, int& nh,
+                 std::string& error) {
+  const int w = d.width, h = d.height, nc = d.channels;
   const double scale = double(maxSize) / double(std::max(w, h));
   nw = std::max(1, int(std::lround(w * scale)));
   nh = std::max(1, int(std::lround(h * scale)));
-  const int alpha = d.spec.alpha_channel >= 0 ? d.spec.alpha_channel : (nc == 4 ? 3 : nc == 2 ? 1 : -1);
+  const int alpha = d.alphaChannel >= 0 ? d.alphaChannel : (nc == 4 ? 3 : nc == 2 ? 1 : -1);
   std::vector<float>& p = d.pixels;
   const size_t n = size_t(w) * size_t(h);
   if (color) {
@@ -187,33 +134,20 @@ bool resizeImage(Decoded& d, int maxSize, bool color, int& nw, int& nh, std::str
         if (c != alpha) px[c] = srgbToLinear(px[c]) * a;
     }
   }
-  ImageBuf src(ImageSpec(w, h, nc, TypeDesc::FLOAT), p.data());
   // Large reductions first halve with a 2x2 box (exact averaging, cheap),
   // while the image stays at least twice the target; lanczos3 does the rest.
   // A one-step lanczos3 from 2048 to 256 costs ~60x more for the same result
   // within a quantization step.
-  ImageBuf cur = src;
+  std::vector<float> cur = std::move(p), next;
   int cw = w, ch = h;
   while (cw >= 4 * nw && ch >= 4 * nh) {
     const int hw = (cw + 1) / 2, hh = (ch + 1) / 2;
-    ImageBuf half;
-    if (!ImageBufAlgo::resize(half, cur, "box", 1.0f, ROI(0, hw, 0, hh, 0, 1, 0, nc))) {
-      error = half.geterror();
-      return false;
-    }
-    cur = std::move(half);
+    if (!codec.resizeBox(cur.data(), cw, ch, nc, hw, hh, &next, &error)) return false;
+    std::swap(cur, next);
     cw = hw, ch = hh;
   }
-  ImageBuf dst;
-  if (!ImageBufAlgo::resize(dst, cur, "lanczos3", 0.0f, ROI(0, nw, 0, nh, 0, 1, 0, nc))) {
-    error = dst.geterror();
-    return false;
-  }
-  std::vector<float> out(size_t(nw) * size_t(nh) * size_t(nc));
-  if (!dst.get_pixels(ROI(0, nw, 0, nh, 0, 1, 0, nc), TypeDesc::FLOAT, out.data())) {
-    error = dst.geterror();
-    return false;
-  }
+  std::vector<float> out;
+  if (!codec.resizeLanczos3(cur.data(), cw, ch, nc, nw, nh, &out, &error)) return false;
   const size_t m = size_t(nw) * size_t(nh);
   for (size_t i = 0; i < m; ++i) {
     float* px = &out[i * size_t(nc)];
@@ -224,8 +158,8 @@ bool resizeImage(Decoded& d, int maxSize, bool color, int& nw, int& nh, std::str
       if (c != alpha) px[c] = a > 0 ? linearToSrgb(std::min(px[c] / a, 1.0f)) : 0.0f;
   }
   d.pixels = std::move(out);
-  d.spec.width = nw;
-  d.spec.height = nh;
+  d.width = nw;
+  d.height = nh;
   return true;
 }
 
@@ -307,27 +241,29 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
       failed("is missing (no image data)");
       continue;
     }
-    const char* format = oiioFormat(img.mimeType);
+    const char* format = codecFormat(img.mimeType);
     if (!format) {
       ++report.imagesSkipped;
       continue;
     }
-    Decoded d;
+    const ImageCodec& codec = imageCodec();
+    DecodedImage d;
     std::string error;
-    if (!decode(img, format, d, error)) {
+    if (!codec.decode(img.data.data(), img.data.size(), format, &d, &error)) {
       failed("cannot decode " + img.mimeType + (error.empty() ? std::string() : ": " + error));
       continue;
     }
     ++report.imagesDecoded;
-    const int w = d.spec.width, h = d.spec.height;
+    const int w = d.width, h = d.height;
     if (options.maxTextureSize <= 0 || std::max(w, h) <= options.maxTextureSize) continue;
     const bool color = (u.use & kColor) != 0;
     int nw = 0, nh = 0;
-    if (!resizeImage(d, options.maxTextureSize, color, nw, nh, error))
+    if (!resizeImage(codec, d, options.maxTextureSize, color, nw, nh, error))
       throw MaterialError(pointer, describeImage(scene, i) + ": resize failed: " + error);
-    const TypeDesc type = d.spec.format == TypeDesc::UINT16 && std::string(format) == "png" ? TypeDesc::UINT16 : TypeDesc::UINT8;
-    std::vector<uint8_t> bytes = encode(format, nw, nh, d.spec.nchannels, type, d.pixels.data(), error);
-    if (bytes.empty()) throw MaterialError(pointer, describeImage(scene, i) + ": encode failed: " + error);
+    const SampleType type = d.uint16Samples && std::string(format) == "png" ? SampleType::Uint16 : SampleType::Uint8;
+    std::vector<uint8_t> bytes;
+    if (!codec.encode(format, nw, nh, d.channels, type, d.pixels.data(), &bytes, &error))
+      throw MaterialError(pointer, describeImage(scene, i) + ": encode failed: " + error);
     img.data = std::move(bytes);
     ++report.imagesResized;
     report.resized.push_back({{"image", int(i)}, {"from", {w, h}}, {"to", {nw, nh}}, {"space", color ? "sRGB" : "linear"}});

@@ -4,7 +4,7 @@
 //   mtoon_interop.cpp   VRMC_materials_mtoon 1.0 and VRM 0.x MToon in, MToon 1.0 out
 //   toon_config.cpp     --config parsing and per-material overrides
 //   material_dedup.cpp  equal materials after conversion become one
-//   texture_resize.cpp  images through OpenImageIO: validate, resize, dedup
+//   texture_resize.cpp  images through the codec plugin (image_codec.h): validate, resize, dedup
 //   toon_materials.cpp  convertMaterialsToToon(): the whole pass, in order
 #pragma once
 
@@ -52,7 +52,7 @@ struct TextureReport {
   int imagesDecoded = 0;
   int imagesResized = 0;
   int imagesDeduplicated = 0;
-  int imagesSkipped = 0;  // formats OpenImageIO does not read here (KTX2, ...)
+  int imagesSkipped = 0;  // formats the codec does not read here (KTX2, ...)
   std::vector<std::string> warnings;
   Json resized = Json::array();  // {image, from:[w,h], to:[w,h]}
 };

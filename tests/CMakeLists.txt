@@ -13,6 +13,8 @@ function(toonbake_test name)
     TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}"
     TOONBAKE_CLI="$<TARGET_FILE:toonbake>"
     TOONBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Any bake may decode textures: the codec plugin is loaded at run time.
+  add_dependencies(${name} toonbake_imagecodec)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
@@ -33,6 +35,7 @@ gtest_discover_tests(fixture_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 add_executable(roundtrip_test roundtrip_test.cpp test_util.cpp)
 target_link_libraries(roundtrip_test PRIVATE toonbake_bake GTest::gtest_main toonbake_warnings)
 target_compile_definitions(roundtrip_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
+add_dependencies(roundtrip_test toonbake_imagecodec)
 add_test(NAME RoundTrip COMMAND roundtrip_test)
 set_tests_properties(RoundTrip PROPERTIES FIXTURES_SETUP roundtrip_files TIMEOUT 900)
 find_program(NODE node REQUIRED)
@@ -49,6 +52,7 @@ add_dependencies(cli_test toonbake)
 add_executable(tinygltf_crosscheck_test tinygltf_crosscheck_test.cpp test_util.cpp)
 target_link_libraries(tinygltf_crosscheck_test PRIVATE toonbake_bake draco::draco GTest::gtest_main)
 target_compile_definitions(tinygltf_crosscheck_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
+add_dependencies(tinygltf_crosscheck_test toonbake_imagecodec)
 add_test(NAME TinygltfCrossCheck COMMAND tinygltf_crosscheck_test)
 set_tests_properties(TinygltfCrossCheck PROPERTIES FIXTURES_REQUIRED roundtrip_files TIMEOUT 600)
 
@@ -59,17 +63,20 @@ add_dependencies(batch_test toonbake)
 if(TOONBAKE_BENCH)
   add_executable(outline_bench bench/outline_bench.cpp)
   target_link_libraries(outline_bench PRIVATE toonbake_bake toonbake_mesh toonbake_warnings)
+  add_dependencies(outline_bench toonbake_imagecodec)
 endif()
 
 # Toon materials (material/): conversion rules, MToon/VRM inputs, config errors,
 # image dedup/resize, CLI exit code for a bad config.
 toonbake_test(toon_material_test toon_material_test.cpp test_util.cpp)
 target_link_libraries(toon_material_test PRIVATE toonbake_material)
+target_compile_definitions(toon_material_test PRIVATE TOONBAKE_IMAGECODEC_TEST_FILE="$<TARGET_FILE_NAME:toonbake_imagecodec>")
 add_dependencies(toon_material_test toonbake)
 # The textured models baked with toon materials, then checked by gltf-validator.
 add_executable(toon_bake_test toon_bake_test.cpp test_util.cpp)
 target_link_libraries(toon_bake_test PRIVATE toonbake_bake toonbake_material GTest::gtest_main toonbake_warnings)
 target_compile_definitions(toon_bake_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
+add_dependencies(toon_bake_test toonbake_imagecodec)
 add_test(NAME ToonBake COMMAND toon_bake_test)
 set_tests_properties(ToonBake PROPERTIES FIXTURES_SETUP toon_files TIMEOUT 900)
 add_test(NAME ToonValidator
@@ -84,6 +91,7 @@ target_link_libraries(outline_normals_test PRIVATE toonbake_mesh)
 add_executable(outline_normals_assets_test outline_normals_assets_test.cpp test_util.cpp)
 target_link_libraries(outline_normals_assets_test PRIVATE toonbake_bake toonbake_mesh GTest::gtest_main toonbake_warnings)
 target_compile_definitions(outline_normals_assets_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
+add_dependencies(outline_normals_assets_test toonbake_imagecodec)
 add_test(NAME OutlineNormalsAssets COMMAND outline_normals_assets_test)
 set_tests_properties(OutlineNormalsAssets PROPERTIES FIXTURES_SETUP outline_normal_files TIMEOUT 900)
 add_test(NAME OutlineNormalsValidator

@@ -71,10 +71,9 @@ TEST(Cli, BadInputIsOneErrorLineWithFileAndPointerAndExitOne) {
 }
 
 // Hostile sizes are refused from the header and JSON alone: with the address
-// space capped at 1 GB, a document claiming 2 and 17 GB gets the bounds
-// error, not an allocation failure. (The cap was 100 MB; since the CLI links
-// OpenImageIO, its ~260 shared libraries alone need ~500 MB of address space
-// before main() runs.)
+// space capped at 100 MB, a document claiming 2 and 17 GB gets the bounds
+// error, not an allocation failure. (OpenImageIO, whose ~260 shared libraries
+// need ~500 MB of address space, is only in the image codec plugin.)
 TEST(Cli, HostileSizesAreRefusedBeforeAllocating) {
   const fs::path dir = test::freshDir("cli_hostile");
   test::writeText(dir / "count.gltf", R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],
@@ -84,7 +83,7 @@ TEST(Cli, HostileSizesAreRefusedBeforeAllocating) {
   const uint32_t huge = 0x7FFFFFF8u;
   std::memcpy(glb.data() + 12 + 8 + ((json.size() + 3) & ~size_t(3)), &huge, 4);  // the BIN chunk's length
   test::writeBytes(dir / "chunk.glb", glb);
-  const std::string cap = "ulimit -v 1000000; ";
+  const std::string cap = "ulimit -v 100000; ";
   std::string out;
   EXPECT_EQ(test::runCommand(cap + kCli + " inspect " + quoted(dir / "count.gltf"), &out), 1);
   EXPECT_EQ(out, "toonbake: error: count.gltf: /accessors/0: reads 17179869108 bytes past the end of bufferView 0\n");
@@ -136,6 +135,25 @@ TEST(Cli, BakeReportHoldsInputOutputFiguresAndTimings) {
   EXPECT_EQ(r["timings"][0]["step"], "load");
   EXPECT_EQ(r["timings"][1]["step"], "materials");
   EXPECT_EQ(r["timings"].back()["step"], "write");
+}
+
+// The image codec plugin (OpenImageIO) is dlopen()ed only when an image must
+// be decoded: glibc's LD_DEBUG=files lists every object the process loads.
+TEST(Cli, BakeLoadsTheImageCodecOnlyForScenesWithImages) {
+  const fs::path dir = test::freshDir("cli_image_codec");
+  test::writeText(dir / "tri.gltf", R"({"asset":{"version":"2.0"},
+    "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
+    "bufferViews":[{"buffer":0,"byteLength":36}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+    "materials":[{"name":"m","pbrMetallicRoughness":{"baseColorFactor":[1,0,0,1]}}],
+    "meshes":[{"primitives":[{"attributes":{"POSITION":0},"material":0}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})");
+  std::string out;
+  ASSERT_EQ(test::runCommand("LD_DEBUG=files " + kCli + " bake -q " + quoted(dir / "tri.gltf") + " -o " + quoted(dir / "tri.glb"), &out), 0) << out;
+  EXPECT_EQ(out.find("imagecodec"), std::string::npos) << out;
+  EXPECT_EQ(out.find("OpenImageIO"), std::string::npos) << out;
+  ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.glb")), 0);  // textured
+  ASSERT_EQ(test::runCommand("LD_DEBUG=files " + kCli + " bake -q " + quoted(dir / "level.glb") + " -o " + quoted(dir / "out.glb"), &out), 0);
+  EXPECT_NE(out.find("libtoonbake_imagecodec.so [0];  dynamically loaded by"), std::string::npos) << out.substr(0, 2000);
 }
 
 }  // namespace

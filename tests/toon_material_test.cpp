@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 
+#include "image_codec.h"
 #include "loader.h"
 #include "test_util.h"
 #include "toon_materials.h"
@@ -440,6 +444,78 @@ TEST(ToonTextures, CorruptImageNamesImageAndMaterialOrBecomesPlaceholder) {
   EXPECT_EQ(w.images[0].mimeType, "image/png");
   EXPECT_EQ(w.images[0].data.size(), w.images[0].data.size());
   EXPECT_NE(w.images[0].data, w.images[1].data);  // white vs flat normal
+}
+
+// ---- image codec plugin (material/image_codec.h) -----------------------------
+
+bool mapped(const std::string& needle) {
+  std::ifstream maps("/proc/self/maps");
+  const std::string all((std::istreambuf_iterator<char>(maps)), std::istreambuf_iterator<char>());
+  return all.find(needle) != std::string::npos;
+}
+
+// OpenImageIO is not linked; the pass loads the plugin only to decode an
+// image a material references. (ctest runs each test in its own process; run
+// by hand after a texture test, this one has nothing to prove and skips.)
+TEST(ImageCodec, NoReferencedDecodableImageNeverLoadsThePlugin) {
+  if (imageCodecLoaded()) GTEST_SKIP() << "the codec was loaded by an earlier test in this process";
+  EXPECT_FALSE(mapped("libOpenImageIO")) << "the test executable links OpenImageIO";
+  Scene s;
+  s.materials.resize(2);
+  s.materials[0].name = "plain";
+  s.images.resize(2);
+  s.images[0].data = {0xAB, 'K', 'T', 'X', ' ', '2', '0'};
+  s.images[0].mimeType = "image/ktx2";
+  s.images[1].data = {'n', 'o', 'p', 'e'};  // a "PNG" no material uses: not decoded
+  s.images[1].mimeType = "image/png";
+  s.textures.resize(1);
+  s.textures[0].source = 0;
+  s.materials[1].baseColorTexture.texture = 0;
+  ToonOptions o;
+  o.maxTextureSize = 64;
+  const Json d = convertMaterialsToToon(s, o);
+  EXPECT_EQ(d["textures"]["skipped"], 1);
+  EXPECT_EQ(d["textures"]["decoded"], 0);
+  EXPECT_FALSE(imageCodecLoaded());
+  EXPECT_FALSE(mapped(TOONBAKE_IMAGECODEC_TEST_FILE));
+  EXPECT_FALSE(mapped("libOpenImageIO"));
+}
+
+TEST(ImageCodec, DecodingAnImageLoadsThePluginOnce) {
+  REQUIRE_ASSETS();
+  Scene s = twoTexturesOf(test::readBytes(asset("bevy/assets/models/FlightHelmet/FlightHelmet_Materials_LensesMat_BaseColor.png")));
+  convertMaterialsToToon(s, {});
+  ASSERT_TRUE(imageCodecLoaded());
+  EXPECT_TRUE(mapped(TOONBAKE_IMAGECODEC_TEST_FILE));
+  const ImageCodec& codec = imageCodec();
+  EXPECT_EQ(&codec, &imageCodec());
+  EXPECT_EQ(codec.abi, kImageCodecAbi);
+  EXPECT_EQ(std::string(codec.name).rfind("OpenImageIO ", 0), 0u) << codec.name;
+}
+
+TEST(ImageCodec, LookupOrderIsEnvironmentThenBuildTreeThenNextToTheExecutable) {
+  ::setenv("TOONBAKE_PLUGIN_DIR", "/opt/somewhere/", 1);
+  const std::vector<std::string> c = detail::imageCodecCandidates();
+  ::unsetenv("TOONBAKE_PLUGIN_DIR");
+  // This executable is build/tests/x, so <exe>/../lib/toonbake is the build
+  // tree's module directory: listed once.
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0], std::string("/opt/somewhere/") + TOONBAKE_IMAGECODEC_TEST_FILE);
+  EXPECT_EQ(fs::path(c[1]).filename(), TOONBAKE_IMAGECODEC_TEST_FILE);
+  EXPECT_TRUE(fs::exists(c[1])) << c[1];
+  EXPECT_EQ(fs::path(c[1]).parent_path().filename(), "toonbake");
+  EXPECT_EQ(fs::path(c[1]).parent_path().parent_path().filename(), "lib");
+  EXPECT_EQ(detail::imageCodecCandidates(), std::vector<std::string>{c[1]});  // unset: no environment entry
+}
+
+TEST(ImageCodec, AFailedLoadNamesEveryPathTriedAndWhy) {
+  const fs::path dir = test::freshDir("image_codec_missing");
+  test::writeText(dir / "libnot_elf.so", "not a shared library");
+  std::string error;
+  EXPECT_EQ(detail::openImageCodec({(dir / "absent.so").string(), (dir / "libnot_elf.so").string()}, &error), nullptr);
+  EXPECT_NE(error.find((dir / "absent.so").string() + " (not found)"), std::string::npos) << error;
+  EXPECT_NE(error.find((dir / "libnot_elf.so").string() + " ("), std::string::npos) << error;
+  EXPECT_EQ(error.find((dir / "libnot_elf.so").string() + " (not found)"), std::string::npos) << error;  // dlopen's reason
 }
 
 }  // namespace

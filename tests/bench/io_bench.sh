@@ -4,7 +4,7 @@
 #   bash tests/bench/io_bench.sh TOONBAKE_BIN INPUT.glb [RUNS=5] [--json PATH]
 #
 # Times, RUNS times each and interleaved (A B C A B C ...), in a fresh temporary directory:
-#   A  TOONBAKE_BIN bake INPUT -o out_toonbake.glb
+#   A  TOONBAKE_BIN bake INPUT -o out_toonbake.glb -q --no-toon-materials --outline-normals none
 #   B  gltf-transform copy INPUT out_gt.glb          (tests/node_modules/.bin, node)
 #   C  gltfpack -noq -i INPUT -o out_gp.glb          (tests/node_modules/.bin, node + wasm)
 # and, the same way, each tool's no-op start-up (`--version` / `-v`), so that process and
@@ -84,10 +84,12 @@ cd "$WORK" || exit 2
 
 # --- the tools -------------------------------------------------------------------------------
 NAMES=("toonbake bake" "gltf-transform copy" "gltfpack -noq")
+# Load + write only: the baking passes off, so all three tools do the same job (a copy).
+TB_FLAGS=(-q --no-toon-materials --outline-normals none)
 OUTS=("out_toonbake.glb" "out_gt.glb" "out_gp.glb")
 work_cmd() {
   case "$1" in
-    0) echo "$TOONBAKE bake $INPUT -o $WORK/${OUTS[0]}" ;;
+    0) echo "$TOONBAKE bake $INPUT -o $WORK/${OUTS[0]} ${TB_FLAGS[*]}" ;;
     1) echo "$NODE_BIN/gltf-transform copy $INPUT $WORK/${OUTS[1]}" ;;
     2) echo "$NODE_BIN/gltfpack -noq -i $INPUT -o $WORK/${OUTS[2]}" ;;
   esac
@@ -127,7 +129,7 @@ round() {
   for i in 0 1 2; do
     rm -f "$WORK/${OUTS[$i]}" # a failed run must not leave an earlier run's output behind
     case "$i" in
-      0) measure 0 work "$1" "$TOONBAKE" bake "$INPUT" -o "$WORK/${OUTS[0]}" ;;
+      0) measure 0 work "$1" "$TOONBAKE" bake "$INPUT" -o "$WORK/${OUTS[0]}" "${TB_FLAGS[@]}" ;;
       1) measure 1 work "$1" "$NODE_BIN/gltf-transform" copy "$INPUT" "$WORK/${OUTS[1]}" ;;
       2) measure 2 work "$1" "$NODE_BIN/gltfpack" -noq -i "$INPUT" -o "$WORK/${OUTS[2]}" ;;
     esac

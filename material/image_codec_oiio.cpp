@@ -1,0 +1,119 @@
+// The image codec plugin (libtoonbake_imagecodec.so, see image_codec.h): the
+// only file of toonbake that includes OpenImageIO. Decodes and encodes in
+// memory (IOMemReader / IOVecOutput) and resizes with ImageBufAlgo::resize;
+// texture_resize.cpp decides what to do with the pixels.
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/oiioversion.h>
+
+#include <string>
+
+#include "image_codec.h"
+
+namespace toonbake {
+namespace {
+
+using namespace OIIO;
+
+bool decodeImage(const uint8_t* data, size_t size, const char* format, DecodedImage* out, std::string* error) {
+  Filesystem::IOMemReader mem(data, size);
+  ImageSpec config;
+  void* proxy = &mem;
+  config.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = ImageInput::create(format, false, &config, &mem);
+  if (!in) {
+    *error = OIIO::geterror();
+    return false;
+  }
+  ImageSpec sp;
+  if (!in->open(std::string("memory.") + format, sp, config)) {
+    *error = in->geterror();
+    return false;
+  }
+  if (sp.width <= 0 || sp.height <= 0 || sp.nchannels <= 0 || sp.nchannels > 4) {
+    *error = "unsupported dimensions or channel count";
+    return false;
+  }
+  out->width = sp.width;
+  out->height = sp.height;
+  out->channels = sp.nchannels;
+  out->alphaChannel = sp.alpha_channel;
+  out->uint16Samples = sp.format == TypeDesc::UINT16;
+  out->pixels.resize(size_t(sp.width) * size_t(sp.height) * size_t(sp.nchannels));
+  if (!in->read_image(0, 0, 0, sp.nchannels, TypeDesc::FLOAT, out->pixels.data())) {
+    *error = in->geterror();
+    return false;
+  }
+  in->close();
+  return true;
+}
+
+bool encodeImage(const char* format, int w, int h, int nc, SampleType sampleType, const float* pixels,
+                 std::vector<uint8_t>* result, std::string* error) {
+  std::vector<unsigned char> bytes;
+  Filesystem::IOVecOutput vec(bytes);
+  auto out = ImageOutput::create(format);
+  if (!out) {
+    *error = OIIO::geterror();
+    return false;
+  }
+  ImageSpec spec(w, h, nc, sampleType == SampleType::Uint16 ? TypeDesc::UINT16 : TypeDesc::UINT8);
+  void* proxy = &vec;
+  spec.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
+  spec.attribute("oiio:UnassociatedAlpha", 1);
+  if (std::string(format) == "png") spec.attribute("png:compressionLevel", 6);
+  else spec.attribute("Compression", std::string(format) + ":90");
+  if (!out->open(std::string("memory.") + format, spec) || !out->write_image(TypeDesc::FLOAT, pixels) || !out->close()) {
+    *error = out->geterror();
+    return false;
+  }
+  if (bytes.empty()) {
+    *error = "the writer produced no bytes";
+    return false;
+  }
+  result->assign(bytes.begin(), bytes.end());
+  return true;
+}
+
+// src wrapped as a float ImageBuf (full window = data window), resized into
+// a fresh one of nw×nh: the same specs the ImageBuf chain had when this code
+// lived in texture_resize.cpp, so the same bits.
+bool resizeWith(const char* filter, float filterWidth, const float* src, int w, int h, int nc, int nw, int nh,
+                std::vector<float>* out, std::string* error) {
+  const ImageBuf in(ImageSpec(w, h, nc, TypeDesc::FLOAT), const_cast<float*>(src));
+  ImageBuf dst;
+  if (!ImageBufAlgo::resize(dst, in, filter, filterWidth, ROI(0, nw, 0, nh, 0, 1, 0, nc))) {
+    *error = dst.geterror();
+    return false;
+  }
+  out->resize(size_t(nw) * size_t(nh) * size_t(nc));
+  if (!dst.get_pixels(ROI(0, nw, 0, nh, 0, 1, 0, nc), TypeDesc::FLOAT, out->data())) {
+    *error = dst.geterror();
+    return false;
+  }
+  return true;
+}
+
+bool resizeBox(const float* src, int w, int h, int nc, int nw, int nh, std::vector<float>* out, std::string* error) {
+  return resizeWith("box", 1.0f, src, w, h, nc, nw, nh, out, error);
+}
+
+bool resizeLanczos3(const float* src, int w, int h, int nc, int nw, int nh, std::vector<float>* out,
+                    std::string* error) {
+  return resizeWith("lanczos3", 0.0f, src, w, h, nc, nw, nh, out, error);
+}
+
+const ImageCodec kCodec = {
+    kImageCodecAbi, sizeof(ImageCodec), "OpenImageIO " OIIO_VERSION_STRING, decodeImage, encodeImage, resizeBox,
+    resizeLanczos3,
+};
+
+}  // namespace
+}  // namespace toonbake
+
+extern "C" __attribute__((visibility("default"))) const toonbake::ImageCodec* toonbake_image_codec(int abi) {
+  return abi == toonbake::kImageCodecAbi ? &toonbake::kCodec : nullptr;
+}
