@@ -110,6 +110,14 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
   const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
   int jobs = options.jobs > 0 ? std::min(options.jobs, cores) : cores;
   jobs = int(std::max<size_t>(1, std::min<size_t>(size_t(jobs), items.size())));
+  // One pool for the run: with one job the passes may use every core inside
+  // an asset; with several, each asset's passes run on its worker alone, so
+  // there are never more threads than cores. Outputs do not depend on it.
+  for (BakeOptions& o : perItem) {
+    const int inside = jobs == 1 ? std::min(cores, options.jobs > 0 ? options.jobs : cores) : 1;
+    o.toon.threads = inside;
+    o.outlineNormals.threads = inside;
+  }
 
   BatchResult result;
   result.jobs = jobs;

@@ -29,6 +29,7 @@ add_library(toonbake_material STATIC
   mtoon_interop.cpp
   toon_config.cpp
   material_dedup.cpp
+  image_resample.cpp
   texture_resize.cpp
   image_codec.cpp
   toon_materials.cpp

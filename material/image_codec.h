@@ -18,7 +18,7 @@
 
 namespace toonbake {
 
-inline constexpr int kImageCodecAbi = 1;
+inline constexpr int kImageCodecAbi = 2;  // 2: resizing left the plugin
 
 struct DecodedImage {
   int width = 0, height = 0, channels = 0;
@@ -40,13 +40,7 @@ struct ImageCodec {
   // settings: PNG zlib level 6, JPEG/WebP quality 90, no metadata.
   bool (*encode)(const char* format, int width, int height, int channels, SampleType type, const float* pixels,
                  std::vector<uint8_t>* out, std::string* error);
-  // One resize step of src (w×h×channels float) to nw×nh into *out:
-  // box filter of width 1 (a 2×2 average when halving) ...
-  bool (*resizeBox)(const float* src, int width, int height, int channels, int newWidth, int newHeight,
-                    std::vector<float>* out, std::string* error);
-  // ... and lanczos3 at its default width.
-  bool (*resizeLanczos3)(const float* src, int width, int height, int channels, int newWidth, int newHeight,
-                         std::vector<float>* out, std::string* error);
+  // Resizing is ours (image_resample.h), not the plugin's.
 };
 
 // The plugin's one export: returns the table if it implements `abi`, else null.

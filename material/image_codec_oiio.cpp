@@ -1,10 +1,9 @@
 // The image codec plugin (libtoonbake_imagecodec.so, see image_codec.h): the
 // only file of toonbake that includes OpenImageIO. Decodes and encodes in
-// memory (IOMemReader / IOVecOutput) and resizes with ImageBufAlgo::resize;
+// memory (IOMemReader / IOVecOutput); resizing is ours (image_resample.h) and
 // texture_resize.cpp decides what to do with the pixels.
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/oiioversion.h>
 
@@ -78,37 +77,8 @@ bool encodeImage(const char* format, int w, int h, int nc, SampleType sampleType
   return true;
 }
 
-// src wrapped as a float ImageBuf (full window = data window), resized into
-// a fresh one of nw×nh: the same specs the ImageBuf chain had when this code
-// lived in texture_resize.cpp, so the same bits.
-bool resizeWith(const char* filter, float filterWidth, const float* src, int w, int h, int nc, int nw, int nh,
-                std::vector<float>* out, std::string* error) {
-  const ImageBuf in(ImageSpec(w, h, nc, TypeDesc::FLOAT), const_cast<float*>(src));
-  ImageBuf dst;
-  if (!ImageBufAlgo::resize(dst, in, filter, filterWidth, ROI(0, nw, 0, nh, 0, 1, 0, nc))) {
-    *error = dst.geterror();
-    return false;
-  }
-  out->resize(size_t(nw) * size_t(nh) * size_t(nc));
-  if (!dst.get_pixels(ROI(0, nw, 0, nh, 0, 1, 0, nc), TypeDesc::FLOAT, out->data())) {
-    *error = dst.geterror();
-    return false;
-  }
-  return true;
-}
-
-bool resizeBox(const float* src, int w, int h, int nc, int nw, int nh, std::vector<float>* out, std::string* error) {
-  return resizeWith("box", 1.0f, src, w, h, nc, nw, nh, out, error);
-}
-
-bool resizeLanczos3(const float* src, int w, int h, int nc, int nw, int nh, std::vector<float>* out,
-                    std::string* error) {
-  return resizeWith("lanczos3", 0.0f, src, w, h, nc, nw, nh, out, error);
-}
-
 const ImageCodec kCodec = {
-    kImageCodecAbi, sizeof(ImageCodec), "OpenImageIO " OIIO_VERSION_STRING, decodeImage, encodeImage, resizeBox,
-    resizeLanczos3,
+    kImageCodecAbi, sizeof(ImageCodec), "OpenImageIO " OIIO_VERSION_STRING, decodeImage, encodeImage,
 };
 
 }  // namespace

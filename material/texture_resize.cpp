@@ -22,11 +22,14 @@
 // loaded, the pass fails with MaterialError (empty pointer) saying where it
 // looked.
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <cmath>
 #include <map>
 #include <set>
 
 #include "image_codec.h"
+#include "image_resample.h"
 #include "toon_materials.h"
 
 namespace toonbake {
@@ -117,8 +120,7 @@ std::vector<uint8_t> placeholderPng(bool normal) {
 }
 
 // Fits the decoded image inside maxSize × maxSize.
-bool resizeImage(const ImageCodec& codec, DecodedImage& d, int maxSize, bool color, int& nw, int& nh,
-                 std::string& error) {
+void resizeImage(DecodedImage& d, int maxSize, bool color, int& nw, int& nh) {
   const int w = d.width, h = d.height, nc = d.channels;
   const double scale = double(maxSize) / double(std::max(w, h));
   nw = std::max(1, int(std::lround(w * scale)));
@@ -138,16 +140,13 @@ bool resizeImage(const ImageCodec& codec, DecodedImage& d, int maxSize, bool col
   // while the image stays at least twice the target; lanczos3 does the rest.
   // A one-step lanczos3 from 2048 to 256 costs ~60x more for the same result
   // within a quantization step.
-  std::vector<float> cur = std::move(p), next;
+  std::vector<float> cur = std::move(p);
   int cw = w, ch = h;
   while (cw >= 4 * nw && ch >= 4 * nh) {
-    const int hw = (cw + 1) / 2, hh = (ch + 1) / 2;
-    if (!codec.resizeBox(cur.data(), cw, ch, nc, hw, hh, &next, &error)) return false;
-    std::swap(cur, next);
-    cw = hw, ch = hh;
+    cur = halveBox(cur, cw, ch, nc);
+    cw = (cw + 1) / 2, ch = (ch + 1) / 2;
   }
-  std::vector<float> out;
-  if (!codec.resizeLanczos3(cur.data(), cw, ch, nc, nw, nh, &out, &error)) return false;
+  std::vector<float> out = resampleLanczos3(cur, cw, ch, nc, nw, nh);
   const size_t m = size_t(nw) * size_t(nh);
   for (size_t i = 0; i < m; ++i) {
     float* px = &out[i * size_t(nc)];
@@ -160,7 +159,6 @@ bool resizeImage(const ImageCodec& codec, DecodedImage& d, int maxSize, bool col
   d.pixels = std::move(out);
   d.width = nw;
   d.height = nh;
-  return true;
 }
 
 std::string describeImage(const Scene& s, size_t i) {
@@ -220,10 +218,76 @@ int dedupImages(Scene& s) {
 
 }  // namespace
 
+namespace {
+
+// What decoding (and maybe resizing) one image gave; computed in parallel,
+// applied to the Scene and the report in image order.
+struct ImageOutcome {
+  enum Kind { Untouched, DecodeFailed, Decoded, Resized } kind = Untouched;
+  std::string error;
+  std::vector<uint8_t> bytes;
+  int width = 0, height = 0, newWidth = 0, newHeight = 0;
+  bool color = false;
+};
+
+ImageOutcome processImage(const Image& img, const ImageUse& u, const ToonOptions& options, const ImageCodec& codec,
+                          const char* format) {
+  ImageOutcome o;
+  DecodedImage d;
+  if (!codec.decode(img.data.data(), img.data.size(), format, &d, &o.error)) {
+    o.kind = ImageOutcome::DecodeFailed;
+    return o;
+  }
+  o.kind = ImageOutcome::Decoded;
+  o.width = d.width;
+  o.height = d.height;
+  if (options.maxTextureSize <= 0 || std::max(d.width, d.height) <= options.maxTextureSize) return o;
+  o.color = (u.use & kColor) != 0;
+  resizeImage(d, options.maxTextureSize, o.color, o.newWidth, o.newHeight);
+  const SampleType type = d.uint16Samples && std::string(format) == "png" ? SampleType::Uint16 : SampleType::Uint8;
+  if (!codec.encode(format, o.newWidth, o.newHeight, d.channels, type, d.pixels.data(), &o.bytes, &o.error))
+    throw MaterialError("", "encode failed: " + o.error);  // rethrown with the image's pointer below
+  o.kind = ImageOutcome::Resized;
+  return o;
+}
+
+}  // namespace
+
 TextureReport processTextures(Scene& scene, const ToonOptions& options) {
   TextureReport report;
   if (options.dedupImages) report.imagesDeduplicated = dedupImages(scene);
   const std::vector<ImageUse> uses = collectUses(scene);
+
+  // Which images need the codec: referenced, with data, in a format it reads.
+  std::vector<size_t> work;
+  for (size_t i = 0; i < scene.images.size(); ++i)
+    if (uses[i].use != 0 && !scene.images[i].data.empty() && codecFormat(scene.images[i].mimeType)) work.push_back(i);
+
+  // Decode / resize / encode in parallel; each image on its own, so the
+  // result does not depend on the thread count.
+  std::vector<ImageOutcome> outcomes(scene.images.size());
+  std::vector<std::string> encodeErrors(scene.images.size());
+  if (!work.empty()) {
+    const ImageCodec& codec = imageCodec();
+    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+    const size_t threads = std::min<size_t>(work.size(), options.threads > 0 ? size_t(options.threads) : cores);
+    std::atomic<size_t> next{0};
+    auto worker = [&] {
+      for (size_t k; (k = next.fetch_add(1)) < work.size();) {
+        const size_t i = work[k];
+        try {
+          outcomes[i] = processImage(scene.images[i], uses[i], options, codec, codecFormat(scene.images[i].mimeType));
+        } catch (const MaterialError& e) {
+          encodeErrors[i] = e.message();
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool) t.join();
+  }
+
   for (size_t i = 0; i < scene.images.size(); ++i) {
     const ImageUse& u = uses[i];
     if (u.use == 0) continue;
@@ -241,32 +305,22 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
       failed("is missing (no image data)");
       continue;
     }
-    const char* format = codecFormat(img.mimeType);
-    if (!format) {
+    if (!codecFormat(img.mimeType)) {
       ++report.imagesSkipped;
       continue;
     }
-    const ImageCodec& codec = imageCodec();
-    DecodedImage d;
-    std::string error;
-    if (!codec.decode(img.data.data(), img.data.size(), format, &d, &error)) {
-      failed("cannot decode " + img.mimeType + (error.empty() ? std::string() : ": " + error));
+    if (!encodeErrors[i].empty()) throw MaterialError(pointer, describeImage(scene, i) + ": " + encodeErrors[i]);
+    ImageOutcome& o = outcomes[i];
+    if (o.kind == ImageOutcome::DecodeFailed) {
+      failed("cannot decode " + img.mimeType + (o.error.empty() ? std::string() : ": " + o.error));
       continue;
     }
     ++report.imagesDecoded;
-    const int w = d.width, h = d.height;
-    if (options.maxTextureSize <= 0 || std::max(w, h) <= options.maxTextureSize) continue;
-    const bool color = (u.use & kColor) != 0;
-    int nw = 0, nh = 0;
-    if (!resizeImage(codec, d, options.maxTextureSize, color, nw, nh, error))
-      throw MaterialError(pointer, describeImage(scene, i) + ": resize failed: " + error);
-    const SampleType type = d.uint16Samples && std::string(format) == "png" ? SampleType::Uint16 : SampleType::Uint8;
-    std::vector<uint8_t> bytes;
-    if (!codec.encode(format, nw, nh, d.channels, type, d.pixels.data(), &bytes, &error))
-      throw MaterialError(pointer, describeImage(scene, i) + ": encode failed: " + error);
-    img.data = std::move(bytes);
+    if (o.kind != ImageOutcome::Resized) continue;
+    img.data = std::move(o.bytes);
     ++report.imagesResized;
-    report.resized.push_back({{"image", int(i)}, {"from", {w, h}}, {"to", {nw, nh}}, {"space", color ? "sRGB" : "linear"}});
+    report.resized.push_back({{"image", int(i)}, {"from", {o.width, o.height}}, {"to", {o.newWidth, o.newHeight}},
+                              {"space", o.color ? "sRGB" : "linear"}});
   }
   return report;
 }

@@ -108,6 +108,7 @@ struct ToonOptions {
   bool allowMissingTextures = false;
   bool dedupMaterials = true;
   bool dedupImages = true;
+  int threads = 0;  // image decoding/resizing; 0: all cores. The output is the same for any count.
 };
 
 // Bad --config file: names the config file and the JSON pointer of the key.

@@ -97,3 +97,6 @@ set_tests_properties(OutlineNormalsAssets PROPERTIES FIXTURES_SETUP outline_norm
 add_test(NAME OutlineNormalsValidator
   COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs ${TOONBAKE_TEST_OUT}/outline_normals/manifest.tsv)
 set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outline_normal_files TIMEOUT 600)
+
+toonbake_test(image_resample_test image_resample_test.cpp)
+target_link_libraries(image_resample_test PRIVATE toonbake_material)
