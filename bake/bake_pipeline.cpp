@@ -45,7 +45,9 @@ BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::p
   BakeResult result;
   Stopwatch load;
   LoadReport loadReport;
-  Scene scene = loadAsset(input, &loadReport);
+  LoadOptions loadOptions;
+  loadOptions.allowMissingImages = options.toonMaterials && options.toon.allowMissingTextures;
+  Scene scene = loadAsset(input, &loadReport, loadOptions);
   result.timings.push_back({"load", load.elapsedMs()});
   result.warnings = loadReport.warnings;
   result.input = inspectScene(scene);

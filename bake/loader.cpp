@@ -77,8 +77,8 @@ void checkNesting(const JsonContext& c, std::string_view text) {
 class Loader {
  public:
   Loader(const JsonContext& c, const Json& doc, const fs::path& assetDir, const BinaryData& data,
-         const Accessors& accessors, LoadReport& report)
-      : c_(c), doc_(doc), assetDir_(assetDir), data_(data), acc_(accessors), report_(report) {}
+         const Accessors& accessors, LoadReport& report, const LoadOptions& options)
+      : c_(c), doc_(doc), assetDir_(assetDir), data_(data), acc_(accessors), report_(report), options_(options) {}
 
   Scene run();
 
@@ -107,6 +107,7 @@ class Loader {
   const BinaryData& data_;
   const Accessors& acc_;
   LoadReport& report_;
+  const LoadOptions& options_;
   bool quantized_ = false;
 };
 
@@ -256,8 +257,14 @@ void Loader::readImages(Scene& s) {
         img.data = std::move(d.bytes);
       } else {
         img.uri = u;
-        const ByteVector file = readWholeFile(resolveAssetUri(assetDir_, u, c_.file, childPointer(p, "uri")), c_.file, childPointer(p, "uri"));
-        img.data.assign(file.begin(), file.end());
+        const fs::path path = resolveAssetUri(assetDir_, u, c_.file, childPointer(p, "uri"));
+        std::error_code ec;
+        if (options_.allowMissingImages && !fs::exists(path, ec)) {
+          report_.warnings.push_back(childPointer(p, "uri") + ": image file " + u + " is missing");
+        } else {
+          const ByteVector file = readWholeFile(path, c_.file, childPointer(p, "uri"));
+          img.data.assign(file.begin(), file.end());
+        }
       }
     }
     const std::string sniffed = sniffImageType(img.data);
@@ -792,7 +799,7 @@ Scene Loader::run() {
 }  // namespace
 
 Scene parseAsset(std::span<const uint8_t> bytes, const std::string& displayName, const fs::path& assetDir,
-                 LoadReport* report) {
+                 LoadReport* report, const LoadOptions& options) {
   LoadReport local;
   LoadReport& r = report ? *report : local;
   JsonContext c{displayName};
@@ -822,16 +829,16 @@ Scene parseAsset(std::span<const uint8_t> bytes, const std::string& displayName,
   BinaryData data = loadBinaryData(c, doc, assetDir, isGlb ? &glb : nullptr);
   r.usedMeshopt = data.usedMeshopt;
   Accessors accessors(c, doc, data);
-  Loader loader(c, doc, assetDir, data, accessors, r);
+  Loader loader(c, doc, assetDir, data, accessors, r, options);
   return loader.run();
 }
 
-Scene loadAsset(const fs::path& path, LoadReport* report) {
+Scene loadAsset(const fs::path& path, LoadReport* report, const LoadOptions& options) {
   const std::string display = path.filename().string();
   const ByteVector bytes = readWholeFile(path, display, "");
   fs::path dir = path.parent_path();
   if (dir.empty()) dir = ".";
-  return parseAsset(bytes, display, dir, report);
+  return parseAsset(bytes, display, dir, report, options);
 }
 
 }  // namespace toonbake

@@ -13,6 +13,13 @@
 
 namespace toonbake {
 
+struct LoadOptions {
+  // An external image file that does not exist becomes an image with no data
+  // and a warning (the material pass then puts a placeholder in), instead of
+  // an error. URIs that leave the asset's directory are refused regardless.
+  bool allowMissingImages = false;
+};
+
 struct LoadReport {
   std::vector<std::string> warnings;  // e.g. extensions dropped because they reference binary layout
   bool usedDraco = false;
@@ -21,12 +28,12 @@ struct LoadReport {
 };
 
 // Reads `path` and the files it references (inside its own directory only).
-Scene loadAsset(const std::filesystem::path& path, LoadReport* report = nullptr);
+Scene loadAsset(const std::filesystem::path& path, LoadReport* report = nullptr, const LoadOptions& options = {});
 
 // The same from bytes already in memory; `displayName` appears in errors and
 // external URIs resolve inside `assetDir`.
 Scene parseAsset(std::span<const uint8_t> bytes, const std::string& displayName,
-                 const std::filesystem::path& assetDir, LoadReport* report = nullptr);
+                 const std::filesystem::path& assetDir, LoadReport* report = nullptr, const LoadOptions& options = {});
 
 // Extensions a document may list in extensionsRequired.
 bool isSupportedRequiredExtension(const std::string& name);

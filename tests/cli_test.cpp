@@ -91,6 +91,24 @@ TEST(Cli, HostileSizesAreRefusedBeforeAllocating) {
   EXPECT_EQ(out, "toonbake: error: chunk.glb: GLB: chunk 1 length 2147483640 runs past the end of the file\n");
 }
 
+// Lantern.gltf's base colour PNG is not in the snapshot: an error naming the
+// image, or with --allow-missing-textures a placeholder and a warning.
+TEST(Cli, MissingTextureFileIsAnErrorOrAPlaceholderWhenAllowed) {
+  const fs::path assets = test::assetsDir();
+  if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
+  const fs::path lantern = assets / "google-draco/testdata/Lantern/glTF/Lantern.gltf";
+  const fs::path dir = test::freshDir("cli_missing_texture");
+  std::string out;
+  EXPECT_EQ(run("bake -q " + quoted(lantern) + " -o " + quoted(dir / "a.glb"), &out), 1);
+  EXPECT_EQ(out.rfind("toonbake: error: Lantern.gltf: /images/0/uri: cannot open ", 0), 0u) << out;
+  EXPECT_FALSE(fs::exists(dir / "a.glb"));
+  EXPECT_EQ(run("bake -q --allow-missing-textures " + quoted(lantern) + " -o " + quoted(dir / "b.glb"), &out), 0) << out;
+  EXPECT_NE(out.find("toonbake: warning: "), std::string::npos) << out;
+  EXPECT_NE(out.find("/images/0/uri: image file Lantern_baseColor.png is missing"), std::string::npos) << out;
+  EXPECT_NE(out.find("replaced by a 1x1 placeholder"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(dir / "b.glb"));
+}
+
 TEST(Cli, BakeIsDeterministicAndAtomic) {
   const fs::path dir = test::freshDir("cli_bake");
   ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.glb")), 0);
