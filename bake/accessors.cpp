@@ -127,6 +127,11 @@ Accessors::Accessors(const JsonContext& c, const Json& doc, const BinaryData& da
       info.elementSize = uint32_t(info.components * cs);
       info.lastElementSize = info.elementSize;
     }
+    // Without a bufferView the accessor is zeros (or sparse over zeros): its
+    // size is not backed by any bytes of the file, so bound it explicitly.
+    if (info.bufferView < 0 && info.count * info.elementSize > (uint64_t(256) << 20))
+      c.fail(childPointer(p, "count"), "an accessor without a bufferView would decode to " +
+                                           std::to_string(info.count * info.elementSize) + " bytes (limit 256 MiB)");
     if (info.bufferView < 0 && findMember(a, "byteOffset"))
       c.fail(childPointer(p, "byteOffset"), "byteOffset without a bufferView");
     if (info.bufferView >= 0) {
@@ -280,15 +285,22 @@ std::vector<uint32_t> Accessors::readIndices(int index) const {
   const AccessorInfo& info = infos_[size_t(index)];
   if (info.type != "SCALAR" || (info.componentType != 5121 && info.componentType != 5123 && info.componentType != 5125))
     c_.fail(pointer(index), "indices must be SCALAR unsigned byte, short or int");
-  if (info.sparse) {
-    std::vector<float> f = readFloats(index);
-    return std::vector<uint32_t>(f.begin(), f.end());
-  }
   std::vector<uint32_t> out;
   out.reserve(size_t(info.count));
   adviseHugePages(out.data(), out.capacity() * sizeof(uint32_t));
   out.resize(size_t(info.count));
   readRaw(index, [&](size_t i, const uint8_t* src) { out[i] = decodeIndex(src, info.componentType); });
+  if (info.sparse) {  // substitute in 32-bit integers: indices above 2^24 must not round through float
+    const Json& s = readArray(c_, doc_, "", "accessors")[size_t(index)]["sparse"];
+    const uint64_t count = s["count"].get<uint64_t>();
+    const int ict = s["indices"]["componentType"].get<int>();
+    const auto& iv = data_.views[s["indices"]["bufferView"].get<size_t>()];
+    const auto& vv = data_.views[s["values"]["bufferView"].get<size_t>()];
+    const uint8_t* ib = iv.bytes.data() + readUnsigned(c_, s["indices"], "", "byteOffset", 0);
+    const uint8_t* vb = vv.bytes.data() + readUnsigned(c_, s["values"], "", "byteOffset", 0);
+    for (uint64_t k = 0; k < count; ++k)
+      out[decodeIndex(ib + k * uint64_t(componentSize(ict)), ict)] = decodeIndex(vb + k * info.elementSize, info.componentType);
+  }
   return out;
 }
 

@@ -1,5 +1,6 @@
 #include "batch.h"
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -127,6 +128,7 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
   BatchProgress state;
   state.total = items.size();
   std::atomic<size_t> next{0};
+  std::vector<fs::path> emptyDirsToRemove;  // made for failed assets; removed once every worker is done
 
   auto process = [&](size_t i) {
     BatchAssetResult& r = result.assets[i];
@@ -143,7 +145,9 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
     // Folders made for an asset that then fails are removed again, so a bad
     // asset leaves nothing behind.
     std::vector<fs::path> madeDirs;
-    for (fs::path d = r.output.parent_path(); !d.empty() && d != options.outDir && !fs::exists(d); d = d.parent_path())
+    std::error_code existsError;
+    for (fs::path d = r.output.parent_path(); !d.empty() && d != options.outDir && !fs::exists(d, existsError);
+         d = d.parent_path())
       madeDirs.push_back(d);
     try {
       fs::create_directories(r.output.parent_path());
@@ -186,11 +190,10 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
       r.status = AssetStatus::Failed;
       r.error = r.item.input.filename().string() + ": " + oneLine(e.what());
     }
-    if (r.status == AssetStatus::Failed)
-      for (const fs::path& d : madeDirs) {
-        std::error_code rm;
-        fs::remove(d, rm);  // only succeeds while empty (another asset may share it)
-      }
+    if (r.status == AssetStatus::Failed) {
+      std::lock_guard lock(progressMutex);
+      emptyDirsToRemove.insert(emptyDirsToRemove.end(), madeDirs.begin(), madeDirs.end());
+    }
     r.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::lock_guard lock(progressMutex);
     ++state.done;
@@ -213,6 +216,14 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
   for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
   worker();
   for (std::thread& t : threads) t.join();
+  // Deepest first; removing only succeeds while a folder is empty, so one
+  // that a good asset shares stays.
+  std::sort(emptyDirsToRemove.begin(), emptyDirsToRemove.end(),
+            [](const fs::path& a, const fs::path& b) { return a.string().size() > b.string().size(); });
+  for (const fs::path& d : emptyDirsToRemove) {
+    std::error_code rm;
+    fs::remove(d, rm);
+  }
 
   for (size_t i = 0; i < result.assets.size(); ++i) {
     BatchAssetResult& r = result.assets[i];

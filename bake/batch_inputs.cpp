@@ -32,7 +32,6 @@ fs::path canonicalOrSelf(const fs::path& p) {
 
 void addDirectory(const fs::path& dir, const std::vector<fs::path>& exclude, std::vector<BatchItem>& out) {
   std::vector<BatchItem> found;
-  const fs::path root = canonicalOrSelf(dir);
   std::error_code ec;
   fs::recursive_directory_iterator it(dir, fs::directory_options::skip_permission_denied, ec), end;
   if (ec) throw BatchUsageError(dir.string() + ": cannot read directory: " + ec.message());
@@ -45,7 +44,11 @@ void addDirectory(const fs::path& dir, const std::vector<fs::path>& exclude, std
       continue;
     }
     if (!it->is_regular_file() || !isAssetFile(p)) continue;
-    found.push_back({p, fs::relative(canonicalOrSelf(p), root).generic_string(), Json()});
+    // Relative to the folder as listed, not through symlinks: a link to a
+    // file elsewhere must still land inside the output directory.
+    const std::string rel = p.lexically_relative(dir).generic_string();
+    if (rel.empty() || rel.rfind("..", 0) == 0) throw BatchUsageError(p.string() + ": not inside " + dir.string());
+    found.push_back({p, rel, Json()});
   }
   std::sort(found.begin(), found.end(), [](const BatchItem& a, const BatchItem& b) { return a.relative < b.relative; });
   out.insert(out.end(), found.begin(), found.end());

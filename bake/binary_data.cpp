@@ -11,7 +11,7 @@ namespace {
 // EXT_meshopt_compression: the view's bytes are produced by decoding a range
 // of another buffer with meshoptimizer's decoders.
 ByteVector decodeMeshoptView(const JsonContext& c, const Json& ext, const std::string& p,
-                                       const BinaryData& data) {
+                                       const BinaryData& data, uint64_t viewLength) {
   const int buffer = readIndex(c, ext, p, "buffer", data.buffers.size(), "buffer", true);
   if (!data.bufferHasData[size_t(buffer)]) c.fail(childPointer(p, "buffer"), "compressed data refers to a buffer without data");
   const uint64_t offset = readUnsigned(c, ext, p, "byteOffset", 0);
@@ -26,7 +26,11 @@ ByteVector decodeMeshoptView(const JsonContext& c, const Json& ext, const std::s
                   std::to_string(buffer) + " (" + std::to_string(src.size()) + " bytes)");
   if (stride == 0 || stride > 256) c.fail(childPointer(p, "byteStride"), "must be in 1..256");
   // The decoded size is count * stride; refuse sizes no real asset has before allocating.
-  if (count > (uint64_t(1) << 32) || count * stride > (uint64_t(1) << 34))
+  // The decoded size must be the view's byteLength, checked before allocating.
+  if (count > (uint64_t(1) << 32) || count * stride != viewLength)
+    c.fail(p, "count x byteStride = " + std::to_string(count) + " x " + std::to_string(stride) +
+                  " differs from the bufferView's byteLength " + std::to_string(viewLength));
+  if (count * stride > (uint64_t(1) << 34))
     c.fail(childPointer(p, "count"), "decoded size " + std::to_string(count) + " x " + std::to_string(stride) + " is too large");
   ByteVector out(size_t(count * stride));
   const unsigned char* in = src.data() + offset;
@@ -141,7 +145,7 @@ BinaryData loadBinaryData(const JsonContext& c, const Json& doc, const std::file
     if (meshopt) {
       const std::string mp = childPointer(childPointer(p, "extensions"), "EXT_meshopt_compression");
       requireObject(c, *meshopt, mp);
-      data.owned.push_back(decodeMeshoptView(c, *meshopt, mp, data));
+      data.owned.push_back(decodeMeshoptView(c, *meshopt, mp, data, length));
       const uint64_t decodedStride = readUnsigned(c, *meshopt, mp, "byteStride", 0);
       if (data.owned.back().size() != length)
         c.fail(p, "byteLength " + std::to_string(length) + " differs from the decoded size " + std::to_string(data.owned.back().size()));

@@ -145,14 +145,15 @@ fs::path resolveAssetUri(const fs::path& assetDir, const std::string& uri, const
   // Symlinks could still point out of the directory: compare canonical forms.
   std::error_code ec;
   const fs::path root = fs::weakly_canonical(assetDir.empty() ? fs::path(".") : assetDir, ec);
+  if (ec || root.empty()) throw AssetError(file, pointer, "cannot resolve the asset's directory");
   const fs::path real = fs::weakly_canonical(candidate, ec);
-  if (ec) throw AssetError(file, pointer, "cannot resolve URI " + uri.substr(0, 128));
+  if (ec || real.empty()) throw AssetError(file, pointer, "cannot resolve URI " + uri.substr(0, 128));
   auto r = root.begin();
   auto p = real.begin();
   for (; r != root.end(); ++r, ++p)
     if (p == real.end() || *p != *r)
       throw AssetError(file, pointer, "URI resolves outside the asset's directory: " + uri.substr(0, 128));
-  return candidate;
+  return real;  // the checked path, so opening it does not resolve links again
 }
 
 }  // namespace toonbake

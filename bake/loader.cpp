@@ -100,6 +100,13 @@ class Loader {
   void readScenes(Scene& s);
   void readAnimations(Scene& s);
   size_t count(const char* key) const { return readArray(c_, doc_, "", key).size(); }
+  // A morph weight: a number a float can hold.
+  float readWeight(const Json& array, const std::string& pointer, size_t k) const {
+    const Json& v = array[k];
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || std::fabs(v.get<double>()) > 3.4e38)
+      c_.fail(childPointer(pointer, k), "must be a finite number");
+    return v.get<float>();
+  }
 
   const JsonContext& c_;
   const Json& doc_;
@@ -388,8 +395,11 @@ Primitive Loader::readPrimitive(const Json& pj, const std::string& p) {
   if (!attrs->is_object() || attrs->empty()) c_.fail(ap, "must be a non-empty object");
   uint64_t vertexCount = 0;
   bool first = true;
+  std::vector<std::pair<std::string, int>> checked;  // semantic, accessor: used below, never re-read
   for (auto it = attrs->begin(); it != attrs->end(); ++it) {
+    if (it.key().find('\0') != std::string::npos) c_.fail(ap, "attribute name contains a NUL character");
     const int a = readIndex(c_, *attrs, ap, it.key().c_str(), acc_.size(), "accessor", true);
+    checked.emplace_back(it.key(), a);
     checkAttributeFormat(it.key(), a, childPointer(ap, it.key()));
     const uint64_t n = acc_.info(a).count;
     if (!first && n != vertexCount)
@@ -414,13 +424,13 @@ Primitive Loader::readPrimitive(const Json& pj, const std::string& p) {
     decodeDracoPrimitive(c_, p, pj, *draco, data_, acc_, prim);
     report_.usedDraco = true;
   }
-  for (auto it = attrs->begin(); it != attrs->end(); ++it) {
-    if (prim.find(it.key())) continue;  // decoded by Draco
-    prim.attributes.push_back(acc_.readAttribute(it.value().get<int>(), it.key()));
+  for (const auto& [semantic, accessor] : checked) {
+    if (prim.find(semantic)) continue;  // decoded by Draco
+    prim.attributes.push_back(acc_.readAttribute(accessor, semantic));
   }
   // Keep the source's attribute order whatever Draco decoded first.
   std::vector<Attribute> ordered;
-  for (auto it = attrs->begin(); it != attrs->end(); ++it) ordered.push_back(std::move(*prim.find(it.key())));
+  for (const auto& entry : checked) ordered.push_back(std::move(*prim.find(entry.first)));
   prim.attributes = std::move(ordered);
 
   if (indices >= 0 && !draco) {
@@ -446,6 +456,7 @@ Primitive Loader::readPrimitive(const Json& pj, const std::string& p) {
     if (!targets[t].is_object() || targets[t].empty()) c_.fail(tp, "must be a non-empty object");
     MorphTarget target;
     for (auto it = targets[t].begin(); it != targets[t].end(); ++it) {
+      if (it.key().find('\0') != std::string::npos) c_.fail(tp, "attribute name contains a NUL character");
       const int a = readIndex(c_, targets[t], tp, it.key().c_str(), acc_.size(), "accessor", true);
       const AccessorInfo& info = acc_.info(a);
       if (info.count != vertexCount)
@@ -482,10 +493,7 @@ void Loader::readMeshes(Scene& s) {
         c_.fail(childPointer(childPointer(p, "primitives"), k), "all primitives of a mesh must have the same number of morph targets");
     }
     const Json& w = readArray(c_, j, p, "weights");
-    for (size_t k = 0; k < w.size(); ++k) {
-      if (!w[k].is_number()) c_.fail(childPointer(childPointer(p, "weights"), k), "must be a number");
-      mesh.weights.push_back(w[k].get<float>());
-    }
+    for (size_t k = 0; k < w.size(); ++k) mesh.weights.push_back(readWeight(w, childPointer(p, "weights"), k));
     if (!w.empty() && w.size() != mesh.primitives.front().targets.size())
       c_.fail(childPointer(p, "weights"), "has " + std::to_string(w.size()) + " weights for " +
                                               std::to_string(mesh.primitives.front().targets.size()) + " morph targets");
@@ -584,9 +592,12 @@ void Loader::readLights(Scene& s) {
     l.type = readString(c_, j, lpp, "type", "", true);
     // Unknown light types are kept (a later glTF revision may add some); passes ignore them.
     const auto col = readNumbers<3>(c_, j, lpp, "color", {1, 1, 1});
-    for (int k = 0; k < 3; ++k) l.color[size_t(k)] = float(col[size_t(k)]);
-    l.intensity = float(readNumber(c_, j, lpp, "intensity", 1, 0, 1e30));
-    l.range = float(readNumber(c_, j, lpp, "range", 0, 0, 1e30));
+    for (int k = 0; k < 3; ++k) {
+      if (col[size_t(k)] < 0 || col[size_t(k)] > 1) c_.fail(childPointer(childPointer(lpp, "color"), size_t(k)), "must be in [0, 1]");
+      l.color[size_t(k)] = float(col[size_t(k)]);
+    }
+    l.intensity = float(readNumber(c_, j, lpp, "intensity", 1, 0, 3.4e38));
+    l.range = float(readNumber(c_, j, lpp, "range", 0, 0, 3.4e38));
     if (const Json* spot = findMember(j, "spot")) {
       const std::string sp = childPointer(lpp, "spot");
       requireObject(c_, *spot, sp);
@@ -625,10 +636,7 @@ void Loader::readNodes(Scene& s) {
     n.rotation = readNumbers<4>(c_, j, p, "rotation", {0, 0, 0, 1});
     n.scale = readNumbers<3>(c_, j, p, "scale", {1, 1, 1});
     const Json& w = readArray(c_, j, p, "weights");
-    for (size_t k = 0; k < w.size(); ++k) {
-      if (!w[k].is_number()) c_.fail(childPointer(childPointer(p, "weights"), k), "must be a number");
-      n.weights.push_back(w[k].get<float>());
-    }
+    for (size_t k = 0; k < w.size(); ++k) n.weights.push_back(readWeight(w, childPointer(p, "weights"), k));
     if (!n.weights.empty() && (n.mesh < 0 || n.weights.size() != s.meshes[size_t(n.mesh)].primitives.front().targets.size()))
       c_.fail(childPointer(p, "weights"), "count does not match the mesh's morph targets");
     const Json& children = readArray(c_, j, p, "children");

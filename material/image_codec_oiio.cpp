@@ -41,6 +41,11 @@ bool decodeImage(const uint8_t* data, size_t size, const char* format, DecodedIm
   out->channels = sp.nchannels;
   out->alphaChannel = sp.alpha_channel;
   out->uint16Samples = sp.format == TypeDesc::UINT16;
+  // The header's size is untrusted: a tiny file may claim 100000 x 100000.
+  if (uint64_t(sp.width) * uint64_t(sp.height) * uint64_t(sp.nchannels) > (uint64_t(1) << 28)) {
+    *error = "image is " + std::to_string(sp.width) + " x " + std::to_string(sp.height) + ", larger than toonbake decodes";
+    return false;
+  }
   out->pixels.resize(size_t(sp.width) * size_t(sp.height) * size_t(sp.nchannels));
   if (!in->read_image(0, 0, 0, sp.nchannels, TypeDesc::FLOAT, out->pixels.data())) {
     *error = in->geterror();

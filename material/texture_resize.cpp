@@ -23,6 +23,7 @@
 // looked.
 #include <algorithm>
 #include <atomic>
+#include <exception>
 #include <thread>
 #include <cmath>
 #include <map>
@@ -255,7 +256,12 @@ ImageOutcome processImage(const Image& img, const ImageUse& u, const ToonOptions
 
 TextureReport processTextures(Scene& scene, const ToonOptions& options) {
   TextureReport report;
-  if (options.dedupImages) report.imagesDeduplicated = dedupImages(scene);
+  // Image indices also live in root extensions this pass does not remap
+  // (VRM thumbnails, image-based lights): then images keep their places.
+  const bool rootIndexesImages = scene.extensions.is_object() &&
+                                 (scene.extensions.contains("VRMC_vrm") || scene.extensions.contains("VRM") ||
+                                  scene.extensions.contains("EXT_lights_image_based"));
+  if (options.dedupImages && !rootIndexesImages) report.imagesDeduplicated = dedupImages(scene);
   const std::vector<ImageUse> uses = collectUses(scene);
 
   // Which images need the codec: referenced, with data, in a format it reads.
@@ -267,6 +273,7 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
   // result does not depend on the thread count.
   std::vector<ImageOutcome> outcomes(scene.images.size());
   std::vector<std::string> encodeErrors(scene.images.size());
+  std::vector<std::exception_ptr> crashes(scene.images.size());  // anything else, rethrown after the join
   if (!work.empty()) {
     const ImageCodec& codec = imageCodec();
     const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
@@ -279,6 +286,8 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
           outcomes[i] = processImage(scene.images[i], uses[i], options, codec, codecFormat(scene.images[i].mimeType));
         } catch (const MaterialError& e) {
           encodeErrors[i] = e.message();
+        } catch (...) {
+          crashes[i] = std::current_exception();
         }
       }
     };
@@ -286,6 +295,8 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
     for (size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
     worker();
     for (std::thread& t : pool) t.join();
+    for (const std::exception_ptr& e : crashes)
+      if (e) std::rethrow_exception(e);
   }
 
   for (size_t i = 0; i < scene.images.size(); ++i) {

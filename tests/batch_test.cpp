@@ -160,6 +160,21 @@ TEST_F(Batch, ShardsPartitionTheRunAndJobCountsGiveIdenticalBytes) {
   EXPECT_EQ(merged, all);
 }
 
+// A symlinked asset is written under its listed name inside -o, never
+// through the link's target path.
+TEST_F(Batch, SymlinkedAssetsStayInsideTheOutputDirectory) {
+  const fs::path elsewhere = root_ / "elsewhere";
+  fs::create_directories(elsewhere);
+  fs::copy_file(in_ / "good/BoxTextured.glb", elsewhere / "real.glb");
+  fs::create_directories(in_ / "links");
+  fs::create_symlink(elsewhere / "real.glb", in_ / "links/linked.glb");
+  std::string out;
+  ASSERT_EQ(batch(quoted(in_ / "links") + " -o " + quoted(root_ / "o") + " -q", &out), 0) << out;
+  EXPECT_TRUE(fs::exists(root_ / "o/linked.glb"));
+  const auto tree = treeOf(elsewhere);
+  EXPECT_EQ(tree.size(), 1u);  // nothing written next to the link's target
+}
+
 TEST_F(Batch, ManifestOverridesAndUsageErrors) {
   test::writeText(in_ / "manifest.json", R"({"assets":["good/BoxTextured.glb",{"input":"good/2CylinderEngine.glb","options":{"draco":true}}]})");
   std::string out;

@@ -103,6 +103,19 @@ TEST(LoaderHostile, HugeAccessorCountIsRefusedBeforeAllocating) {
   EXPECT_EQ(loadError(dir, doc), "asset.gltf: /accessors/0: reads 3221225436 bytes past the end of bufferView 0");
 }
 
+// Keys that differ only after a NUL must not let an unchecked index through,
+// and an accessor with no bytes behind it cannot claim gigabytes of zeros.
+TEST(LoaderHostile, NulInAttributeNamesAndHugeZeroAccessors) {
+  const fs::path dir = test::freshDir("loader_hostile_nul");
+  test::writeBytes(dir / "b.bin", trianglePositions());
+  std::string doc = triangleDoc("b.bin");
+  const std::string plain = R"("attributes":{"POSITION":0})";
+  doc.replace(doc.find(plain), plain.size(), R"("attributes":{"_X":0,"_X\u0000":99999999})");
+  EXPECT_EQ(loadError(dir, doc), "asset.gltf: /meshes/0/primitives/0/attributes: attribute name contains a NUL character");
+  EXPECT_EQ(loadError(dir, R"({"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":268435455,"type":"MAT4"}]})"),
+            "asset.gltf: /accessors/0/count: an accessor without a bufferView would decode to 17179869120 bytes (limit 256 MiB)");
+}
+
 TEST(LoaderHostile, GlbChunkLengthPastTheEndOfFile) {
   const fs::path dir = test::freshDir("loader_hostile_glb");
   std::vector<uint8_t> glb = test::makeGlb(R"({"asset":{"version":"2.0"}})", {1, 2, 3, 4});
