@@ -82,12 +82,13 @@ BakeCache::Lookup BakeCache::restore(const CacheKey& key, const fs::path& output
   const fs::path entry = entryDir(key);
   std::error_code ec;
   if (!fs::exists(entry / "meta.json", ec)) return Lookup::Miss;
+  std::vector<std::pair<std::string, ByteVector>> contents;
+  Json meta;
   try {
     std::ifstream f(entry / "meta.json");
-    const Json meta = Json::parse(f);
+    meta = Json::parse(f);
     const Json& files = meta.at("files");
     if (!files.is_array() || files.empty()) throw std::runtime_error("file list");
-    std::vector<std::pair<std::string, ByteVector>> contents;
     for (const Json& file : files) {
       const std::string name = file.at("name").get<std::string>();
       if (name.empty() || name.find('/') != std::string::npos || name[0] == '.') throw std::runtime_error("file name");
@@ -96,17 +97,22 @@ BakeCache::Lookup BakeCache::restore(const CacheKey& key, const fs::path& output
         throw std::runtime_error("checksum");
       contents.emplace_back(name, std::move(bytes));
     }
+  } catch (const std::exception&) {
+    // Unreadable, truncated or altered: remove it so the bake stores a new one.
+    fs::remove_all(entry, ec);
+    return Lookup::Corrupt;
+  }
+  try {
     // Same order as a bake writes them: a .gltf's .bin (stored last) before the .gltf.
     for (size_t i = contents.size(); i-- > 0;)
       writeFileAtomically(outputDir / contents[i].first, contents[i].second.data(), contents[i].second.size());
-    report = meta.value("report", Json::object());
-    return Lookup::Hit;
   } catch (const AssetError&) {
-    // Could not write the output: let the caller bake (and report) normally.
-  } catch (const std::exception&) {
+    // The entry is fine but the output could not be written: keep the entry
+    // and let the caller bake, which reports the write error.
+    return Lookup::Miss;
   }
-  fs::remove_all(entry, ec);
-  return Lookup::Corrupt;
+  report = meta.value("report", Json::object());
+  return Lookup::Hit;
 }
 
 bool BakeCache::store(const CacheKey& key, const std::vector<fs::path>& outputs, const Json& report) const {

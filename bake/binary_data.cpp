@@ -149,7 +149,9 @@ BinaryData loadBinaryData(const JsonContext& c, const Json& doc, const std::file
       const uint64_t decodedStride = readUnsigned(c, *meshopt, mp, "byteStride", 0);
       if (data.owned.back().size() != length)
         c.fail(p, "byteLength " + std::to_string(length) + " differs from the decoded size " + std::to_string(data.owned.back().size()));
-      if (!findMember(v, "byteStride") && view.target != 34963 && decodedStride % 4 == 0 && decodedStride >= 4)
+      // Only vertex data carries a stride; index sequences are tightly packed.
+      if (!findMember(v, "byteStride") && readString(c, *meshopt, mp, "mode", "") == "ATTRIBUTES" &&
+          decodedStride % 4 == 0 && decodedStride >= 4)
         view.byteStride = uint32_t(decodedStride);
       view.bytes = data.owned.back();
       data.usedMeshopt = true;

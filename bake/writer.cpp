@@ -324,8 +324,9 @@ std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, con
   std::vector<DracoInputAttribute> inputs;
   for (const Attribute& a : p.attributes) {
     const std::string attributePointer = pointer + "/attributes/" + a.semantic;
-    if (!accessorType(a.components) || a.components > 4)
-      throw AssetError("", attributePointer, fmt::format("vertex attribute with {} components", a.components));
+    // Draco attributes hold 1..4 components: a primitive with a matrix-shaped
+    // custom attribute stays uncompressed (the plain writer handles it).
+    if (!accessorType(a.components) || a.components > 4) return std::nullopt;
     DracoInputAttribute input;
     input.attribute = &a;
     if (startsWith(a.semantic, "JOINTS_")) input.componentType = jointsComponentType(a, attributePointer);

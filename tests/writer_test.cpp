@@ -799,3 +799,29 @@ TEST(WriterDraco, CompressesTrianglesAndDecodesBack) {
 
 }  // namespace
 }  // namespace toonbake
+
+namespace toonbake {
+namespace {
+
+// Draco holds 1..4 components per attribute: a primitive with a MAT4-shaped
+// custom attribute stays uncompressed while the others are compressed.
+TEST(WriterDraco, MatrixShapedCustomAttributeKeepsThatPrimitiveUncompressed) {
+  Scene s;
+  Mesh mesh;
+  mesh.primitives.push_back(makeGridPrimitive());
+  Primitive withMatrix = makeGridPrimitive();
+  withMatrix.attributes.push_back(makeAttribute("_FRAME", 16, std::vector<float>(withMatrix.vertexCount() * 16, 0.5f)));
+  mesh.primitives.push_back(withMatrix);
+  s.meshes.push_back(mesh);
+  WriteOptions options;
+  options.draco = true;
+  Glb glb;
+  parseGlb(encodeAsset(s, OutputFormat::Glb, "", options).document, glb);
+  const Json& prims = glb.json["meshes"][0]["primitives"];
+  EXPECT_TRUE(prims[0]["extensions"].contains("KHR_draco_mesh_compression"));
+  EXPECT_FALSE(prims[1].contains("extensions"));
+  EXPECT_EQ(glb.json["accessors"][prims[1]["attributes"]["_FRAME"].get<size_t>()]["type"], "MAT4");
+}
+
+}  // namespace
+}  // namespace toonbake
