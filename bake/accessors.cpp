@@ -138,15 +138,13 @@ Accessors::Accessors(const JsonContext& c, const Json& doc, const BinaryData& da
       const BufferViewData& view = data.views[size_t(info.bufferView)];
       if (info.byteOffset % uint64_t(cs) != 0)
         c.fail(childPointer(p, "byteOffset"), "is not a multiple of the component size " + std::to_string(cs));
-      const uint64_t viewOffset = readUnsigned(c, readArray(c, doc, "", "bufferViews")[size_t(info.bufferView)], "", "byteOffset", 0);
-      if ((viewOffset + info.byteOffset) % uint64_t(cs) != 0)
+      if ((view.byteOffset + info.byteOffset) % uint64_t(cs) != 0)
         c.fail(p, "data start (bufferView offset + byteOffset) is not aligned to the component size " + std::to_string(cs));
       const uint64_t stride = view.byteStride ? view.byteStride : info.elementSize;
       if (view.byteStride && view.byteStride < info.elementSize)
         c.fail(p, "bufferView " + std::to_string(info.bufferView) + " byteStride " + std::to_string(view.byteStride) +
                       " is smaller than the element size " + std::to_string(info.elementSize));
-      const uint64_t viewLength =
-          readUnsigned(c, readArray(c, doc, "", "bufferViews")[size_t(info.bufferView)], "", "byteLength", 0);
+      const uint64_t viewLength = view.byteLength;
       const uint64_t needed = info.byteOffset + stride * (info.count - 1) + info.lastElementSize;
       if (needed > viewLength)
         c.fail(p, "reads " + std::to_string(needed - viewLength) + " bytes past the end of bufferView " +
@@ -219,6 +217,20 @@ void Accessors::readRaw(int index, const std::function<void(size_t, const uint8_
   // With no bufferView the values are zeros: callers start from zero-filled output.
 }
 
+void Accessors::forEachSparseValue(int index, const std::function<void(uint32_t, const uint8_t*)>& visit) const {
+  const AccessorInfo& info = infos_[size_t(index)];
+  if (!info.sparse) return;
+  // Ranges, strictly increasing indices and index < count were checked when the document was opened.
+  const Json& s = readArray(c_, doc_, "", "accessors")[size_t(index)]["sparse"];
+  const uint64_t count = s["count"].get<uint64_t>();
+  const int ict = s["indices"]["componentType"].get<int>();
+  const uint8_t* ib = data_.views[s["indices"]["bufferView"].get<size_t>()].bytes.data() +
+                      readUnsigned(c_, s["indices"], "", "byteOffset", 0);
+  const uint8_t* vb = data_.views[s["values"]["bufferView"].get<size_t>()].bytes.data() +
+                      readUnsigned(c_, s["values"], "", "byteOffset", 0);
+  for (uint64_t k = 0; k < count; ++k) visit(decodeIndex(ib + k * uint64_t(componentSize(ict)), ict), vb + k * info.elementSize);
+}
+
 std::vector<float> Accessors::readFloats(int index) const {
   const AccessorInfo& info = infos_[size_t(index)];
   if (!info.invalid.empty()) c_.fail(pointer(index), info.invalid);
@@ -261,19 +273,7 @@ std::vector<float> Accessors::readFloats(int index) const {
     }
   };
   readRaw(index, [&](size_t i, const uint8_t* src) { decodeElement(out.data() + i * n, src); });
-  if (info.sparse) {
-    const Json& s = readArray(c_, doc_, "", "accessors")[size_t(index)]["sparse"];
-    const uint64_t count = s["count"].get<uint64_t>();
-    const int ict = s["indices"]["componentType"].get<int>();
-    const auto& iv = data_.views[s["indices"]["bufferView"].get<size_t>()];
-    const auto& vv = data_.views[s["values"]["bufferView"].get<size_t>()];
-    const uint8_t* ib = iv.bytes.data() + readUnsigned(c_, s["indices"], "", "byteOffset", 0);
-    const uint8_t* vb = vv.bytes.data() + readUnsigned(c_, s["values"], "", "byteOffset", 0);
-    for (uint64_t k = 0; k < count; ++k) {
-      const uint32_t target = decodeIndex(ib + k * uint64_t(componentSize(ict)), ict);
-      decodeElement(out.data() + size_t(target) * n, vb + k * info.elementSize);
-    }
-  }
+  forEachSparseValue(index, [&](uint32_t target, const uint8_t* value) { decodeElement(out.data() + size_t(target) * n, value); });
   if (info.componentType == 5126)
     for (size_t i = 0; i < out.size(); ++i)
       if (!std::isfinite(out[i]))
@@ -290,17 +290,8 @@ std::vector<uint32_t> Accessors::readIndices(int index) const {
   adviseHugePages(out.data(), out.capacity() * sizeof(uint32_t));
   out.resize(size_t(info.count));
   readRaw(index, [&](size_t i, const uint8_t* src) { out[i] = decodeIndex(src, info.componentType); });
-  if (info.sparse) {  // substitute in 32-bit integers: indices above 2^24 must not round through float
-    const Json& s = readArray(c_, doc_, "", "accessors")[size_t(index)]["sparse"];
-    const uint64_t count = s["count"].get<uint64_t>();
-    const int ict = s["indices"]["componentType"].get<int>();
-    const auto& iv = data_.views[s["indices"]["bufferView"].get<size_t>()];
-    const auto& vv = data_.views[s["values"]["bufferView"].get<size_t>()];
-    const uint8_t* ib = iv.bytes.data() + readUnsigned(c_, s["indices"], "", "byteOffset", 0);
-    const uint8_t* vb = vv.bytes.data() + readUnsigned(c_, s["values"], "", "byteOffset", 0);
-    for (uint64_t k = 0; k < count; ++k)
-      out[decodeIndex(ib + k * uint64_t(componentSize(ict)), ict)] = decodeIndex(vb + k * info.elementSize, info.componentType);
-  }
+  // Substituted in 32-bit integers: indices above 2^24 must not round through float.
+  forEachSparseValue(index, [&](uint32_t target, const uint8_t* value) { out[target] = decodeIndex(value, info.componentType); });
   return out;
 }
 

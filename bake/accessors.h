@@ -41,6 +41,8 @@ class Accessors {
 
  private:
   void readRaw(int index, const std::function<void(size_t, const uint8_t*)>& element) const;
+  // Calls visit(element index, value bytes) for each sparse substitution.
+  void forEachSparseValue(int index, const std::function<void(uint32_t, const uint8_t*)>& visit) const;
 
   const JsonContext& c_;
   const Json& doc_;

@@ -3,8 +3,6 @@
 #include <chrono>
 
 #include "error.h"
-#include "file_access.h"
-#include "glb_container.h"
 #include "loader.h"
 #include "outline_normal_storage.h"
 #include "toonbake_version.h"
@@ -22,24 +20,6 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 }  // namespace
-
-void readDeclaredExtensions(const std::filesystem::path& file, std::vector<std::string>& used,
-                            std::vector<std::string>& required) {
-  const std::string name = file.filename().string();
-  const ByteVector bytes = readWholeFile(file, name, "");
-  std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  if (looksLikeGlb(bytes)) text = parseGlb(bytes, name).json;
-  const Json doc = Json::parse(text.begin(), text.end(), nullptr, false);
-  used.clear();
-  required.clear();
-  if (!doc.is_object()) return;
-  for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
-    auto it = doc.find(key);
-    if (it == doc.end() || !it->is_array()) continue;
-    for (const Json& e : *it)
-      if (e.is_string()) (std::string(key) == "extensionsUsed" ? used : required).push_back(e.get<std::string>());
-  }
-}
 
 BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::path& output, const BakeOptions& options) {
   BakeResult result;
@@ -81,10 +61,12 @@ BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::p
   });
 
   Stopwatch write;
-  writeAsset(scene, output, options.write);
+  const WrittenAsset written = writeAsset(scene, output, options.write);
   result.timings.push_back({"write", write.elapsedMs()});
   result.output = inspectScene(scene);
-  readDeclaredExtensions(output, result.output.extensionsUsed, result.output.extensionsRequired);
+  result.output.extensionsUsed = written.extensionsUsed;
+  result.output.extensionsRequired = written.extensionsRequired;
+  result.files = written.files;
   return result;
 }
 

@@ -39,6 +39,7 @@ struct BakeResult {
   InspectFigures output;
   std::vector<StepTiming> timings;  // load, each pass, write
   std::vector<PassReport> passes;
+  std::vector<std::filesystem::path> files;  // written, as writeAsset reports them
   std::vector<std::string> warnings;
 };
 
@@ -46,9 +47,5 @@ BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::p
 
 Json bakeReportToJson(const BakeResult& result, const std::filesystem::path& input, const std::filesystem::path& output);
 
-// extensionsUsed / extensionsRequired as a written file declares them (reads
-// only the JSON of a .gltf or the JSON chunk of a .glb).
-void readDeclaredExtensions(const std::filesystem::path& file, std::vector<std::string>& used,
-                            std::vector<std::string>& required);
 
 }  // namespace toonbake

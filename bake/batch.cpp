@@ -66,16 +66,6 @@ class MemoryBudget {
 // Performance: peak RSS about 3x the input).
 constexpr uint64_t kMemoryPerInputByte = 4;
 
-std::vector<fs::path> writtenFiles(const fs::path& output) {
-  std::vector<fs::path> files = {output};
-  if (outputFormatForPath(output) == OutputFormat::Gltf) {
-    const fs::path bin = output.parent_path() / (output.stem().string() + ".bin");
-    std::error_code ec;
-    if (fs::exists(bin, ec)) files.push_back(bin);
-  }
-  return files;
-}
-
 std::string oneLine(std::string s) {
   for (char& ch : s)
     if (ch == '\n' || ch == '\r') ch = ' ';
@@ -168,9 +158,10 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
         std::error_code sizeError;
         const uint64_t inputBytes = key ? key->inputBytes : uint64_t(fs::file_size(r.item.input, sizeError));
         const uint64_t reserve = kMemoryPerInputByte * inputBytes;
+        BakeResult baked;
         budget.acquire(reserve);
         try {
-          const BakeResult baked = bakeFile(r.item.input, r.output, perItem[i]);
+          baked = bakeFile(r.item.input, r.output, perItem[i]);
           budget.release(reserve);
           r.report = bakeReportToJson(baked, r.item.relative, r.item.relative);
         } catch (...) {
@@ -178,7 +169,7 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
           throw;
         }
         r.status = AssetStatus::Baked;
-        if (key) cache->store(*key, writtenFiles(r.output), r.report);
+        if (key) cache->store(*key, baked.files, r.report);
       }
     } catch (const AssetError& e) {
       r.status = AssetStatus::Failed;

@@ -127,6 +127,8 @@ BinaryData loadBinaryData(const JsonContext& c, const Json& doc, const std::file
     const uint64_t length = readUnsigned(c, v, p, "byteLength", 0, true);
     if (length == 0) c.fail(childPointer(p, "byteLength"), "must be at least 1");
     BufferViewData view;
+    view.byteOffset = offset;
+    view.byteLength = length;
     view.byteStride = uint32_t(readUnsigned(c, v, p, "byteStride", 0));
     if (findMember(v, "byteStride") && (view.byteStride < 4 || view.byteStride > 252 || view.byteStride % 4 != 0))
       c.fail(childPointer(p, "byteStride"), "must be a multiple of 4 in 4..252");

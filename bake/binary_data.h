@@ -18,6 +18,8 @@ namespace toonbake {
 
 struct BufferViewData {
   std::span<const uint8_t> bytes;
+  uint64_t byteOffset = 0;  // as declared, for the accessors' alignment check
+  uint64_t byteLength = 0;  // as declared (bytes may be empty for a buffer without data)
   uint32_t byteStride = 0;  // 0: tightly packed
   int target = 0;           // 0 when absent
   bool hasData = true;      // false for a view into a meshopt fallback buffer without data

@@ -775,6 +775,7 @@ namespace {
 struct EncodedParts {
   std::vector<uint8_t> head;
   std::vector<uint8_t> bin;
+  std::vector<std::string> extensionsUsed, extensionsRequired;
 };
 
 EncodedParts encodeParts(const Scene& scene, OutputFormat format, const std::string& binFileName,
@@ -783,6 +784,8 @@ EncodedParts encodeParts(const Scene& scene, OutputFormat format, const std::str
   Json root = builder.build();
   EncodedParts out;
   out.bin = std::move(builder.bin());
+  for (auto [key, list] : {std::pair{"extensionsUsed", &out.extensionsUsed}, {"extensionsRequired", &out.extensionsRequired}})
+    if (root.contains(key)) *list = root[key].get<std::vector<std::string>>();
   std::vector<uint8_t>& bin = out.bin;
 
   if (!bin.empty()) {
@@ -839,7 +842,7 @@ EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::str
   return out;
 }
 
-void writeAsset(const Scene& scene, const fs::path& outPath, const WriteOptions& options) {
+WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const WriteOptions& options) {
   const std::string outName = outPath.string();
   const OutputFormat format = outputFormatForPath(outPath);
   const fs::path binPath = outPath.parent_path() / (outPath.stem().string() + ".bin");
@@ -851,11 +854,15 @@ void writeAsset(const Scene& scene, const fs::path& outPath, const WriteOptions&
     throw AssetError(outName, e.pointer(), e.message());
   }
 
+  WrittenAsset written;
+  written.files = {outPath};
+  written.extensionsUsed = std::move(encoded.extensionsUsed);
+  written.extensionsRequired = std::move(encoded.extensionsRequired);
   try {
     if (format == OutputFormat::Glb || encoded.bin.empty()) {
       StagedFile file(outPath, {std::span<const uint8_t>(encoded.head), std::span<const uint8_t>(encoded.bin)});
       file.commit();
-      return;
+      return written;
     }
     // Stage both files before renaming either, so an I/O failure (disk full,
     // permissions) cannot leave a new .bin beside an old .gltf.
@@ -873,6 +880,8 @@ void writeAsset(const Scene& scene, const fs::path& outPath, const WriteOptions&
     if (e.file() == outName) throw;
     throw AssetError(outName, "", e.file() + ": " + e.message());
   }
+  written.files.push_back(binPath);
+  return written;
 }
 
 }  // namespace toonbake

@@ -48,6 +48,12 @@ EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::str
 // the target directory, is fsynced and renamed; for .gltf the <stem>.bin is
 // renamed first (only when there is binary data). On failure no output file
 // and no temporary file remain. Throws AssetError(outPath, pointer, message).
-void writeAsset(const Scene& scene, const std::filesystem::path& outPath, const WriteOptions& options);
+// What writeAsset put on disk: the files (the .gltf before its .bin) and the
+// extension lists it declared, so callers need not read the output back.
+struct WrittenAsset {
+  std::vector<std::filesystem::path> files;
+  std::vector<std::string> extensionsUsed, extensionsRequired;
+};
+WrittenAsset writeAsset(const Scene& scene, const std::filesystem::path& outPath, const WriteOptions& options);
 
 }  // namespace toonbake
