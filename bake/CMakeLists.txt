@@ -10,19 +10,26 @@ add_library(toonbake_bake STATIC
   bake_cache.cpp
   bake_options_json.cpp
   bake_pipeline.cpp
+  baked_transform.cpp
   batch.cpp
   batch_inputs.cpp
+  cluster_merge.cpp
+  draw_batching.cpp
   binary_data.cpp
   draco_decode.cpp
   draco_encode.cpp
   error.cpp
   file_access.cpp
+  frame_cost.cpp
   glb_container.cpp
   inspect.cpp
   json_fields.cpp
   loader.cpp
+  mesh_instancing.cpp
   primitive_topology.cpp
   sha256.cpp
+  static_objects.cpp
+  visibility_clustering.cpp
   writer.cpp
 )
 target_include_directories(toonbake_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

@@ -59,6 +59,11 @@ BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::p
       throw AssetError(input.filename().string(), e.pointer(), e.what());
     }
   });
+  if (options.batching.enabled) runPass("batching", [&](Scene& s) {
+    BatchingOptions b = options.batching;
+    b.materialFamilies = b.materialFamilies && options.toonMaterials;
+    return batchDrawCalls(s, b);
+  });
 
   Stopwatch write;
   const WrittenAsset written = writeAsset(scene, output, options.write);

@@ -16,16 +16,39 @@ InspectFigures inspectScene(const Scene& scene) {
   f.images = scene.images.size();
   f.extensionsUsed = scene.extensionsUsed;
   f.extensionsRequired = scene.extensionsRequired;
+  std::set<std::string> variants;
+  auto variantOf = [&](const Node& node, const Primitive& p) {
+    std::string v = std::to_string(int(p.mode == PrimitiveMode::Triangles ? 4 : int(p.mode)));
+    if (p.material >= 0 && size_t(p.material) < scene.materials.size()) {
+      const Material& m = scene.materials[size_t(p.material)];
+      v += "a" + std::to_string(int(m.alphaMode)) + (m.doubleSided ? "d" : "") + (m.baseColorTexture.texture >= 0 ? "t" : "");
+      if (m.extensions.is_object()) {
+        if (m.extensions.contains("KHR_materials_unlit")) v += "u";
+        const Json& toon = m.extensions.value("TOONBAKE_materials_toon", Json::object());
+        if (toon.is_object() && toon.contains("outline") && toon["outline"].is_object() &&
+            toon["outline"].value("mode", "") == "hull")
+          v += "h";
+      }
+    }
+    if (p.find("COLOR_0")) v += "c";
+    if (p.find("_TOON_RIM")) v += "r";
+    if (node.skin >= 0) v += "s";
+    if (!p.targets.empty()) v += "m";
+    if (!node.instanceAttributes.empty()) v += "i";
+    return v;
+  };
   forEachDrawnNode(scene, [&](int n) {
     const Node& node = scene.nodes[size_t(n)];
     if (node.mesh < 0) return;
     const size_t instances = node.instanceAttributes.empty() ? 1 : node.instanceAttributes.front().count();
     for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) {
       ++f.drawCalls;
+      variants.insert(variantOf(node, p));
       if (p.mode == PrimitiveMode::Triangles) f.triangles += p.elementCount() / 3 * instances;
       f.vertices += p.vertexCount() * instances;
     }
   });
+  f.pipelines = variants.size();
   return f;
 }
 
@@ -35,6 +58,7 @@ Json figuresToJson(const InspectFigures& f) {
   j["meshes"] = f.meshes;
   j["primitives"] = f.primitives;
   j["drawCalls"] = f.drawCalls;
+  j["pipelines"] = f.pipelines;
   j["materials"] = f.materials;
   j["textures"] = f.textures;
   j["images"] = f.images;
@@ -60,6 +84,7 @@ struct Row {
 constexpr Row kRows[] = {
     {"nodes", &InspectFigures::nodes},         {"meshes", &InspectFigures::meshes},
     {"primitives", &InspectFigures::primitives}, {"drawCalls", &InspectFigures::drawCalls},
+    {"pipelines", &InspectFigures::pipelines},
     {"materials", &InspectFigures::materials}, {"textures", &InspectFigures::textures},
     {"images", &InspectFigures::images},       {"triangles", &InspectFigures::triangles},
     {"vertices", &InspectFigures::vertices},

@@ -4,6 +4,7 @@
 // scene, once per primitive even when instanced, MSFT_lod's highest level only.
 #pragma once
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,11 @@ struct InspectFigures {
   size_t meshes = 0;
   size_t primitives = 0;  // in all meshes, drawn or not
   size_t drawCalls = 0;
+  // Distinct pipeline variants the drawn primitives need: one per combination
+  // of topology, alpha mode, double-sidedness, base-colour texture, unlit,
+  // hull outline, vertex colour, skin, morph targets and instancing (what a
+  // toon renderer compiles a variant for).
+  size_t pipelines = 0;
   size_t materials = 0;
   size_t textures = 0;
   size_t images = 0;

@@ -27,6 +27,15 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
                   "outline normals: weld vertices closer than this fraction of the mesh's largest extent")
       ->check(CLI::Range(0.0, 0.01))
       ->capture_default_str();
+  cmd->add_flag("--no-batching", f.noBatching, "skip the batching pass (material families, instancing, cluster merge)");
+  cmd->add_flag("--no-material-families", f.noMaterialFamilies,
+                "batching: keep materials that differ only in colour factors apart (no COLOR_0 tint)");
+  cmd->add_flag("--no-instancing", f.noInstancing, "batching: do not create EXT_mesh_gpu_instancing nodes");
+  cmd->add_flag("--no-merge", f.noMerge, "batching: do not merge static primitives per spatial cluster");
+  cmd->add_option("--frame-cost-budget", o.batching.frameCostBudget,
+                  "batching: merge (cheapest first) until the expected triangles drawn per frame grew by this fraction")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
 }
 
 BakeOptions resolveBakeFlags(const BakeFlags& f) {
@@ -37,6 +46,10 @@ BakeOptions resolveBakeFlags(const BakeFlags& f) {
     o.toon.rules = parsed.rules;
   }
   o.toonMaterials = !f.noToonMaterials;
+  o.batching.enabled = !f.noBatching;
+  o.batching.materialFamilies = !f.noMaterialFamilies;
+  o.batching.instancing = !f.noInstancing;
+  o.batching.merge = !f.noMerge;
   return o;
 }
 

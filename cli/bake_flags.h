@@ -14,6 +14,7 @@ struct BakeFlags {
   BakeOptions options;
   std::string toonConfig;
   bool noToonMaterials = false;
+  bool noBatching = false, noMaterialFamilies = false, noInstancing = false, noMerge = false;
 };
 
 void addBakeFlags(CLI::App* command, BakeFlags& flags);

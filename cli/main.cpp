@@ -13,6 +13,8 @@
 #include "batch_command.h"
 #include "bake_pipeline.h"
 #include "error.h"
+#include "frame_cost.h"
+#include "scene_ops.h"
 #include "inspect.h"
 #include "loader.h"
 #include "toonbake_version.h"
@@ -25,12 +27,24 @@ using namespace toonbake;
 
 void printError(const std::string& message) { std::fprintf(stderr, "toonbake: error: %s\n", message.c_str()); }
 
-int runInspect(const std::string& file, bool json) {
+int runInspect(const std::string& file, bool json, int cameraPathViews) {
   LoadReport report;
-  const Scene scene = loadAsset(file, &report);
+  Scene scene = loadAsset(file, &report);
   const InspectFigures f = inspectScene(scene);
-  if (json) std::cout << figuresToJson(f).dump(2) << "\n";
-  else std::cout << formatFigures(f);
+  Json j = figuresToJson(f);
+  if (cameraPathViews > 0) {
+    computeWorldTransforms(scene);
+    const FrameCost cost = estimateFrameCost(scene, eyeHeightCameraPath(scene, cameraPathViews));
+    j["cameraPath"] = {{"views", cost.views}, {"meanTriangles", cost.meanTriangles}, {"meanDrawCalls", cost.meanDrawCalls}};
+  }
+  if (json) std::cout << j.dump(2) << "\n";
+  else {
+    std::cout << formatFigures(f);
+    if (cameraPathViews > 0)
+      std::cout << fmt::format("{:<20}{:.0f} triangles, {:.1f} draw calls per frame (mean of {} views, frustum-culled by node bounds)\n",
+                               "cameraPath", j["cameraPath"]["meanTriangles"].get<double>(),
+                               j["cameraPath"]["meanDrawCalls"].get<double>(), cameraPathViews);
+  }
   for (const auto& w : report.warnings) std::fprintf(stderr, "toonbake: warning: %s: %s\n", file.c_str(), w.c_str());
   return 0;
 }
@@ -66,6 +80,10 @@ int main(int argc, char** argv) {
   auto* inspect = app.add_subcommand("inspect", "Print the figures of a glTF/GLB file (draw calls, triangles, ...)");
   inspect->add_option("FILE", inspectFile, "input .gltf/.glb/.vrm")->required();
   inspect->add_flag("--json", inspectJson, "print JSON with the keys nodes, meshes, primitives, drawCalls, ...");
+  int inspectCameraPath = 0;
+  inspect->add_option("--camera-path", inspectCameraPath,
+                      "also estimate triangles and draws per frame over N eye-height viewpoints (bake/frame_cost.h)")
+      ->check(CLI::Range(1, 100000));
 
   std::string bakeIn, bakeOut, bakeReport;
   bool bakeQuiet = false;
@@ -97,7 +115,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*inspect) return runInspect(inspectFile, inspectJson);
+    if (*inspect) return runInspect(inspectFile, inspectJson, inspectCameraPath);
     if (*bake) return runBake(bakeIn, bakeOut, bakeReport, resolveBakeFlags(bakeFlags), bakeQuiet);
     if (*fixture) return runFixture(fixtureKind, fixtureOut, fixtureSeed, fixtureScale);
     if (*batch) return runBatchCommand(batchCommand);

@@ -29,6 +29,7 @@ add_library(toonbake_material STATIC
   mtoon_interop.cpp
   toon_config.cpp
   material_dedup.cpp
+  material_families.cpp
   image_resample.cpp
   texture_resize.cpp
   image_codec.cpp

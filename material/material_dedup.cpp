@@ -48,6 +48,21 @@ Json materialIdentityJson(const Material& m) {
   return j;
 }
 
+void remapMaterialIndices(Scene& scene, const std::vector<int>& remap) {
+  for (Mesh& mesh : scene.meshes)
+    for (Primitive& prim : mesh.primitives) {
+      if (prim.material >= 0 && size_t(prim.material) < remap.size()) prim.material = remap[size_t(prim.material)];
+      if (!prim.extensions.is_object()) continue;
+      auto v = prim.extensions.find("KHR_materials_variants");
+      if (v == prim.extensions.end() || !v->is_object() || !v->contains("mappings")) continue;
+      for (Json& mapping : (*v)["mappings"])
+        if (mapping.is_object() && mapping.contains("material") && mapping["material"].is_number_integer()) {
+          const int64_t old = mapping["material"].get<int64_t>();
+          if (old >= 0 && size_t(old) < remap.size()) mapping["material"] = remap[size_t(old)];
+        }
+    }
+}
+
 int dedupMaterials(Scene& scene, std::vector<std::string>& notes) {
   if (scene.materials.size() < 2) return 0;
   if (scene.extensions.is_object() && (scene.extensions.contains("VRM") || scene.extensions.contains("VRMC_vrm"))) {
@@ -76,18 +91,7 @@ int dedupMaterials(Scene& scene, std::vector<std::string>& notes) {
     return 0;
   }
   scene.materials = std::move(kept);
-  for (Mesh& mesh : scene.meshes)
-    for (Primitive& prim : mesh.primitives) {
-      if (prim.material >= 0 && size_t(prim.material) < remap.size()) prim.material = remap[size_t(prim.material)];
-      if (!prim.extensions.is_object()) continue;
-      auto v = prim.extensions.find("KHR_materials_variants");
-      if (v == prim.extensions.end() || !v->is_object() || !v->contains("mappings")) continue;
-      for (Json& mapping : (*v)["mappings"])
-        if (mapping.is_object() && mapping.contains("material") && mapping["material"].is_number_integer()) {
-          const int64_t old = mapping["material"].get<int64_t>();
-          if (old >= 0 && size_t(old) < remap.size()) mapping["material"] = remap[size_t(old)];
-        }
-    }
+  remapMaterialIndices(scene, remap);
   return removed;
 }
 

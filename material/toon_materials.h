@@ -46,6 +46,15 @@ ToonOptions parseToonConfigText(const std::string& text, const std::string& disp
 int dedupMaterials(Scene& scene, std::vector<std::string>& notes);
 // The material as the writer would emit it, minus its name: the dedup identity.
 Json materialIdentityJson(const Material& material);
+// Rewrites Primitive::material and KHR_materials_variants mappings through
+// remap (old index -> new index).
+void remapMaterialIndices(Scene& scene, const std::vector<int>& remap);
+
+// --- material_families.cpp
+// Toon materials differing only in base/shade colour factors become one
+// material; the factors move into COLOR_0. Returns {materialsBefore,
+// materialsAfter, families, materialsMerged, primitivesTinted, blocked, skipped?}.
+Json mergeMaterialFamilies(Scene& scene);
 
 // --- texture_resize.cpp
 struct TextureReport {

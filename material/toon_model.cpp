@@ -166,6 +166,15 @@ std::string canonicalKey(const ToonMaterial& toon) {
   return buf;
 }
 
+std::string canonicalKeyOfJson(const Json& toonExtension) {
+  Json body = toonExtension;
+  body.erase("key");
+  const std::string text = body.dump();
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(text.data(), text.size())));
+  return buf;
+}
+
 Json toonToJson(const ToonMaterial& toon) {
   Json j = Json::object();
   j["key"] = canonicalKey(toon);

@@ -10,6 +10,11 @@
 //   color = mix(shade, lit, max(cel, ambientFloor)) + rim + emissive
 //   rim   = rimColor * rimStrength * pow(saturate(1 - N·V + rimLift), rimPower)
 //
+// A COLOR_0 vertex colour multiplies both lit and shade (and alpha), as glTF's
+// vertex colour multiplies the base colour; when rim.vertexAttribute is
+// "_TOON_RIM", rimColor * rimStrength and rimPower come from that VEC4 vertex
+// attribute. Material families rely on both to carry each object's factors.
+//
 // An unlit toon material (KHR_materials_unlit) is `lit` only. shadingShift /
 // shadingToony are the VRMC_materials_mtoon 1.0 equivalents: kept as given by
 // an MToon source, derived from the bands otherwise (README "Toon materials").
@@ -32,6 +37,9 @@ namespace toonbake {
 
 inline constexpr const char* kToonExtension = "TOONBAKE_materials_toon";
 inline constexpr const char* kMToonExtension = "VRMC_materials_mtoon";
+// Per-vertex rim of a material family (material_families.cpp): VEC4, rim
+// colour x strength in xyz, power in w; used when rim.vertexAttribute names it.
+inline constexpr const char* kToonRimSemantic = "_TOON_RIM";
 
 enum class OutlineMode { None, Screen, Hull };  // "none", "screen", "hull"
 
@@ -139,6 +147,9 @@ class MaterialError : public std::runtime_error {
 Json toonToJson(const ToonMaterial& toon);
 // 16 lowercase hex digits: FNV-1a 64 over toonToJson() without "key".
 std::string canonicalKey(const ToonMaterial& toon);
+// The same key for an already written extension object (its "key" ignored),
+// for passes that edit the JSON in place (material families).
+std::string canonicalKeyOfJson(const Json& toonExtension);
 
 uint64_t fnv1a64(const void* data, size_t size, uint64_t seed = 0xcbf29ce484222325ull);
 // A float as the double with the same shortest decimal (0.1f → 0.1).

@@ -1,0 +1,86 @@
+// The batching pass: fewer draw calls and state changes without drawing much
+// more geometry per frame. In order:
+//   1. material families (material/material_families.cpp): toon materials that
+//      differ only in colour factors become one, factors move into COLOR_0;
+//   2. instancing (mesh_instancing.cpp): a mesh drawn by several static nodes in
+//      one spatial cell becomes one EXT_mesh_gpu_instancing node per cell;
+//   3. cluster merge (cluster_merge.cpp): the remaining static primitives with
+//      the same material and attribute layout merge per spatial cell, with the
+//      world transform baked in and a local origin per cluster.
+// Static means what static_objects.h says; everything else is left alone.
+// Which objects share a draw is decided by measured cost
+// (visibility_clustering.h): merges are made cheapest first until the expected
+// triangles per frame have grown by `frameCostBudget`, so the runtime can
+// still cull clusters (each new node carries TOONBAKE_cluster bounds).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "baked_transform.h"
+#include "scene.h"
+#include "visibility_clustering.h"
+#include "static_objects.h"
+
+namespace toonbake {
+
+inline constexpr const char* kClusterExtension = "TOONBAKE_cluster";
+
+struct BatchingOptions {
+  bool enabled = true;
+  bool materialFamilies = true;
+  bool instancing = true;
+  bool merge = true;
+  // Allowed growth of the expected triangles drawn per frame, as a fraction of
+  // the unbatched scene's (default chosen by measurement: README "Batching").
+  double frameCostBudget = 0.08;
+  // A mesh is instanced when it has at least this many static uses and the
+  // copies a merge would make exceed instanceMinVertices; its uses are then
+  // clustered like merged primitives (one instanced node per cluster).
+  int instanceMinUses = 4;
+  int instanceMinVertices = 4096;
+};
+
+// Per rule: how many objects it took and, per reason, how many it left.
+struct RuleTally {
+  int took = 0;
+  std::map<std::string, int> blocked;
+  Json toJson() const;
+};
+
+// World-space bounds of a node's mesh (all its primitives).
+Aabb nodeWorldBounds(const Scene& scene, const Node& node);
+
+// A new root node at `origin`, added to the drawn scene; returns its index.
+int addRootNode(Scene& scene, const std::string& name, const std::array<double, 3>& origin);
+// Stores TOONBAKE_cluster bounds (node-local) on a node.
+void setClusterBounds(Node& node, const Aabb& localBounds);
+
+// The pass's shared state: which nodes a rule has taken, and the cost budget
+// (expected triangles per frame) left for the next rule.
+struct BatchingContext {
+  const NodeMobility& mobility;
+  std::vector<bool> claimed;
+  const VisibilityModel& visibility;
+  double budgetLeft = 0;
+};
+
+// --- mesh_instancing.cpp
+RuleTally instanceRepeatedMeshes(Scene& scene, BatchingContext& context, const BatchingOptions& options);
+// --- cluster_merge.cpp
+struct MergeTally {
+  RuleTally rule;
+  int clusters = 0;
+  int primitivesIn = 0;
+  int primitivesOut = 0;
+  double costUsed = 0;  // growth in expected triangles per frame
+};
+MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context);
+
+// The pass. Returns its report: before/after figures and per-rule tallies.
+Json batchDrawCalls(Scene& scene, const BatchingOptions& options);
+
+}  // namespace toonbake

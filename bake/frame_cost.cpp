@@ -1,0 +1,161 @@
+#include "frame_cost.h"
+
+#include <cmath>
+
+#include "baked_transform.h"
+#include "scene_ops.h"
+
+namespace toonbake {
+
+namespace {
+
+constexpr double kEyeHeight = 1.6;
+constexpr double kFovY = 1.5707963267948966;  // 90°
+constexpr double kAspect = 1832.0 / 1920.0;
+
+// The node's drawn bounds in world space (all instances).
+}  // namespace
+
+Aabb drawnNodeBounds(const Scene& scene, const Node& node) {
+  Aabb local;
+  const Json* cluster = node.extensions.is_object() && node.extensions.contains("TOONBAKE_cluster")
+                            ? &node.extensions["TOONBAKE_cluster"]
+                            : nullptr;
+  if (cluster && cluster->contains("bounds")) {
+    const Json& b = (*cluster)["bounds"];
+    for (size_t i = 0; i < 3; ++i) {
+      local.min[i] = b["min"][i].get<double>();
+      local.max[i] = b["max"][i].get<double>();
+    }
+    return transformBounds(local, node.world);
+  }
+  for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) local.add(positionBounds(p));
+  if (node.instanceAttributes.empty()) return transformBounds(local, node.world);
+  // Instances: bounds of each instance's TRS applied to the mesh bounds.
+  const Attribute *t = nullptr, *r = nullptr, *s = nullptr;
+  for (const Attribute& a : node.instanceAttributes) {
+    if (a.semantic == "TRANSLATION") t = &a;
+    if (a.semantic == "ROTATION") r = &a;
+    if (a.semantic == "SCALE") s = &a;
+  }
+  Aabb all;
+  const size_t count = node.instanceAttributes.front().count();
+  for (size_t i = 0; i < count; ++i) {
+    Node inst;
+    if (t) inst.translation = {t->data[i * 3], t->data[i * 3 + 1], t->data[i * 3 + 2]};
+    if (r) inst.rotation = {r->data[i * 4], r->data[i * 4 + 1], r->data[i * 4 + 2], r->data[i * 4 + 3]};
+    if (s) inst.scale = {s->data[i * 3], s->data[i * 3 + 1], s->data[i * 3 + 2]};
+    all.add(transformBounds(local, multiply(node.world, localMatrix(inst))));
+  }
+  return all;
+}
+
+Aabb drawnSceneBounds(const Scene& scene) {
+  Aabb box;
+  forEachDrawnNode(scene, [&](int n) {
+    const Node& node = scene.nodes[size_t(n)];
+    if (node.mesh >= 0) box.add(drawnNodeBounds(scene, node));
+  });
+  return box;
+}
+
+namespace {
+
+std::array<double, 3> cross(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double dot(const std::array<double, 3>& a, const std::array<double, 3>& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+}  // namespace
+
+Frustum makeFrustum(const CameraPose& c, double farDistance) {
+  const std::array<double, 3> up = {0, 1, 0};
+  const std::array<double, 3> f = c.forward;
+  const std::array<double, 3> right = cross(f, up);
+  const double ty = std::tan(kFovY / 2), tx = ty * kAspect;
+  auto along = [](std::array<double, 3> a, std::array<double, 3> b, double s) {
+    return std::array<double, 3>{a[0] + b[0] * s, a[1] + b[1] * s, a[2] + b[2] * s};
+  };
+  // Side planes pass through the eye; normals point inwards.
+  auto side = [&](std::array<double, 3> n) {
+    const double len = std::sqrt(dot(n, n));
+    for (double& v : n) v /= len;
+    return Frustum::Plane{n, -dot(n, c.eye)};
+  };
+  Frustum fr;
+  fr.planes[0] = side(cross(up, along(f, right, tx)));
+  fr.planes[1] = side(cross(along(f, right, -tx), up));
+  fr.planes[2] = side(cross(along(f, up, ty), right));
+  fr.planes[3] = side(cross(right, along(f, up, -ty)));
+  fr.planes[4] = {f, -dot(f, c.eye) - 0.01};
+  fr.planes[5] = {{-f[0], -f[1], -f[2]}, dot(f, c.eye) + farDistance};
+  return fr;
+}
+
+bool Frustum::intersects(const Aabb& b) const {
+  for (const Plane& p : planes) {
+    // The box corner furthest along the normal.
+    const std::array<double, 3> v = {p.n[0] >= 0 ? b.max[0] : b.min[0], p.n[1] >= 0 ? b.max[1] : b.min[1],
+                                     p.n[2] >= 0 ? b.max[2] : b.min[2]};
+    if (dot(p.n, v) + p.d < 0) return false;
+  }
+  return true;
+}
+
+std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views) {
+  std::vector<CameraPose> path;
+  const Aabb box = drawnSceneBounds(scene);
+  if (box.empty() || views <= 0) return path;
+  const double cx = (box.min[0] + box.max[0]) / 2, cz = (box.min[2] + box.max[2]) / 2;
+  const double rx = (box.max[0] - box.min[0]) / 2 * 0.8, rz = (box.max[2] - box.min[2]) / 2 * 0.8;
+  for (int i = 0; i < views; ++i) {
+    const double a = 2 * 3.14159265358979323846 * i / views;
+    CameraPose c;
+    c.eye = {cx + rx * std::cos(a), box.min[1] + kEyeHeight, cz + rz * std::sin(a)};
+    std::array<double, 3> f = {-rx * std::sin(a), 0, rz * std::cos(a)};
+    const double len = std::sqrt(dot(f, f));
+    if (len > 0) for (double& v : f) v /= len;
+    else f = {0, 0, -1};
+    c.forward = f;
+    path.push_back(c);
+  }
+  return path;
+}
+
+FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& path) {
+  FrameCost cost;
+  cost.views = int(path.size());
+  if (path.empty()) return cost;
+  const Aabb box = drawnSceneBounds(scene);
+  const double far = std::sqrt(dot({box.max[0] - box.min[0], box.max[1] - box.min[1], box.max[2] - box.min[2]},
+                                   {box.max[0] - box.min[0], box.max[1] - box.min[1], box.max[2] - box.min[2]}));
+  struct Drawn {
+    Aabb bounds;
+    size_t triangles;
+    size_t draws;
+  };
+  std::vector<Drawn> drawn;
+  forEachDrawnNode(scene, [&](int n) {
+    const Node& node = scene.nodes[size_t(n)];
+    if (node.mesh < 0) return;
+    const size_t instances = node.instanceAttributes.empty() ? 1 : node.instanceAttributes.front().count();
+    size_t tris = 0;
+    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
+      if (p.mode == PrimitiveMode::Triangles) tris += p.elementCount() / 3 * instances;
+    drawn.push_back({drawnNodeBounds(scene, node), tris, scene.meshes[size_t(node.mesh)].primitives.size()});
+  });
+  double tris = 0, draws = 0;
+  for (const CameraPose& c : path) {
+    const Frustum frustum = makeFrustum(c, far);
+    for (const Drawn& d : drawn)
+      if (frustum.intersects(d.bounds)) {
+        tris += double(d.triangles);
+        draws += double(d.draws);
+      }
+  }
+  cost.meanTriangles = tris / double(path.size());
+  cost.meanDrawCalls = draws / double(path.size());
+  return cost;
+}
+
+}  // namespace toonbake

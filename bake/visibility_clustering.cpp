@@ -1,0 +1,134 @@
+#include "visibility_clustering.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <set>
+#include <tuple>
+
+namespace toonbake {
+
+VisibilityModel::VisibilityModel(const Aabb& b, int gridSize, int directions) {
+  if (b.empty()) return;
+  const double dx = b.max[0] - b.min[0], dy = b.max[1] - b.min[1], dz = b.max[2] - b.min[2];
+  const double far = std::sqrt(dx * dx + dy * dy + dz * dz);
+  for (int gx = 0; gx < gridSize; ++gx)
+    for (int gz = 0; gz < gridSize; ++gz)
+      for (int d = 0; d < directions; ++d) {
+        CameraPose pose;
+        pose.eye = {b.min[0] + dx * (gx + 0.5) / gridSize, b.min[1] + 1.6, b.min[2] + dz * (gz + 0.5) / gridSize};
+        const double a = 2 * 3.14159265358979323846 * (d + 0.5 * ((gx + gz) & 1)) / directions;
+        pose.forward = {std::cos(a), 0, std::sin(a)};
+        frusta_.push_back(makeFrustum(pose, far));
+      }
+}
+
+double VisibilityModel::visibleFraction(const Aabb& box) const {
+  if (frusta_.empty()) return 1.0;
+  size_t seen = 0;
+  for (const Frustum& f : frusta_) seen += f.intersects(box) ? 1 : 0;
+  return double(seen) / double(frusta_.size());
+}
+
+namespace {
+struct Cluster {
+  Aabb bounds;
+  size_t triangles = 0, vertices = 0;
+  double cost = 0;  // triangles x visible fraction
+  int version = 0;
+  bool alive = true;
+  std::vector<size_t> items;
+  std::set<size_t> neighbours;
+};
+double centerDistance2(const Aabb& a, const Aabb& b) {
+  const auto ca = a.center(), cb = b.center();
+  double d = 0;
+  for (size_t i = 0; i < 3; ++i) d += (ca[i] - cb[i]) * (ca[i] - cb[i]);
+  return d;
+}
+}  // namespace
+
+ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model,
+                                     double budget, size_t maxVertices, int neighbours) {
+  std::vector<Cluster> clusters(items.size());
+  std::map<int, std::vector<size_t>> byGroup;
+  for (size_t i = 0; i < items.size(); ++i) {
+    Cluster& c = clusters[i];
+    c.bounds = items[i].bounds;
+    c.triangles = items[i].triangles;
+    c.vertices = items[i].vertices;
+    c.cost = double(c.triangles) * model.visibleFraction(c.bounds);
+    c.items = {i};
+    byGroup[items[i].group].push_back(i);
+  }
+  // Candidate pairs: each item's nearest same-group neighbours by centre.
+  for (const auto& [group, members] : byGroup)
+    for (size_t a : members) {
+      std::vector<std::pair<double, size_t>> near;
+      for (size_t b : members)
+        if (b != a) near.push_back({centerDistance2(items[a].bounds, items[b].bounds), b});
+      const size_t k = std::min(near.size(), size_t(neighbours));
+      std::partial_sort(near.begin(), near.begin() + std::ptrdiff_t(k), near.end());
+      for (size_t j = 0; j < k; ++j) {
+        clusters[a].neighbours.insert(near[j].second);
+        clusters[near[j].second].neighbours.insert(a);
+      }
+    }
+
+  // (cost growth, a, b, version a, version b): smallest growth first.
+  using Candidate = std::tuple<double, size_t, size_t, int, int>;
+  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
+  auto growth = [&](size_t a, size_t b, Aabb& merged) {
+    merged = clusters[a].bounds;
+    merged.add(clusters[b].bounds);
+    const size_t tris = clusters[a].triangles + clusters[b].triangles;
+    return double(tris) * model.visibleFraction(merged) - clusters[a].cost - clusters[b].cost;
+  };
+  auto push = [&](size_t a, size_t b) {
+    if (a > b) std::swap(a, b);
+    if (clusters[a].vertices + clusters[b].vertices > maxVertices) return;
+    Aabb merged;
+    queue.push({growth(a, b, merged), a, b, clusters[a].version, clusters[b].version});
+  };
+  for (size_t a = 0; a < clusters.size(); ++a)
+    for (size_t b : clusters[a].neighbours)
+      if (a < b) push(a, b);
+
+  ClusteringResult result;
+  while (!queue.empty()) {
+    const auto [g, a, b, va, vb] = queue.top();
+    queue.pop();
+    if (!clusters[a].alive || !clusters[b].alive || clusters[a].version != va || clusters[b].version != vb) continue;
+    if (result.costUsed + std::max(g, 0.0) > budget) break;
+    // Merge b into a.
+    Cluster& ca = clusters[a];
+    Cluster& cb = clusters[b];
+    ca.bounds.add(cb.bounds);
+    ca.triangles += cb.triangles;
+    ca.vertices += cb.vertices;
+    ca.cost = double(ca.triangles) * model.visibleFraction(ca.bounds);
+    ca.items.insert(ca.items.end(), cb.items.begin(), cb.items.end());
+    ++ca.version;
+    cb.alive = false;
+    result.costUsed += std::max(g, 0.0);
+    std::set<size_t> next;
+    for (size_t n : ca.neighbours)
+      if (n != b && clusters[n].alive) next.insert(n);
+    for (size_t n : cb.neighbours)
+      if (n != a && clusters[n].alive) next.insert(n);
+    for (size_t n : cb.neighbours) clusters[n].neighbours.erase(b), clusters[n].neighbours.insert(a);
+    ca.neighbours = next;
+    cb.neighbours.clear();
+    for (size_t n : ca.neighbours) push(a, n);
+  }
+  for (Cluster& c : clusters)
+    if (c.alive) {
+      std::sort(c.items.begin(), c.items.end());
+      result.clusters.push_back(std::move(c.items));
+    }
+  std::sort(result.clusters.begin(), result.clusters.end(), [](const auto& x, const auto& y) { return x.front() < y.front(); });
+  return result;
+}
+
+}  // namespace toonbake

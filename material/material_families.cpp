@@ -1,0 +1,301 @@
+// Material families: toon materials that differ only in their colour factors
+// become one material, and each object's factors move into COLOR_0.
+//
+// Two toon materials are one family when everything they write (textures and
+// their transforms, every extension, extras, alpha mode, ...) is equal except
+//   - the base colour factor (RGBA; glTF's and TOONBAKE_materials_toon's);
+//   - the shade colour factor, which must be the base colour times one tint
+//     shared by the whole family (per channel; a zero base channel needs a
+//     zero shade channel). VRMC_materials_mtoon's shade is checked the same way;
+//   - the rim colour, strength and power (derived from metallic/roughness by
+//     the PBR rules, so colour variants of one surface often differ there),
+//     and with them the PBR fallback's metallic and roughness factors.
+// The emissive factor is not a per-object factor here: it must be equal,
+// because COLOR_0 multiplies lit and shade only (toon_model.h).
+//
+// Changes: the family's primitives point at one new material whose base
+// colour is white and whose shade colour is the tint; each primitive gets
+// COLOR_0 = its old base colour (multiplied into an existing COLOR_0, and
+// into COLOR_0 morph displacements). When the members' rims differ, each
+// primitive also gets `_TOON_RIM` (VEC4: rim colour x strength, power) and
+// the material's rim says so (rim.vertexAttribute). What cannot be per vertex
+// is the first member's: the PBR fallback's metallic/roughness and
+// VRMC_materials_mtoon's rim, for viewers that ignore the toon extension;
+// the report counts the members whose fallback was approximated that way.
+// Materials left unused are removed. Textured materials form families too:
+// the texture is then tinted per vertex.
+//
+// Refuses (returns the reason, changes nothing) where something else indexes
+// materials: a VRM root extension or a KHR_animation_pointer channel. A
+// material is kept out of its family (counted under `blocked`) when one of its
+// primitives has KHR_materials_variants mappings.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <optional>
+
+#include "toon_materials.h"
+
+namespace toonbake {
+
+namespace {
+
+struct Candidate {
+  std::string familyKey;  // identity without the colour factors, plus the tint
+  std::array<float, 3> toonTint{};
+  std::array<float, 3> mtoonTint{};
+  bool hasMToon = false;
+  std::array<float, 4> rim{};  // colour x strength, power
+};
+
+Json jsonArray(const float* v, size_t n) {
+  Json a = Json::array();
+  for (size_t i = 0; i < n; ++i) a.push_back(tidy(v[i]));
+  return a;
+}
+
+bool readVec(const Json& j, const char* key, size_t n, float* out) {
+  auto it = j.find(key);
+  if (it == j.end() || !it->is_array() || it->size() != n) return false;
+  for (size_t i = 0; i < n; ++i) {
+    if (!(*it)[i].is_number()) return false;
+    out[i] = (*it)[i].get<float>();
+  }
+  return true;
+}
+
+// shade = base * tint per channel; false when no single tint explains it.
+bool tintOf(const std::array<float, 4>& base, const float shade[3], std::array<float, 3>& tint) {
+  for (size_t c = 0; c < 3; ++c) {
+    if (base[c] == 0) {
+      if (shade[c] != 0) return false;
+      tint[c] = 0;
+    } else {
+      tint[c] = shade[c] / base[c];
+    }
+  }
+  return true;
+}
+
+// The tint rounded to 5 decimals: factors written as shortest decimals make
+// exact ratios differ in the last bits.
+std::string tintKey(const std::array<float, 3>& t) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%.5f,%.5f,%.5f", double(t[0]), double(t[1]), double(t[2]));
+  return buf;
+}
+
+std::optional<Candidate> familyCandidate(const Material& m) {
+  if (!m.extensions.is_object() || !m.extensions.contains(kToonExtension)) return std::nullopt;
+  const Json& toon = m.extensions[kToonExtension];
+  float base[4], shade[3];
+  if (!readVec(toon, "baseColorFactor", 4, base) || !readVec(toon, "shadeColorFactor", 3, shade)) return std::nullopt;
+  Candidate c;
+  if (!tintOf(m.baseColorFactor, shade, c.toonTint)) return std::nullopt;
+  Json identity = materialIdentityJson(m);
+  identity["pbr"].erase("baseColorFactor");
+  identity["pbr"].erase("metallicFactor");
+  identity["pbr"].erase("roughnessFactor");
+  Json& ext = identity["extensions"];
+  ext[kToonExtension].erase("key");
+  ext[kToonExtension].erase("baseColorFactor");
+  ext[kToonExtension].erase("shadeColorFactor");
+  Json& rim = ext[kToonExtension]["rim"];
+  if (!rim.is_object() || rim.contains("vertexAttribute")) return std::nullopt;  // already a family
+  float rimColor[3];
+  if (!readVec(rim, "color", 3, rimColor) || !rim.contains("strength") || !rim["strength"].is_number() ||
+      !rim.contains("power") || !rim["power"].is_number())
+    return std::nullopt;
+  const float strength = rim["strength"].get<float>();
+  c.rim = {rimColor[0] * strength, rimColor[1] * strength, rimColor[2] * strength, rim["power"].get<float>()};
+  rim.erase("color");
+  rim.erase("strength");
+  rim.erase("power");
+  if (ext.contains(kMToonExtension)) {
+    ext[kMToonExtension].erase("parametricRimColorFactor");
+    ext[kMToonExtension].erase("parametricRimFresnelPowerFactor");
+    float mshade[3];
+    if (!readVec(ext[kMToonExtension], "shadeColorFactor", 3, mshade) || !tintOf(m.baseColorFactor, mshade, c.mtoonTint))
+      return std::nullopt;
+    ext[kMToonExtension].erase("shadeColorFactor");
+    c.hasMToon = true;
+  }
+  // The toon extension's base colour must be the material's own (it always is
+  // after conversion; a hand-edited file may differ).
+  for (size_t i = 0; i < 4; ++i)
+    if (base[i] != m.baseColorFactor[i]) return std::nullopt;
+  c.familyKey = identity.dump() + "|" + tintKey(c.toonTint) + "|" + tintKey(c.mtoonTint);
+  return c;
+}
+
+// Multiplies (or creates) COLOR_0 by the factor; morph displacements of COLOR_0
+// scale with it so the blended colour is tinted the same way.
+void tintVertexColors(Primitive& p, const std::array<float, 4>& f) {
+  const size_t n = p.vertexCount();
+  Attribute* color = p.find("COLOR_0");
+  if (!color) {
+    Attribute a;
+    a.semantic = "COLOR_0";
+    a.components = 4;
+    a.data.resize(n * 4);
+    for (size_t v = 0; v < n; ++v)
+      for (size_t c = 0; c < 4; ++c) a.data[v * 4 + c] = f[c];
+    p.attributes.push_back(std::move(a));
+    return;
+  }
+  auto widen = [&](Attribute& a, float alphaFill) {
+    if (a.components == 4) return;
+    std::vector<float> rgba(a.count() * 4);
+    for (size_t v = 0; v < a.count(); ++v) {
+      for (size_t c = 0; c < 3; ++c) rgba[v * 4 + c] = a.data[v * 3 + c];
+      rgba[v * 4 + 3] = alphaFill;
+    }
+    a.data = std::move(rgba);
+    a.components = 4;
+  };
+  widen(*color, 1.0f);
+  color->sourceType = ComponentType::Float;
+  color->sourceNormalized = false;
+  for (size_t v = 0; v < color->count(); ++v)
+    for (size_t c = 0; c < 4; ++c) color->data[v * 4 + c] *= f[c];
+  for (MorphTarget& t : p.targets)
+    for (Attribute& a : t.attributes)
+      if (a.semantic == "COLOR_0") {
+        widen(a, 0.0f);
+        for (size_t v = 0; v < a.count(); ++v)
+          for (size_t c = 0; c < 4; ++c) a.data[v * 4 + c] *= f[c];
+      }
+}
+
+void setVertexRim(Primitive& p, const std::array<float, 4>& rim) {
+  Attribute a;
+  a.semantic = kToonRimSemantic;
+  a.components = 4;
+  a.data.resize(p.vertexCount() * 4);
+  for (size_t v = 0; v < p.vertexCount(); ++v)
+    for (size_t c = 0; c < 4; ++c) a.data[v * 4 + c] = rim[c];
+  for (Attribute& existing : p.attributes)
+    if (existing.semantic == kToonRimSemantic) {
+      existing = std::move(a);
+      return;
+    }
+  p.attributes.push_back(std::move(a));
+}
+
+Material familyMaterial(const Material& first, const Candidate& c, size_t members, bool rimPerVertex) {
+  Material m = first;
+  m.name = first.name + "_family";
+  m.baseColorFactor = {1, 1, 1, 1};
+  Json& toon = m.extensions[kToonExtension];
+  const float white[4] = {1, 1, 1, 1};
+  toon["baseColorFactor"] = jsonArray(white, 4);
+  toon["shadeColorFactor"] = jsonArray(c.toonTint.data(), 3);
+  if (rimPerVertex) {
+    Json& rim = toon["rim"];
+    rim["color"] = jsonArray(white, 3);
+    rim["strength"] = 1.0;
+    rim["vertexAttribute"] = kToonRimSemantic;
+  }
+  toon["key"] = canonicalKeyOfJson(toon);
+  if (c.hasMToon) m.extensions[kMToonExtension]["shadeColorFactor"] = jsonArray(c.mtoonTint.data(), 3);
+  if (!m.extras.is_object()) m.extras = Json::object();
+  m.extras["toonbakeFamilyMembers"] = members;
+  return m;
+}
+
+}  // namespace
+
+Json mergeMaterialFamilies(Scene& scene) {
+  Json report = {{"materialsBefore", scene.materials.size()}, {"families", 0}, {"materialsMerged", 0},
+                 {"primitivesTinted", 0}, {"blocked", Json::object()}};
+  if (scene.extensions.is_object() && (scene.extensions.contains("VRM") || scene.extensions.contains("VRMC_vrm"))) {
+    report["skipped"] = "the VRM root extension indexes materials";
+    return report;
+  }
+  for (const Animation& a : scene.animations)
+    for (const AnimationChannel& ch : a.channels)
+      if (ch.path == "pointer") {
+        report["skipped"] = "KHR_animation_pointer channels may address materials by index";
+        return report;
+      }
+
+  // Materials a variant mapping can switch to or from stay as they are: the
+  // mapping names a material, not a colour.
+  std::vector<bool> pinned(scene.materials.size(), false);
+  auto pin = [&](int64_t m) {
+    if (m >= 0 && size_t(m) < pinned.size()) pinned[size_t(m)] = true;
+  };
+  for (const Mesh& mesh : scene.meshes)
+    for (const Primitive& p : mesh.primitives) {
+      if (!p.extensions.is_object() || !p.extensions.contains("KHR_materials_variants")) continue;
+      pin(p.material);
+      const Json& v = p.extensions["KHR_materials_variants"];
+      if (v.is_object() && v.contains("mappings") && v["mappings"].is_array())
+        for (const Json& mapping : v["mappings"])
+          if (mapping.is_object() && mapping.contains("material") && mapping["material"].is_number_integer())
+            pin(mapping["material"].get<int64_t>());
+    }
+
+  std::vector<std::optional<Candidate>> candidates(scene.materials.size());
+  std::map<std::string, std::vector<size_t>> byFamily;  // ordered: deterministic
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    candidates[i] = familyCandidate(scene.materials[i]);
+    if (candidates[i] && !pinned[i]) byFamily[candidates[i]->familyKey].push_back(i);
+  }
+  for (size_t i = 0; i < scene.materials.size(); ++i)
+    if (pinned[i] && candidates[i] && byFamily.count(candidates[i]->familyKey))
+      report["blocked"]["KHR_materials_variants"] = report["blocked"].value("KHR_materials_variants", 0) + 1;
+
+  // New material list: every material that is not in a family of two or more
+  // keeps its place; each family becomes one material at its first member's place.
+  std::vector<int> remap(scene.materials.size(), -1);
+  std::vector<Material> kept;
+  std::vector<bool> tinted(scene.materials.size(), false);
+  std::vector<std::optional<std::array<float, 4>>> rimOf(scene.materials.size());
+  int fallbackApproximated = 0;
+  int families = 0, merged = 0;
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    if (remap[i] >= 0) continue;
+    const auto fam = candidates[i] && !pinned[i] ? byFamily.find(candidates[i]->familyKey) : byFamily.end();
+    if (fam == byFamily.end() || fam->second.size() < 2) {
+      remap[i] = int(kept.size());
+      kept.push_back(scene.materials[i]);
+      continue;
+    }
+    const int index = int(kept.size());
+    bool rimPerVertex = false;
+    for (size_t m : fam->second) rimPerVertex = rimPerVertex || candidates[m]->rim != candidates[i]->rim;
+    kept.push_back(familyMaterial(scene.materials[i], *candidates[i], fam->second.size(), rimPerVertex));
+    for (size_t m : fam->second) {
+      remap[m] = index;
+      tinted[m] = true;
+      rimOf[m] = rimPerVertex ? std::optional<std::array<float, 4>>(candidates[m]->rim) : std::nullopt;
+      const Material& mm = scene.materials[m];
+      if (mm.metallicFactor != scene.materials[i].metallicFactor || mm.roughnessFactor != scene.materials[i].roughnessFactor ||
+          candidates[m]->rim != candidates[i]->rim)
+        ++fallbackApproximated;
+    }
+    ++families;
+    merged += int(fam->second.size());
+  }
+
+  int primitivesTinted = 0;
+  for (Mesh& mesh : scene.meshes)
+    for (Primitive& p : mesh.primitives) {
+      if (p.material < 0 || size_t(p.material) >= tinted.size() || !tinted[size_t(p.material)]) continue;
+      const std::array<float, 4> f = scene.materials[size_t(p.material)].baseColorFactor;
+      if (f != std::array<float, 4>{1, 1, 1, 1} || p.find("COLOR_0")) tintVertexColors(p, f);
+      if (const auto& rim = rimOf[size_t(p.material)]) setVertexRim(p, *rim);
+      ++primitivesTinted;
+    }
+  scene.materials = std::move(kept);
+  remapMaterialIndices(scene, remap);
+  report["families"] = families;
+  report["materialsMerged"] = merged;
+  report["primitivesTinted"] = primitivesTinted;
+  report["fallbackApproximated"] = fallbackApproximated;
+  report["materialsAfter"] = scene.materials.size();
+  return report;
+}
+
+}  // namespace toonbake
