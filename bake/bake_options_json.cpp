@@ -56,6 +56,14 @@ Json bakeOptionsToJson(const BakeOptions& o) {
   j["outlineNormals"] = {{"mode", outlineNormalModeName(o.outlineNormals.mode)},
                          {"weldTolerance", o.outlineNormals.weldTolerance},
                          {"autoTangent", o.outlineNormals.autoTangent}};
+  const BatchingOptions& b = o.batching;
+  j["batching"] = {{"enabled", b.enabled},
+                   {"materialFamilies", b.materialFamilies},
+                   {"instancing", b.instancing},
+                   {"merge", b.merge},
+                   {"frameCostBudget", b.frameCostBudget},
+                   {"instanceMinUses", b.instanceMinUses},
+                   {"instanceMinVertices", b.instanceMinVertices}};
   return j;
 }
 
@@ -91,10 +99,20 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
     } else if (key == "weldTolerance") {
       if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 0.01) fail("a number in 0..0.01");
       o.outlineNormals.weldTolerance = v.get<double>();
+    } else if (key == "batching" || key == "materialFamilies" || key == "instancing" || key == "merge") {
+      if (!v.is_boolean()) fail("true or false");
+      (key == "batching" ? o.batching.enabled
+       : key == "materialFamilies" ? o.batching.materialFamilies
+       : key == "instancing"       ? o.batching.instancing
+                                   : o.batching.merge) = v.get<bool>();
+    } else if (key == "frameCostBudget") {
+      if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 100) fail("a number in 0..100");
+      o.batching.frameCostBudget = v.get<double>();
     } else {
       throw BatchUsageError(where + "/options/" + key +
                             ": unknown option (known: draco, toonMaterials, config, maxTextureSize, "
-                            "allowMissingTextures, outlineNormals, weldTolerance)");
+                            "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, "
+                            "instancing, merge, frameCostBudget)");
     }
   }
   return o;

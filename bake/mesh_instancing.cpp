@@ -72,7 +72,6 @@ RuleTally instanceRepeatedMeshes(Scene& scene, BatchingContext& context, const B
   for (const ClusterItem& it : items) expected += double(it.triangles) * context.visibility.visibleFraction(it.bounds);
   const double budget = std::min(std::max(context.budgetLeft, 0.0), options.frameCostBudget * expected);
   const ClusteringResult clustering = clusterByVisibility(items, context.visibility, budget, size_t(-1));
-  context.budgetLeft -= clustering.costUsed;
 
   for (const std::vector<size_t>& group : clustering.clusters) {
     const int meshIndex = meshOf[group.front()];
@@ -80,6 +79,14 @@ RuleTally instanceRepeatedMeshes(Scene& scene, BatchingContext& context, const B
       tally.blocked["too few uses in its cluster"] += int(group.size());
       continue;
     }
+    // Only clusters that become instances spend budget.
+    Aabb all;
+    double alone = 0;
+    for (size_t g : group) {
+      all.add(items[g].bounds);
+      alone += double(items[g].triangles) * context.visibility.visibleFraction(items[g].bounds);
+    }
+    context.budgetLeft -= double(items[group.front()].triangles * group.size()) * context.visibility.visibleFraction(all) - alone;
     // Local origin: the centre of the instances' bounds, so the per-instance
     // translations stay small.
     Aabb spread;

@@ -29,8 +29,10 @@
 // materials: a VRM root extension or a KHR_animation_pointer channel. A
 // material is kept out of its family (counted under `blocked`) when one of its
 // primitives has KHR_materials_variants mappings.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <optional>
 
@@ -41,9 +43,10 @@ namespace toonbake {
 namespace {
 
 struct Candidate {
-  std::string familyKey;  // identity without the colour factors, plus the tint
-  std::array<float, 3> toonTint{};
-  std::array<float, 3> mtoonTint{};
+  std::string familyKey;  // identity without the per-object factors
+  // shade / base per channel (toon extension, then MToon's); NaN where the
+  // base channel is zero and any tint would do.
+  std::array<float, 6> tint{};
   bool hasMToon = false;
   std::array<float, 4> rim{};  // colour x strength, power
 };
@@ -64,25 +67,27 @@ bool readVec(const Json& j, const char* key, size_t n, float* out) {
   return true;
 }
 
-// shade = base * tint per channel; false when no single tint explains it.
-bool tintOf(const std::array<float, 4>& base, const float shade[3], std::array<float, 3>& tint) {
+// shade = base * tint per channel, into tint[offset..offset+2]; false when no
+// single tint explains it.
+bool tintOf(const std::array<float, 4>& base, const float shade[3], std::array<float, 6>& tint, size_t offset) {
   for (size_t c = 0; c < 3; ++c) {
     if (base[c] == 0) {
       if (shade[c] != 0) return false;
-      tint[c] = 0;
+      tint[offset + c] = std::numeric_limits<float>::quiet_NaN();
     } else {
-      tint[c] = shade[c] / base[c];
+      tint[offset + c] = shade[c] / base[c];
     }
   }
   return true;
 }
 
-// The tint rounded to 5 decimals: factors written as shortest decimals make
-// exact ratios differ in the last bits.
-std::string tintKey(const std::array<float, 3>& t) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%.5f,%.5f,%.5f", double(t[0]), double(t[1]), double(t[2]));
-  return buf;
+// Same tint where both are known; factors written as shortest decimals make
+// exact ratios differ in the last bits, hence the tolerance.
+bool tintsAgree(const std::array<float, 6>& a, const std::array<float, 6>& b) {
+  for (size_t c = 0; c < 6; ++c)
+    if (!std::isnan(a[c]) && !std::isnan(b[c]) && std::fabs(a[c] - b[c]) > 1e-5f * std::max(1.0f, std::fabs(a[c])))
+      return false;
+  return true;
 }
 
 std::optional<Candidate> familyCandidate(const Material& m) {
@@ -91,7 +96,8 @@ std::optional<Candidate> familyCandidate(const Material& m) {
   float base[4], shade[3];
   if (!readVec(toon, "baseColorFactor", 4, base) || !readVec(toon, "shadeColorFactor", 3, shade)) return std::nullopt;
   Candidate c;
-  if (!tintOf(m.baseColorFactor, shade, c.toonTint)) return std::nullopt;
+  c.tint.fill(std::numeric_limits<float>::quiet_NaN());
+  if (!tintOf(m.baseColorFactor, shade, c.tint, 0)) return std::nullopt;
   Json identity = materialIdentityJson(m);
   identity["pbr"].erase("baseColorFactor");
   identity["pbr"].erase("metallicFactor");
@@ -115,7 +121,7 @@ std::optional<Candidate> familyCandidate(const Material& m) {
     ext[kMToonExtension].erase("parametricRimColorFactor");
     ext[kMToonExtension].erase("parametricRimFresnelPowerFactor");
     float mshade[3];
-    if (!readVec(ext[kMToonExtension], "shadeColorFactor", 3, mshade) || !tintOf(m.baseColorFactor, mshade, c.mtoonTint))
+    if (!readVec(ext[kMToonExtension], "shadeColorFactor", 3, mshade) || !tintOf(m.baseColorFactor, mshade, c.tint, 3))
       return std::nullopt;
     ext[kMToonExtension].erase("shadeColorFactor");
     c.hasMToon = true;
@@ -124,7 +130,7 @@ std::optional<Candidate> familyCandidate(const Material& m) {
   // after conversion; a hand-edited file may differ).
   for (size_t i = 0; i < 4; ++i)
     if (base[i] != m.baseColorFactor[i]) return std::nullopt;
-  c.familyKey = identity.dump() + "|" + tintKey(c.toonTint) + "|" + tintKey(c.mtoonTint);
+  c.familyKey = identity.dump();
   return c;
 }
 
@@ -182,14 +188,20 @@ void setVertexRim(Primitive& p, const std::array<float, 4>& rim) {
   p.attributes.push_back(std::move(a));
 }
 
-Material familyMaterial(const Material& first, const Candidate& c, size_t members, bool rimPerVertex) {
+Material familyMaterial(const Material& first, const Candidate& c, const std::array<float, 6>& tint, size_t members,
+                        bool rimPerVertex) {
+  float toonTint[3], mtoonTint[3];
+  for (size_t i = 0; i < 3; ++i) {
+    toonTint[i] = std::isnan(tint[i]) ? 0.0f : tint[i];
+    mtoonTint[i] = std::isnan(tint[3 + i]) ? 0.0f : tint[3 + i];
+  }
   Material m = first;
   m.name = first.name + "_family";
   m.baseColorFactor = {1, 1, 1, 1};
   Json& toon = m.extensions[kToonExtension];
   const float white[4] = {1, 1, 1, 1};
   toon["baseColorFactor"] = jsonArray(white, 4);
-  toon["shadeColorFactor"] = jsonArray(c.toonTint.data(), 3);
+  toon["shadeColorFactor"] = jsonArray(toonTint, 3);
   if (rimPerVertex) {
     Json& rim = toon["rim"];
     rim["color"] = jsonArray(white, 3);
@@ -197,7 +209,7 @@ Material familyMaterial(const Material& first, const Candidate& c, size_t member
     rim["vertexAttribute"] = kToonRimSemantic;
   }
   toon["key"] = canonicalKeyOfJson(toon);
-  if (c.hasMToon) m.extensions[kMToonExtension]["shadeColorFactor"] = jsonArray(c.mtoonTint.data(), 3);
+  if (c.hasMToon) m.extensions[kMToonExtension]["shadeColorFactor"] = jsonArray(mtoonTint, 3);
   if (!m.extras.is_object()) m.extras = Json::object();
   m.extras["toonbakeFamilyMembers"] = members;
   return m;
@@ -237,14 +249,37 @@ Json mergeMaterialFamilies(Scene& scene) {
     }
 
   std::vector<std::optional<Candidate>> candidates(scene.materials.size());
-  std::map<std::string, std::vector<size_t>> byFamily;  // ordered: deterministic
+  std::map<std::string, std::vector<size_t>> byIdentity;  // ordered: deterministic
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     candidates[i] = familyCandidate(scene.materials[i]);
-    if (candidates[i] && !pinned[i]) byFamily[candidates[i]->familyKey].push_back(i);
+    if (candidates[i] && !pinned[i]) byIdentity[candidates[i]->familyKey].push_back(i);
   }
   for (size_t i = 0; i < scene.materials.size(); ++i)
-    if (pinned[i] && candidates[i] && byFamily.count(candidates[i]->familyKey))
+    if (pinned[i] && candidates[i] && byIdentity.count(candidates[i]->familyKey))
       report["blocked"]["KHR_materials_variants"] = report["blocked"].value("KHR_materials_variants", 0) + 1;
+
+  // Within one identity, members join the first family whose tint they agree
+  // with (a zero base channel agrees with any tint and learns none).
+  std::vector<std::vector<size_t>> familyMembers;
+  std::vector<std::array<float, 6>> familyTint;
+  std::vector<int> familyOf(scene.materials.size(), -1);
+  for (const auto& [identity, members] : byIdentity) {
+    const size_t firstFamily = familyMembers.size();
+    for (size_t m : members) {
+      size_t f = firstFamily;
+      while (f < familyMembers.size() && !tintsAgree(familyTint[f], candidates[m]->tint)) ++f;
+      if (f == familyMembers.size()) {
+        familyMembers.emplace_back();
+        familyTint.push_back(candidates[m]->tint);
+      }
+      familyMembers[f].push_back(m);
+      for (size_t c = 0; c < 6; ++c)
+        if (std::isnan(familyTint[f][c])) familyTint[f][c] = candidates[m]->tint[c];
+    }
+  }
+  for (size_t f = 0; f < familyMembers.size(); ++f)
+    if (familyMembers[f].size() >= 2)
+      for (size_t m : familyMembers[f]) familyOf[m] = int(f);
 
   // New material list: every material that is not in a family of two or more
   // keeps its place; each family becomes one material at its first member's place.
@@ -256,17 +291,17 @@ Json mergeMaterialFamilies(Scene& scene) {
   int families = 0, merged = 0;
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     if (remap[i] >= 0) continue;
-    const auto fam = candidates[i] && !pinned[i] ? byFamily.find(candidates[i]->familyKey) : byFamily.end();
-    if (fam == byFamily.end() || fam->second.size() < 2) {
+    if (familyOf[i] < 0) {
       remap[i] = int(kept.size());
       kept.push_back(scene.materials[i]);
       continue;
     }
+    const std::vector<size_t>& members = familyMembers[size_t(familyOf[i])];
     const int index = int(kept.size());
     bool rimPerVertex = false;
-    for (size_t m : fam->second) rimPerVertex = rimPerVertex || candidates[m]->rim != candidates[i]->rim;
-    kept.push_back(familyMaterial(scene.materials[i], *candidates[i], fam->second.size(), rimPerVertex));
-    for (size_t m : fam->second) {
+    for (size_t m : members) rimPerVertex = rimPerVertex || candidates[m]->rim != candidates[i]->rim;
+    kept.push_back(familyMaterial(scene.materials[i], *candidates[i], familyTint[size_t(familyOf[i])], members.size(), rimPerVertex));
+    for (size_t m : members) {
       remap[m] = index;
       tinted[m] = true;
       rimOf[m] = rimPerVertex ? std::optional<std::array<float, 4>>(candidates[m]->rim) : std::nullopt;
@@ -276,7 +311,7 @@ Json mergeMaterialFamilies(Scene& scene) {
         ++fallbackApproximated;
     }
     ++families;
-    merged += int(fam->second.size());
+    merged += int(members.size());
   }
 
   int primitivesTinted = 0;

@@ -100,3 +100,9 @@ set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outlin
 
 toonbake_test(image_resample_test image_resample_test.cpp)
 target_link_libraries(image_resample_test PRIVATE toonbake_material)
+
+# The batching pass (bake/draw_batching.h): families, instancing, cluster merge
+# on the VR level fixture and hand-built scenes; world-space triangles compared.
+toonbake_test(draw_batching_test draw_batching_test.cpp test_util.cpp)
+target_link_libraries(draw_batching_test PRIVATE toonbake_fixtures toonbake_material)
+add_dependencies(draw_batching_test toonbake)

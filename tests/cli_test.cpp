@@ -43,7 +43,7 @@ TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
   const Json j = Json::parse(out);
   std::vector<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
-  EXPECT_EQ(keys, (std::vector<std::string>{"nodes", "meshes", "primitives", "drawCalls", "materials", "textures", "images",
+  EXPECT_EQ(keys, (std::vector<std::string>{"nodes", "meshes", "primitives", "drawCalls", "pipelines", "materials", "textures", "images",
                                             "triangles", "vertices", "extensionsUsed", "extensionsRequired"}));
   // gltfpack -v on this file: 82 nodes, 29 meshes (34 primitives), 34 materials,
   // 115 draw calls, 121496 triangles.
@@ -53,6 +53,9 @@ TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
   EXPECT_EQ(j["materials"], 34);
   EXPECT_EQ(j["drawCalls"], 115);
   EXPECT_EQ(j["triangles"], 121496);
+  // Untextured, opaque, single-sided, no vertex colours, skins or morphs: one
+  // pipeline variant for all 115 draws.
+  EXPECT_EQ(j["pipelines"], 1);
 }
 
 TEST(Cli, BadInputIsOneErrorLineWithFileAndPointerAndExitOne) {
@@ -138,12 +141,16 @@ TEST(Cli, BakeReportHoldsInputOutputFiguresAndTimings) {
   const fs::path dir = test::freshDir("cli_report");
   ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.glb")), 0);
   std::string table;
-  ASSERT_EQ(run("bake " + quoted(dir / "level.glb") + " -o " + quoted(dir / "out.glb") + " --report " + quoted(dir / "r.json"), &table), 0);
+  ASSERT_EQ(run("bake --no-batching " + quoted(dir / "level.glb") + " -o " + quoted(dir / "out.glb") + " --report " +
+                    quoted(dir / "r.json"),
+                &table),
+            0);
   EXPECT_NE(table.find("drawCalls"), std::string::npos) << table;
   const Json r = Json::parse(test::readBytes(dir / "r.json"));
   EXPECT_GE(r["input"]["figures"]["drawCalls"].get<int>(), 340);
-  // The passes keep every figure (the 60 materials all differ after toon
-  // conversion too); the materials pass adds its two material extensions.
+  // Without batching the passes keep every figure (the 60 materials all
+  // differ after toon conversion too); the materials pass adds its two
+  // material extensions.
   Json in = r["input"]["figures"], outFigures = r["output"]["figures"];
   EXPECT_EQ(outFigures["extensionsUsed"], Json::parse(R"(["KHR_lights_punctual","TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
   in.erase("extensionsUsed");

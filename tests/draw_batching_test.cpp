@@ -1,0 +1,419 @@
+// The batching pass (bake/draw_batching.h) on the VR level fixture and on
+// small hand-built scenes. The central check is geometric: the world-space
+// triangles the scene draws (positions, normals, winding) are the same before
+// and after batching, whatever was instanced or merged, so a wrong transform,
+// a lost mirror flip or a dropped primitive fails it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "bake_pipeline.h"
+#include "draw_batching.h"
+#include "frame_cost.h"
+#include "inspect.h"
+#include "loader.h"
+#include "scene_ops.h"
+#include "test_util.h"
+#include "toon_materials.h"
+#include "vr_level.h"
+#include "writer.h"
+
+namespace fs = std::filesystem;
+using namespace toonbake;
+
+namespace {
+
+struct WorldVertex {
+  std::array<double, 3> p, n;
+};
+struct WorldTriangle {
+  std::array<WorldVertex, 3> v;
+  int material;
+  std::array<float, 4> color;  // COLOR_0 of the first vertex times the material's base colour
+};
+
+std::array<double, 3> apply(const Mat4& m, const float* p, double w) {
+  return {m[0] * p[0] + m[4] * p[1] + m[8] * p[2] + m[12] * w, m[1] * p[0] + m[5] * p[1] + m[9] * p[2] + m[13] * w,
+          m[2] * p[0] + m[6] * p[1] + m[10] * p[2] + m[14] * w};
+}
+
+// Every drawn triangle of static-or-not geometry in world space, with the
+// material identity that matters for shading (the toon key without colours)
+// left to the caller. Instances are expanded.
+std::vector<WorldTriangle> worldTriangles(Scene scene) {
+  computeWorldTransforms(scene);
+  std::vector<WorldTriangle> out;
+  forEachDrawnNode(scene, [&](int n) {
+    const Node& node = scene.nodes[size_t(n)];
+    if (node.mesh < 0) return;
+    std::vector<Mat4> transforms;
+    if (node.instanceAttributes.empty()) {
+      transforms.push_back(node.world);
+    } else {
+      const size_t count = node.instanceAttributes.front().count();
+      for (size_t i = 0; i < count; ++i) {
+        Node inst;
+        for (const Attribute& a : node.instanceAttributes) {
+          const float* d = a.data.data() + i * size_t(a.components);
+          if (a.semantic == "TRANSLATION") inst.translation = {d[0], d[1], d[2]};
+          if (a.semantic == "ROTATION") inst.rotation = {d[0], d[1], d[2], d[3]};
+          if (a.semantic == "SCALE") inst.scale = {d[0], d[1], d[2]};
+        }
+        transforms.push_back(multiply(node.world, localMatrix(inst)));
+      }
+    }
+    for (const Mat4& m : transforms) {
+      const double det = determinant3x3(m);
+      for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) {
+        if (p.mode != PrimitiveMode::Triangles) continue;
+        const Attribute* pos = p.find("POSITION");
+        const Attribute* nor = p.find("NORMAL");
+        const Attribute* col = p.find("COLOR_0");
+        std::array<float, 4> base = {1, 1, 1, 1};
+        if (p.material >= 0) base = scene.materials[size_t(p.material)].baseColorFactor;
+        for (size_t t = 0; t + 3 <= p.elementCount(); t += 3) {
+          WorldTriangle tri;
+          tri.material = 0;
+          uint32_t idx[3];
+          for (int k = 0; k < 3; ++k) idx[k] = p.hasIndices ? p.indices[t + size_t(k)] : uint32_t(t + size_t(k));
+          if (det < 0) std::swap(idx[1], idx[2]);  // a mirror flips the facing the rasterizer sees
+          for (int k = 0; k < 3; ++k) {
+            tri.v[size_t(k)].p = apply(m, &pos->data[idx[k] * 3], 1);
+            std::array<double, 3> nn = {0, 0, 0};
+            if (nor) {
+              // inverse transpose via the cofactor matrix, sign-corrected
+              const float* q = &nor->data[idx[k] * 3];
+              const double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
+              const double cof[9] = {e * i - f * h, -(d * i - f * g), d * h - e * g, -(b * i - c * h), a * i - c * g,
+                                     -(a * h - b * g), b * f - c * e, -(a * f - c * d), a * e - b * d};
+              const double s = det < 0 ? -1 : 1;
+              nn = {s * (cof[0] * q[0] + cof[1] * q[1] + cof[2] * q[2]), s * (cof[3] * q[0] + cof[4] * q[1] + cof[5] * q[2]),
+                    s * (cof[6] * q[0] + cof[7] * q[1] + cof[8] * q[2])};
+              const double len = std::sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
+              if (len > 0)
+                for (double& x : nn) x /= len;
+            }
+            tri.v[size_t(k)].n = nn;
+          }
+          tri.color = base;
+          if (col)
+            for (int c = 0; c < col->components && c < 4; ++c) tri.color[size_t(c)] *= col->data[idx[0] * size_t(col->components) + size_t(c)];
+          out.push_back(tri);
+        }
+      }
+    }
+  });
+  return out;
+}
+
+struct Deviation {
+  double position = 0, normal = 0, color = 0;
+  size_t unmatched = 0;
+};
+
+// Matches every triangle of `a` to its closest unused triangle of `b` with the
+// same winding (any cyclic start), looked up by centroid on a 1 cm grid, and
+// returns the worst deviations of the matched pairs.
+Deviation compare(const std::vector<WorldTriangle>& a, const std::vector<WorldTriangle>& b) {
+  Deviation d;
+  EXPECT_EQ(a.size(), b.size());
+  auto cell = [](const WorldTriangle& t, int dx, int dy, int dz) {
+    std::array<int64_t, 3> k{};
+    for (size_t c = 0; c < 3; ++c) {
+      const double centroid = (t.v[0].p[c] + t.v[1].p[c] + t.v[2].p[c]) / 3;
+      k[c] = int64_t(std::floor(centroid * 100));
+    }
+    k[0] += dx, k[1] += dy, k[2] += dz;
+    return k;
+  };
+  std::map<std::array<int64_t, 3>, std::vector<size_t>> grid;
+  for (size_t i = 0; i < b.size(); ++i) grid[cell(b[i], 0, 0, 0)].push_back(i);
+  std::vector<bool> used(b.size(), false);
+  for (const WorldTriangle& t : a) {
+    double best = 1e300;
+    size_t bestIndex = 0, bestShift = 0;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find(cell(t, dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (size_t j : it->second) {
+            if (used[j]) continue;
+            for (size_t shift = 0; shift < 3; ++shift) {
+              double dev = 0;
+              for (size_t v = 0; v < 3; ++v)
+                for (size_t c = 0; c < 3; ++c) {
+                  dev = std::max(dev, std::fabs(t.v[v].p[c] - b[j].v[(v + shift) % 3].p[c]));
+                  dev = std::max(dev, 1e-3 * std::fabs(t.v[v].n[c] - b[j].v[(v + shift) % 3].n[c]));
+                }
+              for (size_t c = 0; c < 4; ++c) dev = std::max(dev, 1e-3 * double(std::fabs(t.color[c] - b[j].color[c])));
+              if (dev < best) best = dev, bestIndex = j, bestShift = shift;
+            }
+          }
+        }
+    if (best > 1e299) {
+      ++d.unmatched;
+      continue;
+    }
+    used[bestIndex] = true;
+    const WorldTriangle& m = b[bestIndex];
+    for (size_t v = 0; v < 3; ++v)
+      for (size_t c = 0; c < 3; ++c) {
+        d.position = std::max(d.position, std::fabs(t.v[v].p[c] - m.v[(v + bestShift) % 3].p[c]));
+        d.normal = std::max(d.normal, std::fabs(t.v[v].n[c] - m.v[(v + bestShift) % 3].n[c]));
+      }
+    for (size_t c = 0; c < 4; ++c) d.color = std::max(d.color, double(std::fabs(t.color[c] - m.color[c])));
+  }
+  EXPECT_EQ(d.unmatched, 0u);
+  return d;
+}
+
+Scene toonLevel(int scale = 1, double shift = 0) {
+  Scene s = makeVrLevel({1, scale});
+  if (shift != 0)
+    for (int root : s.scenes[0].nodes) {
+      Node& n = s.nodes[size_t(root)];
+      if (n.hasMatrix) n.matrix[12] += shift;
+      else n.translation[0] += shift;
+    }
+  convertMaterialsToToon(s, ToonOptions{});
+  return s;
+}
+
+}  // namespace
+
+TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
+  Scene scene = toonLevel();
+  const auto before = worldTriangles(scene);
+  const InspectFigures in = inspectScene(scene);
+  const Json report = batchDrawCalls(scene, BatchingOptions{});
+  const InspectFigures out = inspectScene(scene);
+
+  EXPECT_EQ(in.drawCalls, 375u);
+  // gltfpack 1.3 -mm -mi reaches 103 on this file (tests/bench/batching_bench.sh
+  // runs it); the case's target is 180.
+  EXPECT_EQ(out.drawCalls, 82u);
+  EXPECT_EQ(out.materials, 11u);
+  EXPECT_EQ(out.triangles, in.triangles);
+  EXPECT_EQ(report["before"]["drawCalls"], 375);
+  EXPECT_EQ(report["after"]["drawCalls"], 82);
+  // The visibility budget holds on the pass's own camera path too: at most
+  // +10 % triangles per frame, and fewer draws per frame.
+  const double triBefore = report["before"]["cameraPath"]["meanTriangles"].get<double>();
+  const double triAfter = report["after"]["cameraPath"]["meanTriangles"].get<double>();
+  EXPECT_LE(triAfter, triBefore * 1.10) << report.dump(1);
+  EXPECT_LT(report["after"]["cameraPath"]["meanDrawCalls"].get<double>(),
+            report["before"]["cameraPath"]["meanDrawCalls"].get<double>());
+
+  // What stayed out, and why: four animated nodes (fan blades, hanging lamp,
+  // door, flag) and the skinned tentacle; the mirrored sofa cannot be an instance.
+  EXPECT_EQ(report["notStatic"], Json::parse(R"({"animated":4,"skinned":1})"));
+  EXPECT_EQ(report["instancing"]["blocked"]["mirrored or sheared"], 1);
+  EXPECT_GT(report["instancing"]["took"].get<int>(), 0);
+  EXPECT_GT(report["merge"]["took"].get<int>(), 200);
+  EXPECT_EQ(report["materialFamilies"]["materialsAfter"], 11);
+
+  const auto after = worldTriangles(scene);
+  const Deviation d = compare(before, after);
+  EXPECT_LT(d.position, 2e-5);  // metres: float rounding of local coordinates
+  EXPECT_LT(d.normal, 2e-5);
+  EXPECT_LT(d.color, 1e-6);  // family colours moved into COLOR_0 exactly
+}
+
+TEST(Batching, AnimatedSkinnedAndMorphingNodesAreUntouched) {
+  Scene scene = toonLevel();
+  const Scene original = scene;
+  batchDrawCalls(scene, BatchingOptions{});
+  int checked = 0;
+  for (const Animation& a : original.animations)
+    for (const AnimationChannel& c : a.channels) {
+      const Node& was = original.nodes[size_t(c.node)];
+      const Node& now = scene.nodes[size_t(c.node)];
+      EXPECT_EQ(now.name, was.name);
+      EXPECT_EQ(now.translation, was.translation);
+      EXPECT_EQ(now.rotation, was.rotation);
+      EXPECT_EQ(now.children, was.children);
+      if (was.mesh >= 0) {
+        ASSERT_GE(now.mesh, 0) << was.name;
+        const Mesh& m0 = original.meshes[size_t(was.mesh)];
+        const Mesh& m1 = scene.meshes[size_t(now.mesh)];
+        ASSERT_EQ(m1.primitives.size(), m0.primitives.size());
+        for (size_t p = 0; p < m0.primitives.size(); ++p) {
+          EXPECT_EQ(m1.primitives[p].indices, m0.primitives[p].indices);
+          EXPECT_EQ(m1.primitives[p].targets.size(), m0.primitives[p].targets.size());
+          EXPECT_EQ(m1.primitives[p].find("POSITION")->data, m0.primitives[p].find("POSITION")->data);
+        }
+        ++checked;
+      }
+    }
+  EXPECT_GE(checked, 4);
+  // Animations and skins are carried over as they were.
+  ASSERT_EQ(scene.animations.size(), original.animations.size());
+  for (size_t a = 0; a < scene.animations.size(); ++a)
+    for (size_t c = 0; c < scene.animations[a].channels.size(); ++c)
+      EXPECT_EQ(scene.animations[a].channels[c].node, original.animations[a].channels[c].node);
+  ASSERT_EQ(scene.skins.size(), original.skins.size());
+  EXPECT_EQ(scene.skins[0].joints, original.skins[0].joints);
+  EXPECT_EQ(scene.skins[0].inverseBindMatrices, original.skins[0].inverseBindMatrices);
+}
+
+// The level moved 1e5 m along X: merged clusters keep a local origin, so the
+// baked vertices are as precise as near the origin. Baking world coordinates
+// into float would round them to 2^-7 m = 7.8 mm there.
+TEST(Batching, FarFromOriginKeepsMillimetrePrecision) {
+  Scene scene = toonLevel(1, 1e5);
+  const auto before = worldTriangles(scene);
+  batchDrawCalls(scene, BatchingOptions{});
+  const Deviation d = compare(before, worldTriangles(scene));
+  EXPECT_LT(d.position, 1e-4);
+  // Every cluster node sits near its content, far from the world origin.
+  for (const Node& n : scene.nodes)
+    if (n.extensions.is_object() && n.extensions.contains(kClusterExtension)) {
+      EXPECT_GT(n.translation[0], 1e5 - 100) << n.name;
+      const Json& b = n.extensions[kClusterExtension]["bounds"];
+      for (size_t i = 0; i < 3; ++i) EXPECT_LT(std::fabs(b["max"][i].get<double>()), 200) << n.name;
+    }
+}
+
+TEST(Batching, FamiliesCollapseColourVariantsIntoColor0AndVertexRim) {
+  // Three variants of one surface: two colours, the third also rougher (so its
+  // rim differs); and one emissive material that must stay apart.
+  Scene s;
+  auto material = [&](const char* name, std::array<float, 4> color, float roughness, std::array<float, 3> emissive) {
+    Material m;
+    m.name = name;
+    m.baseColorFactor = color;
+    m.metallicFactor = 0;
+    m.roughnessFactor = roughness;
+    m.emissiveFactor = emissive;
+    s.materials.push_back(m);
+  };
+  material("red", {1, 0, 0, 1}, 0.5f, {0, 0, 0});
+  material("blue", {0, 0, 1, 1}, 0.5f, {0, 0, 0});
+  material("green_rough", {0, 1, 0, 1}, 0.9f, {0, 0, 0});
+  material("glow", {1, 0, 0, 1}, 0.5f, {1, 1, 0});
+  for (int m = 0; m < 4; ++m) {
+    Primitive p;
+    p.attributes.push_back({"POSITION", 3, {0, 0, 0, 1, 0, 0, 0, 1, 0}});
+    p.material = m;
+    Mesh mesh;
+    mesh.primitives.push_back(p);
+    s.meshes.push_back(mesh);
+    Node n;
+    n.mesh = m;
+    n.translation = {double(m) * 3, 0, 0};
+    s.nodes.push_back(n);
+    s.scenes.resize(1);
+    s.scenes[0].nodes.push_back(m);
+  }
+  s.defaultScene = 0;
+  convertMaterialsToToon(s, ToonOptions{});
+  const Json r = mergeMaterialFamilies(s);
+  EXPECT_EQ(r["families"], 1);
+  EXPECT_EQ(r["materialsMerged"], 3);
+  EXPECT_EQ(r["fallbackApproximated"], 1);  // green_rough: its rim and roughness
+  ASSERT_EQ(s.materials.size(), 2u);
+  const Material& fam = s.materials[0];
+  EXPECT_EQ(fam.name, "red_family");
+  EXPECT_EQ(fam.baseColorFactor, (std::array<float, 4>{1, 1, 1, 1}));
+  const Json& toon = fam.extensions[kToonExtension];
+  EXPECT_EQ(toon["key"], canonicalKeyOfJson(toon));
+  EXPECT_EQ(toon["rim"]["vertexAttribute"], kToonRimSemantic);
+  EXPECT_EQ(s.materials[1].name, "glow");
+  // Each primitive carries its old colour and rim; the shade tint is shared.
+  for (int m = 0; m < 3; ++m) {
+    const Primitive& p = s.meshes[size_t(m)].primitives[0];
+    EXPECT_EQ(p.material, 0);
+    const Attribute* c = p.find("COLOR_0");
+    ASSERT_NE(c, nullptr);
+    const std::array<float, 4> want = m == 0 ? std::array<float, 4>{1, 0, 0, 1}
+                                      : m == 1 ? std::array<float, 4>{0, 0, 1, 1}
+                                               : std::array<float, 4>{0, 1, 0, 1};
+    EXPECT_EQ(std::vector<float>(c->data.begin(), c->data.begin() + 4), std::vector<float>(want.begin(), want.end()));
+    const Attribute* rim = p.find(kToonRimSemantic);
+    ASSERT_NE(rim, nullptr);
+    // PBR rule: strength 0.25 (1 - roughness), power 8 - 6 roughness.
+    const float rough = m == 2 ? 0.9f : 0.5f;
+    EXPECT_NEAR(rim->data[0], 0.25f * (1 - rough), 1e-6);
+    EXPECT_NEAR(rim->data[3], 8 - 6 * rough, 1e-5);
+  }
+  EXPECT_EQ(s.meshes[3].primitives[0].material, 1);
+  EXPECT_EQ(s.meshes[3].primitives[0].find("COLOR_0"), nullptr);
+}
+
+TEST(Batching, RepeatedHeavyMeshBecomesInstancesAndMirrorsAreMergedRightSideOut) {
+  // 24 copies of a 600-vertex post on a 1 m grid, one mirrored copy. The
+  // budget is raised: at the default 8 % merging 600-triangle posts is not
+  // worth its overdraw, and they stay separate draws.
+  Scene s;
+  Material m;
+  m.name = "m";
+  s.materials.push_back(m);
+  Primitive p;
+  Attribute pos{"POSITION", 3, {}}, nor{"NORMAL", 3, {}};
+  for (int i = 0; i < 600; ++i) {
+    const float a = float(i) * 0.0104719755f;
+    pos.data.insert(pos.data.end(), {std::cos(a) * 0.5f, float(i % 20) * 0.05f, std::sin(a) * 0.5f});
+    nor.data.insert(nor.data.end(), {std::cos(a), 0.0f, std::sin(a)});
+  }
+  for (uint32_t i = 0; i + 2 < 600; ++i) p.indices.insert(p.indices.end(), {i, i + 1, i + 2});
+  p.hasIndices = true;
+  p.attributes = {pos, nor};
+  p.material = 0;
+  Mesh mesh;
+  mesh.name = "post";
+  mesh.primitives.push_back(p);
+  s.meshes.push_back(mesh);
+  s.scenes.resize(1);
+  for (int i = 0; i < 25; ++i) {
+    Node n;
+    n.mesh = 0;
+    n.translation = {double(i % 5), 0, double(i / 5)};
+    if (i == 24) n.scale = {-1, 1, 1};
+    s.scenes[0].nodes.push_back(int(s.nodes.size()));
+    s.nodes.push_back(n);
+  }
+  s.defaultScene = 0;
+  const auto before = worldTriangles(s);
+  BatchingOptions options;
+  options.frameCostBudget = 1.0;
+  const Json r = batchDrawCalls(s, options);
+  // The cheapest merges group 21 posts into instance clusters; three end up
+  // in a cluster smaller than instanceMinUses (4) and are merged instead,
+  // with the mirrored one, which no instance TRS can hold.
+  EXPECT_EQ(r["instancing"]["took"], 21) << r.dump(1);
+  EXPECT_EQ(r["instancing"]["blocked"]["mirrored or sheared"], 1);
+  EXPECT_EQ(r["instancing"]["blocked"]["too few uses in its cluster"], 3);
+  EXPECT_EQ(r["merge"]["took"], 4);
+  int instanced = 0;
+  for (const Node& n : s.nodes)
+    if (!n.instanceAttributes.empty()) {
+      instanced += int(n.instanceAttributes[0].count());
+      EXPECT_TRUE(n.extensions.contains(kClusterExtension));
+    }
+  EXPECT_EQ(instanced, 21);
+  const Deviation d = compare(before, worldTriangles(s));
+  EXPECT_LT(d.position, 1e-5);
+  EXPECT_LT(d.normal, 1e-5);
+}
+
+TEST(Batching, BakedFixtureIsValidatorCleanAndDeterministic) {
+  const fs::path dir = test::freshDir("batching_bake");
+  ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " fixture vr-level -o " + (dir / "level.glb").string()), 0);
+  const BakeResult a = bakeFile(dir / "level.glb", dir / "a.glb", BakeOptions{});
+  const BakeResult b = bakeFile(dir / "level.glb", dir / "b.glb", BakeOptions{});
+  EXPECT_EQ(test::readBytes(dir / "a.glb"), test::readBytes(dir / "b.glb"));
+  EXPECT_EQ(a.output.drawCalls, 82u);
+  std::string out;
+  const int rc = test::runCommand("node " + (fs::path(TOONBAKE_SOURCE_DIR) / "tests/validate.mjs").string() + " " +
+                                      (dir / "a.glb").string(),
+                                  &out);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("\"numErrors\":0,\"numWarnings\":0"), std::string::npos) << out;
+  // The baked file reloads with the same figures.
+  const Scene reloaded = loadAsset(dir / "a.glb");
+  EXPECT_EQ(inspectScene(reloaded).drawCalls, 82u);
+}
