@@ -59,6 +59,9 @@ Json bakeOptionsToJson(const BakeOptions& o) {
   const BatchingOptions& b = o.batching;
   j["batching"] = {{"enabled", b.enabled},
                    {"materialFamilies", b.materialFamilies},
+                   {"atlases", b.atlases},
+                   {"atlasMaxSize", b.atlas.maxSize},
+                   {"atlasPadding", b.atlas.padding},
                    {"instancing", b.instancing},
                    {"merge", b.merge},
                    {"frameCostBudget", b.frameCostBudget},

@@ -62,7 +62,12 @@ BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::p
   if (options.batching.enabled) runPass("batching", [&](Scene& s) {
     BatchingOptions b = options.batching;
     b.materialFamilies = b.materialFamilies && options.toonMaterials;
-    return batchDrawCalls(s, b);
+    b.atlases = b.atlases && options.toonMaterials;
+    try {
+      return batchDrawCalls(s, b);
+    } catch (const MaterialError& e) {
+      throw AssetError(input.filename().string(), e.pointer(), e.message());
+    }
   });
 
   Stopwatch write;

@@ -93,6 +93,7 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   report["before"] = figures(scene, path);
 
   if (options.materialFamilies) report["materialFamilies"] = mergeMaterialFamilies(scene);
+  if (options.atlases) report["atlases"] = buildTextureAtlases(scene, options.atlas);
 
   const NodeMobility mobility = classifyNodeMobility(scene);
   std::map<std::string, int> notStatic;

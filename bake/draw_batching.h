@@ -2,6 +2,8 @@
 // more geometry per frame. In order:
 //   1. material families (material/material_families.cpp): toon materials that
 //      differ only in colour factors become one, factors move into COLOR_0;
+//   1b. texture atlases (material/texture_atlas.cpp): toon materials that differ
+//      only in their base-colour texture share one atlas (UVs remapped);
 //   2. instancing (mesh_instancing.cpp): a mesh drawn by several static nodes in
 //      one spatial cell becomes one EXT_mesh_gpu_instancing node per cell;
 //   3. cluster merge (cluster_merge.cpp): the remaining static primitives with
@@ -22,6 +24,7 @@
 
 #include "baked_transform.h"
 #include "scene.h"
+#include "toon_materials.h"
 #include "visibility_clustering.h"
 #include "static_objects.h"
 
@@ -32,6 +35,8 @@ inline constexpr const char* kClusterExtension = "TOONBAKE_cluster";
 struct BatchingOptions {
   bool enabled = true;
   bool materialFamilies = true;
+  bool atlases = true;
+  AtlasOptions atlas;
   bool instancing = true;
   bool merge = true;
   // Allowed growth of the expected triangles drawn per frame, as a fraction of

@@ -30,8 +30,6 @@ InspectFigures inspectScene(const Scene& scene) {
           v += "h";
       }
     }
-    if (p.find("COLOR_0")) v += "c";
-    if (p.find("_TOON_RIM")) v += "r";
     if (node.skin >= 0) v += "s";
     if (!p.targets.empty()) v += "m";
     if (!node.instanceAttributes.empty()) v += "i";

@@ -19,8 +19,9 @@ struct InspectFigures {
   size_t drawCalls = 0;
   // Distinct pipeline variants the drawn primitives need: one per combination
   // of topology, alpha mode, double-sidedness, base-colour texture, unlit,
-  // hull outline, vertex colour, skin, morph targets and instancing (what a
-  // toon renderer compiles a variant for).
+  // hull outline, skin, morph targets and instancing (what a toon renderer
+  // compiles a variant for). COLOR_0 and _TOON_RIM do not split variants: a
+  // renderer feeds white / the material's rim when they are absent.
   size_t pipelines = 0;
   size_t materials = 0;
   size_t textures = 0;

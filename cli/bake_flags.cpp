@@ -30,6 +30,7 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
   cmd->add_flag("--no-batching", f.noBatching, "skip the batching pass (material families, instancing, cluster merge)");
   cmd->add_flag("--no-material-families", f.noMaterialFamilies,
                 "batching: keep materials that differ only in colour factors apart (no COLOR_0 tint)");
+  cmd->add_flag("--no-atlases", f.noAtlases, "batching: do not pack base-colour textures of otherwise equal materials into atlases");
   cmd->add_flag("--no-instancing", f.noInstancing, "batching: do not create EXT_mesh_gpu_instancing nodes");
   cmd->add_flag("--no-merge", f.noMerge, "batching: do not merge static primitives per spatial cluster");
   cmd->add_option("--frame-cost-budget", o.batching.frameCostBudget,
@@ -49,6 +50,7 @@ BakeOptions resolveBakeFlags(const BakeFlags& f) {
   o.batching.enabled = !f.noBatching;
   o.batching.materialFamilies = !f.noMaterialFamilies;
   o.batching.instancing = !f.noInstancing;
+  o.batching.atlases = !f.noAtlases;
   o.batching.merge = !f.noMerge;
   return o;
 }

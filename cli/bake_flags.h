@@ -14,7 +14,7 @@ struct BakeFlags {
   BakeOptions options;
   std::string toonConfig;
   bool noToonMaterials = false;
-  bool noBatching = false, noMaterialFamilies = false, noInstancing = false, noMerge = false;
+  bool noBatching = false, noMaterialFamilies = false, noInstancing = false, noMerge = false, noAtlases = false;
 };
 
 void addBakeFlags(CLI::App* command, BakeFlags& flags);

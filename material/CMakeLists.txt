@@ -30,6 +30,7 @@ add_library(toonbake_material STATIC
   toon_config.cpp
   material_dedup.cpp
   material_families.cpp
+  texture_atlas.cpp
   image_resample.cpp
   texture_resize.cpp
   image_codec.cpp

@@ -56,6 +56,17 @@ void remapMaterialIndices(Scene& scene, const std::vector<int>& remap);
 // materialsAfter, families, materialsMerged, primitivesTinted, blocked, skipped?}.
 Json mergeMaterialFamilies(Scene& scene);
 
+// --- texture_atlas.cpp
+struct AtlasOptions {
+  int maxSize = 4096;  // largest atlas edge, pixels (power of two)
+  int padding = 8;     // edge-dilated border per tile: bilinear + log2(padding) mip levels stay clean
+};
+// Toon materials differing only in their base-colour texture share one
+// atlas. Returns {atlases:[{image,size,tiles,materials,padding,mipLevelsSafe}],
+// materialsMerged, blocked:{reason:count}, skipped?}. Throws MaterialError
+// when the atlas cannot be encoded.
+Json buildTextureAtlases(Scene& scene, const AtlasOptions& options);
+
 // --- texture_resize.cpp
 struct TextureReport {
   int imagesDecoded = 0;
