@@ -73,6 +73,74 @@ int removeUnusedMeshes(Scene& scene) {
 
 constexpr int kFrameCostViews = 32;
 
+// Removes the nodes batching emptied (they drew a mesh before and now draw
+// nothing, with no children, camera, light, skin, weights, extensions or
+// extras, and nothing refers to them), renumbering every node reference.
+// Nodes that were empty in the source stay: an engine may look them up by name.
+// Skipped when root extensions or KHR_animation_pointer may index nodes.
+int removeEmptiedNodes(Scene& scene, const std::vector<bool>& hadMesh) {
+  if (scene.extensions.is_object() && !scene.extensions.empty()) return 0;
+  for (const Animation& a : scene.animations)
+    for (const AnimationChannel& c : a.channels)
+      if (c.path == "pointer") return 0;
+  const size_t n = scene.nodes.size();
+  std::vector<bool> referenced(n, false);
+  for (const Skin& s : scene.skins) {
+    for (int j : s.joints) referenced[size_t(j)] = true;
+    if (s.skeleton >= 0) referenced[size_t(s.skeleton)] = true;
+  }
+  for (const Animation& a : scene.animations)
+    for (const AnimationChannel& c : a.channels)
+      if (c.node >= 0) referenced[size_t(c.node)] = true;
+  std::vector<bool> remove(n, false);
+  for (size_t i = 0; i < n; ++i) {
+    const Node& node = scene.nodes[i];
+    remove[i] = i < hadMesh.size() && hadMesh[i] && node.mesh < 0 && node.children.empty() && node.camera < 0 &&
+                node.light < 0 && node.skin < 0 && node.weights.empty() && node.instanceAttributes.empty() &&
+                (node.extensions.is_null() || node.extensions.empty()) && (node.extras.is_null() || node.extras.empty()) &&
+                !referenced[i];
+  }
+  std::vector<int> remap(n, -1);
+  std::vector<Node> kept;
+  for (size_t i = 0; i < n; ++i)
+    if (!remove[i]) {
+      remap[i] = int(kept.size());
+      kept.push_back(std::move(scene.nodes[i]));
+    }
+  const int removed = int(n - kept.size());
+  if (removed == 0) {
+    for (size_t i = 0; i < n; ++i) scene.nodes[i] = std::move(kept[i]);
+    return 0;
+  }
+  auto renumber = [&](std::vector<int>& list) {
+    std::vector<int> out;
+    for (int i : list)
+      if (remap[size_t(i)] >= 0) out.push_back(remap[size_t(i)]);
+    list = std::move(out);
+  };
+  for (Node& node : kept) {
+    if (node.parent >= 0) node.parent = remap[size_t(node.parent)];
+    renumber(node.children);
+    if (node.extensions.is_object() && node.extensions.contains("MSFT_lod")) {
+      Json& ids = node.extensions["MSFT_lod"]["ids"];
+      if (ids.is_array())
+        for (Json& id : ids)
+          if (id.is_number_integer() && id.get<int64_t>() >= 0 && size_t(id.get<int64_t>()) < n)
+            id = remap[size_t(id.get<int64_t>())];
+    }
+  }
+  for (SceneRoot& root : scene.scenes) renumber(root.nodes);
+  for (Skin& s : scene.skins) {
+    for (int& j : s.joints) j = remap[size_t(j)];
+    if (s.skeleton >= 0) s.skeleton = remap[size_t(s.skeleton)];
+  }
+  for (Animation& a : scene.animations)
+    for (AnimationChannel& c : a.channels)
+      if (c.node >= 0) c.node = remap[size_t(c.node)];
+  scene.nodes = std::move(kept);
+  return removed;
+}
+
 Json figures(const Scene& scene, const std::vector<CameraPose>& path) {
   const InspectFigures f = inspectScene(scene);
   const FrameCost cost = estimateFrameCost(scene, path);
@@ -89,6 +157,8 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   Json report = Json::object();
   report["frameCostBudget"] = options.frameCostBudget;
   computeWorldTransforms(scene);
+  std::vector<bool> hadMesh(scene.nodes.size());
+  for (size_t i = 0; i < scene.nodes.size(); ++i) hadMesh[i] = scene.nodes[i].mesh >= 0;
   const std::vector<CameraPose> path = eyeHeightCameraPath(scene, kFrameCostViews);
   report["before"] = figures(scene, path);
 
@@ -129,6 +199,7 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
     report["merge"] = j;
   }
   report["meshesRemoved"] = removeUnusedMeshes(scene);
+  report["nodesRemoved"] = removeEmptiedNodes(scene, hadMesh);
   report["after"] = figures(scene, path);
   return report;
 }

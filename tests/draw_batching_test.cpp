@@ -228,14 +228,16 @@ TEST(Batching, AnimatedSkinnedAndMorphingNodesAreUntouched) {
   const Scene original = scene;
   batchDrawCalls(scene, BatchingOptions{});
   int checked = 0;
-  for (const Animation& a : original.animations)
-    for (const AnimationChannel& c : a.channels) {
-      const Node& was = original.nodes[size_t(c.node)];
-      const Node& now = scene.nodes[size_t(c.node)];
+  ASSERT_EQ(scene.animations.size(), original.animations.size());
+  for (size_t ai = 0; ai < original.animations.size(); ++ai)
+    for (size_t ci = 0; ci < original.animations[ai].channels.size(); ++ci) {
+      // Emptied nodes are removed, so node indices move; the channel follows its node.
+      const Node& was = original.nodes[size_t(original.animations[ai].channels[ci].node)];
+      const Node& now = scene.nodes[size_t(scene.animations[ai].channels[ci].node)];
       EXPECT_EQ(now.name, was.name);
       EXPECT_EQ(now.translation, was.translation);
       EXPECT_EQ(now.rotation, was.rotation);
-      EXPECT_EQ(now.children, was.children);
+      EXPECT_EQ(now.children.size(), was.children.size());
       if (was.mesh >= 0) {
         ASSERT_GE(now.mesh, 0) << was.name;
         const Mesh& m0 = original.meshes[size_t(was.mesh)];
@@ -250,14 +252,20 @@ TEST(Batching, AnimatedSkinnedAndMorphingNodesAreUntouched) {
       }
     }
   EXPECT_GE(checked, 4);
-  // Animations and skins are carried over as they were.
-  ASSERT_EQ(scene.animations.size(), original.animations.size());
-  for (size_t a = 0; a < scene.animations.size(); ++a)
-    for (size_t c = 0; c < scene.animations[a].channels.size(); ++c)
-      EXPECT_EQ(scene.animations[a].channels[c].node, original.animations[a].channels[c].node);
+  // Skins are carried over: the same joints (by name) and bind matrices.
   ASSERT_EQ(scene.skins.size(), original.skins.size());
-  EXPECT_EQ(scene.skins[0].joints, original.skins[0].joints);
+  ASSERT_EQ(scene.skins[0].joints.size(), original.skins[0].joints.size());
+  for (size_t j = 0; j < scene.skins[0].joints.size(); ++j)
+    EXPECT_EQ(scene.nodes[size_t(scene.skins[0].joints[j])].name, original.nodes[size_t(original.skins[0].joints[j])].name);
   EXPECT_EQ(scene.skins[0].inverseBindMatrices, original.skins[0].inverseBindMatrices);
+  // Emptied prop nodes are gone, the source's empty group nodes stay.
+  EXPECT_LT(scene.nodes.size(), original.nodes.size());
+  for (const Node& n : original.nodes)
+    if (n.mesh < 0) {
+      bool found = false;
+      for (const Node& m : scene.nodes) found = found || m.name == n.name;
+      EXPECT_TRUE(found) << n.name;
+    }
 }
 
 // The level moved 1e5 m along X: merged clusters keep a local origin, so the
