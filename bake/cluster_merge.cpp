@@ -37,11 +37,13 @@ std::string layoutKey(const Primitive& p) {
 }
 
 // Reorders triangles for the post-transform cache and vertices for fetch.
+// The FIFO variant: what tiled mobile GPUs (the Quest's Adreno) have, and
+// several times faster to compute than the LRU model on big clusters.
 void optimizeForGpu(Primitive& p) {
   const size_t n = p.vertexCount();
   if (n == 0 || p.indices.empty()) return;
   std::vector<uint32_t> cached(p.indices.size());
-  meshopt_optimizeVertexCache(cached.data(), p.indices.data(), p.indices.size(), n);
+  meshopt_optimizeVertexCacheFifo(cached.data(), p.indices.data(), p.indices.size(), n, 16);
   std::vector<uint32_t> remap(n);
   const size_t unique = meshopt_optimizeVertexFetchRemap(remap.data(), cached.data(), cached.size(), n);
   meshopt_remapIndexBuffer(p.indices.data(), cached.data(), cached.size(), remap.data());

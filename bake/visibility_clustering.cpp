@@ -24,18 +24,30 @@ VisibilityModel::VisibilityModel(const Aabb& b, int gridSize, int directions) {
       }
 }
 
-double VisibilityModel::visibleFraction(const Aabb& box) const {
+ViewSet VisibilityModel::visibleViews(const Aabb& box, const ViewSet* known) const {
+  ViewSet set((frusta_.size() + 63) / 64, 0);
+  for (size_t i = 0; i < frusta_.size(); ++i) {
+    const uint64_t bit = uint64_t(1) << (i % 64);
+    if ((known && ((*known)[i / 64] & bit)) || frusta_[i].intersects(box)) set[i / 64] |= bit;
+  }
+  return set;
+}
+
+double VisibilityModel::fraction(const ViewSet& views) const {
   if (frusta_.empty()) return 1.0;
   size_t seen = 0;
-  for (const Frustum& f : frusta_) seen += f.intersects(box) ? 1 : 0;
+  for (uint64_t w : views) seen += size_t(__builtin_popcountll(w));
   return double(seen) / double(frusta_.size());
 }
+
+double VisibilityModel::visibleFraction(const Aabb& box) const { return fraction(visibleViews(box)); }
 
 namespace {
 struct Cluster {
   Aabb bounds;
   size_t triangles = 0, vertices = 0;
   double cost = 0;  // triangles x visible fraction
+  ViewSet views;
   int version = 0;
   bool alive = true;
   std::vector<size_t> items;
@@ -58,7 +70,8 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     c.bounds = items[i].bounds;
     c.triangles = items[i].triangles;
     c.vertices = items[i].vertices;
-    c.cost = double(c.triangles) * model.visibleFraction(c.bounds);
+    c.views = model.visibleViews(c.bounds);
+    c.cost = double(c.triangles) * model.fraction(c.views);
     c.items = {i};
     byGroup[items[i].group].push_back(i);
   }
@@ -79,11 +92,17 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
   // (cost growth, a, b, version a, version b): smallest growth first.
   using Candidate = std::tuple<double, size_t, size_t, int, int>;
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
+  // Views that see either part see the merged bounds too: only the others are tested.
+  auto mergedViews = [&](size_t a, size_t b, const Aabb& merged) {
+    ViewSet known = clusters[a].views;
+    for (size_t w = 0; w < known.size(); ++w) known[w] |= clusters[b].views[w];
+    return model.visibleViews(merged, &known);
+  };
   auto growth = [&](size_t a, size_t b, Aabb& merged) {
     merged = clusters[a].bounds;
     merged.add(clusters[b].bounds);
     const size_t tris = clusters[a].triangles + clusters[b].triangles;
-    return double(tris) * model.visibleFraction(merged) - clusters[a].cost - clusters[b].cost;
+    return double(tris) * model.fraction(mergedViews(a, b, merged)) - clusters[a].cost - clusters[b].cost;
   };
   auto push = [&](size_t a, size_t b) {
     if (a > b) std::swap(a, b);
@@ -104,10 +123,13 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     // Merge b into a.
     Cluster& ca = clusters[a];
     Cluster& cb = clusters[b];
-    ca.bounds.add(cb.bounds);
+    Aabb merged = ca.bounds;
+    merged.add(cb.bounds);
+    ca.views = mergedViews(a, b, merged);
+    ca.bounds = merged;
     ca.triangles += cb.triangles;
     ca.vertices += cb.vertices;
-    ca.cost = double(ca.triangles) * model.visibleFraction(ca.bounds);
+    ca.cost = double(ca.triangles) * model.fraction(ca.views);
     ca.items.insert(ca.items.end(), cb.items.begin(), cb.items.end());
     ++ca.version;
     cb.alive = false;

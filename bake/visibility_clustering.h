@@ -17,6 +17,7 @@
 // indices). Deterministic: ties break by item index.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "baked_transform.h"
@@ -24,10 +25,17 @@
 
 namespace toonbake {
 
+// Which sampled views see a box, one bit per view.
+using ViewSet = std::vector<uint64_t>;
+
 class VisibilityModel {
  public:
   VisibilityModel(const Aabb& sceneBounds, int gridSize = 6, int directions = 8);
   double visibleFraction(const Aabb& box) const;
+  // The views that see `box`; views in `known` are taken as seeing it
+  // without a test (a box containing another is seen wherever that one is).
+  ViewSet visibleViews(const Aabb& box, const ViewSet* known = nullptr) const;
+  double fraction(const ViewSet& views) const;
   size_t views() const { return frusta_.size(); }
 
  private:
