@@ -11,8 +11,9 @@
 // carries TOONBAKE_cluster bounds. Merged nodes stay in the hierarchy without
 // their mesh.
 // Refuses, per primitive: non-static nodes (static_objects.h), modes other
-// than triangles, primitives with extensions (e.g. KHR_materials_variants);
-// a node with such a primitive keeps its whole mesh.
+// than triangles, primitives with extensions (e.g. KHR_materials_variants),
+// alpha-blended materials (their per-object back-to-front order would be
+// lost); a node with such a primitive keeps its whole mesh.
 #include <algorithm>
 #include <map>
 
@@ -79,6 +80,7 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
       if (prim.mode != PrimitiveMode::Triangles) blocked = "not triangles";
       else if (prim.extensions.is_object() && !prim.extensions.empty()) blocked = "primitive extension";
       else if (!prim.find("POSITION")) blocked = "no POSITION";
+      else if (isBlended(scene, prim)) blocked = "alpha blend";
     }
     if (blocked) {
       ++tally.rule.blocked[blocked];

@@ -17,6 +17,11 @@ Json RuleTally::toJson() const {
   return {{"took", took}, {"blocked", b}};
 }
 
+bool isBlended(const Scene& scene, const Primitive& p) {
+  return p.material >= 0 && size_t(p.material) < scene.materials.size() &&
+         scene.materials[size_t(p.material)].alphaMode == AlphaMode::Blend;
+}
+
 Aabb nodeWorldBounds(const Scene& scene, const Node& node) {
   Aabb box;
   if (node.mesh < 0) return box;
@@ -52,11 +57,20 @@ void setClusterBounds(Node& node, const Aabb& b) {
 
 namespace {
 
-// Removes meshes no node draws any more, renumbering Node::mesh.
-int removeUnusedMeshes(Scene& scene) {
+// Removes the meshes batching left unused (drawn by a node before, by none
+// now), renumbering Node::mesh. Meshes no node used in the source stay (a mesh
+// library); nothing is removed when root extensions or pointer channels may
+// index meshes.
+int removeUnusedMeshes(Scene& scene, const std::vector<bool>& usedBefore) {
+  if (scene.extensions.is_object() && !scene.extensions.empty()) return 0;
+  for (const Animation& a : scene.animations)
+    for (const AnimationChannel& c : a.channels)
+      if (c.path == "pointer") return 0;
   std::vector<bool> used(scene.meshes.size(), false);
   for (const Node& n : scene.nodes)
     if (n.mesh >= 0) used[size_t(n.mesh)] = true;
+  for (size_t i = 0; i < scene.meshes.size(); ++i)
+    if (i >= usedBefore.size() || !usedBefore[i]) used[i] = true;  // new, or never used: keep
   std::vector<int> remap(scene.meshes.size(), -1);
   std::vector<Mesh> kept;
   for (size_t i = 0; i < scene.meshes.size(); ++i)
@@ -121,13 +135,14 @@ int removeEmptiedNodes(Scene& scene, const std::vector<bool>& hadMesh) {
   for (Node& node : kept) {
     if (node.parent >= 0) node.parent = remap[size_t(node.parent)];
     renumber(node.children);
-    if (node.extensions.is_object() && node.extensions.contains("MSFT_lod")) {
-      Json& ids = node.extensions["MSFT_lod"]["ids"];
-      if (ids.is_array())
-        for (Json& id : ids)
-          if (id.is_number_integer() && id.get<int64_t>() >= 0 && size_t(id.get<int64_t>()) < n)
-            id = remap[size_t(id.get<int64_t>())];
-    }
+    if (!node.extensions.is_object()) continue;
+    auto lod = node.extensions.find("MSFT_lod");
+    if (lod == node.extensions.end() || !lod->is_object()) continue;
+    auto ids = lod->find("ids");
+    if (ids == lod->end() || !ids->is_array()) continue;
+    for (Json& id : *ids)
+      if (id.is_number_integer() && id.get<int64_t>() >= 0 && size_t(id.get<int64_t>()) < n)
+        id = remap[size_t(id.get<int64_t>())];
   }
   for (SceneRoot& root : scene.scenes) renumber(root.nodes);
   for (Skin& s : scene.skins) {
@@ -159,6 +174,9 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   computeWorldTransforms(scene);
   std::vector<bool> hadMesh(scene.nodes.size());
   for (size_t i = 0; i < scene.nodes.size(); ++i) hadMesh[i] = scene.nodes[i].mesh >= 0;
+  std::vector<bool> meshUsedBefore(scene.meshes.size(), false);
+  for (const Node& n : scene.nodes)
+    if (n.mesh >= 0 && size_t(n.mesh) < meshUsedBefore.size()) meshUsedBefore[size_t(n.mesh)] = true;
   const std::vector<CameraPose> path = eyeHeightCameraPath(scene, kFrameCostViews);
   report["before"] = figures(scene, path);
 
@@ -198,7 +216,7 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
     j["costUsed"] = m.costUsed;
     report["merge"] = j;
   }
-  report["meshesRemoved"] = removeUnusedMeshes(scene);
+  report["meshesRemoved"] = removeUnusedMeshes(scene, meshUsedBefore);
   report["nodesRemoved"] = removeEmptiedNodes(scene, hadMesh);
   report["after"] = figures(scene, path);
   return report;

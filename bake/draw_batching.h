@@ -56,6 +56,11 @@ struct RuleTally {
   Json toJson() const;
 };
 
+// Whether a primitive uses an alpha-blended material: blended objects are
+// sorted back to front per object at run time, and merging or instancing
+// them would lose that order.
+bool isBlended(const Scene& scene, const Primitive& primitive);
+
 // World-space bounds of a node's mesh (all its primitives).
 Aabb nodeWorldBounds(const Scene& scene, const Node& node);
 

@@ -21,13 +21,20 @@ Aabb drawnNodeBounds(const Scene& scene, const Node& node) {
   const Json* cluster = node.extensions.is_object() && node.extensions.contains("TOONBAKE_cluster")
                             ? &node.extensions["TOONBAKE_cluster"]
                             : nullptr;
-  if (cluster && cluster->contains("bounds")) {
+  if (cluster && cluster->is_object() && cluster->contains("bounds")) {
+    // Used only when well-formed: three finite numbers each, min <= max.
     const Json& b = (*cluster)["bounds"];
-    for (size_t i = 0; i < 3; ++i) {
-      local.min[i] = b["min"][i].get<double>();
-      local.max[i] = b["max"][i].get<double>();
-    }
-    return transformBounds(local, node.world);
+    auto vec3 = [&](const char* key, std::array<double, 3>& out) {
+      if (!b.is_object() || !b.contains(key) || !b[key].is_array() || b[key].size() != 3) return false;
+      for (size_t i = 0; i < 3; ++i) {
+        if (!b[key][i].is_number()) return false;
+        out[i] = b[key][i].get<double>();
+        if (!std::isfinite(out[i])) return false;
+      }
+      return true;
+    };
+    Aabb box;
+    if (vec3("min", box.min) && vec3("max", box.max) && !box.empty()) return transformBounds(box, node.world);
   }
   for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) local.add(positionBounds(p));
   if (node.instanceAttributes.empty()) return transformBounds(local, node.world);

@@ -46,10 +46,17 @@ RuleTally instanceRepeatedMeshes(Scene& scene, BatchingContext& context, const B
     const Mesh& mesh = scene.meshes[size_t(meshIndex)];
     size_t vertices = 0, triangles = 0;
     Aabb meshBox;
+    bool blended = false;
     for (const Primitive& p : mesh.primitives) {
       vertices += p.vertexCount();
       triangles += p.mode == PrimitiveMode::Triangles ? p.elementCount() / 3 : 0;
       meshBox.add(positionBounds(p));
+      blended = blended || isBlended(scene, p);
+    }
+    if (meshBox.empty()) continue;  // nothing to place or cull
+    if (blended) {
+      tally.blocked["alpha blend"] += int(allUses.size());
+      continue;
     }
     if (int(allUses.size()) < options.instanceMinUses) {
       tally.blocked["too few uses"] += int(allUses.size());

@@ -10,7 +10,7 @@ NodeMobility classifyNodeMobility(const Scene& scene) {
   m.isStatic.assign(n, false);
   m.reason.assign(n, "");
 
-  std::vector<bool> animated(n, false), joint(n, false), drawn(n, false), lod(n, false);
+  std::vector<bool> animated(n, false), joint(n, false), drawn(n, false), lod(n, false), otherScene(n, false);
   bool pointer = false;
   for (const Animation& a : scene.animations)
     for (const AnimationChannel& c : a.channels) {
@@ -32,6 +32,41 @@ NodeMobility classifyNodeMobility(const Scene& scene) {
         if (id.is_number_integer() && id.get<int64_t>() >= 0 && size_t(id.get<int64_t>()) < n) lod[size_t(id.get<int64_t>())] = true;
   }
   forEachDrawnNode(scene, [&](int i) { drawn[size_t(i)] = true; });
+  // Nodes another scene shows: that scene must keep seeing them where they are.
+  const int drawnScene = drawnSceneIndex(scene);
+  for (size_t si = 0; si < scene.scenes.size(); ++si) {
+    if (int(si) == drawnScene) continue;
+    std::vector<int> stack(scene.scenes[si].nodes.begin(), scene.scenes[si].nodes.end());
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      if (i < 0 || size_t(i) >= n || otherScene[size_t(i)]) continue;
+      otherScene[size_t(i)] = true;
+      for (int c : scene.nodes[size_t(i)].children) stack.push_back(c);
+    }
+  }
+  // A rigid mesh under a joint follows the skeleton; the subtree of an
+  // MSFT_lod level switches with it.
+  auto spreadToDescendants = [&](std::vector<bool>& flag) {
+    std::vector<int> stack;
+    for (size_t i = 0; i < n; ++i)
+      if (flag[i]) stack.push_back(int(i));
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      for (int c : scene.nodes[size_t(i)].children)
+        if (!flag[size_t(c)]) {
+          flag[size_t(c)] = true;
+          stack.push_back(c);
+        }
+    }
+  };
+  std::vector<bool> underJoint = joint;
+  spreadToDescendants(underJoint);
+  spreadToDescendants(lod);
+  // Root extensions (VRMC_vrm, VRMC_springBone, VRM, ...) may index nodes and
+  // meshes, and spring bones move nodes at run time.
+  const bool rootExtension = scene.extensions.is_object() && !scene.extensions.empty();
 
   for (size_t i = 0; i < n; ++i) {
     const Node& node = scene.nodes[i];
@@ -46,10 +81,13 @@ NodeMobility classifyNodeMobility(const Scene& scene) {
     const char* why = nullptr;
     if (!drawn[i]) why = "not drawn";
     else if (pointer) why = "pointer animation";
+    else if (rootExtension) why = "root extension";
+    else if (otherScene[i]) why = "in another scene";
     else if (animated[i]) why = "animated";
     else if (underAnimated) why = "under animated";
     else if (node.skin >= 0) why = "skinned";
     else if (joint[i]) why = "joint";
+    else if (underJoint[i]) why = "under joint";
     else if (morph) why = "morph targets";
     else if (!node.instanceAttributes.empty()) why = "instanced";
     else if (lod[i]) why = "lod";

@@ -7,12 +7,16 @@
 //   "under animated"    an animation channel targets one of its ancestors
 //   "skinned"           it has a skin
 //   "joint"             it is a joint or skeleton root of a skin
+//   "under joint"       one of its ancestors is (it follows the skeleton)
 //   "morph targets"     its mesh has morph targets
 //   "instanced"         it already has EXT_mesh_gpu_instancing
-//   "lod"               it takes part in MSFT_lod
+//   "lod"               it takes part in MSFT_lod, or is under a node that does
 //   "node extension"    it carries another node extension we do not model
 //   "pointer animation" the file animates through KHR_animation_pointer
 //                       (any node or mesh may be addressed by index)
+//   "root extension"    the file has root extensions (VRMC_vrm, spring bones,
+//                       ...) that may index or move nodes and meshes
+//   "in another scene"  a scene other than the drawn one shows it
 // Nodes outside the drawn scene are never touched ("not drawn").
 #pragma once
 

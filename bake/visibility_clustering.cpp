@@ -76,11 +76,36 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     byGroup[items[i].group].push_back(i);
   }
   // Candidate pairs: each item's nearest same-group neighbours by centre.
-  for (const auto& [group, members] : byGroup)
-    for (size_t a : members) {
+  // Exact for groups up to kExactGroup items; in larger groups searched among
+  // the 4k items next to it in Morton (Z-curve) order of the centres, so a
+  // group of 50k primitives costs O(n k), not O(n^2).
+  constexpr size_t kExactGroup = 4096;
+  for (const auto& [group, members] : byGroup) {
+    Aabb span;
+    for (size_t a : members) span.add(items[a].bounds.center());
+    auto morton = [&](size_t a) {
+      const auto c = items[a].bounds.center();
+      uint64_t code = 0;
+      uint32_t q[3];
+      for (size_t i = 0; i < 3; ++i) {
+        const double extent = span.max[i] - span.min[i];
+        const double t = extent > 0 ? (c[i] - span.min[i]) / extent : 0;
+        q[i] = uint32_t(std::clamp(t, 0.0, 1.0) * 2097151.0);  // 21 bits
+      }
+      for (int bit = 20; bit >= 0; --bit)
+        for (size_t i = 0; i < 3; ++i) code = (code << 1) | ((q[i] >> bit) & 1u);
+      return code;
+    };
+    std::vector<std::pair<uint64_t, size_t>> order;
+    for (size_t a : members) order.push_back({morton(a), a});
+    std::sort(order.begin(), order.end());
+    const size_t window = members.size() <= kExactGroup ? members.size() : size_t(neighbours) * 2;
+    for (size_t p = 0; p < order.size(); ++p) {
+      const size_t a = order[p].second;
       std::vector<std::pair<double, size_t>> near;
-      for (size_t b : members)
-        if (b != a) near.push_back({centerDistance2(items[a].bounds, items[b].bounds), b});
+      const size_t lo = p >= window ? p - window : 0, hi = std::min(order.size(), p + window + 1);
+      for (size_t q = lo; q < hi; ++q)
+        if (q != p) near.push_back({centerDistance2(items[a].bounds, items[order[q].second].bounds), order[q].second});
       const size_t k = std::min(near.size(), size_t(neighbours));
       std::partial_sort(near.begin(), near.begin() + std::ptrdiff_t(k), near.end());
       for (size_t j = 0; j < k; ++j) {
@@ -88,6 +113,7 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
         clusters[near[j].second].neighbours.insert(a);
       }
     }
+  }
 
   // (cost growth, a, b, version a, version b): smallest growth first.
   using Candidate = std::tuple<double, size_t, size_t, int, int>;

@@ -2,11 +2,11 @@
 // texture (with the shade texture the same one) share one atlas texture and
 // become one material, so their objects can merge into one draw.
 //
-// Qualifies: a toon material whose only textures are the base colour and
-// (the same texture and set as) the shade colour, without
+// Qualifies: a toon material whose every texture reference (core slots, toon,
+// MToon and any other extension) is the base colour texture itself, without
 // KHR_texture_transform or texture extensions, PNG or JPEG, whose primitives
 // keep that TEXCOORD set inside [0, 1] (so no sampler wrapping is relied on)
-// and have no primitive extensions. Materials that qualify and are equal in
+// and have neither primitive extensions nor UV morph targets. Materials that qualify and are equal in
 // everything else (same sampler filters included) form a group; a group with
 // two or more images gets an atlas, at most `maxSize` square.
 //
@@ -20,6 +20,7 @@
 // Everything that does not qualify is left as it is; the report says why.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -78,15 +79,33 @@ std::string qualify(const Scene& s, size_t index, const std::vector<std::vector<
       m.metallicRoughnessTexture.texture >= 0)
     return "other textures";
   if (!m.baseColorTexture.extensions.is_null() && !m.baseColorTexture.extensions.empty()) return "texture transform";
+  // Every other texture reference (toon, MToon, KHR_materials_*, ...) must be
+  // the base colour texture itself, without a transform of its own: anything
+  // else would be sampled with the remapped UVs.
+  std::string other;
+  Material copy = m;
+  forEachMaterialTexture(copy, [&](Json& ref) {
+    if (ref.get<int64_t>() != m.baseColorTexture.texture) other = "other textures";
+  });
+  if (!other.empty()) return other;
+  std::function<bool(const Json&)> transformed = [&](const Json& j) {
+    if (j.is_object()) {
+      for (auto it = j.begin(); it != j.end(); ++it) {
+        if (isTextureKey(it.key()) && it.value().is_object() && it.value().contains("extensions") &&
+            !it.value()["extensions"].empty())
+          return true;
+        if (transformed(it.value())) return true;
+      }
+    } else if (j.is_array()) {
+      for (const Json& v : j)
+        if (transformed(v)) return true;
+    }
+    return false;
+  };
+  if (transformed(m.extensions) || transformed(m.pbrExtensions)) return "texture transform";
   const Json& toon = m.extensions[kToonExtension];
-  for (const char* key : {"shadeOcclusionTexture", "emissiveTexture"})
-    if (toon.contains(key)) return "other textures";
-  if (toon.contains("outline") && toon["outline"].is_object() && toon["outline"].contains("widthTexture")) return "other textures";
-  if (toon.contains("shadeTexture")) {
-    const Json& st = toon["shadeTexture"];
-    if (st.value("index", -1) != m.baseColorTexture.texture || st.value("texCoord", 0) != m.baseColorTexture.texCoord)
-      return "shade texture differs from base";
-  }
+  if (toon.contains("shadeTexture") && toon["shadeTexture"].value("texCoord", 0) != m.baseColorTexture.texCoord)
+    return "shade texture differs from base";
   const Texture& t = s.textures[size_t(m.baseColorTexture.texture)];
   if (!t.extensions.is_null() && !t.extensions.empty()) return "texture extension";
   if (t.source < 0) return "texture without image";
@@ -96,6 +115,9 @@ std::string qualify(const Scene& s, size_t index, const std::vector<std::vector<
   if (users[index].empty()) return "unused";
   for (const Primitive* p : users[index]) {
     if (p->extensions.is_object() && !p->extensions.empty()) return "primitive extension";
+    for (const MorphTarget& target : p->targets)
+      for (const Attribute& a : target.attributes)
+        if (a.semantic.rfind("TEXCOORD_", 0) == 0) return "UV morph targets";
     const Attribute* a = p->find(uv);
     if (!a || a->components != 2) return "no " + uv;
     for (float v : a->data)

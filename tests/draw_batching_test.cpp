@@ -16,6 +16,7 @@
 #include "inspect.h"
 #include "loader.h"
 #include "scene_ops.h"
+#include "static_objects.h"
 #include "test_util.h"
 #include "toon_materials.h"
 #include "vr_level.h"
@@ -28,12 +29,32 @@ namespace {
 
 struct WorldVertex {
   std::array<double, 3> p, n;
+  std::array<float, 2> uv;
 };
 struct WorldTriangle {
   std::array<WorldVertex, 3> v;
-  int material;
-  std::array<float, 4> color;  // COLOR_0 of the first vertex times the material's base colour
+  // What the toon shader sees at the first vertex: base colour x COLOR_0,
+  // shade colour x COLOR_0, rim colour x strength and power (from _TOON_RIM
+  // when the material says so), and the rest of the material's toon extension.
+  std::array<float, 11> color;
+  std::string shading;
 };
+
+std::array<float, 4> toonRim(const Json& toon) {
+  if (!toon.contains("rim")) return {0, 0, 0, 0};  // not a toon material
+  const Json& rim = toon["rim"];
+  const float strength = rim["strength"].get<float>();
+  return {rim["color"][0].get<float>() * strength, rim["color"][1].get<float>() * strength,
+          rim["color"][2].get<float>() * strength, rim["power"].get<float>()};
+}
+
+std::string shadingIdentity(const Json& toon) {
+  if (!toon.contains("rim")) return "";
+  Json j = toon;
+  for (const char* k : {"key", "baseColorFactor", "shadeColorFactor"}) j.erase(k);
+  for (const char* k : {"color", "strength", "power", "vertexAttribute"}) j["rim"].erase(k);
+  return j.dump();
+}
 
 std::array<double, 3> apply(const Mat4& m, const float* p, double w) {
   return {m[0] * p[0] + m[4] * p[1] + m[8] * p[2] + m[12] * w, m[1] * p[0] + m[5] * p[1] + m[9] * p[2] + m[13] * w,
@@ -72,11 +93,17 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
         const Attribute* pos = p.find("POSITION");
         const Attribute* nor = p.find("NORMAL");
         const Attribute* col = p.find("COLOR_0");
+        const Attribute* uv = p.find("TEXCOORD_0");
+        const Attribute* rimAttr = p.find(kToonRimSemantic);
         std::array<float, 4> base = {1, 1, 1, 1};
-        if (p.material >= 0) base = scene.materials[size_t(p.material)].baseColorFactor;
+        Json toon = Json::object();
+        if (p.material >= 0) {
+          base = scene.materials[size_t(p.material)].baseColorFactor;
+          toon = scene.materials[size_t(p.material)].extensions[kToonExtension];
+        }
         for (size_t t = 0; t + 3 <= p.elementCount(); t += 3) {
           WorldTriangle tri;
-          tri.material = 0;
+          tri.shading = shadingIdentity(toon);
           uint32_t idx[3];
           for (int k = 0; k < 3; ++k) idx[k] = p.hasIndices ? p.indices[t + size_t(k)] : uint32_t(t + size_t(k));
           if (det < 0) std::swap(idx[1], idx[2]);  // a mirror flips the facing the rasterizer sees
@@ -97,10 +124,18 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
                 for (double& x : nn) x /= len;
             }
             tri.v[size_t(k)].n = nn;
+            tri.v[size_t(k)].uv = uv ? std::array<float, 2>{uv->data[idx[k] * 2], uv->data[idx[k] * 2 + 1]}
+                                     : std::array<float, 2>{0, 0};
           }
-          tri.color = base;
+          std::array<float, 4> tint = {1, 1, 1, 1};
           if (col)
-            for (int c = 0; c < col->components && c < 4; ++c) tri.color[size_t(c)] *= col->data[idx[0] * size_t(col->components) + size_t(c)];
+            for (int c = 0; c < col->components && c < 4; ++c) tint[size_t(c)] = col->data[idx[0] * size_t(col->components) + size_t(c)];
+          for (size_t c = 0; c < 4; ++c) tri.color[c] = base[c] * tint[c];
+          for (size_t c = 0; c < 3; ++c)
+            tri.color[4 + c] = toon.contains("shadeColorFactor") ? toon["shadeColorFactor"][c].get<float>() * tint[c] : 0.0f;
+          std::array<float, 4> rim = toonRim(toon);
+          if (rimAttr) rim = {rimAttr->data[idx[0] * 4], rimAttr->data[idx[0] * 4 + 1], rimAttr->data[idx[0] * 4 + 2], rimAttr->data[idx[0] * 4 + 3]};
+          for (size_t c = 0; c < 4; ++c) tri.color[7 + c] = rim[c];
           out.push_back(tri);
         }
       }
@@ -110,8 +145,8 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
 }
 
 struct Deviation {
-  double position = 0, normal = 0, color = 0;
-  size_t unmatched = 0;
+  double position = 0, normal = 0, uv = 0, color = 0;
+  size_t unmatched = 0, shadingDiffers = 0;
 };
 
 // Matches every triangle of `a` to its closest unused triangle of `b` with the
@@ -149,7 +184,8 @@ Deviation compare(const std::vector<WorldTriangle>& a, const std::vector<WorldTr
                   dev = std::max(dev, std::fabs(t.v[v].p[c] - b[j].v[(v + shift) % 3].p[c]));
                   dev = std::max(dev, 1e-3 * std::fabs(t.v[v].n[c] - b[j].v[(v + shift) % 3].n[c]));
                 }
-              for (size_t c = 0; c < 4; ++c) dev = std::max(dev, 1e-3 * double(std::fabs(t.color[c] - b[j].color[c])));
+              for (size_t c = 0; c < t.color.size(); ++c) dev = std::max(dev, 1e-3 * double(std::fabs(t.color[c] - b[j].color[c])));
+              if (t.shading != b[j].shading) dev += 1;
               if (dev < best) best = dev, bestIndex = j, bestShift = shift;
             }
           }
@@ -165,9 +201,13 @@ Deviation compare(const std::vector<WorldTriangle>& a, const std::vector<WorldTr
         d.position = std::max(d.position, std::fabs(t.v[v].p[c] - m.v[(v + bestShift) % 3].p[c]));
         d.normal = std::max(d.normal, std::fabs(t.v[v].n[c] - m.v[(v + bestShift) % 3].n[c]));
       }
-    for (size_t c = 0; c < 4; ++c) d.color = std::max(d.color, double(std::fabs(t.color[c] - m.color[c])));
+    for (size_t v = 0; v < 3; ++v)
+      for (size_t c = 0; c < 2; ++c) d.uv = std::max(d.uv, double(std::fabs(t.v[v].uv[c] - m.v[(v + bestShift) % 3].uv[c])));
+    for (size_t c = 0; c < t.color.size(); ++c) d.color = std::max(d.color, double(std::fabs(t.color[c] - m.color[c])));
+    if (t.shading != m.shading) ++d.shadingDiffers;
   }
   EXPECT_EQ(d.unmatched, 0u);
+  EXPECT_EQ(d.shadingDiffers, 0u);
   return d;
 }
 
@@ -194,12 +234,13 @@ TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
 
   EXPECT_EQ(in.drawCalls, 375u);
   // gltfpack 1.3 -mm -mi reaches 103 on this file (tests/bench/batching_bench.sh
-  // runs it); the case's target is 180.
-  EXPECT_EQ(out.drawCalls, 82u);
+  // runs it); the case's target is 180. The glass panes (alpha blend) stay
+  // separate draws.
+  EXPECT_EQ(out.drawCalls, 88u);
   EXPECT_EQ(out.materials, 11u);
   EXPECT_EQ(out.triangles, in.triangles);
   EXPECT_EQ(report["before"]["drawCalls"], 375);
-  EXPECT_EQ(report["after"]["drawCalls"], 82);
+  EXPECT_EQ(report["after"]["drawCalls"], 88);
   // The visibility budget holds on the pass's own camera path too: at most
   // +10 % triangles per frame, and fewer draws per frame.
   const double triBefore = report["before"]["cameraPath"]["meanTriangles"].get<double>();
@@ -213,14 +254,16 @@ TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
   EXPECT_EQ(report["notStatic"], Json::parse(R"({"animated":4,"skinned":1})"));
   EXPECT_EQ(report["instancing"]["blocked"]["mirrored or sheared"], 1);
   EXPECT_GT(report["instancing"]["took"].get<int>(), 0);
-  EXPECT_GT(report["merge"]["took"].get<int>(), 200);
+  EXPECT_EQ(report["merge"]["took"], 217);
+  EXPECT_EQ(report["merge"]["blocked"], Json::parse(R"({"alpha blend":4})"));  // the glass panes
   EXPECT_EQ(report["materialFamilies"]["materialsAfter"], 11);
 
   const auto after = worldTriangles(scene);
   const Deviation d = compare(before, after);
   EXPECT_LT(d.position, 2e-5);  // metres: float rounding of local coordinates
   EXPECT_LT(d.normal, 2e-5);
-  EXPECT_LT(d.color, 1e-6);  // family colours moved into COLOR_0 exactly
+  EXPECT_LT(d.color, 1e-5);  // base, shade and rim moved into COLOR_0 / _TOON_RIM
+  EXPECT_EQ(d.uv, 0.0);       // no atlas on this level: UVs are copied
 }
 
 TEST(Batching, AnimatedSkinnedAndMorphingNodesAreUntouched) {
@@ -414,7 +457,7 @@ TEST(Batching, BakedFixtureIsValidatorCleanAndDeterministic) {
   const BakeResult a = bakeFile(dir / "level.glb", dir / "a.glb", BakeOptions{});
   const BakeResult b = bakeFile(dir / "level.glb", dir / "b.glb", BakeOptions{});
   EXPECT_EQ(test::readBytes(dir / "a.glb"), test::readBytes(dir / "b.glb"));
-  EXPECT_EQ(a.output.drawCalls, 82u);
+  EXPECT_EQ(a.output.drawCalls, 88u);
   std::string out;
   const int rc = test::runCommand("node " + (fs::path(TOONBAKE_SOURCE_DIR) / "tests/validate.mjs").string() + " " +
                                       (dir / "a.glb").string(),
@@ -423,5 +466,75 @@ TEST(Batching, BakedFixtureIsValidatorCleanAndDeterministic) {
   EXPECT_NE(out.find("\"numErrors\":0,\"numWarnings\":0"), std::string::npos) << out;
   // The baked file reloads with the same figures.
   const Scene reloaded = loadAsset(dir / "a.glb");
-  EXPECT_EQ(inspectScene(reloaded).drawCalls, 82u);
+  EXPECT_EQ(inspectScene(reloaded).drawCalls, 88u);
+}
+
+// What must stay where it is: a rigid mesh under a joint, the subtree of an
+// MSFT_lod node, a node another scene shows, everything in a file with root
+// extensions; and meshes no node used in the source are not deleted.
+TEST(Batching, NodesTheRuntimeMovesOrSwitchesStayAndUnusedMeshesSurvive) {
+  Scene s;
+  Primitive tri;
+  tri.attributes.push_back({"POSITION", 3, {0, 0, 0, 1, 0, 0, 0, 1, 0}});
+  for (int m = 0; m < 3; ++m) {
+    Mesh mesh;
+    mesh.name = "m" + std::to_string(m);
+    mesh.primitives.push_back(tri);
+    s.meshes.push_back(mesh);
+  }
+  auto node = [&](const char* name, int mesh, int parent) {
+    Node n;
+    n.name = name;
+    n.mesh = mesh;
+    n.parent = parent;
+    if (parent >= 0) s.nodes[size_t(parent)].children.push_back(int(s.nodes.size()));
+    s.nodes.push_back(n);
+    return int(s.nodes.size()) - 1;
+  };
+  const int joint = node("joint", -1, -1);
+  const int hat = node("hat_on_joint", 0, joint);
+  const int lod = node("lod0", 0, -1);
+  const int lodChild = node("lod0_child", 0, lod);
+  const int level1 = node("lod1", 0, -1);
+  s.nodes[size_t(lod)].extensions = {{"MSFT_lod", {{"ids", {level1}}}}};
+  const int shared = node("in_both_scenes", 0, -1);
+  const int plain = node("plain", 0, -1);
+  const int plain2 = node("plain2", 1, -1);
+  Skin skin;
+  skin.joints = {joint};
+  s.skins.push_back(skin);
+  s.scenes.push_back({"main", {joint, lod, shared, plain, plain2}, {}, {}});
+  s.scenes.push_back({"other", {shared}, {}, {}});
+  s.defaultScene = 0;
+  computeWorldTransforms(s);
+
+  const NodeMobility m = classifyNodeMobility(s);
+  EXPECT_EQ(m.reason[size_t(hat)], "under joint");
+  EXPECT_EQ(m.reason[size_t(lod)], "lod");
+  EXPECT_EQ(m.reason[size_t(lodChild)], "lod");
+  EXPECT_EQ(m.reason[size_t(shared)], "in another scene");
+  EXPECT_TRUE(m.isStatic[size_t(plain)]);
+  EXPECT_TRUE(m.isStatic[size_t(plain2)]);
+
+  Scene batched = s;
+  batchDrawCalls(batched, BatchingOptions{});
+  // m2 was never drawn: kept. The hat, the LOD nodes and the shared node keep their meshes.
+  bool m2 = false;
+  for (const Mesh& mesh : batched.meshes) m2 = m2 || mesh.name == "m2";
+  EXPECT_TRUE(m2);
+  for (const char* name : {"hat_on_joint", "lod0", "lod0_child", "lod1", "in_both_scenes"}) {
+    bool found = false;
+    for (const Node& n : batched.nodes)
+      if (n.name == name) {
+        found = true;
+        EXPECT_GE(n.mesh, 0) << name;
+      }
+    EXPECT_TRUE(found) << name;
+  }
+
+  // A root extension (here VRMC_springBone) makes every node stay.
+  Scene vrm = s;
+  vrm.extensions = {{"VRMC_springBone", Json::object()}};
+  const NodeMobility mv = classifyNodeMobility(vrm);
+  EXPECT_EQ(mv.reason[size_t(plain)], "root extension");
 }

@@ -47,8 +47,8 @@ std::array<int, 3> texel(const DecodedImage& d, int x, int y) {
 
 Scene texturedScene() {
   Scene s;
-  const int sizes[4][2] = {{16, 16}, {32, 16}, {8, 8}, {16, 16}};
-  for (int i = 0; i < 4; ++i) {
+  const int sizes[5][2] = {{16, 16}, {32, 16}, {8, 8}, {16, 16}, {8, 8}};
+  for (int i = 0; i < 5; ++i) {
     Image img;
     img.mimeType = "image/png";
     img.data = png(sizes[i][0], sizes[i][1], i);
@@ -61,6 +61,8 @@ Scene texturedScene() {
     m.name = "crate_" + std::to_string(i);
     m.baseColorTexture.texture = i;
     m.metallicFactor = 0;
+    // The fifth samples another texture through an extension: it cannot join.
+    if (i == 4) m.extensions = {{"KHR_materials_sheen", {{"sheenColorTexture", {{"index", 0}}}}}};
     s.materials.push_back(m);
     Primitive p;
     // A quad over the texel centres; the fourth material tiles its texture twice.
@@ -81,7 +83,7 @@ Scene texturedScene() {
   smp.magFilter = 9729;
   smp.minFilter = 9987;
   s.samplers.push_back(smp);
-  s.scenes.push_back({"", {0, 1, 2, 3}, {}, {}});
+  s.scenes.push_back({"", {0, 1, 2, 3, 4}, {}, {}});
   s.defaultScene = 0;
   ToonOptions o;
   o.dedupImages = false;
@@ -102,12 +104,13 @@ TEST(Atlas, ThreeTexturesShareOneAtlasAndEveryUvSamplesItsOldTexel) {
   // second and third each need a new shelf (32 + 32 + 24 > 64 rows); at 128
   // all three fit on one.
   EXPECT_EQ(r["atlases"][0]["size"], 128);
-  EXPECT_EQ(r["blocked"], Json::parse(R"j({"UVs outside [0,1] (relies on wrapping)":1})j"));
-  // Materials: the atlas one and the tiling one; the three old textures and
-  // images are gone.
-  ASSERT_EQ(s.materials.size(), 2u);
-  ASSERT_EQ(s.textures.size(), 2u);
-  ASSERT_EQ(s.images.size(), 2u);
+  EXPECT_EQ(r["blocked"], Json::parse(R"j({"UVs outside [0,1] (relies on wrapping)":1,"other textures":1})j"));
+  // Materials: the atlas one, the tiling one and the sheen one; textures and
+  // images: the atlas, the tiling one's, the sheen one's and texture 0 that
+  // its sheen still samples.
+  ASSERT_EQ(s.materials.size(), 3u);
+  ASSERT_EQ(s.textures.size(), 4u);
+  ASSERT_EQ(s.images.size(), 4u);
   const Material& atlasMaterial = s.materials[0];
   EXPECT_EQ(atlasMaterial.extensions[kToonExtension]["key"], canonicalKeyOfJson(atlasMaterial.extensions[kToonExtension]));
   EXPECT_EQ(atlasMaterial.extensions[kToonExtension]["shadeTexture"]["index"], atlasMaterial.baseColorTexture.texture);
