@@ -87,7 +87,6 @@ void appendTransformed(const Primitive& src, const Mat4& m, Primitive& dst) {
   for (Attribute& out : dst.attributes) {
     const Attribute* in = src.find(out.semantic);
     const size_t k = size_t(out.components);
-    out.data.reserve(out.data.size() + n * k);
     if (!in) {  // only COLOR_0 may be missing (the caller groups by the rest)
       for (size_t v = 0; v < n * k; ++v) out.data.push_back(1.0f);
       continue;
@@ -126,7 +125,6 @@ void appendTransformed(const Primitive& src, const Mat4& m, Primitive& dst) {
   }
 
   const size_t elements = src.elementCount();
-  dst.indices.reserve(dst.indices.size() + elements);
   for (size_t t = 0; t + 3 <= elements; t += 3) {
     uint32_t a = src.hasIndices ? src.indices[t] : uint32_t(t);
     uint32_t b = src.hasIndices ? src.indices[t + 1] : uint32_t(t + 1);

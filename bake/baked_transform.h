@@ -38,7 +38,8 @@ Mat4 relativeTo(const std::array<double, 3>& origin, const Mat4& m);
 // layout (the same semantics and component counts as `src`, except that a
 // COLOR_0 missing from `src` is filled with white and a VEC3 one widened).
 // Indices (generated 0..n-1 for a non-indexed source) are offset and, for a
-// negative determinant, wound the other way.
+// negative determinant, wound the other way. Callers appending many sources
+// reserve `dst` once (appending grows it geometrically otherwise).
 void appendTransformed(const Primitive& src, const Mat4& m, Primitive& dst);
 
 // Rotation and scale of an affine transform without shear or mirroring, for

@@ -122,6 +122,14 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
     for (const Attribute& a : first.attributes)
       if (a.semantic != "COLOR_0") out.attributes.push_back({a.semantic, a.components, {}, a.sourceType, a.sourceNormalized});
     if (anyColor) out.attributes.push_back({"COLOR_0", 4, {}});
+    size_t vertices = 0, elements = 0;
+    for (size_t i : cluster) {
+      const Primitive& src = scene.meshes[size_t(scene.nodes[size_t(members[i].node)].mesh)].primitives[size_t(members[i].primitive)];
+      vertices += src.vertexCount();
+      elements += src.elementCount();
+    }
+    for (Attribute& a : out.attributes) a.data.reserve(vertices * size_t(a.components));
+    out.indices.reserve(elements);
     for (size_t i : cluster) {
       const Node& node = scene.nodes[size_t(members[i].node)];
       appendTransformed(scene.meshes[size_t(node.mesh)].primitives[size_t(members[i].primitive)],

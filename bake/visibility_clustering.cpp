@@ -166,6 +166,15 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     for (size_t n : cb.neighbours)
       if (n != a && clusters[n].alive) next.insert(n);
     for (size_t n : cb.neighbours) clusters[n].neighbours.erase(b), clusters[n].neighbours.insert(a);
+    // A grown cluster keeps its 2k nearest neighbours as candidates: the union
+    // of both lists would grow without bound and cost a re-evaluation each.
+    if (next.size() > size_t(2 * neighbours)) {
+      std::vector<std::pair<double, size_t>> near;
+      for (size_t n : next) near.push_back({centerDistance2(ca.bounds, clusters[n].bounds), n});
+      std::partial_sort(near.begin(), near.begin() + 2 * neighbours, near.end());
+      next.clear();
+      for (int j = 0; j < 2 * neighbours; ++j) next.insert(near[size_t(j)].second);
+    }
     ca.neighbours = next;
     cb.neighbours.clear();
     for (size_t n : ca.neighbours) push(a, n);
