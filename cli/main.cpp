@@ -61,9 +61,11 @@ int runBake(const std::string& in, const std::string& out, const std::string& re
   return 0;
 }
 
-int runFixture(const std::string& kind, const std::string& out, uint32_t seed, int scale) {
+int runFixture(const std::string& kind, const std::string& out, uint32_t seed, int scale, const std::vector<double>& offset) {
   if (kind != "vr-level") throw CLI::ValidationError("fixture", "unknown fixture '" + kind + "' (known: vr-level)");
-  const Scene scene = makeVrLevel({seed, scale});
+  VrLevelOptions options{seed, scale};
+  if (!offset.empty()) options.offset = {offset[0], offset[1], offset[2]};
+  const Scene scene = makeVrLevel(options);
   writeAsset(scene, out, WriteOptions{});
   return 0;
 }
@@ -103,6 +105,11 @@ int main(int argc, char** argv) {
   fixture->add_option("-o,--output", fixtureOut, "output file")->required();
   fixture->add_option("--seed", fixtureSeed, "random seed")->capture_default_str();
   fixture->add_option("--scale", fixtureScale, "multiply the level K times")->check(CLI::Range(1, 1000))->capture_default_str();
+  std::vector<double> fixtureOffset;
+  fixture->add_option("--offset", fixtureOffset, "move the whole level by X,Y,Z metres (precision tests)")
+      ->delimiter(',')
+      ->expected(3)
+      ->check(CLI::Range(-1e7, 1e7));
 
   BatchCommand batchCommand;
   auto* batch = addBatchCommand(app, batchCommand);
@@ -117,7 +124,7 @@ int main(int argc, char** argv) {
   try {
     if (*inspect) return runInspect(inspectFile, inspectJson, inspectCameraPath);
     if (*bake) return runBake(bakeIn, bakeOut, bakeReport, resolveBakeFlags(bakeFlags), bakeQuiet);
-    if (*fixture) return runFixture(fixtureKind, fixtureOut, fixtureSeed, fixtureScale);
+    if (*fixture) return runFixture(fixtureKind, fixtureOut, fixtureSeed, fixtureScale, fixtureOffset);
     if (*batch) return runBatchCommand(batchCommand);
   } catch (const CLI::ValidationError& e) {
     printError(e.what());
