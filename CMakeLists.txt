@@ -37,6 +37,7 @@ add_subdirectory(bake)
 add_subdirectory(fixtures)
 add_subdirectory(mesh)
 add_subdirectory(material)
+add_subdirectory(runtime)
 add_subdirectory(cli)
 
 if(TOONBAKE_TESTS)

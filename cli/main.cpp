@@ -12,6 +12,7 @@
 #include "bake_flags.h"
 #include "batch_command.h"
 #include "bake_pipeline.h"
+#include "render_command.h"
 #include "error.h"
 #include "inspect.h"
 #include "loader.h"
@@ -89,6 +90,11 @@ int main(int argc, char** argv) {
   BatchCommand batchCommand;
   auto* batch = addBatchCommand(app, batchCommand);
 
+  RenderCommand renderCommand;
+  auto* render = addRenderCommand(app, renderCommand);
+  CompareCommand compareCommand;
+  auto* compare = addCompareCommand(app, compareCommand);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -101,6 +107,8 @@ int main(int argc, char** argv) {
     if (*bake) return runBake(bakeIn, bakeOut, bakeReport, resolveBakeFlags(bakeFlags), bakeQuiet);
     if (*fixture) return runFixture(fixtureKind, fixtureOut, fixtureSeed, fixtureScale);
     if (*batch) return runBatchCommand(batchCommand);
+    if (*render) return runRenderCommand(renderCommand);
+    if (*compare) return runCompareCommand(compareCommand);
   } catch (const CLI::ValidationError& e) {
     printError(e.what());
     return 2;

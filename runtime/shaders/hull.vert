@@ -1,0 +1,29 @@
+#version 450
+// Inverted-hull outline: the surface pushed out along _OUTLINE_NORMAL by the
+// material's width in world metres (the same width in both eyes), drawn with
+// front faces culled so only the shell behind the surface shows.
+#include "common.glsl"
+
+layout(constant_id = 1) const bool SKINNED = false;
+
+layout(location = 0) in vec3 inPosition;
+layout(location = 4) in vec4 inJoints;
+layout(location = 5) in vec4 inWeights;
+layout(location = 6) in vec3 inOutlineNormal;
+
+void main() {
+  mat4 model = instances[gl_InstanceIndex].model;
+  mat3 normalMatrix = mat3(instances[gl_InstanceIndex].normalMatrix);
+  if (SKINNED) {
+    uint base = draw.ids.z;
+    mat4 skin = inWeights.x * joints[base + uint(inJoints.x)] + inWeights.y * joints[base + uint(inJoints.y)] +
+                inWeights.z * joints[base + uint(inJoints.z)] + inWeights.w * joints[base + uint(inJoints.w)];
+    model = skin;
+    normalMatrix = transpose(inverse(mat3(skin)));
+  }
+  vec3 n = normalMatrix * inOutlineNormal;
+  float len = length(n);
+  vec4 world = model * vec4(inPosition, 1.0);
+  if (len > 0.0) world.xyz += n / len * materials[draw.ids.x].outlineColor.a;
+  gl_Position = frame.viewProj[gl_ViewIndex] * world;
+}

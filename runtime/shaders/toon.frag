@@ -1,0 +1,77 @@
+#version 450
+// Toon shading, exactly the material model (README "Toon materials"):
+//   color = mix(shade, lit, max(cel, ambientFloor)) + rim + emissive
+//   cel   = floor(saturate(N·L + bandShift) · bands) / bands, edges widened by bandSoftness
+//   rim   = rimColor · strength · pow(saturate(1 − N·V + lift), power)
+// VERTEX_CEL quantizes the interpolated per-vertex N·L instead of the fragment's.
+// BLEND_PASS (compile-time) drops the normal target: the blend pass has none.
+// Compiled four times: TEXTURED 0/1 × BLEND_PASS or not.
+#include "common.glsl"
+
+layout(constant_id = 0) const bool VERTEX_CEL = false;
+layout(constant_id = 3) const uint ALPHA_MODE = 0;  // 0 opaque, 1 mask, 2 blend
+
+// TEXTURED is a compile-time define (0/1), not a specialization constant: an
+// untextured pipeline must not declare set 1 at all, so it needs no material set.
+#if TEXTURED
+layout(set = 1, binding = 0) uniform sampler2D baseTexture;
+layout(set = 1, binding = 1) uniform sampler2D shadeTexture;
+layout(set = 1, binding = 2) uniform sampler2D occlusionTexture;
+layout(set = 1, binding = 3) uniform sampler2D emissiveTexture;
+#endif
+
+layout(location = 0) in vec3 inWorld;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec2 inUv;
+layout(location = 3) in float inNdotL;
+
+layout(location = 0) out vec4 outColor;
+#ifndef BLEND_PASS
+layout(location = 1) out vec4 outNormal;  // xyz: world normal, w: screen-outline material + 1 (0: none)
+#endif
+
+float celSteps(float x, float bands, float softness) {
+  float t = x * bands;
+  float s = floor(t);
+  if (softness > 0.0) {
+    float k = floor(t + 0.5);  // the nearest step edge
+    s = (k - 1.0) + smoothstep(k - 0.5 * softness, k + 0.5 * softness, t);
+  }
+  return s / bands;
+}
+
+void main() {
+  MaterialData m = materials[draw.ids.x];
+  vec4 base = m.baseColor;
+  vec3 shade = m.shadeColor.rgb;
+  vec3 emissive = m.emissive.rgb;
+#if TEXTURED
+  if (m.textures.x != 0u) base *= texture(baseTexture, inUv);
+  if (m.textures.y != 0u) shade *= texture(shadeTexture, inUv).rgb;
+  if (m.textures.z != 0u) shade *= mix(1.0, texture(occlusionTexture, inUv).r, m.emissive.a);
+  if (m.textures.w != 0u) emissive *= texture(emissiveTexture, inUv).rgb;
+#endif
+  if (ALPHA_MODE == 1u && base.a < m.rimParams.w) discard;
+
+  vec3 n = inNormal;
+  if (dot(n, n) < 1e-12) n = cross(dFdx(inWorld), dFdy(inWorld));  // no NORMAL: the face normal
+  n = normalize(n);
+  if (!gl_FrontFacing) n = -n;
+  vec3 v = normalize(frame.eye[gl_ViewIndex].xyz - inWorld);
+
+  vec3 color;
+  if (m.bands.w != 0.0) {
+    color = base.rgb + emissive;
+  } else {
+    float ndotl = VERTEX_CEL ? inNdotL : dot(n, frame.lightDir.xyz);
+    float cel = celSteps(clamp(ndotl + m.bands.z, 0.0, 1.0), m.bands.x, m.bands.y);
+    float lit = max(cel, m.shadeColor.a);
+    float rimTerm = pow(clamp(1.0 - dot(n, v) + m.rimParams.y, 0.0, 1.0), m.rimParams.x);
+    vec3 rim = m.rimColor.rgb * m.rimColor.a * rimTerm * mix(1.0, lit, m.rimParams.z);
+    color = mix(shade, base.rgb, lit) + rim + emissive;
+  }
+  outColor = vec4(color, ALPHA_MODE == 2u ? base.a : 1.0);
+#ifndef BLEND_PASS
+  outNormal = vec4(n, m.flags.x == 1u ? float(draw.ids.x + 1u) : 0.0);
+#endif
+}

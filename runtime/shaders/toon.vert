@@ -1,0 +1,41 @@
+#version 450
+// Toon geometry: world position, normal, UV and (vertex cel) N·L per vertex.
+#include "common.glsl"
+
+layout(constant_id = 0) const bool VERTEX_CEL = false;
+layout(constant_id = 1) const bool SKINNED = false;
+
+layout(location = 0) in vec3 inPosition;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec2 inUv;
+layout(location = 3) in float inCelNdotL;
+layout(location = 4) in vec4 inJoints;
+layout(location = 5) in vec4 inWeights;
+
+layout(location = 0) out vec3 outWorld;
+layout(location = 1) out vec3 outNormal;
+layout(location = 2) out vec2 outUv;
+layout(location = 3) out float outNdotL;
+
+void main() {
+  mat4 model = instances[gl_InstanceIndex].model;
+  mat3 normalMatrix = mat3(instances[gl_InstanceIndex].normalMatrix);
+  if (SKINNED) {
+    uint base = draw.ids.z;
+    mat4 skin = inWeights.x * joints[base + uint(inJoints.x)] + inWeights.y * joints[base + uint(inJoints.y)] +
+                inWeights.z * joints[base + uint(inJoints.z)] + inWeights.w * joints[base + uint(inJoints.w)];
+    model = skin;  // glTF: the skinned mesh node's own transform is ignored
+    normalMatrix = transpose(inverse(mat3(skin)));
+  }
+  vec4 world = model * vec4(inPosition, 1.0);
+  outWorld = world.xyz;
+  outNormal = normalMatrix * inNormal;
+  outUv = inUv;
+  outNdotL = 0.0;
+  if (VERTEX_CEL) {
+    // Baked N·L of the static key light when the level carries it, else per vertex now.
+    float len = length(outNormal);
+    outNdotL = draw.ids.y != 0u ? inCelNdotL : (len > 0.0 ? dot(outNormal / len, frame.lightDir.xyz) : 0.0);
+  }
+  gl_Position = frame.viewProj[gl_ViewIndex] * world;
+}

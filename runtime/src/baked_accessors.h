@@ -1,0 +1,45 @@
+// Accessor → stream for the runtime loader. Every bufferView and accessor
+// range is checked against its buffer before a byte is read; float streams
+// must be finite. Tight little-endian FLOAT data is handed out in place
+// (no copy); strided, normalized-integer or 8-bit index data is converted once
+// into BakedScene::converted. Sparse accessors and accessors without a
+// bufferView are refused: the toonbake writer never emits them.
+#pragma once
+
+#include "json_read.h"
+
+namespace toonbake::rt {
+
+class AccessorReader {
+ public:
+  AccessorReader(const JsonReader& reader, const Json& document, BakedScene& scene);
+
+  // `components` allowed: a mask of 1 << n (VEC2 = 1 << 2, MAT4 = 1 << 16, ...).
+  FloatStream floats(int accessor, unsigned componentMask, const std::string& usePointer);
+  // Unsigned integer stream as floats (JOINTS_n): exact for values < 2^24.
+  FloatStream integersAsFloats(int accessor, unsigned componentMask, const std::string& usePointer);
+  IndexStream indices(int accessor, const std::string& usePointer);
+  size_t accessorCount() const { return accessors_.size(); }
+
+ private:
+  struct View {
+    int buffer = -1;
+    size_t offset = 0, length = 0, stride = 0;
+  };
+  struct Accessor {
+    int view = -1;
+    size_t offset = 0, count = 0;
+    int componentType = 0;
+    unsigned components = 0;
+    bool normalized = false;
+  };
+  const Accessor& accessor(int index, const std::string& usePointer) const;
+  const uint8_t* elementBase(const Accessor& a, size_t& stride) const;
+
+  const JsonReader& reader_;
+  BakedScene& scene_;
+  std::vector<View> views_;
+  std::vector<Accessor> accessors_;
+};
+
+}  // namespace toonbake::rt

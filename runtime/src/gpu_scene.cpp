@@ -1,0 +1,425 @@
+// Uploads for the renderer (see renderer_impl.h). Streams are copied as they
+// are into one geometry buffer (no interleaving, no per-vertex repacking);
+// primitives of a node with non-zero morph weights get their own morphed
+// position/normal copies, computed once at the chosen animation time.
+#include <cmath>
+#include <cstring>
+#include <deque>
+
+#include "renderer_impl.h"
+
+namespace toonbake::rt {
+namespace {
+
+VkDeviceSize align16(VkDeviceSize v) { return (v + 15) & ~VkDeviceSize(15); }
+
+struct Staging {
+  std::vector<uint8_t> bytes;
+  VkDeviceSize add(const void* data, size_t size) {
+    const VkDeviceSize at = align16(bytes.size());
+    bytes.resize(size_t(at) + size);
+    std::memcpy(bytes.data() + at, data, size);
+    return at;
+  }
+  VkDeviceSize add(const FloatStream& s) { return s.present() ? add(s.bytes, s.byteSize()) : kAbsent; }
+};
+
+const std::vector<float>& nodeWeights(const BakedScene& scene, const Node& node) {
+  return node.weights.empty() ? scene.meshes[size_t(node.mesh)].weights : node.weights;
+}
+
+gpu::mat4 toGpu(const Mat4f& m) {
+  gpu::mat4 g;
+  std::memcpy(g.m, m.data(), sizeof g.m);
+  return g;
+}
+
+}  // namespace
+
+Renderer::Renderer(const BakedScene& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>(scene, options)) {}
+Renderer::~Renderer() = default;
+RenderedImage Renderer::render(const Camera& camera, FrameStats* stats) { return impl_->renderFrame(camera, stats); }
+
+Renderer::Impl::Impl(const BakedScene& source, const RenderOptions& opts)
+    : options(opts), vk(opts.validation) {
+  if (options.width == 0 || options.height == 0 || options.width > 8192 || options.height > 8192)
+    throw RenderError("image size must be 1..8192 pixels each way");
+  layers = options.stereo ? 2 : 1;
+  // Our copy keeps the structure (posed by the animation); stream bytes and
+  // images are read from `source` during construction only.
+  scene.file = source.file;
+  scene.nodes = source.nodes;
+  scene.roots = source.roots;
+  scene.meshes = source.meshes;
+  for (Mesh& m : scene.meshes)
+    for (Primitive& p : m.primitives) {
+      for (FloatStream* f : {&p.position, &p.normal, &p.texcoord0, &p.outlineNormal, &p.celNdotL, &p.joints0, &p.weights0})
+        f->bytes = nullptr;
+      p.indices.bytes = nullptr;
+      p.targets.clear();
+    }
+  scene.materials = source.materials;
+  scene.textures = source.textures;
+  scene.samplers = source.samplers;
+  scene.skins = source.skins;
+  scene.animations = source.animations;
+  scene.lights = source.lights;
+  applyAnimation(scene, options.animation, options.time);
+  world = worldMatrices(scene);
+  drawn = drawnNodes(scene);
+  uploadGeometry(source);
+  uploadMaterials(source);
+  createTargetsAndDescriptors();
+  createPipelines();
+}
+
+Renderer::Impl::~Impl() {
+  VkDevice d = vk.device;
+  vkDeviceWaitIdle(d);
+  for (auto& [key, p] : pipelines) vkDestroyPipeline(d, p, nullptr);
+  vkDestroyPipelineLayout(d, geometryLayout, nullptr);
+  vkDestroyPipelineLayout(d, outlinePipelineLayout, nullptr);
+  vkDestroyDescriptorSetLayout(d, frameLayout, nullptr);
+  vkDestroyDescriptorSetLayout(d, materialLayout, nullptr);
+  vkDestroyDescriptorSetLayout(d, outlineLayout, nullptr);
+  vkDestroyDescriptorPool(d, pool, nullptr);
+  for (VkSampler s : samplers) vkDestroySampler(d, s, nullptr);
+  for (auto& i : textureImages) vk.destroy(i);
+  for (auto& i : dataImages) vk.destroy(i);
+  vk.destroy(color);
+  vk.destroy(normal);
+  vk.destroy(depth);
+  for (Buffer* b : {&geometry, &zeros, &frameBuffer, &materialBuffer, &instanceBuffer, &jointBuffer, &readback}) vk.destroy(*b);
+  if (timestamps) vkDestroyQueryPool(d, timestamps, nullptr);
+  if (statistics) vkDestroyQueryPool(d, statistics, nullptr);
+  if (fence) vkDestroyFence(d, fence, nullptr);
+}
+
+void Renderer::Impl::uploadGeometry(const BakedScene& source) {
+  Staging st;
+  auto addPrimitive = [&](const Primitive& p, const FloatStream& position, const FloatStream& normalStream) {
+    GpuPrimitive g;
+    g.triangles = p.triangles;
+    g.offsets[kPosition] = st.add(position);
+    g.offsets[kNormal] = st.add(normalStream);
+    g.offsets[kTexcoord] = st.add(p.texcoord0);
+    g.offsets[kCelNdotL] = st.add(p.celNdotL);
+    g.offsets[kJoints] = st.add(p.joints0);
+    g.offsets[kWeights] = st.add(p.weights0);
+    g.offsets[kOutlineNormal] = st.add(p.outlineNormal);
+    g.elementCount = p.elementCount();
+    if (p.indices.present()) {
+      g.indexOffset = st.add(p.indices.bytes, p.indices.byteSize());
+      g.indexType = p.indices.bytesPerIndex == 2 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32;
+    }
+    primitives.push_back(g);
+  };
+  for (const Mesh& m : source.meshes) {
+    meshFirstPrimitive.push_back(primitives.size());
+    for (const Primitive& p : m.primitives) addPrimitive(p, p.position, p.normal);
+  }
+  // Morph targets at the posed weights: a node's own copy of its mesh.
+  std::vector<int> morphNodes;
+  for (size_t n = 0; n < scene.nodes.size(); ++n) {
+    const Node& node = scene.nodes[n];
+    if (node.mesh < 0) continue;
+    const std::vector<float>& w = nodeWeights(scene, node);
+    bool any = false;
+    for (float x : w) any |= x != 0.0f;
+    bool hasTargets = false;
+    for (const Primitive& p : source.meshes[size_t(node.mesh)].primitives) hasTargets |= !p.targets.empty();
+    if (!any || !hasTargets) continue;
+    morphedFirstPrimitive[int(n)] = primitives.size();
+    std::deque<std::vector<uint8_t>> morphed;  // alive until the staging copy below
+    for (const Primitive& p : source.meshes[size_t(node.mesh)].primitives) {
+      std::vector<float> pos(size_t(p.vertexCount) * 3), nor(p.normal.present() ? size_t(p.vertexCount) * 3 : 0);
+      for (size_t i = 0; i < pos.size(); ++i) pos[i] = p.position.at(i / 3, i % 3);
+      for (size_t i = 0; i < nor.size(); ++i) nor[i] = p.normal.at(i / 3, i % 3);
+      for (size_t t = 0; t < p.targets.size() && t < w.size(); ++t) {
+        if (w[t] == 0.0f) continue;
+        if (p.targets[t].position.present())
+          for (size_t i = 0; i < pos.size(); ++i) pos[i] += w[t] * p.targets[t].position.at(i / 3, i % 3);
+        if (p.targets[t].normal.present() && !nor.empty())
+          for (size_t i = 0; i < nor.size(); ++i) nor[i] += w[t] * p.targets[t].normal.at(i / 3, i % 3);
+      }
+      auto& posBytes = morphed.emplace_back(pos.size() * 4);
+      std::memcpy(posBytes.data(), pos.data(), posBytes.size());
+      FloatStream ps{posBytes.data(), p.vertexCount, 3}, ns;
+      if (!nor.empty()) {
+        auto& norBytes = morphed.emplace_back(nor.size() * 4);
+        std::memcpy(norBytes.data(), nor.data(), norBytes.size());
+        ns = FloatStream{norBytes.data(), p.vertexCount, 3};
+      }
+      addPrimitive(p, ps, ns);
+    }
+  }
+  geometry = vk.createBuffer(st.bytes.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT |
+                                                  VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  Buffer staging = vk.createBuffer(st.bytes.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+  if (!st.bytes.empty()) std::memcpy(staging.mapped, st.bytes.data(), st.bytes.size());
+  vk.submitNow([&](VkCommandBuffer c) {
+    VkBufferCopy region{0, 0, staging.size};
+    vkCmdCopyBuffer(c, staging.buffer, geometry.buffer, 1, &region);
+  });
+  vk.destroy(staging);
+  zeros = vk.createBuffer(64, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  vk.submitNow([&](VkCommandBuffer c) { vkCmdFillBuffer(c, zeros.buffer, 0, VK_WHOLE_SIZE, 0); });
+  // Instances and joints: capacity for every drawn node at once.
+  uint32_t instances = 0, jointCount = 0;
+  for (int n : drawn) {
+    const Node& node = scene.nodes[size_t(n)];
+    instances += node.instances.empty() ? 1u : uint32_t(node.instances.size());
+    if (node.skin >= 0) {
+      jointBase[n] = jointCount;
+      jointCount += uint32_t(scene.skins[size_t(node.skin)].joints.size());
+    }
+  }
+  instanceCapacity = instances;
+  instanceBuffer = vk.createBuffer(VkDeviceSize(instances ? instances : 1) * sizeof(gpu::InstanceData),
+                                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  jointBuffer = vk.createBuffer(VkDeviceSize(jointCount ? jointCount : 1) * sizeof(gpu::mat4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  auto* joints = static_cast<gpu::mat4*>(jointBuffer.mapped);
+  for (const auto& [n, base] : jointBase) {
+    const Skin& skin = scene.skins[size_t(scene.nodes[size_t(n)].skin)];
+    for (size_t j = 0; j < skin.joints.size(); ++j)
+      joints[base + j] = toGpu(multiply(world[size_t(skin.joints[j])], skin.inverseBindMatrices[j]));
+  }
+}
+
+namespace {
+
+VkSamplerAddressMode wrapMode(int w) {
+  if (w == 33071) return VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  if (w == 33648) return VK_SAMPLER_ADDRESS_MODE_MIRRORED_REPEAT;
+  return VK_SAMPLER_ADDRESS_MODE_REPEAT;
+}
+
+VkSampler makeSampler(VkDevice d, VkFilter mag, VkFilter min, VkSamplerAddressMode u, VkSamplerAddressMode v) {
+  VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  sci.magFilter = mag;
+  sci.minFilter = min;
+  sci.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  sci.addressModeU = u;
+  sci.addressModeV = v;
+  sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  sci.maxLod = 0;
+  VkSampler s;
+  vkCheck(vkCreateSampler(d, &sci, nullptr, &s), "vkCreateSampler");
+  return s;
+}
+
+}  // namespace
+
+void Renderer::Impl::uploadMaterials(const BakedScene& source) {
+  // Materials → GPU structs (plus the default material at the end).
+  std::vector<ToonMaterial> all = scene.materials;
+  ToonMaterial fallback;
+  all.push_back(fallback);
+  for (const ToonMaterial& m : all) {
+    gpu::MaterialData g{};
+    g.baseColor = {m.baseColor[0], m.baseColor[1], m.baseColor[2], m.baseColor[3]};
+    g.shadeColor = {m.shadeColor[0], m.shadeColor[1], m.shadeColor[2], m.ambientFloor};
+    g.bands = {float(m.bands), m.bandSoftness, m.bandShift, m.unlit ? 1.0f : 0.0f};
+    g.rimColor = {m.rimColor[0], m.rimColor[1], m.rimColor[2], m.rimStrength};
+    g.rimParams = {m.rimPower, m.rimLift, m.rimLightingMix, m.alphaCutoff};
+    g.outlineColor = {m.outlineColor[0], m.outlineColor[1], m.outlineColor[2], m.outlineWidth};
+    g.emissive = {m.emissive[0] * m.emissiveStrength, m.emissive[1] * m.emissiveStrength, m.emissive[2] * m.emissiveStrength,
+                  m.shadeOcclusionTexture.strength};
+    auto has = [&](const TextureSlot& s) { return s.texture >= 0 && scene.textures[size_t(s.texture)].image >= 0 ? 1u : 0u; };
+    g.textures = {has(m.baseColorTexture), has(m.shadeTexture), has(m.shadeOcclusionTexture), has(m.emissiveTexture)};
+    g.flags = {uint32_t(m.outlineMode == OutlineMode::Screen ? 1 : m.outlineMode == OutlineMode::Hull ? 2 : 0),
+               uint32_t(m.alphaMode), 0, 0};
+    materialTextured.push_back(g.textures.x || g.textures.y || g.textures.z || g.textures.w);
+    materialData.push_back(g);
+  }
+  materialBuffer = vk.createBuffer(materialData.size() * sizeof(gpu::MaterialData), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  std::memcpy(materialBuffer.mapped, materialData.data(), materialData.size() * sizeof(gpu::MaterialData));
+
+  // Images: sRGB for colour, UNORM for occlusion; a white 1×1 stands in for anything absent.
+  std::vector<bool> asData(source.images.size(), false), asColor(source.images.size(), false);
+  for (const ToonMaterial& m : scene.materials) {
+    for (const TextureSlot* s : {&m.baseColorTexture, &m.shadeTexture, &m.emissiveTexture})
+      if (s->texture >= 0 && scene.textures[size_t(s->texture)].image >= 0) asColor[size_t(scene.textures[size_t(s->texture)].image)] = true;
+    if (m.shadeOcclusionTexture.texture >= 0 && scene.textures[size_t(m.shadeOcclusionTexture.texture)].image >= 0)
+      asData[size_t(scene.textures[size_t(m.shadeOcclusionTexture.texture)].image)] = true;
+  }
+  auto upload = [&](uint32_t w, uint32_t h, const uint8_t* rgba, VkFormat format) {
+    ImageResource img = vk.createImage(format, w, h, 1, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                       VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D);
+    Buffer staging = vk.createBuffer(VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+    std::memcpy(staging.mapped, rgba, size_t(w) * h * 4);
+    vk.submitNow([&](VkCommandBuffer c) {
+      imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                   VK_PIPELINE_STAGE_2_NONE, 0, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+      VkBufferImageCopy region{};
+      region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+      region.imageExtent = {w, h, 1};
+      vkCmdCopyBufferToImage(c, staging.buffer, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+      imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                   VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                   VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+    });
+    vk.destroy(staging);
+    return img;
+  };
+  const uint8_t white[4] = {255, 255, 255, 255};
+  for (size_t i = 0; i < source.images.size(); ++i) {
+    const Image& im = source.images[i];
+    const bool ok = im.width > 0 && !im.rgba.empty();
+    textureImages.push_back(ok && asColor[i] ? upload(im.width, im.height, im.rgba.data(), VK_FORMAT_R8G8B8A8_SRGB) : ImageResource{});
+    dataImages.push_back(ok && asData[i] ? upload(im.width, im.height, im.rgba.data(), VK_FORMAT_R8G8B8A8_UNORM) : ImageResource{});
+  }
+  textureImages.push_back(upload(1, 1, white, VK_FORMAT_R8G8B8A8_UNORM));  // the stand-in
+
+  for (const Sampler& s : scene.samplers)
+    samplers.push_back(makeSampler(vk.device, s.magFilter == 9728 ? VK_FILTER_NEAREST : VK_FILTER_LINEAR,
+                                   (s.minFilter == 9728 || s.minFilter == 9984 || s.minFilter == 9986) ? VK_FILTER_NEAREST : VK_FILTER_LINEAR,
+                                   wrapMode(s.wrapS), wrapMode(s.wrapT)));
+  samplers.push_back(makeSampler(vk.device, VK_FILTER_LINEAR, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT,
+                                 VK_SAMPLER_ADDRESS_MODE_REPEAT));  // glTF default
+  samplers.push_back(makeSampler(vk.device, VK_FILTER_NEAREST, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
+                                 VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE));  // render targets
+}
+
+void Renderer::Impl::createTargetsAndDescriptors() {
+  VkDevice d = vk.device;
+  const uint32_t w = options.width, h = options.height;
+  color = vk.createImage(VK_FORMAT_R8G8B8A8_SRGB, w, h, layers, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                         VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D_ARRAY);
+  normal = vk.createImage(VK_FORMAT_R16G16B16A16_SFLOAT, w, h, layers, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                          VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D_ARRAY);
+  depth = vk.createImage(VK_FORMAT_D32_SFLOAT, w, h, layers, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+                         VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_VIEW_TYPE_2D_ARRAY);
+  readback = vk.createBuffer(VkDeviceSize(w) * h * 4 * layers, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  frameBuffer = vk.createBuffer(sizeof(gpu::FrameData), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
+
+  auto layout = [&](std::initializer_list<VkDescriptorSetLayoutBinding> bindings) {
+    VkDescriptorSetLayoutCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
+    ci.bindingCount = uint32_t(b.size());
+    ci.pBindings = b.data();
+    VkDescriptorSetLayout l;
+    vkCheck(vkCreateDescriptorSetLayout(d, &ci, nullptr, &l), "vkCreateDescriptorSetLayout");
+    return l;
+  };
+  const VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
+  frameLayout = layout({{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf, nullptr},
+                        {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf, nullptr},
+                        {2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr},
+                        {3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_VERTEX_BIT, nullptr}});
+  materialLayout = layout({{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+                           {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+                           {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+                           {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}});
+  outlineLayout = layout({{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+                          {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+                          {2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+                          {3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}});
+  VkPushConstantRange push{vf, 0, sizeof(gpu::DrawConstants)};
+  VkDescriptorSetLayout geometrySets[2] = {frameLayout, materialLayout};
+  VkPipelineLayoutCreateInfo pli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  pli.setLayoutCount = 2;
+  pli.pSetLayouts = geometrySets;
+  pli.pushConstantRangeCount = 1;
+  pli.pPushConstantRanges = &push;
+  vkCheck(vkCreatePipelineLayout(d, &pli, nullptr, &geometryLayout), "vkCreatePipelineLayout");
+  VkPipelineLayoutCreateInfo oli{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  oli.setLayoutCount = 1;
+  oli.pSetLayouts = &outlineLayout;
+  vkCheck(vkCreatePipelineLayout(d, &oli, nullptr, &outlinePipelineLayout), "vkCreatePipelineLayout");
+
+  const uint32_t textured = uint32_t(materialData.size());
+  VkDescriptorPoolSize sizes[3] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 2},
+                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4},
+                                   {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4 * textured + 2}};
+  VkDescriptorPoolCreateInfo dpi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+  dpi.maxSets = textured + 2;
+  dpi.poolSizeCount = 3;
+  dpi.pPoolSizes = sizes;
+  vkCheck(vkCreateDescriptorPool(d, &dpi, nullptr, &pool), "vkCreateDescriptorPool");
+  auto allocate = [&](VkDescriptorSetLayout l) {
+    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    ai.descriptorPool = pool;
+    ai.descriptorSetCount = 1;
+    ai.pSetLayouts = &l;
+    VkDescriptorSet s;
+    vkCheck(vkAllocateDescriptorSets(d, &ai, &s), "vkAllocateDescriptorSets");
+    return s;
+  };
+  frameSet = allocate(frameLayout);
+  outlineSet = allocate(outlineLayout);
+  VkDescriptorBufferInfo frameInfo{frameBuffer.buffer, 0, VK_WHOLE_SIZE}, materialInfo{materialBuffer.buffer, 0, VK_WHOLE_SIZE},
+      instanceInfo{instanceBuffer.buffer, 0, VK_WHOLE_SIZE}, jointInfo{jointBuffer.buffer, 0, VK_WHOLE_SIZE};
+  VkDescriptorImageInfo depthInfo{samplers.back(), depth.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL};
+  VkDescriptorImageInfo normalInfo{samplers.back(), normal.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  auto write = [](VkDescriptorSet set, uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* b,
+                  const VkDescriptorImageInfo* i) {
+    VkWriteDescriptorSet wr{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    wr.dstSet = set;
+    wr.dstBinding = binding;
+    wr.descriptorCount = 1;
+    wr.descriptorType = type;
+    wr.pBufferInfo = b;
+    wr.pImageInfo = i;
+    return wr;
+  };
+  std::vector<VkWriteDescriptorSet> writes = {
+      write(frameSet, 0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, &frameInfo, nullptr),
+      write(frameSet, 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &materialInfo, nullptr),
+      write(frameSet, 2, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &instanceInfo, nullptr),
+      write(frameSet, 3, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &jointInfo, nullptr),
+      write(outlineSet, 0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, &frameInfo, nullptr),
+      write(outlineSet, 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &materialInfo, nullptr),
+      write(outlineSet, 2, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &depthInfo),
+      write(outlineSet, 3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &normalInfo)};
+  vkUpdateDescriptorSets(d, uint32_t(writes.size()), writes.data(), 0, nullptr);
+
+  // Per textured material: its four slots (the white stand-in where absent).
+  const size_t defaultSampler = samplers.size() - 2;
+  for (size_t m = 0; m < materialData.size(); ++m) {
+    if (!materialTextured[m]) {
+      materialSets.push_back(VK_NULL_HANDLE);
+      continue;
+    }
+    VkDescriptorSet set = allocate(materialLayout);
+    const ToonMaterial& mat = scene.materials[m];
+    VkDescriptorImageInfo infos[4];
+    const TextureSlot* slots[4] = {&mat.baseColorTexture, &mat.shadeTexture, &mat.shadeOcclusionTexture, &mat.emissiveTexture};
+    for (int k = 0; k < 4; ++k) {
+      VkImageView view = textureImages.back().view;
+      VkSampler sampler = samplers[defaultSampler];
+      if (slots[k]->texture >= 0) {
+        const Texture& t = scene.textures[size_t(slots[k]->texture)];
+        if (t.image >= 0) view = (k == 2 ? dataImages : textureImages)[size_t(t.image)].view;
+        if (t.sampler >= 0) sampler = samplers[size_t(t.sampler)];
+      }
+      infos[k] = {sampler, view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    }
+    std::vector<VkWriteDescriptorSet> mw;
+    for (uint32_t k = 0; k < 4; ++k) mw.push_back(write(set, k, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &infos[k]));
+    vkUpdateDescriptorSets(d, 4, mw.data(), 0, nullptr);
+    materialSets.push_back(set);
+  }
+
+  VkQueryPoolCreateInfo tq{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+  tq.queryType = VK_QUERY_TYPE_TIMESTAMP;
+  tq.queryCount = 2;
+  vkCheck(vkCreateQueryPool(d, &tq, nullptr, &timestamps), "vkCreateQueryPool");
+  VkQueryPoolCreateInfo sq{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+  sq.queryType = VK_QUERY_TYPE_PIPELINE_STATISTICS;
+  sq.queryCount = 1;
+  sq.pipelineStatistics = VK_QUERY_PIPELINE_STATISTIC_INPUT_ASSEMBLY_PRIMITIVES_BIT |
+                          VK_QUERY_PIPELINE_STATISTIC_VERTEX_SHADER_INVOCATIONS_BIT |
+                          VK_QUERY_PIPELINE_STATISTIC_CLIPPING_INVOCATIONS_BIT |
+                          VK_QUERY_PIPELINE_STATISTIC_FRAGMENT_SHADER_INVOCATIONS_BIT;
+  vkCheck(vkCreateQueryPool(d, &sq, nullptr, &statistics), "vkCreateQueryPool");
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = vk.commandPool;
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  vkCheck(vkAllocateCommandBuffers(d, &ai, &cmd), "vkAllocateCommandBuffers");
+  VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  vkCheck(vkCreateFence(d, &fi, nullptr, &fence), "vkCreateFence");
+}
+
+}  // namespace toonbake::rt

@@ -1,0 +1,99 @@
+// The renderer's internal state, shared by its three files:
+//   gpu_scene.cpp   uploads: geometry (one buffer), morphed copies, textures,
+//                   materials, descriptor sets, render targets, queries
+//   pipelines.cpp   the variants the scene needs, and their creation
+//   frame.cpp       one frame: LOD, culling, draw list, recording, readback, stats
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "../shaders/shared.h"
+#include "toonbake/renderer.h"
+#include "vk_context.h"
+
+namespace toonbake::rt {
+
+inline constexpr VkDeviceSize kAbsent = ~VkDeviceSize(0);
+
+// Vertex bindings, the same numbers in every geometry pipeline.
+enum Binding : uint32_t { kPosition = 0, kNormal, kTexcoord, kCelNdotL, kJoints, kWeights, kOutlineNormal, kBindingCount };
+
+struct GpuPrimitive {
+  VkDeviceSize offsets[kBindingCount];  // into the geometry buffer; kAbsent: bind zeros
+  VkDeviceSize indexOffset = kAbsent;
+  VkIndexType indexType = VK_INDEX_TYPE_UINT32;
+  uint32_t elementCount = 0;
+  bool triangles = true;
+  bool present(Binding b) const { return offsets[b] != kAbsent; }
+};
+
+enum class PipelineKind : uint8_t { Toon, Blend, Hull, ScreenOutline };
+
+struct PipelineKey {
+  PipelineKind kind = PipelineKind::Toon;
+  uint8_t alphaMode = 0;  // 0 opaque, 1 mask, 2 blend
+  bool textured = false, vertexCel = false, skinned = false;
+  auto tie() const { return std::tuple(int(kind), alphaMode, textured, vertexCel, skinned); }
+  bool operator<(const PipelineKey& o) const { return tie() < o.tie(); }
+  bool operator==(const PipelineKey& o) const { return tie() == o.tie(); }
+  std::string name() const;
+};
+
+struct Renderer::Impl {
+  BakedScene scene;  // posed copy (animation applied)
+  RenderOptions options;
+  VulkanContext vk;
+  uint32_t layers = 1;
+  std::vector<Mat4f> world;
+  std::vector<int> drawn;
+
+  // Geometry: one device-local buffer; per mesh the first GpuPrimitive index.
+  Buffer geometry, zeros;
+  std::vector<GpuPrimitive> primitives;
+  std::vector<size_t> meshFirstPrimitive;
+  std::map<int, size_t> morphedFirstPrimitive;  // node → its own morphed copies of its mesh's primitives
+
+  // Materials (the last one is the default for primitives without a material).
+  std::vector<gpu::MaterialData> materialData;
+  std::vector<bool> materialTextured;
+  std::vector<ImageResource> textureImages;  // per glTF image (sRGB); [images] = white
+  std::vector<ImageResource> dataImages;     // per glTF image (UNORM) when used as occlusion
+  std::vector<VkSampler> samplers;           // per glTF sampler, then the default, then the target sampler
+  std::vector<VkDescriptorSet> materialSets; // VK_NULL_HANDLE for untextured materials
+
+  Buffer frameBuffer, materialBuffer, instanceBuffer, jointBuffer, readback;
+  uint32_t instanceCapacity = 0;
+  std::map<int, uint32_t> jointBase;  // skinned node → first joint matrix
+
+  ImageResource color, normal, depth;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VkDescriptorSetLayout frameLayout = VK_NULL_HANDLE, materialLayout = VK_NULL_HANDLE, outlineLayout = VK_NULL_HANDLE;
+  VkPipelineLayout geometryLayout = VK_NULL_HANDLE, outlinePipelineLayout = VK_NULL_HANDLE;
+  VkDescriptorSet frameSet = VK_NULL_HANDLE, outlineSet = VK_NULL_HANDLE;
+  std::map<PipelineKey, VkPipeline> pipelines;
+  bool anyScreenOutline = false;
+  VkQueryPool timestamps = VK_NULL_HANDLE, statistics = VK_NULL_HANDLE;
+  VkCommandBuffer cmd = VK_NULL_HANDLE;
+  VkFence fence = VK_NULL_HANDLE;
+
+  Impl(const BakedScene& source, const RenderOptions& options);
+  ~Impl();
+
+  // gpu_scene.cpp
+  void uploadGeometry(const BakedScene& source);
+  void uploadMaterials(const BakedScene& source);
+  void createTargetsAndDescriptors();
+  // pipelines.cpp
+  std::vector<PipelineKey> neededPipelines() const;
+  void createPipelines();
+  // frame.cpp
+  RenderedImage renderFrame(const Camera& camera, FrameStats* stats);
+
+  // Which level of node n's LOD table to draw at distance d (0 without a table).
+  size_t lodLevel(int node, float distance) const;
+  int materialIndex(int material) const { return material >= 0 ? material : int(scene.materials.size()); }
+};
+
+}  // namespace toonbake::rt
