@@ -100,3 +100,10 @@ set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outlin
 
 toonbake_test(image_resample_test image_resample_test.cpp)
 target_link_libraries(image_resample_test PRIVATE toonbake_material)
+
+# The Vulkan runtime (runtime/) on lavapipe with the validation layer on:
+# loader refusals, draw counts vs inspect, stereo, culling, LOD, outlines,
+# golden images (tests/golden/README.md), render/compare through the CLI.
+toonbake_test(runtime_test runtime_test.cpp test_util.cpp)
+target_link_libraries(runtime_test PRIVATE toonbake_runtime toonbake_fixtures)
+add_dependencies(runtime_test toonbake)

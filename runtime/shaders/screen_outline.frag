@@ -5,7 +5,6 @@
 // normal gradient exceeds an absolute threshold. Only pixels whose material
 // (or a neighbour's) asks for a screen outline get one, in its colour; the
 // kernel radius is the material's width × screen height, at least one pixel.
-#extension GL_EXT_multiview : require
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 
@@ -14,6 +13,7 @@ layout(set = 0, binding = 1) readonly buffer MaterialBlock { MaterialData materi
 layout(set = 0, binding = 2) uniform sampler2DArray depthTarget;
 layout(set = 0, binding = 3) uniform sampler2DArray normalTarget;
 
+layout(location = 0) flat in int inView;  // the eye (fullscreen.vert says why it is not gl_ViewIndex)
 layout(location = 0) out vec4 outColor;
 
 float linearDepth(float d) {
@@ -24,7 +24,7 @@ float linearDepth(float d) {
 void main() {
   ivec2 size = textureSize(depthTarget, 0).xy;
   ivec2 p = ivec2(gl_FragCoord.xy);
-  int layer = int(gl_ViewIndex);
+  int layer = inView;
   // Which outline applies: the centre's material, else the nearest neighbour's.
   int id = int(texelFetch(normalTarget, ivec3(p, layer), 0).w + 0.5);
   float centre = linearDepth(texelFetch(depthTarget, ivec3(p, layer), 0).r);

@@ -24,6 +24,7 @@ layout(location = 0) in vec3 inWorld;
 layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
 layout(location = 3) in float inNdotL;
+layout(location = 4) flat in int inView;
 
 layout(location = 0) out vec4 outColor;
 #ifndef BLEND_PASS
@@ -51,13 +52,16 @@ void main() {
   if (m.textures.z != 0u) shade *= mix(1.0, texture(occlusionTexture, inUv).r, m.emissive.a);
   if (m.textures.w != 0u) emissive *= texture(emissiveTexture, inUv).rgb;
 #endif
+  // glTF front faces are counter-clockwise; a mirrored node flips them.
+  bool front = gl_FrontFacing != ((draw.ids.w & kMirrored) != 0u);
+  if (!front && (draw.ids.w & kCullBack) != 0u) discard;
   if (ALPHA_MODE == 1u && base.a < m.rimParams.w) discard;
 
   vec3 n = inNormal;
   if (dot(n, n) < 1e-12) n = cross(dFdx(inWorld), dFdy(inWorld));  // no NORMAL: the face normal
   n = normalize(n);
-  if (!gl_FrontFacing) n = -n;
-  vec3 v = normalize(frame.eye[gl_ViewIndex].xyz - inWorld);
+  if (!front) n = -n;
+  vec3 v = normalize(frame.eye[inView].xyz - inWorld);
 
   vec3 color;
   if (m.bands.w != 0.0) {

@@ -16,6 +16,7 @@ layout(location = 0) out vec3 outWorld;
 layout(location = 1) out vec3 outNormal;
 layout(location = 2) out vec2 outUv;
 layout(location = 3) out float outNdotL;
+layout(location = 4) flat out int outView;  // gl_ViewIndex, passed on: the fragment stage's is not reliable on lavapipe
 
 void main() {
   mat4 model = instances[gl_InstanceIndex].model;
@@ -38,4 +39,5 @@ void main() {
     outNdotL = draw.ids.y != 0u ? inCelNdotL : (len > 0.0 ? dot(outNormal / len, frame.lightDir.xyz) : 0.0);
   }
   gl_Position = frame.viewProj[gl_ViewIndex] * world;
+  outView = int(gl_ViewIndex);
 }

@@ -99,10 +99,9 @@ struct DrawItem {
   int material = 0;
   const GpuPrimitive* primitive = nullptr;
   uint32_t firstInstance = 0, instanceCount = 1;
-  VkCullModeFlags cull = VK_CULL_MODE_BACK_BIT;
-  VkFrontFace front = VK_FRONT_FACE_COUNTER_CLOCKWISE;
   float distance = 0;  // blend ordering
   uint32_t celFromAttribute = 0, jointBase = 0;
+  uint32_t faces = 0;  // kCullBack | kCullFront | kMirrored (shared.h)
   size_t lodLevel = 0;
 };
 
@@ -215,7 +214,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
       }
     }
     const uint32_t count = instanceCursor - first;
-    const bool mirrored = det3(w) < 0;
+    const bool mirrored = isMirrored(w);
     const Vec3 centre = transformPoint(w, {0, 0, 0});
     const Vec3 toCentre = sub(centre, centreEye);
     const Mesh& mesh = scene.meshes[size_t(geometryNode.mesh)];
@@ -232,8 +231,6 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
       item.primitive = &g;
       item.firstInstance = first;
       item.instanceCount = count;
-      item.cull = doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
-      item.front = mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE;
       item.distance = std::sqrt(dot(toCentre, toCentre));
       item.celFromAttribute = g.present(kCelNdotL) ? 1u : 0u;
       item.lodLevel = level;
@@ -242,6 +239,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
       item.key.textured = materialTextured[size_t(m)];
       item.key.vertexCel = vertexCel;
       item.key.skinned = skinned && g.present(kJoints);
+      item.faces = (doubleSided ? 0u : kCullBack) | (mirrored ? kMirrored : 0u);
       if (item.key.skinned) item.jointBase = jointBase.at(n);
       (item.key.kind == PipelineKind::Blend ? blend : opaque).push_back(item);
       if (md.flags.x == 2 && md.flags.y != 2 && g.present(kOutlineNormal)) {
@@ -249,7 +247,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
         h.key = PipelineKey{};
         h.key.kind = PipelineKind::Hull;
         h.key.skinned = item.key.skinned;
-        h.cull = VK_CULL_MODE_FRONT_BIT;
+        h.faces = kCullFront | (mirrored ? kMirrored : 0u);
         hull.push_back(h);
       }
     }
@@ -290,11 +288,12 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
     a.clearValue = clear;
     return a;
   };
-  auto beginRendering = [&](const VkRenderingAttachmentInfo* colors, uint32_t colorCount, const VkRenderingAttachmentInfo* depthAttachment) {
+  auto beginRendering = [&](const VkRenderingAttachmentInfo* colors, uint32_t colorCount, const VkRenderingAttachmentInfo* depthAttachment,
+                            bool multiview) {
     VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
     ri.renderArea = {{0, 0}, {options.width, options.height}};
-    ri.layerCount = layers == 2 ? 1 : 1;
-    ri.viewMask = layers == 2 ? 0b11u : 0u;
+    ri.layerCount = multiview ? 1 : layers;
+    ri.viewMask = multiview && layers == 2 ? 0b11u : 0u;
     ri.colorAttachmentCount = colorCount;
     ri.pColorAttachments = colors;
     ri.pDepthAttachment = depthAttachment;
@@ -308,8 +307,6 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   VkPipeline boundPipeline = VK_NULL_HANDLE;
   int boundMaterialSet = -1;
   bool frameSetBound = false;
-  VkCullModeFlags boundCull = ~0u;
-  VkFrontFace boundFront = VK_FRONT_FACE_MAX_ENUM;
   stats.lodLevelDraws.assign(1, 0);
   auto drawItems = [&](const std::vector<DrawItem>& items) {
     for (const DrawItem& item : items) {
@@ -329,9 +326,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
         boundMaterialSet = item.material;
         ++stats.descriptorBinds;
       }
-      if (item.cull != boundCull) { vkCmdSetCullMode(cmd, item.cull); boundCull = item.cull; }
-      if (item.front != boundFront) { vkCmdSetFrontFace(cmd, item.front); boundFront = item.front; }
-      gpu::DrawConstants dc{{uint32_t(item.material), item.celFromAttribute, item.jointBase, 0}};
+      gpu::DrawConstants dc{{uint32_t(item.material), item.celFromAttribute, item.jointBase, item.faces}};
       vkCmdPushConstants(cmd, geometryLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof dc, &dc);
       static const VkDeviceSize strides[kBindingCount] = {12, 12, 8, 4, 16, 16, 12};
       VkBuffer buffers[kBindingCount];
@@ -362,7 +357,8 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
     }
   };
 
-  // Pass 1: opaque, mask, hull outlines.
+  // Pass 1: opaque, mask, hull outlines, then blended geometry back to front
+  // (depth tested, not written; the normal target keeps the opaque surface).
   VkClearValue sky{}, none{}, far{};
   sky.color = {{0.42f, 0.5f, 0.6f, 1.0f}};
   far.depthStencil = {1.0f, 0};
@@ -371,9 +367,10 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
       attachment(normal.view, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_STORE, none)};
   const VkRenderingAttachmentInfo pass1Depth = attachment(depth.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
                                                           VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_STORE, far);
-  beginRendering(pass1Colors, 2, &pass1Depth);
+  beginRendering(pass1Colors, 2, &pass1Depth, true);
   drawItems(opaque);
   drawItems(hull);
+  drawItems(blend);
   vkCmdEndRendering(cmd);
 
   imageBarrier(cmd, normal.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
@@ -389,12 +386,13 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
                  VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
   };
 
-  // Pass 2: screen-space outline, one full-screen triangle.
+  // Pass 2: screen-space outline, one full-screen triangle; in stereo one draw
+  // of two instances into the two layers (fullscreen.vert says why not multiview).
   const VkRenderingAttachmentInfo loadColor =
       attachment(color.view, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_LOAD, VK_ATTACHMENT_STORE_OP_STORE, sky);
   if (anyScreenOutline) {
     colorToColor();
-    beginRendering(&loadColor, 1, nullptr);
+    beginRendering(&loadColor, 1, nullptr, false);
     PipelineKey k;
     k.kind = PipelineKind::ScreenOutline;
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipelines.at(k));
@@ -404,24 +402,13 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
     ++stats.descriptorBinds;
     frameSetBound = false;  // a different layout was bound at set 0
     boundMaterialSet = -1;
-    vkCmdDraw(cmd, 3, 1, 0, 0);
+    vkCmdDraw(cmd, 3, layers, 0, 0);
     ++stats.drawCalls;
     ++stats.screenOutlineDraws;
-    stats.trianglesSubmitted += 1;
+    stats.trianglesSubmitted += 1;  // per view, as for the multiview draws
     vkCmdEndRendering(cmd);
   }
 
-  // Pass 3: blended geometry, back to front, depth tested, not written.
-  if (!blend.empty()) {
-    colorToColor();
-    const VkRenderingAttachmentInfo readDepth = attachment(depth.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL,
-                                                           VK_ATTACHMENT_LOAD_OP_LOAD, VK_ATTACHMENT_STORE_OP_NONE, far);
-    beginRendering(&loadColor, 1, &readDepth);
-    boundCull = ~0u;
-    boundFront = VK_FRONT_FACE_MAX_ENUM;
-    drawItems(blend);
-    vkCmdEndRendering(cmd);
-  }
   vkCmdEndQuery(cmd, statistics, 0);
   vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timestamps, 1);
 

@@ -3,8 +3,10 @@
 // switch to) its alpha mode, whether its material is textured, whether the
 // level may be cel-shaded per vertex, whether it is skinned, whether it has a
 // hull outline; the screen-outline pipeline only when a material asks for it.
-// Culling mode and front face are dynamic state, so double-sided and mirrored
-// geometry need no variants of their own.
+// Face culling is done in the fragment shaders (DrawConstants::ids.w), so the
+// rasterizer state is the same in every pipeline: lavapipe (Mesa 22.3) sends
+// the second view of every later draw in a multiview pass to layer 0 once the
+// rasterizer state changes (a cull mode or front face switch, dynamic or not).
 #include <set>
 
 #include "renderer_impl.h"
@@ -180,7 +182,8 @@ void Renderer::Impl::createPipelines() {
     VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
     rs.polygonMode = VK_POLYGON_MODE_FILL;
     rs.lineWidth = 1;
-    rs.cullMode = VK_CULL_MODE_NONE;
+    rs.cullMode = VK_CULL_MODE_NONE;  // culled per fragment, see the top of this file
+    rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
@@ -198,21 +201,18 @@ void Renderer::Impl::createPipelines() {
       blend[0].dstAlphaBlendFactor = VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA;
       blend[0].alphaBlendOp = VK_BLEND_OP_ADD;
     }
-    const bool twoTargets = key.kind == PipelineKind::Toon || key.kind == PipelineKind::Hull;
+    const bool twoTargets = key.kind != PipelineKind::ScreenOutline;
+    if (key.kind == PipelineKind::Blend) blend[1].colorWriteMask = 0;  // the normal target stays the opaque surface's
     VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
     cb.attachmentCount = twoTargets ? 2 : 1;
     cb.pAttachments = blend;
     std::vector<VkDynamicState> dyn = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-    if (key.kind != PipelineKind::ScreenOutline) {
-      dyn.push_back(VK_DYNAMIC_STATE_CULL_MODE);
-      dyn.push_back(VK_DYNAMIC_STATE_FRONT_FACE);
-      dyn.push_back(VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE);
-    }
+    if (key.kind != PipelineKind::ScreenOutline) dyn.push_back(VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE);
     VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dy.dynamicStateCount = uint32_t(dyn.size());
     dy.pDynamicStates = dyn.data();
     VkPipelineRenderingCreateInfo ri{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
-    ri.viewMask = viewMask;
+    ri.viewMask = key.kind == PipelineKind::ScreenOutline ? 0 : viewMask;  // layered instead (fullscreen.vert)
     ri.colorAttachmentCount = twoTargets ? 2 : 1;
     ri.pColorAttachmentFormats = colorFormats;
     ri.depthAttachmentFormat = key.kind == PipelineKind::ScreenOutline ? VK_FORMAT_UNDEFINED : depth.format;

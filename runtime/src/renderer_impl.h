@@ -41,6 +41,11 @@ struct PipelineKey {
   std::string name() const;
 };
 
+// A negative determinant flips the winding (glTF: mirrored nodes).
+inline bool isMirrored(const Mat4f& m) {
+  return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[4] * (m[1] * m[10] - m[2] * m[9]) + m[8] * (m[1] * m[6] - m[2] * m[5]) < 0;
+}
+
 struct Renderer::Impl {
   BakedScene scene;  // posed copy (animation applied)
   RenderOptions options;

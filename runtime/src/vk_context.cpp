@@ -96,8 +96,16 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
   f2.pNext = &f11;
   vkGetPhysicalDeviceFeatures2(physical, &f2);
-  if (!f11.multiview || !f13.dynamicRendering || !f13.synchronization2 || !f2.features.pipelineStatisticsQuery)
-    throw RenderError(deviceName + " lacks multiview, dynamic rendering, synchronization2 or pipeline statistics");
+  VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+  {
+    VkPhysicalDeviceFeatures2 q{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    q.pNext = &f12;
+    vkGetPhysicalDeviceFeatures2(physical, &q);
+  }
+  if (!f11.multiview || !f13.dynamicRendering || !f13.synchronization2 || !f2.features.pipelineStatisticsQuery ||
+      !f2.features.independentBlend || !f12.shaderOutputLayer)
+    throw RenderError(deviceName + " lacks multiview, dynamic rendering, synchronization2, pipeline statistics, "
+                      "independent blend or shaderOutputLayer");
   VkPhysicalDeviceVulkan13Features e13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   e13.dynamicRendering = VK_TRUE;
   e13.synchronization2 = VK_TRUE;
@@ -109,6 +117,10 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   e11.pNext = &e13;
   VkPhysicalDeviceFeatures2 e2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
   e2.features.pipelineStatisticsQuery = VK_TRUE;
+  e2.features.independentBlend = VK_TRUE;  // blend pipelines leave the normal target alone
+  VkPhysicalDeviceVulkan12Features e12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+  e12.shaderOutputLayer = VK_TRUE;  // the outline pass's layered draw
+  e13.pNext = &e12;
   e2.pNext = &e11;
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

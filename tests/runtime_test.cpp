@@ -1,0 +1,364 @@
+// The Vulkan runtime (runtime/): the loader's validation of hostile files, the
+// renderer's counters against inspect's static figures, culling, LOD and
+// vertex cel selection, stereo, hull and screen outlines, and golden images.
+// Every renderer here runs with the Khronos validation layer and must report
+// zero messages. Golden images: tests/golden/README.md says how to regenerate.
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "bake_pipeline.h"
+#include "inspect.h"
+#include "loader.h"
+#include "test_util.h"
+#include "toonbake/baked_scene.h"
+#include "toonbake/renderer.h"
+#include "vr_level.h"
+#include "writer.h"
+
+namespace toonbake {
+namespace {
+
+namespace fs = std::filesystem;
+
+// --- hand-made hostile documents --------------------------------------------
+
+// One triangle: POSITION (3 × VEC3 float, 36 bytes) and 16-bit indices (6 bytes + 2 padding).
+std::vector<uint8_t> triangleBin(uint16_t lastIndex = 2) {
+  std::vector<uint8_t> bin(44, 0);
+  const float p[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  std::memcpy(bin.data(), p, 36);
+  const uint16_t idx[3] = {0, 1, lastIndex};
+  std::memcpy(bin.data() + 36, idx, 6);
+  return bin;
+}
+
+std::string triangleJson(const std::string& bufferLength = "44", const std::string& view0Length = "36",
+                         const std::string& positionCount = "3", const std::string& nodeExtra = "") {
+  return R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":)" + bufferLength +
+         R"(}],"bufferViews":[{"buffer":0,"byteLength":)" + view0Length +
+         R"(},{"buffer":0,"byteOffset":36,"byteLength":6}],"accessors":[{"bufferView":0,"componentType":5126,"count":)" +
+         positionCount + R"(,"type":"VEC3"},{"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],)" +
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],"nodes":[{"mesh":0)" + nodeExtra +
+         R"(}],"scenes":[{"nodes":[0]}],"scene":0})";
+}
+
+std::string loadError(const fs::path& path) {
+  try {
+    rt::loadBakedFile(path);
+  } catch (const rt::LoadError& e) {
+    return e.what();
+  }
+  return "(loaded)";
+}
+
+fs::path writeGlb(const std::string& name, const std::string& json, const std::vector<uint8_t>& bin) {
+  const fs::path dir = test::freshDir("runtime_hostile_" + name);
+  const fs::path path = dir / (name + ".glb");
+  test::writeBytes(path, test::makeGlb(json, bin));
+  return path;
+}
+
+TEST(RuntimeLoader, ReadsTheHandMadeTriangle) {
+  const rt::BakedScene s = rt::loadBakedFile(writeGlb("tri", triangleJson(), triangleBin()));
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const rt::Primitive& p = s.meshes[0].primitives[0];
+  EXPECT_EQ(p.vertexCount, 3u);
+  EXPECT_EQ(p.indices.count, 3u);
+  EXPECT_EQ(p.indices.bytesPerIndex, 2u);
+  EXPECT_EQ(p.indices.at(2), 2u);
+  EXPECT_EQ(p.position.at(1, 0), 1.0f);
+  // Tight float data is handed out in place: the stream points into the GLB's BIN chunk.
+  EXPECT_EQ(p.position.bytes, s.buffers[0].data());
+  EXPECT_EQ(p.indices.bytes, s.buffers[0].data() + 36);
+  EXPECT_TRUE(s.converted.empty());
+  EXPECT_EQ(p.boundsMax, (rt::Vec3{1, 1, 0}));
+}
+
+TEST(RuntimeLoader, RefusesABufferViewOutsideItsBuffer) {
+  EXPECT_EQ(loadError(writeGlb("view", triangleJson("44", "4000"), triangleBin())),
+            "view.glb: /bufferViews/0: range [0, 4000) lies outside buffer 0 (44 bytes)");
+}
+
+TEST(RuntimeLoader, RefusesABufferLongerThanTheBinChunk) {
+  EXPECT_EQ(loadError(writeGlb("buffer", triangleJson("4400"), triangleBin())),
+            "buffer.glb: /buffers/0/byteLength: claims 4400 bytes, only 44 are there");
+}
+
+TEST(RuntimeLoader, RefusesAnAccessorReadingPastItsView) {
+  EXPECT_EQ(loadError(writeGlb("accessor", triangleJson("44", "36", "30"), triangleBin())),
+            "accessor.glb: /accessors/0: 30 elements of 12 bytes from offset 0 read past the end of bufferView 0 (36 bytes)");
+}
+
+TEST(RuntimeLoader, RefusesAnIndexBeyondTheVertices) {
+  EXPECT_EQ(loadError(writeGlb("index", triangleJson(), triangleBin(7))),
+            "index.glb: /accessors/1: index 7 at element 2 >= vertex count 3");
+}
+
+TEST(RuntimeLoader, RefusesNonFiniteTransformsAndCycles) {
+  EXPECT_EQ(loadError(writeGlb("inf", triangleJson("44", "36", "3", R"(,"translation":[1e39,0,0])"), triangleBin())),
+            "inf.glb: /nodes/0/translation/0: number is not finite as a 32-bit float");
+  EXPECT_EQ(loadError(writeGlb("cycle", triangleJson("44", "36", "3", R"(,"children":[0])"), triangleBin())),
+            "cycle.glb: /nodes/0/children: node 0 has more than one parent or is its own child");
+  std::string deep(100000, '[');
+  EXPECT_EQ(loadError(writeGlb("deep", deep, {})), "deep.glb: JSON nested deeper than 64 levels");
+}
+
+TEST(RuntimeLoader, EveryTruncationOfABakedFileIsOneErrorNeverACrash) {
+  const fs::path dir = test::freshDir("runtime_truncated");
+  writeAsset(makeVrLevel({1, 1}), dir / "level.glb", WriteOptions{});
+  const std::vector<uint8_t> full = test::readBytes(dir / "level.glb");
+  int refused = 0;
+  for (size_t cut : {size_t(0), size_t(3), size_t(11), size_t(19), size_t(100), full.size() / 3, full.size() / 2, full.size() - 1}) {
+    std::vector<uint8_t> part(full.begin(), full.begin() + std::ptrdiff_t(cut));
+    test::writeBytes(dir / "cut.glb", part);
+    const std::string e = loadError(dir / "cut.glb");
+    EXPECT_EQ(e.rfind("cut.glb: ", 0), 0u) << cut << ": " << e;
+    refused += e != "(loaded)";
+  }
+  EXPECT_EQ(refused, 8);
+}
+
+// --- the renderer -------------------------------------------------------------
+
+// The VR level fixture baked with the default passes, once per test run.
+const fs::path& bakedLevel() {
+  static const fs::path path = [] {
+    const fs::path dir = test::freshDir("runtime_level");
+    writeAsset(makeVrLevel({1, 1}), dir / "level.glb", WriteOptions{});
+    bakeFile(dir / "level.glb", dir / "level_baked.glb", BakeOptions{});
+    return dir / "level_baked.glb";
+  }();
+  return path;
+}
+
+rt::RenderOptions validated(uint32_t w = 256, uint32_t h = 256) {
+  rt::RenderOptions o;
+  o.width = w;
+  o.height = h;
+  o.validation = true;
+  return o;
+}
+
+fs::path goldenDir() { return fs::path(TOONBAKE_SOURCE_DIR) / "tests" / "golden"; }
+
+// Within tolerance of tests/golden/NAME.png: mean absolute difference <= 1.0 and
+// at most 0.5 % of pixels with a channel off by more than 16. With
+// TOONBAKE_UPDATE_GOLDEN=1 the golden is (re)written instead.
+void expectGolden(const rt::RenderedImage& image, const std::string& name) {
+  const rt::RenderedImage flat = image.layers > 1 ? rt::sideBySide(image) : image;
+  const fs::path path = goldenDir() / (name + ".png");
+  if (std::getenv("TOONBAKE_UPDATE_GOLDEN")) {
+    test::writeBytes(path, rt::encodePng(flat));
+    GTEST_SKIP() << "wrote " << path;
+  }
+  ASSERT_TRUE(fs::exists(path)) << path << " missing (TOONBAKE_UPDATE_GOLDEN=1 writes it)";
+  const rt::RenderedImage golden = rt::decodePng(test::readBytes(path), path.string());
+  ASSERT_EQ(golden.width, flat.width);
+  ASSERT_EQ(golden.height, flat.height);
+  const rt::ImageDifference d = rt::compareImages(flat, golden, 16);
+  EXPECT_LE(d.meanAbsoluteDifference, 1.0) << name;
+  EXPECT_LE(d.pixelsBeyondTolerance, 0.005) << name;
+  if (d.pixelsBeyondTolerance > 0.005)
+    test::writeBytes(fs::path(TOONBAKE_TEST_OUT) / (name + ".actual.png"), rt::encodePng(flat));
+}
+
+TEST(RuntimeRender, WholeLevelDrawsInspectsStaticFigure) {
+  const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
+  const InspectFigures figures = inspectScene(loadAsset(bakedLevel()));
+  ASSERT_EQ(figures.drawCalls, 375u);
+  rt::Renderer renderer(scene, validated());
+  const rt::Camera camera = rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f);
+  rt::FrameStats stats;
+  const rt::RenderedImage image = renderer.render(camera, &stats);
+  EXPECT_EQ(stats.nodesCulled, 0u);           // the default camera frames everything
+  EXPECT_EQ(stats.geometryDraws, figures.drawCalls);
+  EXPECT_EQ(stats.screenOutlineDraws, 1u);    // the fixture's PBR materials get screen outlines
+  EXPECT_EQ(stats.hullOutlineDraws, 0u);
+  EXPECT_EQ(stats.drawCalls, 376u);
+  EXPECT_EQ(stats.trianglesSubmitted, figures.triangles + 1);  // + the full-screen triangle
+  // Our counter against the GPU's own: every submitted triangle was assembled once.
+  EXPECT_EQ(stats.statistics.inputAssemblyPrimitives, stats.trianglesSubmitted);
+  EXPECT_EQ(stats.pipelines, (std::vector<std::string>{"toon:opaque", "toon:opaque+skinned", "toon:opaque+textured",
+                                                       "toon:blend", "screenOutline"}));
+  EXPECT_EQ(stats.pipelineBinds, 5u);
+  EXPECT_EQ(stats.views, 1u);
+  EXPECT_GT(stats.gpuMs, 0.0);
+  EXPECT_EQ(stats.validationMessages, 0u);
+  expectGolden(image, "runtime_level_screen_outline");
+}
+
+TEST(RuntimeRender, StereoIsOneMultiviewDrawPerPrimitiveForBothEyes) {
+  const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
+  rt::RenderOptions o = validated(192, 192);
+  o.stereo = true;
+  rt::Renderer renderer(scene, o);
+  rt::Camera camera;
+  camera.eye = {3, 1.6f, 9};
+  camera.target = {3, 1.6f, 0};
+  rt::FrameStats stats;
+  const rt::RenderedImage image = renderer.render(camera, &stats);
+  ASSERT_EQ(image.layers, 2u);
+  EXPECT_EQ(stats.views, 2u);
+  EXPECT_EQ(stats.screenOutlineDraws, 1u);
+  // lavapipe reports the sum over both views.
+  EXPECT_EQ(stats.statistics.inputAssemblyPrimitives, 2 * stats.trianglesSubmitted);
+  // The eyes see different pictures (64 mm apart), but not very different ones.
+  rt::RenderedImage left = image, right = image;
+  left.layers = right.layers = 1;
+  const size_t half = image.rgba.size() / 2;
+  left.rgba.resize(half);
+  right.rgba.assign(image.rgba.begin() + std::ptrdiff_t(half), image.rgba.end());
+  const rt::ImageDifference d = rt::compareImages(left, right, 16);
+  EXPECT_GT(d.pixelsBeyondTolerance, 0.001);
+  EXPECT_LT(d.pixelsBeyondTolerance, 0.5);
+  EXPECT_EQ(stats.validationMessages, 0u);
+  expectGolden(image, "runtime_level_stereo");
+}
+
+TEST(RuntimeRender, CullsEverythingBehindTheCamera) {
+  const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
+  rt::Renderer renderer(scene, validated(64, 64));
+  rt::Camera camera = rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f);
+  // Turn around: look from the eye directly away from the scene.
+  for (int c = 0; c < 3; ++c) camera.target[size_t(c)] = 2 * camera.eye[size_t(c)] - camera.target[size_t(c)];
+  rt::FrameStats stats;
+  renderer.render(camera, &stats);
+  EXPECT_EQ(stats.nodesDrawn, 1u);  // the skinned tentacle is never culled (bounds move with the skin)
+  EXPECT_EQ(stats.nodesCulled, uint32_t(rt::drawnNodes(scene).size()) - 1);
+  EXPECT_EQ(stats.validationMessages, 0u);
+}
+
+TEST(RuntimeRender, HullOutlineOnTheMToonCube) {
+  const fs::path src = test::assetsDir() / "three-vrm/packages/three-vrm-materials-mtoon/examples/models/cube.gltf";
+  if (!fs::exists(src)) GTEST_SKIP() << "needs " << src;
+  const fs::path dir = test::freshDir("runtime_mtoon");
+  bakeFile(src, dir / "cube.glb", BakeOptions{});
+  const rt::BakedScene scene = rt::loadBakedFile(dir / "cube.glb");
+  ASSERT_EQ(scene.materials[0].outlineMode, rt::OutlineMode::Hull);
+  rt::Renderer renderer(scene, validated());
+  rt::FrameStats stats;
+  const rt::RenderedImage image = renderer.render(rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f), &stats);
+  EXPECT_EQ(stats.geometryDraws, 1u);
+  EXPECT_EQ(stats.hullOutlineDraws, 1u);
+  EXPECT_EQ(stats.screenOutlineDraws, 0u);
+  EXPECT_EQ(stats.pipelines, (std::vector<std::string>{"toon:opaque+textured", "hullOutline"}));
+  EXPECT_EQ(stats.validationMessages, 0u);
+  expectGolden(image, "runtime_mtoon_cube_hull_outline");
+}
+
+// A hand-built LOD chain in the cel-lod branch's format: a 2-level box whose
+// LOD0 may go vertex-cel from 6 m on and switches to LOD1 at 12 m.
+fs::path lodFile() {
+  Scene s;
+  auto box = [](float half, int subdivisions) {
+    Mesh m;
+    Primitive p;
+    Attribute pos{"POSITION", 3, {}}, nor{"NORMAL", 3, {}};
+    // Six faces, each a grid of subdivisions² quads.
+    for (int face = 0; face < 6; ++face) {
+      const int axis = face / 2;
+      const float sign = face % 2 ? -1.0f : 1.0f;
+      const uint32_t base = uint32_t(pos.data.size() / 3);
+      for (int y = 0; y <= subdivisions; ++y)
+        for (int x = 0; x <= subdivisions; ++x) {
+          float v[3];
+          v[axis] = sign * half;
+          v[(axis + 1) % 3] = half * (2.0f * float(x) / float(subdivisions) - 1.0f) * sign;
+          v[(axis + 2) % 3] = half * (2.0f * float(y) / float(subdivisions) - 1.0f);
+          float n[3] = {0, 0, 0};
+          n[axis] = sign;
+          pos.data.insert(pos.data.end(), v, v + 3);
+          nor.data.insert(nor.data.end(), n, n + 3);
+        }
+      for (int y = 0; y < subdivisions; ++y)
+        for (int x = 0; x < subdivisions; ++x) {
+          const uint32_t a = base + uint32_t(y * (subdivisions + 1) + x), b = a + 1, c = a + uint32_t(subdivisions + 1), d = c + 1;
+          p.indices.insert(p.indices.end(), {a, b, d, a, d, c});
+        }
+    }
+    p.hasIndices = true;
+    p.attributes = {pos, nor};
+    p.material = 0;
+    m.primitives.push_back(p);
+    return m;
+  };
+  s.meshes = {box(0.5f, 4), box(0.5f, 1)};
+  s.materials.resize(1);
+  s.materials[0].baseColorFactor = {0.8f, 0.3f, 0.2f, 1};
+  Node lod0, lod1;
+  lod0.mesh = 0;
+  lod1.mesh = 1;
+  lod0.extensions = Json::parse(R"({"MSFT_lod":{"ids":[1]},"TOONBAKE_lod":{"center":[0,0,0],"radius":0.87,"levels":[
+      {"switchDistance":0.0,"vertexCelDistance":6.0,"shading":"fragment","triangles":192,"vertices":150,"hausdorffError":0,"hausdorffErrorPx":0,"bandErrorPx":0.5},
+      {"switchDistance":12.0,"vertexCelDistance":12.0,"shading":"vertex","triangles":12,"vertices":24,"hausdorffError":0.001,"hausdorffErrorPx":0.2,"bandErrorPx":0.9}]}})");
+  lod0.extras = Json::parse(R"({"MSFT_screencoverage":[0.5,0.1]})");
+  s.nodes = {lod0, lod1};
+  s.scenes.push_back(SceneRoot{});
+  s.scenes[0].nodes = {0};
+  s.defaultScene = 0;
+  const fs::path dir = test::freshDir("runtime_lod");
+  writeAsset(s, dir / "lod.glb", WriteOptions{});
+  return dir / "lod.glb";
+}
+
+TEST(RuntimeRender, LodLevelAndVertexCelFollowTheBakedDistances) {
+  const rt::BakedScene scene = rt::loadBakedFile(lodFile());
+  ASSERT_TRUE(scene.nodes[0].lod.has_value());
+  ASSERT_EQ(scene.nodes[0].lod->levels.size(), 2u);
+  EXPECT_EQ(scene.nodes[0].lod->levels[1].node, 1);
+  EXPECT_TRUE(scene.nodes[1].lodLevelOnly);
+  EXPECT_EQ(rt::drawnNodes(scene), std::vector<int>{0});
+  rt::Renderer renderer(scene, validated(64, 64));
+  struct Case { float distance; uint32_t level, vertexCel; uint64_t triangles; };
+  for (const Case& c : {Case{3, 0, 0, 192}, Case{8, 0, 1, 192}, Case{20, 1, 1, 12}}) {
+    rt::Camera camera;
+    camera.eye = {0, 0, c.distance};
+    camera.target = {0, 0, 0};
+    rt::FrameStats stats;
+    renderer.render(camera, &stats);
+    ASSERT_EQ(stats.lodLevelDraws.size(), c.level + 1) << c.distance;
+    EXPECT_EQ(stats.lodLevelDraws[c.level], 1u) << c.distance;
+    EXPECT_EQ(stats.vertexCelDraws, c.vertexCel) << c.distance;
+    EXPECT_EQ(stats.trianglesSubmitted, c.triangles) << c.distance;
+    EXPECT_EQ(stats.pipelines, (std::vector<std::string>{"toon:opaque", "toon:opaque+vertexCel"}));
+    EXPECT_EQ(stats.validationMessages, 0u);
+  }
+}
+
+TEST(RuntimeRender, RefusedFileIsOneLineExitOneAndNoPng) {
+  const fs::path dir = test::freshDir("runtime_cli");
+  test::writeBytes(dir / "bad.glb", test::makeGlb(triangleJson("44", "4000"), triangleBin()));
+  std::string out;
+  const int rc = test::runCommand(std::string(TOONBAKE_CLI) + " render " + (dir / "bad.glb").string() + " -o " +
+                                      (dir / "bad.png").string(), &out);
+  EXPECT_EQ(rc, 1);
+  EXPECT_EQ(out, "toonbake: error: bad.glb: /bufferViews/0: range [0, 4000) lies outside buffer 0 (44 bytes)\n");
+  EXPECT_FALSE(fs::exists(dir / "bad.png"));
+}
+
+TEST(RuntimeRender, CompareReportsNoVisibleChangeForTheDefaultBake) {
+  const fs::path dir = bakedLevel().parent_path();
+  std::string out;
+  const int rc = test::runCommand("TOONBAKE_VULKAN_VALIDATION=1 " + std::string(TOONBAKE_CLI) + " compare " +
+                                      (dir / "level.glb").string() + " " + bakedLevel().string() + " --json -o " +
+                                      (dir / "diff.png").string(),
+                                  &out);
+  ASSERT_EQ(rc, 0) << out;
+  const Json j = Json::parse(out);
+  EXPECT_EQ(j["original"]["stats"][0]["drawCalls"], 376);
+  EXPECT_EQ(j["original"]["stats"][0]["validationMessages"], 0);
+  EXPECT_EQ(j["baked"]["stats"][0]["validationMessages"], 0);
+  EXPECT_LE(j["baked"]["stats"][0]["drawCalls"].get<int>(), 376);
+  EXPECT_LE(j["difference"]["pixelsBeyondTolerance"].get<double>(), 0.005);
+  EXPECT_EQ(j["noVisibleChange"], true);
+  EXPECT_EQ(j["difference"]["pixels"], 256 * 256);
+  const rt::RenderedImage diff = rt::decodePng(test::readBytes(dir / "diff.png"), "diff.png");
+  EXPECT_EQ(diff.width, 3u * 256);
+  EXPECT_EQ(diff.height, 256u);
+}
+
+}  // namespace
+}  // namespace toonbake
