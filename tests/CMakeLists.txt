@@ -107,3 +107,7 @@ target_link_libraries(image_resample_test PRIVATE toonbake_material)
 toonbake_test(runtime_test runtime_test.cpp test_util.cpp)
 target_link_libraries(runtime_test PRIVATE toonbake_runtime toonbake_fixtures)
 add_dependencies(runtime_test toonbake)
+# The runtime as a game would take it: installed, found with find_package(toonbake).
+add_test(NAME RuntimeInstall COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
+  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${TOONBAKE_TEST_OUT}/runtime_install $<TARGET_FILE:toonbake>)
+set_tests_properties(RuntimeInstall PROPERTIES TIMEOUT 300)
