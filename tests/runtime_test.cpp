@@ -360,5 +360,87 @@ TEST(RuntimeRender, CompareReportsNoVisibleChangeForTheDefaultBake) {
   EXPECT_EQ(diff.height, 256u);
 }
 
+int animationNamed(const rt::BakedScene& s, const std::string& name) {
+  for (size_t i = 0; i < s.animations.size(); ++i)
+    if (s.animations[i].name == name) return int(i);
+  return -1;
+}
+
+TEST(RuntimeAnimation, PosesTheFixturesChannelsAtTheChosenTime) {
+  rt::BakedScene s = rt::loadBakedFile(bakedLevel());
+  const int lamp = animationNamed(s, "lamp_bob"), door = animationNamed(s, "door_swing"), flag = animationNamed(s, "flag_wave");
+  ASSERT_GE(lamp, 0);
+  ASSERT_GE(door, 0);
+  ASSERT_GE(flag, 0);
+  const int lampNode = s.animations[size_t(lamp)].channels[0].node;
+  const float restY = s.animations[size_t(lamp)].channels[0].values[1];
+  rt::applyAnimation(s, lamp, 0.5f);  // LINEAR, halfway from +0 to +0.1
+  EXPECT_NEAR(s.nodes[size_t(lampNode)].translation[1], restY + 0.05f, 1e-6f);
+  const int doorNode = s.animations[size_t(door)].channels[0].node;
+  rt::applyAnimation(s, door, 1.99f);  // STEP: still the first key (0 degrees)
+  EXPECT_NEAR(s.nodes[size_t(doorNode)].rotation[3], 1.0f, 1e-6f);
+  rt::applyAnimation(s, door, 2.0f);  // the second key: -95 degrees about y
+  EXPECT_NEAR(s.nodes[size_t(doorNode)].rotation[1], float(std::sin(-95.0 * 3.14159265358979 / 360.0)), 1e-6f);
+  const int flagNode = s.animations[size_t(flag)].channels[0].node;
+  rt::applyAnimation(s, flag, 1.5f);  // weights halfway from (1, 0) to (0.3, 0.7)
+  ASSERT_EQ(s.nodes[size_t(flagNode)].weights.size(), 2u);
+  EXPECT_NEAR(s.nodes[size_t(flagNode)].weights[0], 0.65f, 1e-6f);
+  EXPECT_NEAR(s.nodes[size_t(flagNode)].weights[1], 0.35f, 1e-6f);
+}
+
+// Looks at `node` from 2.5 m in front and slightly above.
+rt::Camera cameraOn(const rt::BakedScene& s, int node) {
+  const std::vector<rt::Mat4f> world = rt::worldMatrices(s);
+  rt::Camera c;
+  c.target = {world[size_t(node)][12], world[size_t(node)][13], world[size_t(node)][14]};
+  c.eye = {c.target[0] + 0.4f, c.target[1] + 0.6f, c.target[2] + 2.5f};
+  return c;
+}
+
+double changedShare(const rt::BakedScene& s, const rt::Camera& camera, int animation, float time) {
+  rt::RenderOptions rest = validated(128, 128), posed = rest;
+  posed.animation = animation;
+  posed.time = time;
+  rt::FrameStats a, b;
+  const rt::RenderedImage restImage = rt::Renderer(s, rest).render(camera, &a);
+  const rt::RenderedImage posedImage = rt::Renderer(s, posed).render(camera, &b);
+  EXPECT_EQ(a.validationMessages, 0u);
+  EXPECT_EQ(b.validationMessages, 0u);
+  return rt::compareImages(restImage, posedImage, 16).pixelsBeyondTolerance;
+}
+
+TEST(RuntimeAnimation, SkinnedTentacleAndMorphedFlagMoveWhenPosed) {
+  const rt::BakedScene s = rt::loadBakedFile(bakedLevel());
+  const int tentacle = animationNamed(s, "tentacle_wave"), flag = animationNamed(s, "flag_wave");
+  ASSERT_GE(tentacle, 0);
+  ASSERT_GE(flag, 0);
+  // The tentacle's first animated joint; the flag's node.
+  const int joint = s.animations[size_t(tentacle)].channels[0].node;
+  const int flagNode = s.animations[size_t(flag)].channels[0].node;
+  EXPECT_GT(changedShare(s, cameraOn(s, joint), tentacle, 0.75f), 0.005);  // 25 and -30 degrees at the joints
+  EXPECT_GT(changedShare(s, cameraOn(s, flagNode), flag, 3.0f), 0.001);    // morph weights (0, 1): a small flag at 2.5 m
+  // Posing at the rest time changes nothing.
+  EXPECT_EQ(changedShare(s, cameraOn(s, joint), tentacle, 0.0f), 0.0);
+}
+
+TEST(RuntimeRender, SkinnedMToonCharacter) {
+  const fs::path src = test::assetsDir() / "godot-vrm/vrm_samples/Godette_vrm_v4.vrm";
+  if (!fs::exists(src)) GTEST_SKIP() << "needs " << src;
+  const fs::path dir = test::freshDir("runtime_godette");
+  bakeFile(src, dir / "godette.glb", BakeOptions{});
+  const rt::BakedScene scene = rt::loadBakedFile(dir / "godette.glb");
+  rt::Renderer renderer(scene, validated());
+  rt::Camera camera;
+  camera.eye = {0, 0.8f, -2.5f};
+  camera.target = {0, 0.7f, 0};
+  rt::FrameStats stats;
+  const rt::RenderedImage image = renderer.render(camera, &stats);
+  EXPECT_EQ(stats.geometryDraws, 4u);
+  EXPECT_EQ(stats.pipelines, (std::vector<std::string>{"toon:opaque+textured+skinned", "toon:blend+textured+skinned",
+                                                       "screenOutline"}));
+  EXPECT_EQ(stats.validationMessages, 0u);
+  expectGolden(image, "runtime_godette_skinned");
+}
+
 }  // namespace
 }  // namespace toonbake
