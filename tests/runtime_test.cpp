@@ -190,32 +190,50 @@ TEST(RuntimeRender, WholeLevelDrawsInspectsStaticFigure) {
   expectGolden(image, "runtime_level_screen_outline");
 }
 
-TEST(RuntimeRender, StereoIsOneMultiviewDrawPerPrimitiveForBothEyes) {
-  const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
-  rt::RenderOptions o = validated(192, 192);
-  o.stereo = true;
-  rt::Renderer renderer(scene, o);
-  rt::Camera camera;
-  camera.eye = {3, 1.6f, 9};
-  camera.target = {3, 1.6f, 0};
-  rt::FrameStats stats;
-  const rt::RenderedImage image = renderer.render(camera, &stats);
-  ASSERT_EQ(image.layers, 2u);
-  EXPECT_EQ(stats.views, 2u);
-  EXPECT_EQ(stats.screenOutlineDraws, 1u);
-  // lavapipe reports the sum over both views.
-  EXPECT_EQ(stats.statistics.inputAssemblyPrimitives, 2 * stats.trianglesSubmitted);
-  // The eyes see different pictures (64 mm apart), but not very different ones.
+// The two layers of a stereo frame as two images.
+std::pair<rt::RenderedImage, rt::RenderedImage> eyes(const rt::RenderedImage& image) {
   rt::RenderedImage left = image, right = image;
   left.layers = right.layers = 1;
   const size_t half = image.rgba.size() / 2;
   left.rgba.resize(half);
   right.rgba.assign(image.rgba.begin() + std::ptrdiff_t(half), image.rgba.end());
+  return {left, right};
+}
+
+// From the default camera nothing is clipped: lavapipe (Mesa 22.3) puts the
+// clipped pieces of the second view's triangles into layer 0 (README
+// "Runtime"), so views from inside the level are not golden material there.
+TEST(RuntimeRender, StereoIsOneMultiviewDrawPerPrimitiveForBothEyes) {
+  const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
+  const rt::Camera camera = rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f);
+  rt::RenderOptions o = validated(192, 192);
+  o.stereo = true;
+  rt::FrameStats mono;
+  rt::Renderer(scene, validated(192, 192)).render(camera, &mono);
+  rt::Renderer renderer(scene, o);
+  rt::FrameStats stats;
+  const rt::RenderedImage image = renderer.render(camera, &stats);
+  ASSERT_EQ(image.layers, 2u);
+  EXPECT_EQ(stats.views, 2u);
+  EXPECT_EQ(stats.drawCalls, mono.drawCalls);  // one draw covers both eyes
+  EXPECT_EQ(stats.drawCalls, 376u);
+  EXPECT_EQ(stats.trianglesSubmitted, mono.trianglesSubmitted);
+  // lavapipe's pipeline statistics count both views.
+  EXPECT_EQ(stats.statistics.inputAssemblyPrimitives, 2 * stats.trianglesSubmitted);
+  // The eyes see different pictures (64 mm apart), but not very different ones.
+  const auto [left, right] = eyes(image);
   const rt::ImageDifference d = rt::compareImages(left, right, 16);
-  EXPECT_GT(d.pixelsBeyondTolerance, 0.001);
-  EXPECT_LT(d.pixelsBeyondTolerance, 0.5);
+  EXPECT_GT(d.pixelsBeyondTolerance, 0.01);
+  EXPECT_LT(d.pixelsBeyondTolerance, 0.2);
   EXPECT_EQ(stats.validationMessages, 0u);
   expectGolden(image, "runtime_level_stereo");
+
+  // With no distance between the eyes both layers are the same picture, the mono one.
+  o.ipd = 0;
+  const rt::RenderedImage same = rt::Renderer(scene, o).render(camera, nullptr);
+  const auto [l0, r0] = eyes(same);
+  EXPECT_EQ(l0.rgba, r0.rgba);
+  EXPECT_EQ(l0.rgba, rt::Renderer(scene, validated(192, 192)).render(camera, nullptr).rgba);
 }
 
 TEST(RuntimeRender, CullsEverythingBehindTheCamera) {

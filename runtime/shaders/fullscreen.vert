@@ -1,8 +1,9 @@
 #version 450
 // One triangle covering the screen: the screen-space outline pass, one draw.
 // Stereo draws it with two instances, instance i writing layer i (layered
-// rendering, not multiview): lavapipe (Mesa 22.3) runs only view 0 of a
-// multiview pass that follows another multiview pass, so this pass avoids it.
+// rendering, not multiview): the triangle is larger than the screen, and
+// lavapipe (Mesa 22.3) puts the clipped pieces of a multiview triangle's
+// second view into layer 0.
 #extension GL_ARB_shader_viewport_layer_array : require
 layout(location = 0) flat out int outView;
 void main() {

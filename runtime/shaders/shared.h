@@ -42,13 +42,8 @@ struct InstanceData {
 
 // Push constants of the geometry pipelines.
 struct DrawConstants {
-  uvec4 ids;  // x: material, y: 1 = _CEL_NDOTL present, z: first joint matrix (skinned), w: face flags below
+  uvec4 ids;  // x: material, y: 1 = _CEL_NDOTL present, z: first joint matrix (skinned), w: unused
 };
-
-// DrawConstants.ids.w: faces are culled in the fragment shader (pipelines.cpp says why).
-#define kCullBack 1u
-#define kCullFront 2u
-#define kMirrored 4u  // negative-determinant transform: the winding is flipped
 
 #ifdef __cplusplus
 }  // namespace toonbake::rt::gpu

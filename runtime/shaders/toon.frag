@@ -52,15 +52,12 @@ void main() {
   if (m.textures.z != 0u) shade *= mix(1.0, texture(occlusionTexture, inUv).r, m.emissive.a);
   if (m.textures.w != 0u) emissive *= texture(emissiveTexture, inUv).rgb;
 #endif
-  // glTF front faces are counter-clockwise; a mirrored node flips them.
-  bool front = gl_FrontFacing != ((draw.ids.w & kMirrored) != 0u);
-  if (!front && (draw.ids.w & kCullBack) != 0u) discard;
   if (ALPHA_MODE == 1u && base.a < m.rimParams.w) discard;
 
   vec3 n = inNormal;
   if (dot(n, n) < 1e-12) n = cross(dFdx(inWorld), dFdy(inWorld));  // no NORMAL: the face normal
   n = normalize(n);
-  if (!front) n = -n;
+  if (!gl_FrontFacing) n = -n;  // double-sided back faces; mirrored nodes flip the front face state
   vec3 v = normalize(frame.eye[inView].xyz - inWorld);
 
   vec3 color;

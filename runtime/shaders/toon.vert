@@ -16,7 +16,7 @@ layout(location = 0) out vec3 outWorld;
 layout(location = 1) out vec3 outNormal;
 layout(location = 2) out vec2 outUv;
 layout(location = 3) out float outNdotL;
-layout(location = 4) flat out int outView;  // gl_ViewIndex, passed on: the fragment stage's is not reliable on lavapipe
+layout(location = 4) flat out int outView;  // gl_ViewIndex for the fragment stage
 
 void main() {
   mat4 model = instances[gl_InstanceIndex].model;

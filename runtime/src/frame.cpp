@@ -101,7 +101,8 @@ struct DrawItem {
   uint32_t firstInstance = 0, instanceCount = 1;
   float distance = 0;  // blend ordering
   uint32_t celFromAttribute = 0, jointBase = 0;
-  uint32_t faces = 0;  // kCullBack | kCullFront | kMirrored (shared.h)
+  VkCullModeFlags cull = VK_CULL_MODE_BACK_BIT;
+  VkFrontFace front = VK_FRONT_FACE_COUNTER_CLOCKWISE;
   size_t lodLevel = 0;
 };
 
@@ -239,7 +240,8 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
       item.key.textured = materialTextured[size_t(m)];
       item.key.vertexCel = vertexCel;
       item.key.skinned = skinned && g.present(kJoints);
-      item.faces = (doubleSided ? 0u : kCullBack) | (mirrored ? kMirrored : 0u);
+      item.cull = doubleSided ? VK_CULL_MODE_NONE : VK_CULL_MODE_BACK_BIT;
+      item.front = mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE;
       if (item.key.skinned) item.jointBase = jointBase.at(n);
       (item.key.kind == PipelineKind::Blend ? blend : opaque).push_back(item);
       if (md.flags.x == 2 && md.flags.y != 2 && g.present(kOutlineNormal)) {
@@ -247,7 +249,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
         h.key = PipelineKey{};
         h.key.kind = PipelineKind::Hull;
         h.key.skinned = item.key.skinned;
-        h.faces = kCullFront | (mirrored ? kMirrored : 0u);
+        h.cull = VK_CULL_MODE_FRONT_BIT;  // inverted hull: only the shell's back faces show
         hull.push_back(h);
       }
     }
@@ -307,6 +309,8 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   VkPipeline boundPipeline = VK_NULL_HANDLE;
   int boundMaterialSet = -1;
   bool frameSetBound = false;
+  VkCullModeFlags boundCull = ~0u;
+  VkFrontFace boundFront = VK_FRONT_FACE_MAX_ENUM;
   stats.lodLevelDraws.assign(1, 0);
   auto drawItems = [&](const std::vector<DrawItem>& items) {
     for (const DrawItem& item : items) {
@@ -326,7 +330,15 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
         boundMaterialSet = item.material;
         ++stats.descriptorBinds;
       }
-      gpu::DrawConstants dc{{uint32_t(item.material), item.celFromAttribute, item.jointBase, item.faces}};
+      if (item.cull != boundCull) {
+        vkCmdSetCullMode(cmd, item.cull);
+        boundCull = item.cull;
+      }
+      if (item.front != boundFront) {
+        vkCmdSetFrontFace(cmd, item.front);
+        boundFront = item.front;
+      }
+      gpu::DrawConstants dc{{uint32_t(item.material), item.celFromAttribute, item.jointBase, 0}};
       vkCmdPushConstants(cmd, geometryLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof dc, &dc);
       static const VkDeviceSize strides[kBindingCount] = {12, 12, 8, 4, 16, 16, 12};
       VkBuffer buffers[kBindingCount];

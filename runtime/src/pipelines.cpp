@@ -3,10 +3,8 @@
 // switch to) its alpha mode, whether its material is textured, whether the
 // level may be cel-shaded per vertex, whether it is skinned, whether it has a
 // hull outline; the screen-outline pipeline only when a material asks for it.
-// Face culling is done in the fragment shaders (DrawConstants::ids.w), so the
-// rasterizer state is the same in every pipeline: lavapipe (Mesa 22.3) sends
-// the second view of every later draw in a multiview pass to layer 0 once the
-// rasterizer state changes (a cull mode or front face switch, dynamic or not).
+// Culling mode and front face are dynamic state, so double-sided and mirrored
+// geometry need no variants of their own.
 #include <set>
 
 #include "renderer_impl.h"
@@ -182,7 +180,7 @@ void Renderer::Impl::createPipelines() {
     VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
     rs.polygonMode = VK_POLYGON_MODE_FILL;
     rs.lineWidth = 1;
-    rs.cullMode = VK_CULL_MODE_NONE;  // culled per fragment, see the top of this file
+    rs.cullMode = VK_CULL_MODE_NONE;  // dynamic, except for the outline pass
     rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
@@ -207,7 +205,11 @@ void Renderer::Impl::createPipelines() {
     cb.attachmentCount = twoTargets ? 2 : 1;
     cb.pAttachments = blend;
     std::vector<VkDynamicState> dyn = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
-    if (key.kind != PipelineKind::ScreenOutline) dyn.push_back(VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE);
+    if (key.kind != PipelineKind::ScreenOutline) {
+      dyn.push_back(VK_DYNAMIC_STATE_CULL_MODE);
+      dyn.push_back(VK_DYNAMIC_STATE_FRONT_FACE);
+      dyn.push_back(VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE);
+    }
     VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
     dy.dynamicStateCount = uint32_t(dyn.size());
     dy.pDynamicStates = dyn.data();
