@@ -4,8 +4,10 @@
 // Every renderer here runs with the Khronos validation layer and must report
 // zero messages. Golden images: tests/golden/README.md says how to regenerate.
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <set>
 
 #include <gtest/gtest.h>
 
@@ -119,6 +121,56 @@ TEST(RuntimeLoader, EveryTruncationOfABakedFileIsOneErrorNeverACrash) {
     refused += e != "(loaded)";
   }
   EXPECT_EQ(refused, 8);
+}
+
+// Every document under ../shared/assets (the Khronos validator suite's broken
+// files included) either loads or is refused with one LoadError naming it; and
+// the runtime accepts a document the full bake loader refuses only where the
+// fault is in something the runtime never reads (listed, with what it is).
+const std::set<std::string> kRuntimeIgnores = {
+    "invalid_elements_float.gltf",          // a NaN in an accessor nothing drawn reads
+    "empty_objects.gltf",                   // a camera without type: cameras are not read
+    "empty_object.gltf",                    // a node's KHR_lights_punctual without light: ignored
+    "unresolved_emissive.gltf",             // PBR emissiveTexture: a material without the toon extension uses emissiveFactor only
+    "unresolved_mr.gltf",                   // metallicRoughnessTexture: not used by toon shading
+    "unresolved_normal.gltf",               // normalTexture: not used by toon shading
+    "unresolved_occlusion.gltf",            // PBR occlusionTexture: the toon material has its own slot
+    "unresolved_camera.gltf",               // node.camera: not read
+    "extensions_non_objects.gltf",          // unknown root extensions: not read
+    "unresolved_skeleton.gltf",             // skin.skeleton: the joints' world matrices are used directly
+    "unresolved_source.gltf",               // EXT_texture_webp: WebP is not decoded by the runtime
+    "empty_light_object.gltf",              // only directional lights are read; this one has no type
+    "spot_invalid_angles.gltf",             // spot lights are not read
+    "spot_light_without_spot_object.gltf",  // spot lights are not read
+};
+TEST(RuntimeLoader, EveryThirdPartyDocumentLoadsOrIsOneErrorAndNeverLaxerThanTheBakeLoader) {
+  const fs::path assets = test::assetsDir();
+  if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
+  int loaded = 0, refused = 0;
+  std::vector<std::string> laxer, badMessages;
+  for (const fs::path& doc : test::findAssets(assets)) {
+    bool runtimeLoads = false;
+    try {
+      rt::loadBakedFile(doc);
+      runtimeLoads = true;
+      ++loaded;
+    } catch (const rt::LoadError& e) {
+      ++refused;
+      if (std::string(e.what()).rfind(doc.filename().string() + ": ", 0) != 0) badMessages.push_back(e.what());
+    }
+    if (!runtimeLoads) continue;
+    try {
+      loadAsset(doc);
+    } catch (const std::exception& e) {
+      laxer.push_back(doc.filename().string());
+    }
+  }
+  EXPECT_GT(loaded, 100);
+  EXPECT_GT(refused, 100);
+  EXPECT_EQ(std::set<std::string>(laxer.begin(), laxer.end()), kRuntimeIgnores);
+  EXPECT_EQ(laxer.size(), 14u);
+  EXPECT_EQ(badMessages, std::vector<std::string>{});
+  std::printf("runtime loader: %d documents load, %d are refused\n", loaded, refused);
 }
 
 // --- the renderer -------------------------------------------------------------

@@ -46,6 +46,7 @@ void checkNesting(const char* text, size_t size, const JsonReader& reader) {
 }
 
 Json parseJson(const char* text, size_t size, const JsonReader& reader) {
+  if (size >= 3 && std::memcmp(text, "\xEF\xBB\xBF", 3) == 0) reader.fail("", "JSON starts with a byte order mark (not allowed in glTF)");
   checkNesting(text, size, reader);
   Json doc = Json::parse(text, text + size, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) reader.fail("", "the JSON does not parse");
@@ -65,8 +66,10 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
     if (readU32(&bytes[4]) != 2) reader.fail("", "GLB version is not 2");
     const uint32_t length = readU32(&bytes[8]);
     if (length > bytes.size()) reader.fail("", "GLB header claims " + std::to_string(length) + " bytes, the file has " + std::to_string(bytes.size()));
+    if (length % 4 != 0) reader.fail("", "GLB length " + std::to_string(length) + " is not a multiple of 4");
     size_t at = 12;
     bool first = true;
+    int chunk = 0;
     while (at + 8 <= length) {
       const uint32_t chunkLength = readU32(&bytes[at]);
       const uint32_t type = readU32(&bytes[at + 4]);
@@ -75,11 +78,15 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
       if (first) {
         if (type != 0x4E4F534Au) reader.fail("", "the first GLB chunk is not JSON");
         c.document = parseJson(reinterpret_cast<const char*>(data), chunkLength, reader);
-      } else if (type == 0x004E4942u && !hasGlbBin) {
+      } else if (type == 0x4E4F534Au) {
+        reader.fail("", "GLB has more than one JSON chunk");
+      } else if (type == 0x004E4942u) {
+        if (chunk != 1) reader.fail("", "GLB BIN chunk must directly follow the JSON chunk");
         glbBin.assign(data, data + chunkLength);
         hasGlbBin = true;
       }
       first = false;
+      ++chunk;
       at += 8 + size_t(chunkLength);
       at = (at + 3) & ~size_t(3);
     }

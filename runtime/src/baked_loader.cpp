@@ -93,9 +93,13 @@ void readMeshes(const JsonReader& r, const Json& doc, AccessorReader& acc, Baked
       prim.boundsMax = hi;
       mesh.primitives.push_back(std::move(prim));
     }
+    for (size_t pi = 1; pi < mesh.primitives.size(); ++pi)
+      if (mesh.primitives[pi].targets.size() != mesh.primitives[0].targets.size())
+        r.fail(JsonReader::child(mp + "/primitives", pi) + "/targets", "primitives of one mesh must have the same number of morph targets");
     if (const Json* w = r.member(mj, "weights")) {
       r.array(*w, mp + "/weights");
       mesh.weights = r.numbers(*w, mp + "/weights", w->size());
+      if (mesh.weights.size() != mesh.primitives[0].targets.size()) r.fail(mp + "/weights", "count does not match the morph targets");
     }
     scene.meshes.push_back(std::move(mesh));
   }
@@ -134,6 +138,8 @@ void readNode(const JsonReader& r, const Json& j, const std::string& p, Accessor
   for (size_t k = 0; k < children.size(); ++k)
     n.children.push_back(r.indexValue(children[k], JsonReader::child(p + "/children", k), nodeCount, "node"));
   if (const Json* m = r.member(j, "matrix")) {
+    if (r.member(j, "translation") || r.member(j, "rotation") || r.member(j, "scale"))
+      r.fail(p, "a node has either 'matrix' or translation/rotation/scale, not both");
     const auto v = r.numbers(*m, p + "/matrix", 16);
     n.hasMatrix = true;
     std::copy(v.begin(), v.end(), n.matrix.begin());
@@ -144,7 +150,10 @@ void readNode(const JsonReader& r, const Json& j, const std::string& p, Accessor
   if (const Json* w = r.member(j, "weights")) {
     r.array(*w, p + "/weights");
     n.weights = r.numbers(*w, p + "/weights", w->size());
+    const size_t targets = n.mesh >= 0 ? scene.meshes[size_t(n.mesh)].primitives[0].targets.size() : 0;
+    if (n.weights.size() != targets) r.fail(p + "/weights", "count does not match the mesh's morph targets");
   }
+  if (n.skin >= 0 && n.mesh < 0) r.fail(p + "/skin", "a skin needs a mesh on the same node");
   const Json* ext = r.member(j, "extensions");
   if (!ext) return;
   const std::string ep = p + "/extensions";
@@ -351,6 +360,37 @@ void readLights(const JsonReader& r, const Json& doc, BakedScene& scene) {
   }
 }
 
+// The extensions the runtime implements (or may ignore without drawing
+// something wrong); a file that requires any other one is refused.
+bool runtimeHandles(const std::string& name) {
+  static const char* const known[] = {"KHR_lights_punctual", "EXT_mesh_gpu_instancing", "KHR_mesh_quantization",
+                                      "KHR_materials_emissive_strength", "KHR_materials_unlit", "MSFT_lod",
+                                      "TOONBAKE_materials_toon", "TOONBAKE_lod", "TOONBAKE_cluster", "VRMC_materials_mtoon"};
+  for (const char* k : known)
+    if (name == k) return true;
+  return false;
+}
+
+void checkAsset(const JsonReader& r, const Json& doc) {
+  const Json* asset = r.member(doc, "asset");
+  if (!asset) r.fail("", "missing required property 'asset'");
+  r.object(*asset, "/asset");
+  const std::string version = r.string(*asset, "version", "/asset", "");
+  if (version.empty()) r.fail("/asset", "missing required property 'version'");
+  if (version.rfind("2.", 0) != 0 || version.size() < 3 || version.find_first_not_of("0123456789", 2) != std::string::npos)
+    r.fail("/asset/version", "'" + version + "' is not a glTF 2.x version");
+  if (const Json* mv = r.member(*asset, "minVersion")) {
+    if (!mv->is_string() || mv->get<std::string>() != "2.0") r.fail("/asset/minVersion", "the runtime reads glTF 2.0 only");
+  }
+  const Json& required = r.optionalArray(doc, "extensionsRequired", "");
+  for (size_t i = 0; i < required.size(); ++i) {
+    const std::string p = JsonReader::child("/extensionsRequired", i);
+    if (!required[i].is_string()) r.fail(p, "expected a string");
+    if (!runtimeHandles(required[i].get<std::string>()))
+      r.fail(p, "required extension " + required[i].get<std::string>() + " is not supported by the runtime");
+  }
+}
+
 }  // namespace
 
 BakedScene loadBakedFile(const std::filesystem::path& file, const LoadOptions& options) {
@@ -360,6 +400,7 @@ BakedScene loadBakedFile(const std::filesystem::path& file, const LoadOptions& o
   scene.file = file;
   scene.buffers = std::move(c.buffers);
   const Json& doc = c.document;
+  checkAsset(r, doc);
   AccessorReader acc(r, doc, scene);
   readSamplersTexturesImages(r, doc, scene, options);
   readMaterials(r, doc, scene);
