@@ -356,6 +356,10 @@ fs::path lodFile() {
     return m;
   };
   s.meshes = {box(0.5f, 4), box(0.5f, 1)};
+  // LOD1 is a vertex-cel level: it carries the baked key-light N·L, here 0 everywhere,
+  // so it must come out in the darkest band whatever the light.
+  Primitive& coarse = s.meshes[1].primitives[0];
+  coarse.attributes.push_back(Attribute{"_CEL_NDOTL", 1, std::vector<float>(coarse.vertexCount(), 0.0f)});
   s.materials.resize(1);
   s.materials[0].baseColorFactor = {0.8f, 0.3f, 0.2f, 1};
   Node lod0, lod1;
@@ -395,6 +399,29 @@ TEST(RuntimeRender, LodLevelAndVertexCelFollowTheBakedDistances) {
     EXPECT_EQ(stats.trianglesSubmitted, c.triangles) << c.distance;
     EXPECT_EQ(stats.pipelines, (std::vector<std::string>{"toon:opaque", "toon:opaque+vertexCel"}));
     EXPECT_EQ(stats.validationMessages, 0u);
+  }
+}
+
+double srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
+
+TEST(RuntimeRender, VertexCelLevelUsesTheBakedNdotL) {
+  const rt::BakedScene scene = rt::loadBakedFile(lodFile());
+  rt::Renderer renderer(scene, validated(128, 128));
+  rt::Camera camera;
+  camera.eye = {0.3f, 0.2f, 13};
+  camera.target = {0, 0, 0};
+  rt::FrameStats stats;
+  const rt::RenderedImage image = renderer.render(camera, &stats);
+  ASSERT_EQ(stats.lodLevelDraws.size(), 2u);
+  EXPECT_EQ(stats.vertexCelDraws, 1u);
+  // The material model with N·L = 0: cel 0, lit = the ambient floor 0.1, no rim (PBR
+  // default strength 0 for a material without the toon extension), shade = base × (0.6, 0.55, 0.75).
+  const double base[3] = {0.8, 0.3, 0.2}, tint[3] = {0.6, 0.55, 0.75};
+  const uint8_t* centre = &image.rgba[(64 * 128 + 64) * 4];
+  for (int c = 0; c < 3; ++c) {
+    const double shade = base[c] * tint[c];
+    const double expected = 255.0 * srgb(shade + (base[c] - shade) * 0.1);
+    EXPECT_NEAR(double(centre[c]), expected, 1.5) << "channel " << c;
   }
 }
 

@@ -67,7 +67,6 @@ AccessorReader::AccessorReader(const JsonReader& reader, const Json& document, B
     Accessor a;
     if (reader.member(j, "sparse")) reader.fail(p + "/sparse", "sparse accessors are not read by the runtime (bake the file first)");
     a.view = reader.index(j, "bufferView", p, views_.size(), "bufferView");
-    if (a.view < 0) reader.fail(p, "accessor without a bufferView is not read by the runtime");
     a.offset = size_t(reader.integer(j, "byteOffset", p, 0, 0, int64_t(1) << 32));
     a.count = size_t(reader.requiredInteger(j, "count", p, 1, int64_t(1) << 31));
     a.componentType = int(reader.requiredInteger(j, "componentType", p, 0, 1 << 16));
@@ -75,6 +74,13 @@ AccessorReader::AccessorReader(const JsonReader& reader, const Json& document, B
     a.components = componentsOf(reader.string(j, "type", p, ""));
     if (a.components == 0) reader.fail(p + "/type", "missing or unknown accessor type");
     a.normalized = reader.boolean(j, "normalized", p, false);
+    if (a.normalized && (a.componentType == 5126 || a.componentType == 5125))
+      reader.fail(p + "/normalized", "only BYTE, UNSIGNED_BYTE, SHORT and UNSIGNED_SHORT can be normalized");
+    if (a.view < 0 && reader.member(j, "byteOffset")) reader.fail(p + "/byteOffset", "an accessor without a bufferView has no byteOffset");
+    if (a.view < 0) {  // no bufferView: all zeros (our writer emits all-zero data this way)
+      accessors_.push_back(a);
+      continue;
+    }
     const View& v = views_[size_t(a.view)];
     const size_t elem = componentSize(a.componentType) * a.components;
     const size_t stride = v.stride ? v.stride : elem;
@@ -94,7 +100,13 @@ const AccessorReader::Accessor& AccessorReader::accessor(int index, const std::s
   return accessors_[size_t(index)];
 }
 
-const uint8_t* AccessorReader::elementBase(const Accessor& a, size_t& stride) const {
+const uint8_t* AccessorReader::elementBase(const Accessor& a, size_t& stride) {
+  if (a.view < 0) {
+    // Zeros, as glTF defines an accessor without a bufferView: a zeroed block, stride 0.
+    const size_t elem = componentSize(a.componentType) * a.components;
+    stride = 0;
+    return scene_.converted.emplace_back(elem, 0).data();
+  }
   const View& v = views_[size_t(a.view)];
   const size_t elem = componentSize(a.componentType) * a.components;
   stride = v.stride ? v.stride : elem;
@@ -114,7 +126,7 @@ FloatStream AccessorReader::floats(int index, unsigned componentMask, const std:
   s.count = uint32_t(a.count);
   s.components = a.components;
   const size_t elem = a.components * 4;
-  const bool inPlace = a.componentType == 5126 && stride == elem && (reinterpret_cast<uintptr_t>(base) % 4) == 0;
+  const bool inPlace = a.componentType == 5126 && stride == elem && (reinterpret_cast<uintptr_t>(base) % 4) == 0;  // stride 0 (zeros) converts
   if (inPlace) {
     s.bytes = base;
   } else {
@@ -170,9 +182,12 @@ IndexStream AccessorReader::indices(int index, const std::string& usePointer) {
   const size_t cs = componentSize(a.componentType);
   IndexStream s;
   s.count = uint32_t(a.count);
-  if (cs >= 2 && stride == cs && (reinterpret_cast<uintptr_t>(base) % cs) == 0) {
+  if (cs >= 2 && stride == cs && (reinterpret_cast<uintptr_t>(base) % cs) == 0) {  // stride 0 (zeros) converts
     s.bytes = base;
     s.bytesPerIndex = uint32_t(cs);
+    const uint32_t restart = cs == 2 ? 0xFFFFu : 0xFFFFFFFFu;
+    for (size_t i = 0; i < a.count; ++i)
+      if (s.at(i) == restart) reader_.fail(p, "index " + std::to_string(restart) + " at element " + std::to_string(i) + " is the primitive restart value");
   } else {
     // 8-bit or strided: widened to 16/32 bits once (Vulkan core has no 8-bit indices).
     const uint32_t width = cs == 4 ? 4 : 2;
@@ -180,6 +195,8 @@ IndexStream AccessorReader::indices(int index, const std::string& usePointer) {
     for (size_t i = 0; i < a.count; ++i) {
       uint32_t v = 0;  // little-endian: the low cs bytes
       std::memcpy(&v, base + i * stride, cs);
+      if (v == (cs == 1 ? 0xFFu : cs == 2 ? 0xFFFFu : 0xFFFFFFFFu))
+        reader_.fail(p, "index " + std::to_string(v) + " at element " + std::to_string(i) + " is the primitive restart value");
       if (width == 2) { const uint16_t w = uint16_t(v); std::memcpy(&out[i * 2], &w, 2); }
       else std::memcpy(&out[i * 4], &v, 4);
     }

@@ -2,8 +2,8 @@
 // range is checked against its buffer before a byte is read; float streams
 // must be finite. Tight little-endian FLOAT data is handed out in place
 // (no copy); strided, normalized-integer or 8-bit index data is converted once
-// into BakedScene::converted. Sparse accessors and accessors without a
-// bufferView are refused: the toonbake writer never emits them.
+// into BakedScene::converted. An accessor without a bufferView is zeros.
+// Sparse accessors are refused: the toonbake writer never emits them.
 #pragma once
 
 #include "json_read.h"
@@ -20,6 +20,8 @@ class AccessorReader {
   FloatStream integersAsFloats(int accessor, unsigned componentMask, const std::string& usePointer);
   IndexStream indices(int accessor, const std::string& usePointer);
   size_t accessorCount() const { return accessors_.size(); }
+  // Element count of an existing accessor (index checked by the caller).
+  size_t elements(int accessor) const { return accessors_[size_t(accessor)].count; }
 
  private:
   struct View {
@@ -34,7 +36,7 @@ class AccessorReader {
     bool normalized = false;
   };
   const Accessor& accessor(int index, const std::string& usePointer) const;
-  const uint8_t* elementBase(const Accessor& a, size_t& stride) const;
+  const uint8_t* elementBase(const Accessor& a, size_t& stride);
 
   const JsonReader& reader_;
   BakedScene& scene_;

@@ -13,6 +13,22 @@
 namespace toonbake::rt {
 namespace {
 
+// glTF attribute names: POSITION, NORMAL, TANGENT, TEXCOORD_n, COLOR_n,
+// JOINTS_n, WEIGHTS_n (n decimal, no leading zeros), or application-specific
+// names starting with an underscore.
+bool validAttributeName(const std::string& name) {
+  if (name.empty()) return false;
+  if (name[0] == '_') return name.size() > 1;
+  if (name == "POSITION" || name == "NORMAL" || name == "TANGENT") return true;
+  for (const char* set : {"TEXCOORD_", "COLOR_", "JOINTS_", "WEIGHTS_"}) {
+    const std::string prefix(set);
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string n = name.substr(prefix.size());
+    return !n.empty() && n.find_first_not_of("0123456789") == std::string::npos && (n == "0" || n[0] != '0');
+  }
+  return false;
+}
+
 void readMeshes(const JsonReader& r, const Json& doc, AccessorReader& acc, BakedScene& scene) {
   const Json& meshes = r.optionalArray(doc, "meshes", "");
   for (size_t mi = 0; mi < meshes.size(); ++mi) {
@@ -42,6 +58,12 @@ void readMeshes(const JsonReader& r, const Json& doc, AccessorReader& acc, Baked
       };
       const int pos = attr("POSITION");
       if (pos < 0) r.fail(ap, "missing POSITION");
+      for (auto it = attrs->begin(); it != attrs->end(); ++it) {
+        if (!validAttributeName(it.key())) r.fail(ap, "'" + it.key() + "' is not a glTF attribute name");
+        const int a = r.indexValue(it.value(), JsonReader::child(ap, it.key()), acc.accessorCount(), "accessor");
+        if (acc.elements(a) != acc.elements(pos))
+          r.fail(JsonReader::child(ap, it.key()), std::to_string(acc.elements(a)) + " elements, POSITION has " + std::to_string(acc.elements(pos)));
+      }
       prim.position = acc.floats(pos, 1u << 3, ap + "/POSITION");
       prim.vertexCount = prim.position.count;
       auto sameCount = [&](const FloatStream& s, const char* name) {
@@ -74,6 +96,8 @@ void readMeshes(const JsonReader& r, const Json& doc, AccessorReader& acc, Baked
       for (size_t ti = 0; ti < targets.size(); ++ti) {
         const std::string tp = JsonReader::child(pp + "/targets", ti);
         const Json& tj = r.object(targets[ti], tp);
+        for (auto it = tj.begin(); it != tj.end(); ++it)
+          if (!r.member(*attrs, it.key().c_str())) r.fail(JsonReader::child(tp, it.key()), "morphs an attribute the primitive does not have");
         MorphTargetStreams t;
         if (const Json* v = r.member(tj, "POSITION"))
           t.position = acc.floats(r.indexValue(*v, tp + "/POSITION", acc.accessorCount(), "accessor"), 1u << 3, tp + "/POSITION");
@@ -301,8 +325,11 @@ void readAnimations(const JsonReader& r, const Json& doc, AccessorReader& acc, B
       else if (path == "rotation") { ch.path = AnimationChannel::Path::Rotation; mask = 1u << 4; }
       else if (path == "scale") { ch.path = AnimationChannel::Path::Scale; mask = 1u << 3; }
       else if (path == "weights") { ch.path = AnimationChannel::Path::Weights; mask = 1u << 1; }
-      else continue;  // KHR_animation_pointer and others: not animated by the runtime
+      else if (path == "pointer") continue;  // KHR_animation_pointer: not animated by the runtime
+      else r.fail(cp + "/target/path", "unknown animation path \"" + path + "\"");
       if (ch.node < 0) continue;
+      if (scene.nodes[size_t(ch.node)].hasMatrix && ch.path != AnimationChannel::Path::Weights)
+        r.fail(cp + "/target/node", "animates the TRS of a node given as a matrix");
       const int si = r.index(cj, "sampler", cp, samplers.size(), "sampler");
       if (si < 0) r.fail(cp, "missing required 'sampler'");
       const std::string sp = JsonReader::child(p + "/samplers", size_t(si));
