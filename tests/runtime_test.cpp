@@ -319,11 +319,8 @@ TEST(RuntimeRender, HullOutlineOnTheMToonCube) {
   expectGolden(image, "runtime_mtoon_cube_hull_outline");
 }
 
-// A hand-built LOD chain in the cel-lod branch's format: a 2-level box whose
-// LOD0 may go vertex-cel from 6 m on and switches to LOD1 at 12 m.
-fs::path lodFile() {
-  Scene s;
-  auto box = [](float half, int subdivisions) {
+// A box of side 2·half, each face a grid of subdivisions² quads (12·subdivisions² triangles).
+Mesh boxMesh(float half, int subdivisions) {
     Mesh m;
     Primitive p;
     Attribute pos{"POSITION", 3, {}}, nor{"NORMAL", 3, {}};
@@ -354,8 +351,13 @@ fs::path lodFile() {
     p.material = 0;
     m.primitives.push_back(p);
     return m;
-  };
-  s.meshes = {box(0.5f, 4), box(0.5f, 1)};
+}
+
+// A hand-built LOD chain in the cel-lod branch's format: a 2-level box whose
+// LOD0 may go vertex-cel from 6 m on and switches to LOD1 at 12 m.
+fs::path lodFile() {
+  Scene s;
+  s.meshes = {boxMesh(0.5f, 4), boxMesh(0.5f, 1)};
   // LOD1 is a vertex-cel level: it carries the baked key-light N·L, here 0 everywhere,
   // so it must come out in the darkest band whatever the light.
   Primitive& coarse = s.meshes[1].primitives[0];
@@ -400,6 +402,39 @@ TEST(RuntimeRender, LodLevelAndVertexCelFollowTheBakedDistances) {
     EXPECT_EQ(stats.pipelines, (std::vector<std::string>{"toon:opaque", "toon:opaque+vertexCel"}));
     EXPECT_EQ(stats.validationMessages, 0u);
   }
+}
+
+// EXT_mesh_gpu_instancing is one instanced draw; TOONBAKE_cluster bounds, not
+// the geometry, decide culling.
+TEST(RuntimeRender, InstancedNodeIsOneDrawAndClusterBoundsCull) {
+  Scene s;
+  s.meshes = {boxMesh(0.5f, 1)};  // 12 triangles
+  s.materials.resize(1);
+  Node instanced, clustered;
+  instanced.mesh = clustered.mesh = 0;
+  instanced.instanceAttributes.push_back(Attribute{"TRANSLATION", 3, {-2, 0, 0, 0, 0, 0, 2, 0, 0}});
+  clustered.extensions = Json::parse(R"({"TOONBAKE_cluster":{"bounds":{"min":[100,100,100],"max":[101,101,101]}}})");
+  s.nodes = {instanced, clustered};
+  s.scenes.push_back(SceneRoot{});
+  s.scenes[0].nodes = {0, 1};
+  s.defaultScene = 0;
+  const fs::path dir = test::freshDir("runtime_instancing");
+  writeAsset(s, dir / "inst.glb", WriteOptions{});
+  const rt::BakedScene scene = rt::loadBakedFile(dir / "inst.glb");
+  ASSERT_EQ(scene.nodes[0].instances.size(), 3u);
+  EXPECT_EQ(scene.nodes[0].instances[2][12], 2.0f);
+  ASSERT_TRUE(scene.nodes[1].clusterBounds.has_value());
+  rt::Renderer renderer(scene, validated(64, 64));
+  rt::Camera camera;
+  camera.eye = {0, 1, 8};
+  camera.target = {0, 0, 0};
+  rt::FrameStats stats;
+  renderer.render(camera, &stats);
+  EXPECT_EQ(stats.geometryDraws, 1u);
+  EXPECT_EQ(stats.nodesCulled, 1u);  // its box is at the origin, its cluster bounds are not
+  EXPECT_EQ(stats.trianglesSubmitted, 36u);
+  EXPECT_EQ(stats.statistics.inputAssemblyPrimitives, 36u);
+  EXPECT_EQ(stats.validationMessages, 0u);
 }
 
 double srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
