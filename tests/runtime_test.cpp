@@ -321,36 +321,36 @@ TEST(RuntimeRender, HullOutlineOnTheMToonCube) {
 
 // A box of side 2·half, each face a grid of subdivisions² quads (12·subdivisions² triangles).
 Mesh boxMesh(float half, int subdivisions) {
-    Mesh m;
-    Primitive p;
-    Attribute pos{"POSITION", 3, {}}, nor{"NORMAL", 3, {}};
-    // Six faces, each a grid of subdivisions² quads.
-    for (int face = 0; face < 6; ++face) {
-      const int axis = face / 2;
-      const float sign = face % 2 ? -1.0f : 1.0f;
-      const uint32_t base = uint32_t(pos.data.size() / 3);
-      for (int y = 0; y <= subdivisions; ++y)
-        for (int x = 0; x <= subdivisions; ++x) {
-          float v[3];
-          v[axis] = sign * half;
-          v[(axis + 1) % 3] = half * (2.0f * float(x) / float(subdivisions) - 1.0f) * sign;
-          v[(axis + 2) % 3] = half * (2.0f * float(y) / float(subdivisions) - 1.0f);
-          float n[3] = {0, 0, 0};
-          n[axis] = sign;
-          pos.data.insert(pos.data.end(), v, v + 3);
-          nor.data.insert(nor.data.end(), n, n + 3);
-        }
-      for (int y = 0; y < subdivisions; ++y)
-        for (int x = 0; x < subdivisions; ++x) {
-          const uint32_t a = base + uint32_t(y * (subdivisions + 1) + x), b = a + 1, c = a + uint32_t(subdivisions + 1), d = c + 1;
-          p.indices.insert(p.indices.end(), {a, b, d, a, d, c});
-        }
-    }
-    p.hasIndices = true;
-    p.attributes = {pos, nor};
-    p.material = 0;
-    m.primitives.push_back(p);
-    return m;
+  Mesh m;
+  Primitive p;
+  Attribute pos{"POSITION", 3, {}}, nor{"NORMAL", 3, {}};
+  // Six faces, each a grid of subdivisions² quads.
+  for (int face = 0; face < 6; ++face) {
+    const int axis = face / 2;
+    const float sign = face % 2 ? -1.0f : 1.0f;
+    const uint32_t base = uint32_t(pos.data.size() / 3);
+    for (int y = 0; y <= subdivisions; ++y)
+      for (int x = 0; x <= subdivisions; ++x) {
+        float v[3];
+        v[axis] = sign * half;
+        v[(axis + 1) % 3] = half * (2.0f * float(x) / float(subdivisions) - 1.0f) * sign;
+        v[(axis + 2) % 3] = half * (2.0f * float(y) / float(subdivisions) - 1.0f);
+        float n[3] = {0, 0, 0};
+        n[axis] = sign;
+        pos.data.insert(pos.data.end(), v, v + 3);
+        nor.data.insert(nor.data.end(), n, n + 3);
+      }
+    for (int y = 0; y < subdivisions; ++y)
+      for (int x = 0; x < subdivisions; ++x) {
+        const uint32_t a = base + uint32_t(y * (subdivisions + 1) + x), b = a + 1, c = a + uint32_t(subdivisions + 1), d = c + 1;
+        p.indices.insert(p.indices.end(), {a, b, d, a, d, c});
+      }
+  }
+  p.hasIndices = true;
+  p.attributes = {pos, nor};
+  p.material = 0;
+  m.primitives.push_back(p);
+  return m;
 }
 
 // A hand-built LOD chain in the cel-lod branch's format: a 2-level box whose
