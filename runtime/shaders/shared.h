@@ -31,7 +31,8 @@ struct MaterialData {
   vec4 outlineColor;  // rgb, a: width (hull: metres; screen: fraction of screen height)
   vec4 emissive;      // rgb: factor × strength, a: shade occlusion strength
   uvec4 textures;     // 1 where present: base, shade, shade occlusion, emissive
-  uvec4 flags;        // x: outline mode (0 none, 1 screen, 2 hull), y: alpha mode (0 opaque, 1 mask, 2 blend)
+  uvec4 flags;        // x: outline mode (0 none, 1 screen, 2 hull), y: alpha mode (0 opaque, 1 mask, 2 blend),
+                      // z: 1 = rim colour × strength and power from _TOON_RIM
 };
 
 // Set 0 binding 2: one per drawn instance (gl_InstanceIndex, firstInstance = the draw's base).

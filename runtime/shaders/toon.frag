@@ -3,6 +3,8 @@
 //   color = mix(shade, lit, max(cel, ambientFloor)) + rim + emissive
 //   cel   = floor(saturate(N·L + bandShift) · bands) / bands, edges widened by bandSoftness
 //   rim   = rimColor · strength · pow(saturate(1 − N·V + lift), power)
+// COLOR_0 multiplies lit, shade and alpha; with rim.vertexAttribute the rim's
+// colour × strength and power come from _TOON_RIM (material families, batching).
 // VERTEX_CEL quantizes the interpolated per-vertex N·L instead of the fragment's.
 // BLEND_PASS (compile-time) drops the normal target: the blend pass has none.
 // Compiled four times: TEXTURED 0/1 × BLEND_PASS or not.
@@ -25,6 +27,8 @@ layout(location = 1) in vec3 inNormal;
 layout(location = 2) in vec2 inUv;
 layout(location = 3) in float inNdotL;
 layout(location = 4) flat in int inView;
+layout(location = 5) in vec4 inColor;    // COLOR_0: multiplies lit, shade and alpha
+layout(location = 6) in vec4 inToonRim;  // _TOON_RIM: rim colour × strength, power
 
 layout(location = 0) out vec4 outColor;
 #ifndef BLEND_PASS
@@ -52,6 +56,8 @@ void main() {
   if (m.textures.z != 0u) shade *= mix(1.0, texture(occlusionTexture, inUv).r, m.emissive.a);
   if (m.textures.w != 0u) emissive *= texture(emissiveTexture, inUv).rgb;
 #endif
+  base *= inColor;
+  shade *= inColor.rgb;
   if (ALPHA_MODE == 1u && base.a < m.rimParams.w) discard;
 
   vec3 n = inNormal;
@@ -67,8 +73,14 @@ void main() {
     float ndotl = VERTEX_CEL ? inNdotL : dot(n, frame.lightDir.xyz);
     float cel = celSteps(clamp(ndotl + m.bands.z, 0.0, 1.0), m.bands.x, m.bands.y);
     float lit = max(cel, m.shadeColor.a);
-    float rimTerm = pow(clamp(1.0 - dot(n, v) + m.rimParams.y, 0.0, 1.0), m.rimParams.x);
-    vec3 rim = m.rimColor.rgb * m.rimColor.a * rimTerm * mix(1.0, lit, m.rimParams.z);
+    vec3 rimColor = m.rimColor.rgb * m.rimColor.a;
+    float rimPower = m.rimParams.x;
+    if (m.flags.z != 0u) {  // material family: per-vertex rim
+      rimColor = inToonRim.rgb;
+      rimPower = inToonRim.w;
+    }
+    float rimTerm = pow(clamp(1.0 - dot(n, v) + m.rimParams.y, 0.0, 1.0), rimPower);
+    vec3 rim = rimColor * rimTerm * mix(1.0, lit, m.rimParams.z);
     color = mix(shade, base.rgb, lit) + rim + emissive;
   }
   outColor = vec4(color, ALPHA_MODE == 2u ? base.a : 1.0);

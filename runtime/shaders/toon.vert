@@ -11,12 +11,16 @@ layout(location = 2) in vec2 inUv;
 layout(location = 3) in float inCelNdotL;
 layout(location = 4) in vec4 inJoints;
 layout(location = 5) in vec4 inWeights;
+layout(location = 6) in vec4 inColor;    // COLOR_0 (ones when absent)
+layout(location = 7) in vec4 inToonRim;  // _TOON_RIM (zeros when absent)
 
 layout(location = 0) out vec3 outWorld;
 layout(location = 1) out vec3 outNormal;
 layout(location = 2) out vec2 outUv;
 layout(location = 3) out float outNdotL;
 layout(location = 4) flat out int outView;  // gl_ViewIndex for the fragment stage
+layout(location = 5) out vec4 outColor;
+layout(location = 6) out vec4 outToonRim;
 
 void main() {
   mat4 model = instances[gl_InstanceIndex].model;
@@ -32,6 +36,8 @@ void main() {
   outWorld = world.xyz;
   outNormal = normalMatrix * inNormal;
   outUv = inUv;
+  outColor = inColor;
+  outToonRim = inToonRim;
   outNdotL = 0.0;
   if (VERTEX_CEL) {
     // Baked N·L of the static key light when the level carries it, else per vertex now.

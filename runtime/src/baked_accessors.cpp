@@ -170,6 +170,17 @@ FloatStream AccessorReader::integersAsFloats(int index, unsigned componentMask, 
   return s;
 }
 
+FloatStream AccessorReader::colors(int index, const std::string& usePointer) {
+  const FloatStream f = floats(index, (1u << 3) | (1u << 4), usePointer);
+  if (f.components == 4) return f;
+  std::vector<uint8_t>& out = scene_.converted.emplace_back(size_t(f.count) * 16);
+  for (size_t i = 0; i < f.count; ++i) {
+    const float v[4] = {f.at(i, 0), f.at(i, 1), f.at(i, 2), 1.0f};
+    std::memcpy(&out[i * 16], v, 16);
+  }
+  return FloatStream{out.data(), f.count, 4};
+}
+
 IndexStream AccessorReader::indices(int index, const std::string& usePointer) {
   const Accessor& a = accessor(index, usePointer);
   const std::string p = JsonReader::child("/accessors", size_t(index));

@@ -19,6 +19,8 @@ class AccessorReader {
   // Unsigned integer stream as floats (JOINTS_n): exact for values < 2^24.
   FloatStream integersAsFloats(int accessor, unsigned componentMask, const std::string& usePointer);
   IndexStream indices(int accessor, const std::string& usePointer);
+  // COLOR_0: VEC3 or VEC4, float or normalized; always handed out as VEC4.
+  FloatStream colors(int accessor, const std::string& usePointer);
   size_t accessorCount() const { return accessors_.size(); }
   // Element count of an existing accessor (index checked by the caller).
   size_t elements(int accessor) const { return accessors_[size_t(accessor)].count; }

@@ -76,6 +76,8 @@ void readMeshes(const JsonReader& r, const Json& doc, AccessorReader& acc, Baked
       if (int a = attr("_CEL_NDOTL"); a >= 0) prim.celNdotL = acc.floats(a, 1u << 1, ap + "/_CEL_NDOTL");
       if (int a = attr("JOINTS_0"); a >= 0) prim.joints0 = acc.integersAsFloats(a, 1u << 4, ap + "/JOINTS_0");
       if (int a = attr("WEIGHTS_0"); a >= 0) prim.weights0 = acc.floats(a, 1u << 4, ap + "/WEIGHTS_0");
+      if (int a = attr("COLOR_0"); a >= 0) prim.color0 = acc.colors(a, ap + "/COLOR_0");
+      if (int a = attr("_TOON_RIM"); a >= 0) prim.toonRim = acc.floats(a, 1u << 4, ap + "/_TOON_RIM");
       sameCount(prim.normal, "NORMAL");
       sameCount(prim.texcoord0, "TEXCOORD_0");
       sameCount(prim.outlineNormal, "_OUTLINE_NORMAL");

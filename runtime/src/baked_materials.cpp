@@ -50,6 +50,9 @@ void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t t
     m.rimStrength = r.number(*rim, "strength", rp, 0);
     m.rimLift = r.number(*rim, "lift", rp, 0);
     m.rimLightingMix = r.number(*rim, "lightingMix", rp, 0);
+    const std::string va = r.string(*rim, "vertexAttribute", rp, "");
+    if (!va.empty() && va != "_TOON_RIM") r.fail(rp + "/vertexAttribute", "expected \"_TOON_RIM\", got \"" + va + "\"");
+    m.rimFromVertex = va == "_TOON_RIM";
   }
   if (const Json* o = r.member(t, "outline")) {
     const std::string op = p + "/outline";

@@ -340,13 +340,13 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
       }
       gpu::DrawConstants dc{{uint32_t(item.material), item.celFromAttribute, item.jointBase, 0}};
       vkCmdPushConstants(cmd, geometryLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof dc, &dc);
-      static const VkDeviceSize strides[kBindingCount] = {12, 12, 8, 4, 16, 16, 12};
+      static const VkDeviceSize strides[kBindingCount] = {12, 12, 8, 4, 16, 16, 12, 16, 16};
       VkBuffer buffers[kBindingCount];
       VkDeviceSize offsets[kBindingCount], stride[kBindingCount];
       for (uint32_t b = 0; b < kBindingCount; ++b) {
         const bool present = item.primitive->offsets[b] != kAbsent;
         buffers[b] = present ? geometry.buffer : zeros.buffer;
-        offsets[b] = present ? item.primitive->offsets[b] : 0;
+        offsets[b] = present ? item.primitive->offsets[b] : b == kColor ? kOnesOffset : 0;
         stride[b] = present ? strides[b] : 0;
       }
       vkCmdBindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);

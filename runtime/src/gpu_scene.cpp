@@ -107,6 +107,8 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
     g.offsets[kJoints] = st.add(p.joints0);
     g.offsets[kWeights] = st.add(p.weights0);
     g.offsets[kOutlineNormal] = st.add(p.outlineNormal);
+    g.offsets[kColor] = st.add(p.color0);
+    g.offsets[kToonRim] = st.add(p.toonRim);
     g.elementCount = p.elementCount();
     if (p.indices.present()) {
       g.indexOffset = st.add(p.indices.bytes, p.indices.byteSize());
@@ -163,7 +165,10 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
   });
   vk.destroy(staging);
   zeros = vk.createBuffer(64, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-  vk.submitNow([&](VkCommandBuffer c) { vkCmdFillBuffer(c, zeros.buffer, 0, VK_WHOLE_SIZE, 0); });
+  vk.submitNow([&](VkCommandBuffer c) {
+    vkCmdFillBuffer(c, zeros.buffer, 0, VK_WHOLE_SIZE, 0);
+    vkCmdFillBuffer(c, zeros.buffer, kOnesOffset, 16, 0x3F800000u);  // 1.0f × 4
+  });
   // Instances and joints: capacity for every drawn node at once.
   uint32_t instances = 0, jointCount = 0;
   for (int n : drawn) {
@@ -228,7 +233,7 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
     auto has = [&](const TextureSlot& s) { return s.texture >= 0 && scene.textures[size_t(s.texture)].image >= 0 ? 1u : 0u; };
     g.textures = {has(m.baseColorTexture), has(m.shadeTexture), has(m.shadeOcclusionTexture), has(m.emissiveTexture)};
     g.flags = {uint32_t(m.outlineMode == OutlineMode::Screen ? 1 : m.outlineMode == OutlineMode::Hull ? 2 : 0),
-               uint32_t(m.alphaMode), 0, 0};
+               uint32_t(m.alphaMode), m.rimFromVertex ? 1u : 0u, 0};
     materialTextured.push_back(g.textures.x || g.textures.y || g.textures.z || g.textures.w);
     materialData.push_back(g);
   }

@@ -153,6 +153,8 @@ void Renderer::Impl::createPipelines() {
         add(kCelNdotL, 3, VK_FORMAT_R32_SFLOAT, 4);
         add(kJoints, 4, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
         add(kWeights, 5, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
+        add(kColor, 6, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
+        add(kToonRim, 7, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
         break;
       case PipelineKind::Hull:
         stages[0].module = hullVert;

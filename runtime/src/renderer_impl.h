@@ -18,7 +18,12 @@ namespace toonbake::rt {
 inline constexpr VkDeviceSize kAbsent = ~VkDeviceSize(0);
 
 // Vertex bindings, the same numbers in every geometry pipeline.
-enum Binding : uint32_t { kPosition = 0, kNormal, kTexcoord, kCelNdotL, kJoints, kWeights, kOutlineNormal, kBindingCount };
+enum Binding : uint32_t {
+  kPosition = 0, kNormal, kTexcoord, kCelNdotL, kJoints, kWeights, kOutlineNormal, kColor, kToonRim, kBindingCount
+};
+// Where an absent stream reads from in the constant buffer (stride 0): zeros,
+// except COLOR_0, which reads ones (white, opaque).
+inline constexpr VkDeviceSize kOnesOffset = 32;
 
 struct GpuPrimitive {
   VkDeviceSize offsets[kBindingCount];  // into the geometry buffer; kAbsent: bind zeros

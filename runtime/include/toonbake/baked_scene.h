@@ -80,6 +80,8 @@ struct Primitive {
   bool triangles = true;  // false: points/lines, loaded but not drawn
   uint32_t vertexCount = 0;
   FloatStream position, normal, texcoord0, outlineNormal, celNdotL, joints0, weights0;
+  FloatStream color0;   // COLOR_0 as VEC4 (VEC3 gets alpha 1): multiplies lit, shade and alpha
+  FloatStream toonRim;  // _TOON_RIM (VEC4: rim colour × strength, power) of material families
   IndexStream indices;
   int material = -1;
   std::vector<MorphTargetStreams> targets;
@@ -147,6 +149,7 @@ struct ToonMaterial {
   float bandSoftness = 0, bandShift = 0, ambientFloor = 0.1f;
   Vec3 rimColor{1, 1, 1};
   float rimPower = 8, rimStrength = 0, rimLift = 0, rimLightingMix = 0;
+  bool rimFromVertex = false;  // rim.vertexAttribute == "_TOON_RIM"
   OutlineMode outlineMode = OutlineMode::None;
   float outlineWidth = 0;
   Vec3 outlineColor{0, 0, 0};
