@@ -59,6 +59,16 @@ BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::p
       throw AssetError(input.filename().string(), e.pointer(), e.what());
     }
   });
+  if (options.batching.enabled) runPass("batching", [&](Scene& s) {
+    BatchingOptions b = options.batching;
+    b.materialFamilies = b.materialFamilies && options.toonMaterials;
+    b.atlases = b.atlases && options.toonMaterials;
+    try {
+      return batchDrawCalls(s, b);
+    } catch (const MaterialError& e) {
+      throw AssetError(input.filename().string(), e.pointer(), e.message());
+    }
+  });
 
   Stopwatch write;
   const WrittenAsset written = writeAsset(scene, output, options.write);

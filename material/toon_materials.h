@@ -46,6 +46,26 @@ ToonOptions parseToonConfigText(const std::string& text, const std::string& disp
 int dedupMaterials(Scene& scene, std::vector<std::string>& notes);
 // The material as the writer would emit it, minus its name: the dedup identity.
 Json materialIdentityJson(const Material& material);
+// Rewrites Primitive::material and KHR_materials_variants mappings through
+// remap (old index -> new index).
+void remapMaterialIndices(Scene& scene, const std::vector<int>& remap);
+
+// --- material_families.cpp
+// Toon materials differing only in base/shade colour factors become one
+// material; the factors move into COLOR_0. Returns {materialsBefore,
+// materialsAfter, families, materialsMerged, primitivesTinted, blocked, skipped?}.
+Json mergeMaterialFamilies(Scene& scene);
+
+// --- texture_atlas.cpp
+struct AtlasOptions {
+  int maxSize = 4096;  // largest atlas edge, pixels (power of two)
+  int padding = 8;     // edge-dilated border per tile: bilinear + log2(padding) mip levels stay clean
+};
+// Toon materials differing only in their base-colour texture share one
+// atlas. Returns {atlases:[{image,size,tiles,materials,padding,mipLevelsSafe}],
+// materialsMerged, blocked:{reason:count}, skipped?}. Throws MaterialError
+// when the atlas cannot be encoded.
+Json buildTextureAtlases(Scene& scene, const AtlasOptions& options);
 
 // --- texture_resize.cpp
 struct TextureReport {

@@ -101,6 +101,13 @@ set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outlin
 toonbake_test(image_resample_test image_resample_test.cpp)
 target_link_libraries(image_resample_test PRIVATE toonbake_material)
 
+# The batching pass (bake/draw_batching.h): families, instancing, cluster merge
+# on the VR level fixture and hand-built scenes; world-space triangles compared.
+toonbake_test(draw_batching_test draw_batching_test.cpp test_util.cpp)
+target_link_libraries(draw_batching_test PRIVATE toonbake_fixtures toonbake_material)
+add_dependencies(draw_batching_test toonbake)
+toonbake_test(texture_atlas_test texture_atlas_test.cpp)
+target_link_libraries(texture_atlas_test PRIVATE toonbake_material)
 # The Vulkan runtime (runtime/) on lavapipe with the validation layer on:
 # loader refusals, draw counts vs inspect, stereo, culling, LOD, outlines,
 # golden images (tests/golden/README.md), render/compare through the CLI.

@@ -175,16 +175,22 @@ TEST(RuntimeLoader, EveryThirdPartyDocumentLoadsOrIsOneErrorAndNeverLaxerThanThe
 
 // --- the renderer -------------------------------------------------------------
 
-// The VR level fixture baked with the default passes, once per test run.
-const fs::path& bakedLevel() {
-  static const fs::path path = [] {
-    const fs::path dir = test::freshDir("runtime_level");
-    writeAsset(makeVrLevel({1, 1}), dir / "level.glb", WriteOptions{});
-    bakeFile(dir / "level.glb", dir / "level_baked.glb", BakeOptions{});
-    return dir / "level_baked.glb";
+// The VR level fixture baked with the default passes (batching included), and
+// without batching (toon materials and outline normals only), once per run.
+const fs::path& levelDir() {
+  static const fs::path dir = [] {
+    const fs::path d = test::freshDir("runtime_level");
+    writeAsset(makeVrLevel({1, 1}), d / "level.glb", WriteOptions{});
+    bakeFile(d / "level.glb", d / "level_baked.glb", BakeOptions{});
+    BakeOptions unbatched;
+    unbatched.batching.enabled = false;
+    bakeFile(d / "level.glb", d / "level_unbatched.glb", unbatched);
+    return d;
   }();
-  return path;
+  return dir;
 }
+fs::path bakedLevel() { return levelDir() / "level_baked.glb"; }
+fs::path unbatchedLevel() { return levelDir() / "level_unbatched.glb"; }
 
 rt::RenderOptions validated(uint32_t w = 256, uint32_t h = 256) {
   rt::RenderOptions o;
@@ -218,8 +224,8 @@ void expectGolden(const rt::RenderedImage& image, const std::string& name) {
 }
 
 TEST(RuntimeRender, WholeLevelDrawsInspectsStaticFigure) {
-  const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
-  const InspectFigures figures = inspectScene(loadAsset(bakedLevel()));
+  const rt::BakedScene scene = rt::loadBakedFile(unbatchedLevel());
+  const InspectFigures figures = inspectScene(loadAsset(unbatchedLevel()));
   ASSERT_EQ(figures.drawCalls, 375u);
   rt::Renderer renderer(scene, validated());
   const rt::Camera camera = rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f);
@@ -256,7 +262,7 @@ std::pair<rt::RenderedImage, rt::RenderedImage> eyes(const rt::RenderedImage& im
 // clipped pieces of the second view's triangles into layer 0 (README
 // "Runtime"), so views from inside the level are not golden material there.
 TEST(RuntimeRender, StereoIsOneMultiviewDrawPerPrimitiveForBothEyes) {
-  const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
+  const rt::BakedScene scene = rt::loadBakedFile(unbatchedLevel());
   const rt::Camera camera = rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f);
   rt::RenderOptions o = validated(192, 192);
   o.stereo = true;
@@ -286,6 +292,22 @@ TEST(RuntimeRender, StereoIsOneMultiviewDrawPerPrimitiveForBothEyes) {
   const auto [l0, r0] = eyes(same);
   EXPECT_EQ(l0.rgba, r0.rgba);
   EXPECT_EQ(l0.rgba, rt::Renderer(scene, validated(192, 192)).render(camera, nullptr).rgba);
+}
+
+// The batched level: merged clusters and instanced nodes, each cluster one
+// draw; with the whole level in view the renderer draws inspect's figure.
+TEST(RuntimeRender, BatchedLevelDrawsInspectsStaticFigure) {
+  const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
+  const InspectFigures figures = inspectScene(loadAsset(bakedLevel()));
+  EXPECT_LT(figures.drawCalls, 375u);
+  rt::Renderer renderer(scene, validated());
+  rt::FrameStats stats;
+  renderer.render(rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f), &stats);
+  EXPECT_EQ(stats.nodesCulled, 0u);
+  EXPECT_EQ(stats.geometryDraws, figures.drawCalls);
+  EXPECT_EQ(stats.trianglesSubmitted, figures.triangles + 1);
+  EXPECT_EQ(stats.statistics.inputAssemblyPrimitives, stats.trianglesSubmitted);
+  EXPECT_EQ(stats.validationMessages, 0u);
 }
 
 TEST(RuntimeRender, CullsEverythingBehindTheCamera) {
@@ -472,7 +494,7 @@ TEST(RuntimeRender, RefusedFileIsOneLineExitOneAndNoPng) {
 }
 
 TEST(RuntimeRender, CompareReportsNoVisibleChangeForTheDefaultBake) {
-  const fs::path dir = bakedLevel().parent_path();
+  const fs::path dir = levelDir();
   std::string out;
   const int rc = test::runCommand("TOONBAKE_VULKAN_VALIDATION=1 " + std::string(TOONBAKE_CLI) + " compare " +
                                       (dir / "level.glb").string() + " " + bakedLevel().string() + " --json -o " +

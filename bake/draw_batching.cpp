@@ -1,0 +1,207 @@
+#include "draw_batching.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "frame_cost.h"
+#include "inspect.h"
+#include "scene_ops.h"
+#include "toon_materials.h"
+
+namespace toonbake {
+
+Json RuleTally::toJson() const {
+  Json b = Json::object();
+  for (const auto& [reason, count] : blocked) b[reason] = count;
+  return {{"took", took}, {"blocked", b}};
+}
+
+Aabb nodeWorldBounds(const Scene& scene, const Node& node) {
+  Aabb box;
+  if (node.mesh < 0) return box;
+  for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
+    box.add(transformBounds(positionBounds(p), node.world));
+  return box;
+}
+
+int addRootNode(Scene& scene, const std::string& name, const std::array<double, 3>& origin) {
+  Node n;
+  n.name = name;
+  n.translation = origin;
+  n.world = kIdentity;
+  n.world[12] = origin[0];
+  n.world[13] = origin[1];
+  n.world[14] = origin[2];
+  const int index = int(scene.nodes.size());
+  scene.nodes.push_back(std::move(n));
+  const int s = drawnSceneIndex(scene);
+  if (s >= 0) scene.scenes[size_t(s)].nodes.push_back(index);
+  return index;
+}
+
+void setClusterBounds(Node& node, const Aabb& b) {
+  if (!node.extensions.is_object()) node.extensions = Json::object();
+  Json mn = Json::array(), mx = Json::array();
+  for (size_t i = 0; i < 3; ++i) {
+    mn.push_back(double(float(b.min[i])));
+    mx.push_back(double(float(b.max[i])));
+  }
+  node.extensions[kClusterExtension] = {{"bounds", {{"min", mn}, {"max", mx}}}};
+}
+
+namespace {
+
+// Removes meshes no node draws any more, renumbering Node::mesh.
+int removeUnusedMeshes(Scene& scene) {
+  std::vector<bool> used(scene.meshes.size(), false);
+  for (const Node& n : scene.nodes)
+    if (n.mesh >= 0) used[size_t(n.mesh)] = true;
+  std::vector<int> remap(scene.meshes.size(), -1);
+  std::vector<Mesh> kept;
+  for (size_t i = 0; i < scene.meshes.size(); ++i)
+    if (used[i]) {
+      remap[i] = int(kept.size());
+      kept.push_back(std::move(scene.meshes[i]));
+    }
+  const int removed = int(scene.meshes.size() - kept.size());
+  scene.meshes = std::move(kept);
+  for (Node& n : scene.nodes)
+    if (n.mesh >= 0) n.mesh = remap[size_t(n.mesh)];
+  return removed;
+}
+
+constexpr int kFrameCostViews = 32;
+
+// Removes the nodes batching emptied (they drew a mesh before and now draw
+// nothing, with no children, camera, light, skin, weights, extensions or
+// extras, and nothing refers to them), renumbering every node reference.
+// Nodes that were empty in the source stay: an engine may look them up by name.
+// Skipped when root extensions or KHR_animation_pointer may index nodes.
+int removeEmptiedNodes(Scene& scene, const std::vector<bool>& hadMesh) {
+  if (scene.extensions.is_object() && !scene.extensions.empty()) return 0;
+  for (const Animation& a : scene.animations)
+    for (const AnimationChannel& c : a.channels)
+      if (c.path == "pointer") return 0;
+  const size_t n = scene.nodes.size();
+  std::vector<bool> referenced(n, false);
+  for (const Skin& s : scene.skins) {
+    for (int j : s.joints) referenced[size_t(j)] = true;
+    if (s.skeleton >= 0) referenced[size_t(s.skeleton)] = true;
+  }
+  for (const Animation& a : scene.animations)
+    for (const AnimationChannel& c : a.channels)
+      if (c.node >= 0) referenced[size_t(c.node)] = true;
+  std::vector<bool> remove(n, false);
+  for (size_t i = 0; i < n; ++i) {
+    const Node& node = scene.nodes[i];
+    remove[i] = i < hadMesh.size() && hadMesh[i] && node.mesh < 0 && node.children.empty() && node.camera < 0 &&
+                node.light < 0 && node.skin < 0 && node.weights.empty() && node.instanceAttributes.empty() &&
+                (node.extensions.is_null() || node.extensions.empty()) && (node.extras.is_null() || node.extras.empty()) &&
+                !referenced[i];
+  }
+  std::vector<int> remap(n, -1);
+  std::vector<Node> kept;
+  for (size_t i = 0; i < n; ++i)
+    if (!remove[i]) {
+      remap[i] = int(kept.size());
+      kept.push_back(std::move(scene.nodes[i]));
+    }
+  const int removed = int(n - kept.size());
+  if (removed == 0) {
+    for (size_t i = 0; i < n; ++i) scene.nodes[i] = std::move(kept[i]);
+    return 0;
+  }
+  auto renumber = [&](std::vector<int>& list) {
+    std::vector<int> out;
+    for (int i : list)
+      if (remap[size_t(i)] >= 0) out.push_back(remap[size_t(i)]);
+    list = std::move(out);
+  };
+  for (Node& node : kept) {
+    if (node.parent >= 0) node.parent = remap[size_t(node.parent)];
+    renumber(node.children);
+    if (node.extensions.is_object() && node.extensions.contains("MSFT_lod")) {
+      Json& ids = node.extensions["MSFT_lod"]["ids"];
+      if (ids.is_array())
+        for (Json& id : ids)
+          if (id.is_number_integer() && id.get<int64_t>() >= 0 && size_t(id.get<int64_t>()) < n)
+            id = remap[size_t(id.get<int64_t>())];
+    }
+  }
+  for (SceneRoot& root : scene.scenes) renumber(root.nodes);
+  for (Skin& s : scene.skins) {
+    for (int& j : s.joints) j = remap[size_t(j)];
+    if (s.skeleton >= 0) s.skeleton = remap[size_t(s.skeleton)];
+  }
+  for (Animation& a : scene.animations)
+    for (AnimationChannel& c : a.channels)
+      if (c.node >= 0) c.node = remap[size_t(c.node)];
+  scene.nodes = std::move(kept);
+  return removed;
+}
+
+Json figures(const Scene& scene, const std::vector<CameraPose>& path) {
+  const InspectFigures f = inspectScene(scene);
+  const FrameCost cost = estimateFrameCost(scene, path);
+  return {{"drawCalls", f.drawCalls},
+          {"materials", f.materials},
+          {"pipelines", f.pipelines},
+          {"triangles", f.triangles},
+          {"cameraPath", {{"views", cost.views}, {"meanTriangles", cost.meanTriangles}, {"meanDrawCalls", cost.meanDrawCalls}}}};
+}
+
+}  // namespace
+
+Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
+  Json report = Json::object();
+  report["frameCostBudget"] = options.frameCostBudget;
+  computeWorldTransforms(scene);
+  std::vector<bool> hadMesh(scene.nodes.size());
+  for (size_t i = 0; i < scene.nodes.size(); ++i) hadMesh[i] = scene.nodes[i].mesh >= 0;
+  const std::vector<CameraPose> path = eyeHeightCameraPath(scene, kFrameCostViews);
+  report["before"] = figures(scene, path);
+
+  if (options.materialFamilies) report["materialFamilies"] = mergeMaterialFamilies(scene);
+  if (options.atlases) report["atlases"] = buildTextureAtlases(scene, options.atlas);
+
+  const NodeMobility mobility = classifyNodeMobility(scene);
+  std::map<std::string, int> notStatic;
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    if (!mobility.isStatic[i] && !mobility.reason[i].empty()) ++notStatic[mobility.reason[i]];
+  Json left = Json::object();
+  for (const auto& [reason, count] : notStatic) left[reason] = count;
+  report["notStatic"] = left;
+
+  // The budget: a fraction of the unbatched scene's expected triangles per frame.
+  const VisibilityModel visibility(drawnSceneBounds(scene));
+  double expected = 0;
+  forEachDrawnNode(scene, [&](int n) {
+    const Node& node = scene.nodes[size_t(n)];
+    if (node.mesh < 0) return;
+    const size_t instances = node.instanceAttributes.empty() ? 1 : node.instanceAttributes.front().count();
+    size_t tris = 0;
+    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
+      if (p.mode == PrimitiveMode::Triangles) tris += p.elementCount() / 3 * instances;
+    expected += double(tris) * visibility.visibleFraction(drawnNodeBounds(scene, node));
+  });
+  BatchingContext context{mobility, std::vector<bool>(scene.nodes.size(), false), visibility,
+                          options.frameCostBudget * expected};
+  report["expectedTrianglesPerFrame"] = {{"before", expected}, {"budget", context.budgetLeft}, {"views", visibility.views()}};
+  if (options.instancing) report["instancing"] = instanceRepeatedMeshes(scene, context, options).toJson();
+  if (options.merge) {
+    const MergeTally m = mergeStaticClusters(scene, context);
+    Json j = m.rule.toJson();
+    j["clusters"] = m.clusters;
+    j["primitivesIn"] = m.primitivesIn;
+    j["primitivesOut"] = m.primitivesOut;
+    j["costUsed"] = m.costUsed;
+    report["merge"] = j;
+  }
+  report["meshesRemoved"] = removeUnusedMeshes(scene);
+  report["nodesRemoved"] = removeEmptiedNodes(scene, hadMesh);
+  report["after"] = figures(scene, path);
+  return report;
+}
+
+}  // namespace toonbake
