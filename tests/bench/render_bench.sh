@@ -9,7 +9,8 @@
 # --stereo). compare renders "before" as the original with the default toon conversion applied
 # in memory (one draw per primitive) and "after" as the baked file, from the same default camera
 # (the whole level in view). Per side it reports the median cpuMs (culling, sorting, recording)
-# and gpuMs (timestamp queries around the frame) of FRAMES frames after 3 warm-up frames, plus
+# and gpuMs (timestamp queries around the frame) of FRAMES frames after 3 warm-up frames (and
+# the minimum, less disturbed by other load on shared cores), plus
 # drawCalls, pipelineBinds, descriptorBinds, pipelines and trianglesSubmitted of the frame.
 # No peer renders these files, so the comparison is before/after baking on the same renderer.
 #
@@ -74,11 +75,13 @@ for mode in ["mono", "stereo"]:
         rows.append((mode, "before bake" if side == "original" else "after bake", fig))
     result["runs"][f"{mode}/difference"] = j["difference"]
 print(f"VR level fixture (scale {scale}), {w}x{h} per eye, median of {frames} frames after 3 warm-up, {result['device']}")
-print("| view | file | cpuMs | gpuMs | drawCalls | pipelineBinds | descriptorBinds | pipelines | triangles |")
+print("| view | file | cpuMs median (min) | gpuMs median (min) | drawCalls | pipelineBinds | descriptorBinds | pipelines | triangles |")
 print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
 for mode, side, f in rows:
-    print(f"| {mode} | {side} | {f['cpuMs']:.2f} | {f['gpuMs']:.1f} | {f['drawCalls']} | {f['pipelineBinds']} | "
-          f"{f['descriptorBinds']} | {f['pipelines']} | {f['trianglesSubmitted']} |")
+    cmin = min(f["cpuMsAll"]) if f.get("cpuMsAll") else f["cpuMs"]
+    gmin = min(f["gpuMsAll"]) if f.get("gpuMsAll") else f["gpuMs"]
+    print(f"| {mode} | {side} | {f['cpuMs']:.2f} ({cmin:.2f}) | {f['gpuMs']:.1f} ({gmin:.1f}) | {f['drawCalls']} | "
+          f"{f['pipelineBinds']} | {f['descriptorBinds']} | {f['pipelines']} | {f['trianglesSubmitted']} |")
 if out:
     with open(out, "w") as fp:
         json.dump(result, fp, indent=2)
