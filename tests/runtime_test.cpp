@@ -245,6 +245,8 @@ TEST(RuntimeRender, WholeLevelDrawsInspectsStaticFigure) {
   EXPECT_EQ(stats.views, 1u);
   EXPECT_GT(stats.gpuMs, 0.0);
   EXPECT_EQ(stats.validationMessages, 0u);
+  // The same frame again: the same bytes.
+  EXPECT_EQ(renderer.render(camera, nullptr).rgba, image.rgba);
   expectGolden(image, "runtime_level_screen_outline");
 }
 
@@ -491,6 +493,18 @@ TEST(RuntimeRender, RefusedFileIsOneLineExitOneAndNoPng) {
   EXPECT_EQ(rc, 1);
   EXPECT_EQ(out, "toonbake: error: bad.glb: /bufferViews/0: range [0, 4000) lies outside buffer 0 (44 bytes)\n");
   EXPECT_FALSE(fs::exists(dir / "bad.png"));
+
+  // A stereo frame is written side by side; the stats file has the frame's figures.
+  ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " render " + unbatchedLevel().string() + " -o " +
+                                 (dir / "pair.png").string() + " --stereo --width 64 --height 48 --stats " +
+                                 (dir / "pair.json").string(), &out), 0) << out;
+  const rt::RenderedImage pair = rt::decodePng(test::readBytes(dir / "pair.png"), "pair.png");
+  EXPECT_EQ(pair.width, 128u);
+  EXPECT_EQ(pair.height, 48u);
+  const Json stats = Json::parse(test::readBytes(dir / "pair.json"));
+  EXPECT_EQ(stats["views"], 2);
+  EXPECT_EQ(stats["drawCalls"], 376);
+  EXPECT_EQ(stats["nodesCulled"], 0);
 }
 
 TEST(RuntimeRender, CompareReportsNoVisibleChangeForTheDefaultBake) {
