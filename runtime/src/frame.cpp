@@ -42,10 +42,6 @@ Mat4f perspective(float fovY, float aspect, float n, float f) {
   return m;
 }
 
-float det3(const Mat4f& m) {
-  return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[4] * (m[1] * m[10] - m[2] * m[9]) + m[8] * (m[1] * m[6] - m[2] * m[5]);
-}
-
 Mat4f normalMatrix(const Mat4f& m) {
   // Inverse transpose of the upper 3x3 = cofactor matrix / det.
   const float d = det3(m);
@@ -86,12 +82,6 @@ bool boxOutside(const std::array<std::array<float, 4>, 6>& planes, const Vec3& l
     if (p[0] * v[0] + p[1] * v[1] + p[2] * v[2] + p[3] < 0) return true;
   }
   return false;
-}
-
-gpu::mat4 toGpu(const Mat4f& m) {
-  gpu::mat4 g;
-  std::memcpy(g.m, m.data(), sizeof g.m);
-  return g;
 }
 
 struct DrawItem {

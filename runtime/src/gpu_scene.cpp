@@ -28,12 +28,6 @@ const std::vector<float>& nodeWeights(const BakedScene& scene, const Node& node)
   return node.weights.empty() ? scene.meshes[size_t(node.mesh)].weights : node.weights;
 }
 
-gpu::mat4 toGpu(const Mat4f& m) {
-  gpu::mat4 g;
-  std::memcpy(g.m, m.data(), sizeof g.m);
-  return g;
-}
-
 }  // namespace
 
 Renderer::Renderer(const BakedScene& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>(scene, options)) {}

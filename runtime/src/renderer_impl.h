@@ -5,6 +5,7 @@
 //   frame.cpp       one frame: LOD, culling, draw list, recording, readback, stats
 #pragma once
 
+#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
@@ -46,9 +47,16 @@ struct PipelineKey {
   std::string name() const;
 };
 
-// A negative determinant flips the winding (glTF: mirrored nodes).
-inline bool isMirrored(const Mat4f& m) {
-  return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[4] * (m[1] * m[10] - m[2] * m[9]) + m[8] * (m[1] * m[6] - m[2] * m[5]) < 0;
+// Determinant of the upper 3x3; negative flips the winding (glTF: mirrored nodes).
+inline float det3(const Mat4f& m) {
+  return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[4] * (m[1] * m[10] - m[2] * m[9]) + m[8] * (m[1] * m[6] - m[2] * m[5]);
+}
+inline bool isMirrored(const Mat4f& m) { return det3(m) < 0; }
+
+inline gpu::mat4 toGpu(const Mat4f& m) {
+  gpu::mat4 g;
+  std::memcpy(g.m, m.data(), sizeof g.m);
+  return g;
 }
 
 struct Renderer::Impl {
