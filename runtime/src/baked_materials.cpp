@@ -15,7 +15,8 @@ TextureSlot readSlot(const JsonReader& r, const Json& parent, const char* key, c
   r.object(*v, p);
   slot.texture = r.index(*v, "index", p, textures, "texture");
   if (slot.texture < 0) r.fail(p, "missing required 'index'");
-  slot.texCoord = int(r.integer(*v, "texCoord", p, 0, 0, 0));  // the runtime binds TEXCOORD_0 only
+  slot.texCoord = int(r.integer(*v, "texCoord", p, 0, 0, 255));
+  if (slot.texCoord != 0) r.fail(p + "/texCoord", "the runtime samples TEXCOORD_0 only, this texture uses TEXCOORD_" + std::to_string(slot.texCoord));
   if (strengthKey) slot.strength = r.number(*v, strengthKey, p, 1.0f);
   return slot;
 }
