@@ -31,6 +31,8 @@ void addCommonFlags(CLI::App* c, RenderFlags& f) {
   c->add_option("--camera-path", f.cameraPath, "N deterministic viewpoints at eye height 1.6 m")
       ->check(CLI::Range(1, 1000))->excludes(cam);
   c->add_flag("--stereo", f.stereo, "both eyes in one VK_KHR_multiview pass, written side by side");
+  c->add_option("--stereo-mode", f.stereoMode, "multiview (VK_KHR_multiview) or instanced (two instances a draw, layered)")
+      ->check(CLI::IsMember({"multiview", "instanced"}))->capture_default_str();
   c->add_option("--ipd", f.ipd, "interpupillary distance in metres")->check(CLI::Range(0.0f, 1.0f))->capture_default_str();
   c->add_flag("--validation", f.validation, "enable the Khronos validation layer (messages counted in the stats)");
   c->add_option("--animation", f.animation, "pose animation N at --time")->check(CLI::Range(0, 100000));
@@ -64,6 +66,7 @@ rt::RenderOptions renderOptions(const RenderFlags& f) {
   o.height = f.height;
   o.stereo = f.stereo;
   o.ipd = f.ipd;
+  o.stereoMode = f.stereoMode == "instanced" ? rt::RenderOptions::StereoMode::Instanced : rt::RenderOptions::StereoMode::Multiview;
   o.validation = f.validation || std::getenv("TOONBAKE_VULKAN_VALIDATION") != nullptr;
   o.animation = f.animation;
   o.time = f.time;

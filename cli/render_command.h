@@ -18,6 +18,7 @@ struct RenderFlags {
   int cameraPath = 0;   // N viewpoints
   bool stereo = false;
   float ipd = 0.064f;
+  std::string stereoMode = "multiview";  // or "instanced"
   bool validation = false;
   int animation = -1;
   float time = 0;

@@ -15,7 +15,7 @@ function(toonbake_shader source output)
   add_custom_command(OUTPUT ${TOONBAKE_SHADER_OUT}/${output}
     COMMAND Vulkan::glslc --target-env=vulkan1.3 -O -mfmt=num ${ARGN} -I ${TOONBAKE_SHADER_DIR}
             -o ${TOONBAKE_SHADER_OUT}/${output} ${TOONBAKE_SHADER_DIR}/${source}
-    DEPENDS ${TOONBAKE_SHADER_DIR}/${source} ${TOONBAKE_SHADER_DIR}/shared.h ${TOONBAKE_SHADER_DIR}/common.glsl
+    DEPENDS ${TOONBAKE_SHADER_DIR}/${source} ${TOONBAKE_SHADER_DIR}/shared.h ${TOONBAKE_SHADER_DIR}/common.glsl ${TOONBAKE_SHADER_DIR}/stereo.glsl
     COMMENT "glslc ${source} -> ${output}" VERBATIM)
   set(shader_outputs ${shader_outputs} ${TOONBAKE_SHADER_OUT}/${output} PARENT_SCOPE)
 endfunction()
@@ -25,6 +25,8 @@ toonbake_shader(toon.frag toon_textured.frag.inc -DTEXTURED=1)
 toonbake_shader(toon.frag toon_blend.frag.inc -DTEXTURED=0 -DBLEND_PASS)
 toonbake_shader(toon.frag toon_blend_textured.frag.inc -DTEXTURED=1 -DBLEND_PASS)
 toonbake_shader(hull.vert hull.vert.inc)
+toonbake_shader(toon.vert toon_instanced.vert.inc -DINSTANCED_STEREO)
+toonbake_shader(hull.vert hull_instanced.vert.inc -DINSTANCED_STEREO)
 toonbake_shader(hull.frag hull.frag.inc)
 toonbake_shader(fullscreen.vert fullscreen.vert.inc)
 toonbake_shader(screen_outline.frag screen_outline.frag.inc)

@@ -312,6 +312,39 @@ TEST(RuntimeRender, BatchedLevelDrawsInspectsStaticFigure) {
   EXPECT_EQ(stats.validationMessages, 0u);
 }
 
+// Inside the level lavapipe clips multiview triangles wrongly; the instanced
+// stereo path (two instances a draw, layered) gives both eyes right there:
+// at ipd 0 the layers are the mono frame, and from the default camera it
+// matches multiview.
+TEST(RuntimeRender, InstancedStereoFromInsideTheLevel) {
+  const rt::BakedScene scene = rt::loadBakedFile(unbatchedLevel());
+  rt::Camera inside;
+  inside.eye = {3, 1.6f, 9};
+  inside.target = {3, 1.6f, 0};
+  rt::RenderOptions o = validated(192, 192);
+  o.stereo = true;
+  o.ipd = 0;
+  o.stereoMode = rt::RenderOptions::StereoMode::Instanced;
+  rt::FrameStats stats;
+  const rt::RenderedImage image = rt::Renderer(scene, o).render(inside, &stats);
+  const auto [left, right] = eyes(image);
+  EXPECT_EQ(left.rgba, right.rgba);
+  EXPECT_EQ(left.rgba, rt::Renderer(scene, validated(192, 192)).render(inside, nullptr).rgba);
+  EXPECT_EQ(stats.views, 2u);
+  EXPECT_EQ(stats.statistics.inputAssemblyPrimitives, 2 * stats.trianglesSubmitted);
+  EXPECT_EQ(stats.validationMessages, 0u);
+
+  const rt::Camera outside = rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f);
+  o.ipd = 0.064f;
+  rt::FrameStats instancedStats, multiviewStats;
+  const rt::RenderedImage instanced = rt::Renderer(scene, o).render(outside, &instancedStats);
+  o.stereoMode = rt::RenderOptions::StereoMode::Multiview;
+  const rt::RenderedImage multiview = rt::Renderer(scene, o).render(outside, &multiviewStats);
+  EXPECT_EQ(instanced.rgba, multiview.rgba);
+  EXPECT_EQ(instancedStats.drawCalls, multiviewStats.drawCalls);  // one draw for both eyes either way
+  EXPECT_EQ(instancedStats.trianglesSubmitted, multiviewStats.trianglesSubmitted);
+}
+
 TEST(RuntimeRender, CullsEverythingBehindTheCamera) {
   const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
   rt::Renderer renderer(scene, validated(64, 64));

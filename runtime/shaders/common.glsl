@@ -8,3 +8,4 @@ layout(set = 0, binding = 1) readonly buffer MaterialBlock { MaterialData materi
 layout(set = 0, binding = 2) readonly buffer InstanceBlock { InstanceData instances[]; };
 layout(set = 0, binding = 3) readonly buffer JointBlock { mat4 joints[]; };
 layout(push_constant) uniform DrawBlock { DrawConstants draw; };
+

@@ -3,6 +3,7 @@
 // material's width in world metres (the same width in both eyes), drawn with
 // front faces culled so only the shell behind the surface shows.
 #include "common.glsl"
+#include "stereo.glsl"
 
 layout(constant_id = 1) const bool SKINNED = false;
 
@@ -12,8 +13,8 @@ layout(location = 5) in vec4 inWeights;
 layout(location = 6) in vec3 inOutlineNormal;
 
 void main() {
-  mat4 model = instances[gl_InstanceIndex].model;
-  mat3 normalMatrix = mat3(instances[gl_InstanceIndex].normalMatrix);
+  mat4 model = instances[instanceIndex()].model;
+  mat3 normalMatrix = mat3(instances[instanceIndex()].normalMatrix);
   if (SKINNED) {
     uint base = draw.ids.z;
     mat4 skin = inWeights.x * joints[base + uint(inJoints.x)] + inWeights.y * joints[base + uint(inJoints.y)] +
@@ -25,5 +26,6 @@ void main() {
   float len = length(n);
   vec4 world = model * vec4(inPosition, 1.0);
   if (len > 0.0) world.xyz += n / len * materials[draw.ids.x].outlineColor.a;
-  gl_Position = frame.viewProj[gl_ViewIndex] * world;
+  gl_Position = frame.viewProj[viewIndex()] * world;
+  routeToLayer();
 }

@@ -1,6 +1,7 @@
 #version 450
 // Toon geometry: world position, normal, UV and (vertex cel) N·L per vertex.
 #include "common.glsl"
+#include "stereo.glsl"
 
 layout(constant_id = 0) const bool VERTEX_CEL = false;
 layout(constant_id = 1) const bool SKINNED = false;
@@ -23,8 +24,8 @@ layout(location = 5) out vec4 outColor;
 layout(location = 6) out vec4 outToonRim;
 
 void main() {
-  mat4 model = instances[gl_InstanceIndex].model;
-  mat3 normalMatrix = mat3(instances[gl_InstanceIndex].normalMatrix);
+  mat4 model = instances[instanceIndex()].model;
+  mat3 normalMatrix = mat3(instances[instanceIndex()].normalMatrix);
   if (SKINNED) {
     uint base = draw.ids.z;
     mat4 skin = inWeights.x * joints[base + uint(inJoints.x)] + inWeights.y * joints[base + uint(inJoints.y)] +
@@ -44,6 +45,7 @@ void main() {
     float len = length(outNormal);
     outNdotL = draw.ids.y != 0u ? inCelNdotL : (len > 0.0 ? dot(outNormal / len, frame.lightDir.xyz) : 0.0);
   }
-  gl_Position = frame.viewProj[gl_ViewIndex] * world;
-  outView = int(gl_ViewIndex);
+  gl_Position = frame.viewProj[viewIndex()] * world;
+  routeToLayer();
+  outView = viewIndex();
 }

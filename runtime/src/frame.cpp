@@ -302,6 +302,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   VkCullModeFlags boundCull = ~0u;
   VkFrontFace boundFront = VK_FRONT_FACE_MAX_ENUM;
   stats.lodLevelDraws.assign(1, 0);
+  const uint32_t drawCopies = instancedStereo ? 2u : 1u;  // instances per eye
   auto drawItems = [&](const std::vector<DrawItem>& items) {
     for (const DrawItem& item : items) {
       VkPipeline p = pipelines.at(item.key);
@@ -342,9 +343,9 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
       vkCmdBindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);
       if (item.primitive->indexOffset != kAbsent) {
         vkCmdBindIndexBuffer(cmd, geometry.buffer, item.primitive->indexOffset, item.primitive->indexType);
-        vkCmdDrawIndexed(cmd, item.primitive->elementCount, item.instanceCount, 0, 0, item.firstInstance);
+        vkCmdDrawIndexed(cmd, item.primitive->elementCount, item.instanceCount * drawCopies, 0, 0, item.firstInstance);
       } else {
-        vkCmdDraw(cmd, item.primitive->elementCount, item.instanceCount, 0, item.firstInstance);
+        vkCmdDraw(cmd, item.primitive->elementCount, item.instanceCount * drawCopies, 0, item.firstInstance);
       }
       ++stats.drawCalls;
       stats.trianglesSubmitted += uint64_t(item.primitive->elementCount / 3) * item.instanceCount;
@@ -369,7 +370,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
       attachment(normal.view, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_STORE, none)};
   const VkRenderingAttachmentInfo pass1Depth = attachment(depth.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
                                                           VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_STORE, far);
-  beginRendering(pass1Colors, 2, &pass1Depth, true);
+  beginRendering(pass1Colors, 2, &pass1Depth, !instancedStereo);
   drawItems(opaque);
   drawItems(hull);
   drawItems(blend);

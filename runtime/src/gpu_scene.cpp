@@ -39,6 +39,7 @@ Renderer::Impl::Impl(const BakedScene& source, const RenderOptions& opts)
   if (options.width == 0 || options.height == 0 || options.width > 8192 || options.height > 8192)
     throw RenderError("image size must be 1..8192 pixels each way");
   layers = options.stereo ? 2 : 1;
+  instancedStereo = options.stereo && options.stereoMode == RenderOptions::StereoMode::Instanced;
   // Our copy keeps the structure (posed by the animation); stream bytes and
   // images are read from `source` during construction only.
   scene.file = source.file;

@@ -30,6 +30,12 @@ const uint32_t kToonBlendTexturedFrag[] = {
 const uint32_t kHullVert[] = {
 #include "hull.vert.inc"
 };
+const uint32_t kToonInstancedVert[] = {
+#include "toon_instanced.vert.inc"
+};
+const uint32_t kHullInstancedVert[] = {
+#include "hull_instanced.vert.inc"
+};
 const uint32_t kHullFrag[] = {
 #include "hull.frag.inc"
 };
@@ -114,13 +120,16 @@ std::vector<PipelineKey> Renderer::Impl::neededPipelines() const {
 
 void Renderer::Impl::createPipelines() {
   VkDevice d = vk.device;
-  VkShaderModule toonVert = module(d, kToonVert, sizeof kToonVert), toonFrag = module(d, kToonFrag, sizeof kToonFrag),
+  VkShaderModule toonVert = instancedStereo ? module(d, kToonInstancedVert, sizeof kToonInstancedVert)
+                                            : module(d, kToonVert, sizeof kToonVert),
+                 toonFrag = module(d, kToonFrag, sizeof kToonFrag),
                  blendFrag = module(d, kToonBlendFrag, sizeof kToonBlendFrag),
                  texturedFrag = module(d, kToonTexturedFrag, sizeof kToonTexturedFrag),
-                 blendTexturedFrag = module(d, kToonBlendTexturedFrag, sizeof kToonBlendTexturedFrag), hullVert = module(d, kHullVert, sizeof kHullVert),
+                 blendTexturedFrag = module(d, kToonBlendTexturedFrag, sizeof kToonBlendTexturedFrag), hullVert = instancedStereo ? module(d, kHullInstancedVert, sizeof kHullInstancedVert)
+                                            : module(d, kHullVert, sizeof kHullVert),
                  hullFrag = module(d, kHullFrag, sizeof kHullFrag), fsVert = module(d, kFullscreenVert, sizeof kFullscreenVert),
                  outlineFrag = module(d, kScreenOutlineFrag, sizeof kScreenOutlineFrag);
-  const uint32_t viewMask = layers == 2 ? 0b11u : 0u;
+  const uint32_t viewMask = layers == 2 && !instancedStereo ? 0b11u : 0u;
   const VkFormat colorFormats[2] = {color.format, normal.format};
 
   for (const PipelineKey& key : neededPipelines()) {

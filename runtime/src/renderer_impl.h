@@ -64,6 +64,7 @@ struct Renderer::Impl {
   RenderOptions options;
   VulkanContext vk;
   uint32_t layers = 1;
+  bool instancedStereo = false;  // layers == 2 and StereoMode::Instanced
   std::vector<Mat4f> world;
   std::vector<int> drawn;
 

@@ -114,6 +114,7 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   e13.maintenance4 = f13.maintenance4;
   VkPhysicalDeviceVulkan11Features e11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
   e11.multiview = VK_TRUE;
+  e11.shaderDrawParameters = f11.shaderDrawParameters;  // gl_BaseInstance for instanced stereo
   e11.pNext = &e13;
   VkPhysicalDeviceFeatures2 e2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
   e2.features.pipelineStatisticsQuery = VK_TRUE;

@@ -48,6 +48,10 @@ struct RenderOptions {
   uint32_t width = 256, height = 256;
   bool stereo = false;
   float ipd = 0.064f;        // metres between the eyes
+  // Multiview (VK_KHR_multiview) or Instanced: each draw with twice the
+  // instances, written to the two layers (one draw for both eyes either way).
+  // lavapipe clips multiview triangles wrongly (README "Runtime"); instanced is right there.
+  enum class StereoMode { Multiview, Instanced } stereoMode = StereoMode::Multiview;
   bool validation = false;   // Khronos validation layer, messages counted in the stats
   int animation = -1;        // animation index posed at `time` (-1: rest pose)
   float time = 0;
