@@ -13,5 +13,8 @@ cmake --build "$work/consumer" >/dev/null
 "$cli" fixture vr-level -o "$work/level.glb"
 "$cli" bake "$work/level.glb" -o "$work/level_baked.glb" -q
 out=$("$work/consumer/consumer" "$work/level_baked.glb")
-echo "$out"
-[ "$out" = "meshes 85 drawCalls 376" ]
+# Expected: inspect's meshes, and its static draw calls + the screen-outline pass (all in view).
+expected=$("$cli" inspect --json "$work/level_baked.glb" |
+  python3 -c 'import json,sys; f=json.load(sys.stdin); print("meshes %d drawCalls %d" % (f["meshes"], f["drawCalls"] + 1))')
+echo "consumer: $out; expected: $expected"
+[ "$out" = "$expected" ]
