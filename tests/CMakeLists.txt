@@ -108,3 +108,13 @@ target_link_libraries(draw_batching_test PRIVATE toonbake_fixtures toonbake_mate
 add_dependencies(draw_batching_test toonbake)
 toonbake_test(texture_atlas_test texture_atlas_test.cpp)
 target_link_libraries(texture_atlas_test PRIVATE toonbake_material)
+# The Vulkan runtime (runtime/) on lavapipe with the validation layer on:
+# loader refusals, draw counts vs inspect, stereo, culling, LOD, outlines,
+# golden images (tests/golden/README.md), render/compare through the CLI.
+toonbake_test(runtime_test runtime_test.cpp test_util.cpp)
+target_link_libraries(runtime_test PRIVATE toonbake_runtime toonbake_fixtures)
+add_dependencies(runtime_test toonbake)
+# The runtime as a game would take it: installed, found with find_package(toonbake).
+add_test(NAME RuntimeInstall COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
+  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${TOONBAKE_TEST_OUT}/runtime_install $<TARGET_FILE:toonbake>)
+set_tests_properties(RuntimeInstall PROPERTIES TIMEOUT 300)

@@ -1,0 +1,51 @@
+#version 450
+// Toon geometry: world position, normal, UV and (vertex cel) N·L per vertex.
+#include "common.glsl"
+#include "stereo.glsl"
+
+layout(constant_id = 0) const bool VERTEX_CEL = false;
+layout(constant_id = 1) const bool SKINNED = false;
+
+layout(location = 0) in vec3 inPosition;
+layout(location = 1) in vec3 inNormal;
+layout(location = 2) in vec2 inUv;
+layout(location = 3) in float inCelNdotL;
+layout(location = 4) in vec4 inJoints;
+layout(location = 5) in vec4 inWeights;
+layout(location = 6) in vec4 inColor;    // COLOR_0 (ones when absent)
+layout(location = 7) in vec4 inToonRim;  // _TOON_RIM (zeros when absent)
+
+layout(location = 0) out vec3 outWorld;
+layout(location = 1) out vec3 outNormal;
+layout(location = 2) out vec2 outUv;
+layout(location = 3) out float outNdotL;
+layout(location = 4) flat out int outView;  // gl_ViewIndex for the fragment stage
+layout(location = 5) out vec4 outColor;
+layout(location = 6) out vec4 outToonRim;
+
+void main() {
+  mat4 model = instances[instanceIndex()].model;
+  mat3 normalMatrix = mat3(instances[instanceIndex()].normalMatrix);
+  if (SKINNED) {
+    uint base = draw.ids.z;
+    mat4 skin = inWeights.x * joints[base + uint(inJoints.x)] + inWeights.y * joints[base + uint(inJoints.y)] +
+                inWeights.z * joints[base + uint(inJoints.z)] + inWeights.w * joints[base + uint(inJoints.w)];
+    model = skin;  // glTF: the skinned mesh node's own transform is ignored
+    normalMatrix = transpose(inverse(mat3(skin)));
+  }
+  vec4 world = model * vec4(inPosition, 1.0);
+  outWorld = world.xyz;
+  outNormal = normalMatrix * inNormal;
+  outUv = inUv;
+  outColor = inColor;
+  outToonRim = inToonRim;
+  outNdotL = 0.0;
+  if (VERTEX_CEL) {
+    // Baked N·L of the static key light when the level carries it, else per vertex now.
+    float len = length(outNormal);
+    outNdotL = draw.ids.y != 0u ? inCelNdotL : (len > 0.0 ? dot(outNormal / len, frame.lightDir.xyz) : 0.0);
+  }
+  gl_Position = frame.viewProj[viewIndex()] * world;
+  routeToLayer();
+  outView = viewIndex();
+}
