@@ -10,6 +10,7 @@ add_library(toonbake_bake STATIC
   bake_cache.cpp
   bake_options_json.cpp
   bake_pipeline.cpp
+  cel_lod_pass.cpp
   batch.cpp
   batch_inputs.cpp
   binary_data.cpp

@@ -56,6 +56,14 @@ Json bakeOptionsToJson(const BakeOptions& o) {
   j["outlineNormals"] = {{"mode", outlineNormalModeName(o.outlineNormals.mode)},
                          {"weldTolerance", o.outlineNormals.weldTolerance},
                          {"autoTangent", o.outlineNormals.autoTangent}};
+  j["celLod"] = {{"enabled", o.celLod.enabled}};
+  if (o.celLod.enabled)
+    j["celLod"].update({{"viewRange", {o.celLod.viewNear, o.celLod.viewFar}},
+                        {"pxThreshold", o.celLod.pxThreshold},
+                        {"bandPxThreshold", o.celLod.bandPxThreshold},
+                        {"maxLevels", o.celLod.maxLevels},
+                        {"displayHeightPx", o.celLod.screen.heightPx},
+                        {"fovYRadians", o.celLod.screen.fovYRadians}});
   return j;
 }
 
@@ -91,10 +99,23 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
     } else if (key == "weldTolerance") {
       if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 0.01) fail("a number in 0..0.01");
       o.outlineNormals.weldTolerance = v.get<double>();
+    } else if (key == "lod") {
+      if (!v.is_boolean()) fail("true or false");
+      o.celLod.enabled = v.get<bool>();
+    } else if (key == "viewRange") {
+      if (!v.is_string() || !parseViewRange(v.get<std::string>(), o.celLod.viewNear, o.celLod.viewFar))
+        fail("\"NEAR,FAR\" in metres with 0 <= NEAR < FAR");
+    } else if (key == "lodPxThreshold") {
+      if (!v.is_number() || !(v.get<double>() > 0 && v.get<double>() <= 100)) fail("a number in (0, 100]");
+      o.celLod.pxThreshold = v.get<double>();
+    } else if (key == "lodMaxLevels") {
+      if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > 8) fail("an integer in 1..8");
+      o.celLod.maxLevels = v.get<int>();
     } else {
       throw BatchUsageError(where + "/options/" + key +
                             ": unknown option (known: draco, toonMaterials, config, maxTextureSize, "
-                            "allowMissingTextures, outlineNormals, weldTolerance)");
+                            "allowMissingTextures, outlineNormals, weldTolerance, lod, viewRange, lodPxThreshold, "
+                            "lodMaxLevels)");
     }
   }
   return o;

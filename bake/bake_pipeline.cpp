@@ -59,6 +59,7 @@ BakeResult bakeFile(const std::filesystem::path& input, const std::filesystem::p
       throw AssetError(input.filename().string(), e.pointer(), e.what());
     }
   });
+  if (options.celLod.enabled) runPass("cel-lod", [&](Scene& s) { return bakeCelLod(s, options.celLod); });
 
   Stopwatch write;
   const WrittenAsset written = writeAsset(scene, output, options.write);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cel_lod_pass.h"
 #include "inspect.h"
 #include "outline_normals.h"
 #include "toon_materials.h"
@@ -19,6 +20,7 @@ struct BakeOptions {
   bool toonMaterials = true;  // pass "materials" (material/toon_materials.h)
   ToonOptions toon;
   OutlineNormalOptions outlineNormals;  // mesh/outline_normals.h; pass "outline-normals"
+  CelLodOptions celLod;                 // bake/cel_lod_pass.h; pass "cel-lod" (after batch)
 };
 
 struct StepTiming {

@@ -108,6 +108,7 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
     const int inside = jobs == 1 ? std::min(cores, options.jobs > 0 ? options.jobs : cores) : 1;
     o.toon.threads = inside;
     o.outlineNormals.threads = inside;
+    o.celLod.threads = inside;
   }
 
   BatchResult result;

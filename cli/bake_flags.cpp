@@ -27,6 +27,21 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
                   "outline normals: weld vertices closer than this fraction of the mesh's largest extent")
       ->check(CLI::Range(0.0, 0.01))
       ->capture_default_str();
+  cmd->add_flag("--no-lod", f.noLod, "skip the cel-lod pass (no LOD chains)");
+  cmd->add_option_function<std::string>(
+      "--view-range",
+      [&o](const std::string& v) {
+        if (!parseViewRange(v, o.celLod.viewNear, o.celLod.viewFar))
+          throw CLI::ValidationError("--view-range", "expected NEAR,FAR in metres with 0 <= NEAR < FAR, got '" + v + "'");
+      },
+      "cel LOD: the distances the player sees the scene from, metres (default: near 0.3, far from the scene bounds "
+      "and a standing eye at 1.6 m)");
+  cmd->add_option("--lod-px", o.celLod.pxThreshold, "cel LOD: screen-space error allowed at a switch distance, pixels")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--lod-levels", o.celLod.maxLevels, "cel LOD: at most this many coarser levels per mesh")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
 }
 
 BakeOptions resolveBakeFlags(const BakeFlags& f) {
@@ -37,6 +52,7 @@ BakeOptions resolveBakeFlags(const BakeFlags& f) {
     o.toon.rules = parsed.rules;
   }
   o.toonMaterials = !f.noToonMaterials;
+  o.celLod.enabled = !f.noLod;
   return o;
 }
 

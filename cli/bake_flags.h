@@ -14,6 +14,7 @@ struct BakeFlags {
   BakeOptions options;
   std::string toonConfig;
   bool noToonMaterials = false;
+  bool noLod = false;
 };
 
 void addBakeFlags(CLI::App* command, BakeFlags& flags);

@@ -36,8 +36,15 @@ int runInspect(const std::string& file, bool json) {
 }
 
 int runBake(const std::string& in, const std::string& out, const std::string& reportPath, const BakeOptions& options,
-            bool quiet) {
+            bool quiet, const std::string& lodReportPath) {
   const BakeResult result = bakeFile(in, out, options);
+  if (!lodReportPath.empty()) {
+    Json details;
+    for (const PassReport& p : result.passes)
+      if (p.name == "cel-lod") details = p.details;
+    const std::string text = lodReportPath.ends_with(".json") ? details["trials"].dump(2) + "\n" : celLodTrialsCsv(details);
+    writeFileAtomically(lodReportPath, text.data(), text.size());
+  }
   for (const auto& w : result.warnings) std::fprintf(stderr, "toonbake: warning: %s: %s\n", in.c_str(), w.c_str());
   if (!reportPath.empty()) {
     const std::string text = bakeReportToJson(result, in, out).dump(2) + "\n";
@@ -67,13 +74,15 @@ int main(int argc, char** argv) {
   inspect->add_option("FILE", inspectFile, "input .gltf/.glb/.vrm")->required();
   inspect->add_flag("--json", inspectJson, "print JSON with the keys nodes, meshes, primitives, drawCalls, ...");
 
-  std::string bakeIn, bakeOut, bakeReport;
+  std::string bakeIn, bakeOut, bakeReport, bakeLodReport;
   bool bakeQuiet = false;
   auto* bake = app.add_subcommand("bake", "Load, run the baking passes, write the result");
   bake->add_option("IN", bakeIn, "input .gltf/.glb/.vrm")->required();
   bake->add_option("-o,--output", bakeOut, "output file: .glb (default) or .gltf (+ .bin)")->required();
   bake->add_option("--report", bakeReport, "write a JSON report: input/output figures, per-step timings");
   bake->add_flag("-q,--quiet", bakeQuiet, "do not print the before/after table");
+  bake->add_option("--lod-report", bakeLodReport,
+                   "write the cel-lod simplifications tried (speed against error): CSV, or JSON if FILE ends in .json");
   BakeFlags bakeFlags;
   addBakeFlags(bake, bakeFlags);
 
@@ -98,7 +107,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*inspect) return runInspect(inspectFile, inspectJson);
-    if (*bake) return runBake(bakeIn, bakeOut, bakeReport, resolveBakeFlags(bakeFlags), bakeQuiet);
+    if (*bake) return runBake(bakeIn, bakeOut, bakeReport, resolveBakeFlags(bakeFlags), bakeQuiet, bakeLodReport);
     if (*fixture) return runFixture(fixtureKind, fixtureOut, fixtureSeed, fixtureScale);
     if (*batch) return runBatchCommand(batchCommand);
   } catch (const CLI::ValidationError& e) {

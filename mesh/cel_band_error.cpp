@@ -1,0 +1,97 @@
+#include "cel_band_error.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace toonbake {
+
+std::vector<Direction> sphereDirections(int n) {
+  std::vector<Direction> d;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double y = 1.0 - 2.0 * (double(i) + 0.5) / double(n);
+    const double r = std::sqrt(std::max(0.0, 1.0 - y * y));
+    const double a = golden * double(i);
+    d.push_back({r * std::cos(a), y, r * std::sin(a)});
+  }
+  return d;
+}
+
+namespace {
+
+double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+}  // namespace
+
+BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, int subdivision, double budget) {
+  BandError r;
+  size_t triangles = 0;
+  for (const Primitive& p : mesh.primitives)
+    if (p.mode == PrimitiveMode::Triangles && p.find("NORMAL")) triangles += p.elementCount() / 3;
+  if (triangles == 0) return r;
+  r.hasNormals = true;
+  // Lattice points inside a triangle for subdivision s: (s-1)(s-2)/2 + edge points 3(s-1).
+  int s = std::max(2, subdivision);
+  auto pointsFor = [](int k) { return double((k + 1) * (k + 2) / 2 - 3); };
+  while (s > 2 && double(triangles) * pointsFor(s) * double(lights.size()) > budget) --s;
+  // At s = 2 only edge midpoints remain (3 points); below budget we still do them.
+  for (const Primitive& p : mesh.primitives) {
+    const Attribute* pos = p.find("POSITION");
+    const Attribute* nrm = p.find("NORMAL");
+    if (p.mode != PrimitiveMode::Triangles || !pos || !nrm || pos->components != 3 || nrm->components != 3) continue;
+    const size_t count = p.elementCount() / 3 * 3;
+    for (size_t t = 0; t < count; t += 3) {
+      uint32_t idx[3];
+      for (int c = 0; c < 3; ++c) idx[c] = p.hasIndices ? p.indices[t + size_t(c)] : uint32_t(t + size_t(c));
+      double P[3][3], N[3][3];
+      for (int c = 0; c < 3; ++c) {
+        double len = 0;
+        for (int k = 0; k < 3; ++k) {
+          P[c][k] = pos->data[3 * size_t(idx[c]) + size_t(k)];
+          N[c][k] = nrm->data[3 * size_t(idx[c]) + size_t(k)];
+          len += N[c][k] * N[c][k];
+        }
+        len = std::sqrt(len);
+        for (int k = 0; k < 3; ++k) N[c][k] = len > 0 ? N[c][k] / len : 0;
+      }
+      double e1[3], e2[3], e3[3];
+      for (int k = 0; k < 3; ++k) e1[k] = P[1][k] - P[0][k], e2[k] = P[2][k] - P[0][k], e3[k] = P[2][k] - P[1][k];
+      const double a11 = dot3(e1, e1), a12 = dot3(e1, e2), a22 = dot3(e2, e2);
+      const double det = a11 * a22 - a12 * a12;
+      const double longest = std::sqrt(std::max({a11, a22, dot3(e3, e3)}));
+      if (!(det > 1e-24 * longest * longest * longest * longest)) continue;  // zero area: covers no pixel
+      for (const Direction& L : lights) {
+        double v[3];
+        for (int c = 0; c < 3; ++c) v[c] = dot3(N[c], L.data());
+        // grad v in the triangle's plane: g = a e1 + b e2 with g.e1 = dv1, g.e2 = dv2.
+        const double d1 = v[1] - v[0], d2 = v[2] - v[0];
+        const double ga = (a22 * d1 - a12 * d2) / det, gb = (a11 * d2 - a12 * d1) / det;
+        double g[3];
+        for (int k = 0; k < 3; ++k) g[k] = ga * e1[k] + gb * e2[k];
+        const double grad = std::sqrt(dot3(g, g));
+        for (int i = 0; i <= s; ++i)
+          for (int j = 0; i + j <= s; ++j) {
+            const int k3 = s - i - j;
+            if (i == s || j == s || k3 == s) continue;
+            const double b0 = double(i) / s, b1 = double(j) / s, b2 = double(k3) / s;
+            double n[3];
+            for (int k = 0; k < 3; ++k) n[k] = b0 * N[0][k] + b1 * N[1][k] + b2 * N[2][k];
+            const double len = std::sqrt(dot3(n, n));
+            if (!(len > 1e-12)) continue;
+            const double f = dot3(n, L.data()) / len;
+            const double vi = b0 * v[0] + b1 * v[1] + b2 * v[2];
+            ++r.samples;
+            if (!((f > 0 && f < 1) || (vi > 0 && vi < 1))) continue;
+            const double diff = std::abs(f - vi);
+            if (diff <= 1e-9) continue;  // equal up to rounding (e.g. all normals equal)
+            const double disp = grad > 0 ? std::min(diff / grad, longest) : (diff > 0 ? longest : 0.0);
+            r.displacement = std::max(r.displacement, disp);
+          }
+      }
+    }
+  }
+  return r;
+}
+
+}  // namespace toonbake

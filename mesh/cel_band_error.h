@@ -1,0 +1,38 @@
+// How far a cel band boundary moves when N·L is computed per vertex and
+// interpolated instead of computed per pixel from the interpolated normal.
+//
+// For each triangle with NORMAL, at barycentric lattice points inside it
+// (corners excluded: there both agree), for each light direction L:
+//   pixel  f = dot(normalize(sum b_i n_i), L)    vertex  v = sum b_i dot(n_i, L)
+// A band boundary (f = t for some threshold t in (0, 1)) passing there is
+// displaced, to first order, by |f - v| / |grad v| along the surface, capped at
+// the triangle's longest edge (beyond that the per-vertex band edge has left
+// the triangle). The result is the max over all samples and lights where f or
+// v lies in (0, 1), in mesh units. Deterministic (fixed lattice and lights).
+// Changes nothing. Triangles without NORMAL are not counted (hasNormals false).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "scene.h"
+
+namespace toonbake {
+
+using Direction = std::array<double, 3>;
+
+// n directions spread over the sphere (Fibonacci lattice), unit length.
+std::vector<Direction> sphereDirections(int n);
+
+struct BandError {
+  double displacement = 0;  // max, mesh units
+  bool hasNormals = false;  // false: no triangle primitive had NORMAL
+  size_t samples = 0;
+};
+
+// samplesPerTriangle: lattice subdivision (>= 2); reduced automatically so
+// that triangles x points x lights stays under `budget` evaluations.
+BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, int subdivision = 4,
+                       double budget = 4e7);
+
+}  // namespace toonbake

@@ -1,0 +1,38 @@
+// Symmetric sampled Hausdorff distance between two triangle meshes: the error
+// metric every LOD level is judged by (ours, the peers' in the benchmark).
+//
+// Samples on each surface: every referenced vertex once, every triangle's
+// centroid, and a barycentric lattice inside triangles longer than the sample
+// spacing (n = ceil(longest edge / spacing) subdivisions, at most 8; the spacing
+// grows by 1.5x until each side has at most 200,000 lattice points). No
+// random numbers: the same meshes give the same bits. Each sample's distance
+// to the other surface is exact (closest point on triangle, double precision)
+// through a uniform grid; the result is max over both directions. Degenerate
+// triangles (zero area) still count as their edges. Changes nothing.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace toonbake {
+
+// Positions (xyz per vertex) and a triangle list; what the metric needs.
+struct TriangleSoup {
+  std::vector<float> positions;
+  std::vector<uint32_t> indices;
+  size_t triangleCount() const { return indices.size() / 3; }
+};
+
+struct HausdorffResult {
+  double distance = 0;   // symmetric: max(forward, backward), in the soups' units
+  double forward = 0;    // max over samples of a of the distance to b
+  double backward = 0;   // max over samples of b of the distance to a
+  size_t samples = 0;    // both directions together
+};
+
+// spacing <= 0: 1/128 of a's bounding-box diagonal. threads: 0 = hardware
+// threads; the result is identical for any count (a max is order-free).
+HausdorffResult sampledHausdorff(const TriangleSoup& a, const TriangleSoup& b, double spacing = 0, int threads = 1);
+
+}  // namespace toonbake

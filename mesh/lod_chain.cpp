@@ -1,0 +1,127 @@
+#include "lod_chain.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "hausdorff.h"
+#include "lod_simplify.h"
+
+namespace toonbake {
+
+double ScreenModel::pixels(double errMetres, double distance) const {
+  if (!(distance > 0)) return errMetres > 0 ? HUGE_VAL : 0;
+  return errMetres * heightPx / (2 * distance * std::tan(fovYRadians / 2));
+}
+
+double ScreenModel::distanceFor(double errMetres, double px) const {
+  return errMetres * heightPx / (2 * std::tan(fovYRadians / 2) * px);
+}
+
+double switchDistance(double errorUnits, const LodChainSettings& s, double pxThreshold) {
+  return s.screen.distanceFor(errorUnits * s.metresPerUnit, pxThreshold) + s.radiusMetres;
+}
+
+size_t triangleCount(const Mesh& mesh) {
+  size_t n = 0;
+  for (const Primitive& p : mesh.primitives)
+    if (p.mode == PrimitiveMode::Triangles) n += p.elementCount() / 3;
+  return n;
+}
+
+size_t vertexCount(const Mesh& mesh) {
+  size_t n = 0;
+  for (const Primitive& p : mesh.primitives) n += p.vertexCount();
+  return n;
+}
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
+  LodChain chain;
+  LodLevel base;
+  base.triangles = triangleCount(mesh);
+  base.vertices = vertexCount(mesh);
+  const BandError baseBand = celBandError(mesh, s.lights);
+  base.band = baseBand.hasNormals ? baseBand.displacement : -1;
+  chain.levels.push_back(base);
+  if (base.triangles == 0) {
+    chain.noChainReason = "no triangles";
+    return chain;
+  }
+  for (const Primitive& p : mesh.primitives)
+    if (!p.targets.empty()) {
+      chain.noChainReason = "morph targets (levels would need the same simplification of every target)";
+      return chain;
+    }
+  const TriangleSoup lod0 = triangleSoup(mesh);
+  auto previous = [&]() -> const Mesh& { return chain.levels.size() > 1 ? chain.levels.back().mesh : mesh; };
+  size_t previousTriangles = base.triangles;
+  double previousSwitch = 0;
+  std::vector<double> switches = {0};
+  for (int k = 1; k <= s.maxLevels; ++k) {
+    const double aimDistance = s.farMetres / std::pow(2.0, double(s.maxLevels + 1 - k));
+    const double geometric = std::max(aimDistance - s.radiusMetres, 0.25 * aimDistance);
+    const double target = s.pxThreshold * 2 * geometric * std::tan(s.screen.fovYRadians / 2) / s.screen.heightPx /
+                          s.metresPerUnit;
+    LodLevel level;
+    level.targetError = target;
+    const auto t0 = std::chrono::steady_clock::now();
+    level.mesh.name = mesh.name;
+    level.mesh.weights = mesh.weights;
+    for (const Primitive& p : previous().primitives) {
+      SimplifiedPrimitive sp = simplifyPrimitive(p, 0, target);
+      level.simplifierError = std::max(level.simplifierError, sp.simplifierError);
+      level.zeroAreaRemoved += sp.zeroAreaRemoved;
+      level.mesh.primitives.push_back(std::move(sp.primitive));
+    }
+    const double simplifyMs = msSince(t0);
+    level.triangles = triangleCount(level.mesh);
+    level.vertices = vertexCount(level.mesh);
+    const auto t1 = std::chrono::steady_clock::now();
+    const bool reduced = double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0;
+    if (reduced) level.hausdorff = sampledHausdorff(lod0, triangleSoup(level.mesh), 0, s.threads).distance;
+    const double measureMs = msSince(t1);
+    level.milliseconds = simplifyMs + measureMs;
+    const double sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
+    LodTrial trial{k, target, level.simplifierError, level.hausdorff, level.triangles, simplifyMs, measureMs, false};
+    if (reduced && sw < s.farMetres) {
+      // Coarser and no worse than the previous level: that one is never selected.
+      while (chain.levels.size() > 1 && sw <= previousSwitch) {
+        chain.levels.pop_back();
+        switches.pop_back();
+        previousSwitch = switches.back();
+      }
+      trial.kept = true;
+      chain.levels.push_back(std::move(level));
+      switches.push_back(sw);
+      previousTriangles = chain.levels.back().triangles;
+      previousSwitch = sw;
+    }
+    chain.trials.push_back(trial);
+    if (reduced && sw >= s.farMetres) break;  // coarser aims only get worse
+  }
+  // A level whose successor already switches at or before `near` is never used.
+  for (size_t k = 1; k + 1 < chain.levels.size();) {
+    if (switches[k + 1] <= s.nearMetres) {
+      chain.levels.erase(chain.levels.begin() + ptrdiff_t(k));
+      switches.erase(switches.begin() + ptrdiff_t(k));
+    } else {
+      ++k;
+    }
+  }
+  for (size_t k = 1; k < chain.levels.size(); ++k) {
+    const BandError band = celBandError(chain.levels[k].mesh, s.lights);
+    chain.levels[k].band = band.hasNormals ? band.displacement : -1;
+  }
+  if (chain.levels.size() < 2)
+    chain.noChainReason = "no level below the error threshold within the view range";
+  return chain;
+}
+
+}  // namespace toonbake

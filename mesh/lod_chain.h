@@ -1,0 +1,82 @@
+// The LOD chain of one mesh: coarser levels chosen by target error, each
+// level's real error measured (sampled Hausdorff against LOD0, hausdorff.h)
+// and its cel band error (cel_band_error.h); levels that would never be
+// selected in the view range are not made.
+//
+// Level k (1..maxLevels) aims at the error one pixel allows at distance
+// far / 2^(maxLevels + 1 - k) (far/8, far/4, far/2 for 3 levels), simplified
+// from the last kept level (simplifier: lod_simplify.h). Its switch distance
+// comes from the measured error, not the aim:
+//   s = hausdorff_m · H / (2 · tan(fovY/2) · px) + radius_m
+// (the radius makes it hold for the nearest point of the bounding sphere,
+// since the runtime measures d to the sphere's centre). A level is kept when
+// it has at most 80 % of the previous level's triangles and s < far; one whose
+// successor switches at or before `near` is dropped (never selected).
+// Refuses (noChainReason, no levels): meshes without triangle primitives,
+// meshes with morph targets (their targets would need the same simplification
+// and their error under every weight; left as they are), meshes where no level
+// is kept (e.g. a 2-triangle quad). Changes nothing in the input.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "cel_band_error.h"
+#include "scene.h"
+
+namespace toonbake {
+
+// DESIGN.md's screen-space error: px = err · H / (2 · d · tan(fovY/2)).
+struct ScreenModel {
+  double heightPx = 1920;              // one Quest 2 eye, 1832 x 1920
+  double fovYRadians = M_PI / 2;       // 90 degrees
+  double pixels(double errMetres, double distance) const;
+  double distanceFor(double errMetres, double px) const;  // d where err is px pixels
+};
+
+struct LodChainSettings {
+  double nearMetres = 0.3, farMetres = 50;
+  double metresPerUnit = 1;  // largest world scale among the mesh's nodes
+  double radiusMetres = 0;   // bounding-sphere radius, largest among them
+  double pxThreshold = 1;      // geometric error allowed at the switch distance
+  double bandPxThreshold = 1;  // band displacement allowed for vertex cel
+  int maxLevels = 3;
+  ScreenModel screen;
+  std::vector<Direction> lights;  // mesh space
+  int threads = 1;
+};
+
+struct LodLevel {
+  Mesh mesh;  // level 0: empty (the input mesh itself)
+  size_t triangles = 0, vertices = 0;
+  double targetError = 0;       // what the simplifier aimed at, mesh units
+  double simplifierError = 0;   // what it estimated, mesh units
+  double hausdorff = 0;         // measured vs LOD0, mesh units
+  double band = -1;             // band displacement, mesh units; < 0: no NORMAL
+  size_t zeroAreaRemoved = 0;
+  double milliseconds = 0;      // simplify + measure
+};
+
+// Every simplification tried, kept or not: the speed-against-error data.
+struct LodTrial {
+  int level = 0;
+  double targetError = 0, simplifierError = 0, hausdorff = 0;  // mesh units
+  size_t triangles = 0;
+  double simplifyMs = 0, measureMs = 0;
+  bool kept = false;
+};
+
+struct LodChain {
+  std::vector<LodLevel> levels;  // [0] = LOD0 figures
+  std::vector<LodTrial> trials;
+  std::string noChainReason;     // set when levels.size() < 2
+};
+
+double switchDistance(double errorUnits, const LodChainSettings& s, double pxThreshold);
+
+LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& settings);
+
+size_t triangleCount(const Mesh& mesh);
+size_t vertexCount(const Mesh& mesh);
+
+}  // namespace toonbake

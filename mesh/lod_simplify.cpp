@@ -1,0 +1,135 @@
+#include "lod_simplify.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <meshoptimizer.h>
+
+namespace toonbake {
+
+bool isZeroAreaTriangle(const float* a, const float* b, const float* c) {
+  double u[3], v[3], w[3];
+  for (int k = 0; k < 3; ++k) u[k] = double(b[k]) - a[k], v[k] = double(c[k]) - a[k], w[k] = double(c[k]) - b[k];
+  const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+  const double longest = std::max({u[0] * u[0] + u[1] * u[1] + u[2] * u[2], v[0] * v[0] + v[1] * v[1] + v[2] * v[2],
+                                   w[0] * w[0] + w[1] * w[1] + w[2] * w[2]});
+  const double area2 = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  return !(area2 > 1e-12 * longest);
+}
+
+TriangleSoup triangleSoup(const Primitive& p) {
+  TriangleSoup s;
+  const Attribute* pos = p.find("POSITION");
+  if (p.mode != PrimitiveMode::Triangles || !pos || pos->components != 3) return s;
+  s.positions = pos->data;
+  if (p.hasIndices) {
+    s.indices.assign(p.indices.begin(), p.indices.begin() + ptrdiff_t(p.indices.size() / 3 * 3));
+  } else {
+    s.indices.resize(pos->count() / 3 * 3);
+    std::iota(s.indices.begin(), s.indices.end(), 0u);
+  }
+  return s;
+}
+
+TriangleSoup triangleSoup(const Mesh& mesh) {
+  TriangleSoup all;
+  for (const Primitive& p : mesh.primitives) {
+    TriangleSoup s = triangleSoup(p);
+    const uint32_t base = uint32_t(all.positions.size() / 3);
+    all.positions.insert(all.positions.end(), s.positions.begin(), s.positions.end());
+    for (uint32_t i : s.indices) all.indices.push_back(base + i);
+  }
+  return all;
+}
+
+namespace {
+
+// Every attribute stream remapped through `remap` (old vertex -> new, ~0u = dropped).
+Primitive withVertices(const Primitive& src, const std::vector<unsigned int>& remap, size_t newCount,
+                       std::vector<uint32_t> indices) {
+  Primitive out;
+  out.mode = src.mode;
+  out.material = src.material;
+  out.extensions = src.extensions;
+  out.extras = src.extras;
+  out.hasIndices = true;
+  out.indices = std::move(indices);
+  for (const Attribute& a : src.attributes) {
+    Attribute b;
+    b.semantic = a.semantic;
+    b.components = a.components;
+    b.sourceType = a.sourceType;
+    b.sourceNormalized = a.sourceNormalized;
+    b.data.resize(newCount * size_t(a.components));
+    const size_t n = a.count(), c = size_t(a.components);
+    for (size_t v = 0; v < n; ++v)
+      if (remap[v] != ~0u) std::copy_n(a.data.begin() + ptrdiff_t(v * c), c, b.data.begin() + ptrdiff_t(remap[v] * c));
+    out.attributes.push_back(std::move(b));
+  }
+  return out;
+}
+
+}  // namespace
+
+SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError) {
+  SimplifiedPrimitive r;
+  const Attribute* pos = p.find("POSITION");
+  const size_t vertexCount = p.vertexCount();
+  std::vector<uint32_t> indices;
+  if (p.hasIndices) indices = p.indices;
+  else {
+    indices.resize(vertexCount);
+    std::iota(indices.begin(), indices.end(), 0u);
+  }
+  if (p.mode != PrimitiveMode::Triangles || !pos || pos->components != 3 || vertexCount == 0) {
+    r.primitive = p;
+    return r;
+  }
+  indices.resize(indices.size() / 3 * 3);
+
+  // 1. Merge vertices equal in every attribute (lossless; non-indexed input
+  //    would otherwise be all seams to meshopt and never simplify).
+  std::vector<meshopt_Stream> streams;
+  for (const Attribute& a : p.attributes)
+    streams.push_back({a.data.data(), sizeof(float) * size_t(a.components), sizeof(float) * size_t(a.components)});
+  std::vector<unsigned int> remap(vertexCount);
+  const size_t unique = meshopt_generateVertexRemapMulti(remap.data(), indices.data(), indices.size(), vertexCount,
+                                                         streams.data(), streams.size());
+  std::vector<uint32_t> merged(indices.size());
+  meshopt_remapIndexBuffer(merged.data(), indices.data(), indices.size(), remap.data());
+  Primitive compact = withVertices(p, remap, unique, merged);
+  const std::vector<float>& positions = compact.find("POSITION")->data;
+
+  // 2. Simplify.
+  const float scale = meshopt_simplifyScale(positions.data(), unique, 12);
+  const float relative = scale > 0 ? float(targetError / double(scale)) : 0.0f;
+  std::vector<uint32_t> out(merged.size());
+  float resultError = 0;
+  const size_t targetIndices = targetTriangles * 3;
+  out.resize(meshopt_simplify(out.data(), merged.data(), merged.size(), positions.data(), unique, 12, targetIndices,
+                              relative, 0, &resultError));
+  r.simplifierError = double(resultError) * double(scale);
+
+  // 3. Drop zero-area triangles, order for the vertex cache, compact.
+  std::vector<uint32_t> kept;
+  kept.reserve(out.size());
+  for (size_t t = 0; t + 2 < out.size(); t += 3) {
+    const uint32_t a = out[t], b = out[t + 1], c = out[t + 2];
+    if (a == b || b == c || a == c ||
+        isZeroAreaTriangle(&positions[3 * size_t(a)], &positions[3 * size_t(b)], &positions[3 * size_t(c)])) {
+      ++r.zeroAreaRemoved;
+      continue;
+    }
+    kept.insert(kept.end(), {a, b, c});
+  }
+  meshopt_optimizeVertexCache(kept.data(), kept.data(), kept.size(), unique);
+  std::vector<unsigned int> fetch(unique);
+  const size_t used = meshopt_optimizeVertexFetchRemap(fetch.data(), kept.data(), kept.size(), unique);
+  std::vector<uint32_t> final(kept.size());
+  meshopt_remapIndexBuffer(final.data(), kept.data(), kept.size(), fetch.data());
+  r.primitive = withVertices(compact, fetch, used, std::move(final));
+  return r;
+}
+
+}  // namespace toonbake

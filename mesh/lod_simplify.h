@@ -1,0 +1,42 @@
+// One coarser version of a triangle primitive, by meshoptimizer's edge
+// collapse (meshopt_simplify, quadric error, Debian's 0.18).
+//
+// Changes: only the index list and which vertices exist. Exact duplicate
+// vertices (equal in every attribute) are merged first, which is lossless;
+// after simplification vertices no triangle uses are dropped and the rest
+// keep their original values bit for bit: every output vertex is an input
+// vertex, so UVs, normals at hard edges, colours, JOINTS/WEIGHTS are never
+// blended (no weight bleeding across joints), and vertices that share a
+// position but differ in an attribute (UV seams, hard edges, skin splits) are
+// collapsed only along their seam, which meshopt guarantees for such wedges.
+// Zero-area triangles (repeated corner, or |u x v| <= 1e-12 x longest edge^2)
+// are removed from the result, whether they came in or were made.
+// Refuses nothing; returns the input (compacted) when it is not a triangle
+// list. Morph targets are not carried: the caller refuses such meshes.
+#pragma once
+
+#include <cstddef>
+
+#include "hausdorff.h"
+#include "scene.h"
+
+namespace toonbake {
+
+struct SimplifiedPrimitive {
+  Primitive primitive;
+  double simplifierError = 0;  // meshopt's own estimate, absolute (mesh units)
+  size_t zeroAreaRemoved = 0;  // zero-area triangles dropped from the result
+};
+
+// targetTriangles 0: stop only at the error bound. targetError: absolute, in
+// the mesh's units (meshopt's relative error is derived with meshopt_simplifyScale).
+SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError);
+
+// The triangles of a mesh's triangle primitives as one soup (positions in mesh units).
+TriangleSoup triangleSoup(const Mesh& mesh);
+TriangleSoup triangleSoup(const Primitive& p);
+
+// Zero-area by the definition above (also used by the tests).
+bool isZeroAreaTriangle(const float* a, const float* b, const float* c);
+
+}  // namespace toonbake
