@@ -67,6 +67,7 @@ struct TriangleGrid {
   std::array<int, 3> dims{1, 1, 1};
   std::vector<uint32_t> start;  // CSR over cells
   std::vector<uint32_t> items;
+  std::vector<double> boxes;  // per triangle: lo xyz, hi xyz (cheap rejection before the exact test)
 
   size_t cellIndex(int x, int y, int z) const { return (size_t(z) * size_t(dims[1]) + size_t(y)) * size_t(dims[0]) + size_t(x); }
   int clampCell(double v, int axis) const {
@@ -115,6 +116,14 @@ TriangleGrid buildGrid(const TriangleSoup& s) {
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x) fn(g.cellIndex(x, y, z));
   };
+  g.boxes.resize(6 * s.triangleCount());
+  for (size_t t = 0; t < s.triangleCount(); ++t)
+    for (size_t k = 0; k < 3; ++k) {
+      const double a = s.positions[3 * size_t(s.indices[3 * t]) + k], b = s.positions[3 * size_t(s.indices[3 * t + 1]) + k],
+                   c = s.positions[3 * size_t(s.indices[3 * t + 2]) + k];
+      g.boxes[6 * t + k] = std::min({a, b, c});
+      g.boxes[6 * t + 3 + k] = std::max({a, b, c});
+    }
   for (size_t t = 0; t < s.triangleCount(); ++t) forCells(t, [&](size_t c) { ++g.start[c + 1]; });
   for (size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
   g.items.resize(g.start[cells]);
@@ -143,6 +152,13 @@ double nearestDistance(const TriangleGrid& g, const Vec3& p) {
           const size_t c = g.cellIndex(x, y, z);
           for (uint32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
             const size_t t = g.items[k];
+            const double* box = &g.boxes[6 * t];
+            double boxDist = 0;
+            for (size_t a = 0; a < 3; ++a) {
+              const double d = std::max({box[a] - p[a], p[a] - box[3 + a], 0.0});
+              boxDist += d * d;
+            }
+            if (boxDist >= best) continue;
             best = std::min(best, triangleDistanceSq(p, vertex(s, s.indices[3 * t]), vertex(s, s.indices[3 * t + 1]),
                                                      vertex(s, s.indices[3 * t + 2])));
           }

@@ -100,3 +100,16 @@ set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outlin
 
 toonbake_test(image_resample_test image_resample_test.cpp)
 target_link_libraries(image_resample_test PRIVATE toonbake_material)
+
+# Cel LOD (bake/cel_lod_pass.h, mesh/lod_*.h): hard cases, claims re-measured;
+# its bakes go to test-output/lod for the validator step.
+add_executable(lod_test lod_test.cpp test_util.cpp)
+target_link_libraries(lod_test PRIVATE toonbake_bake toonbake_mesh GTest::gtest_main toonbake_warnings)
+target_compile_definitions(lod_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}"
+  TOONBAKE_CLI="$<TARGET_FILE:toonbake>")
+add_dependencies(lod_test toonbake toonbake_imagecodec)
+add_test(NAME CelLod COMMAND lod_test)
+set_tests_properties(CelLod PROPERTIES FIXTURES_SETUP lod_files TIMEOUT 600)
+add_test(NAME LodValidator
+  COMMAND sh -c "${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate.mjs' '${TOONBAKE_TEST_OUT}'/lod/*.glb && ${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs' '${TOONBAKE_TEST_OUT}/lod_assets/manifest.tsv'")
+set_tests_properties(LodValidator PROPERTIES FIXTURES_REQUIRED lod_files TIMEOUT 600)
