@@ -142,12 +142,16 @@ TEST(Cli, BakeReportHoldsInputOutputFiguresAndTimings) {
   EXPECT_NE(table.find("drawCalls"), std::string::npos) << table;
   const Json r = Json::parse(test::readBytes(dir / "r.json"));
   EXPECT_GE(r["input"]["figures"]["drawCalls"].get<int>(), 340);
-  // The passes keep every figure (the 60 materials all differ after toon
-  // conversion too); the materials pass adds its two material extensions.
+  // The passes keep every drawn figure (the 60 materials all differ after toon
+  // conversion too; inspect counts only LOD0 of a chain); the materials pass
+  // adds its two material extensions, cel-lod its two node extensions and the
+  // level nodes and meshes (not drawn, so not in drawCalls/triangles/vertices).
   Json in = r["input"]["figures"], outFigures = r["output"]["figures"];
-  EXPECT_EQ(outFigures["extensionsUsed"], Json::parse(R"(["KHR_lights_punctual","TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
-  in.erase("extensionsUsed");
-  outFigures.erase("extensionsUsed");
+  EXPECT_EQ(outFigures["extensionsUsed"],
+            Json::parse(R"(["KHR_lights_punctual","MSFT_lod","TOONBAKE_lod","TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
+  EXPECT_GT(outFigures["nodes"].get<int>(), in["nodes"].get<int>());
+  EXPECT_GT(outFigures["meshes"].get<int>(), in["meshes"].get<int>());
+  for (const char* key : {"extensionsUsed", "nodes", "meshes", "primitives"}) in.erase(key), outFigures.erase(key);
   EXPECT_EQ(in, outFigures);
   ASSERT_GE(r["timings"].size(), 3u);
   EXPECT_EQ(r["timings"][0]["step"], "load");
