@@ -98,7 +98,7 @@ TriangleGrid buildGrid(const TriangleSoup& s) {
     const Vec3 n = cross(sub(vertex(s, s.indices[3 * t + 1]), a), sub(vertex(s, s.indices[3 * t + 2]), a));
     area += std::sqrt(dot(n, n)) / 2;
   }
-  g.cell = std::max({std::sqrt(area / target) * 1.5, std::cbrt(volume / (4 * target)), diag / 512.0, 1e-30});
+  g.cell = std::max({std::sqrt(area / target) * 0.7, std::cbrt(volume / (4 * target)), diag / 512.0, 1e-30});
   for (size_t k = 0; k < 3; ++k) g.dims[k] = std::clamp(int(std::ceil(ext[k] / g.cell)), 1, 512);
   g.origin = lo;
   const size_t cells = size_t(g.dims[0]) * size_t(g.dims[1]) * size_t(g.dims[2]);
@@ -228,7 +228,23 @@ double directedMax(const TriangleSoup& from, const TriangleGrid& to, double spac
 
 }  // namespace
 
-HausdorffResult sampledHausdorff(const TriangleSoup& a, const TriangleSoup& b, double spacing, int threads) {
+struct PreparedSurface {
+  const TriangleSoup* soup = nullptr;
+  TriangleGrid grid;
+};
+
+void PreparedSurfaceDeleter::operator()(PreparedSurface* p) const { delete p; }
+
+std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter> prepareSurface(const TriangleSoup& a) {
+  std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter> p(new PreparedSurface);
+  p->soup = &a;
+  p->grid = buildGrid(a);
+  return p;
+}
+
+namespace {
+
+HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const TriangleSoup& b, double spacing, int threads) {
   HausdorffResult r;
   if (spacing <= 0) {
     Vec3 lo = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
@@ -254,11 +270,21 @@ HausdorffResult sampledHausdorff(const TriangleSoup& a, const TriangleSoup& b, d
   };
   for (int i = 0; i < 20 && spacing > 0 && std::max(latticePoints(a, spacing), latticePoints(b, spacing)) > kLatticeBudget; ++i)
     spacing *= 1.5;
-  const TriangleGrid gridB = buildGrid(b), gridA = buildGrid(a);
+  const TriangleGrid gridB = buildGrid(b);
   r.forward = directedMax(a, gridB, spacing, threads, r.samples);
   r.backward = directedMax(b, gridA, spacing, threads, r.samples);
   r.distance = std::max(r.forward, r.backward);
   return r;
+}
+
+}  // namespace
+
+HausdorffResult sampledHausdorff(const TriangleSoup& a, const TriangleSoup& b, double spacing, int threads) {
+  return measure(a, buildGrid(a), b, spacing, threads);
+}
+
+HausdorffResult sampledHausdorff(const PreparedSurface& a, const TriangleSoup& b, double spacing, int threads) {
+  return measure(*a.soup, a.grid, b, spacing, threads);
 }
 
 }  // namespace toonbake

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace toonbake {
@@ -34,5 +35,14 @@ struct HausdorffResult {
 // spacing <= 0: 1/128 of a's bounding-box diagonal. threads: 0 = hardware
 // threads; the result is identical for any count (a max is order-free).
 HausdorffResult sampledHausdorff(const TriangleSoup& a, const TriangleSoup& b, double spacing = 0, int threads = 1);
+
+// The same with a's search grid built once, for measuring many levels
+// against one LOD0. `a` must outlive the returned object.
+struct PreparedSurface;
+struct PreparedSurfaceDeleter {
+  void operator()(PreparedSurface* p) const;
+};
+std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter> prepareSurface(const TriangleSoup& a);
+HausdorffResult sampledHausdorff(const PreparedSurface& a, const TriangleSoup& b, double spacing = 0, int threads = 1);
 
 }  // namespace toonbake

@@ -60,36 +60,55 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       return chain;
     }
   const TriangleSoup lod0 = triangleSoup(mesh);
+  const auto lod0Surface = prepareSurface(lod0);
+  // meshopt's estimate runs below the measured error (about 3x on smooth
+  // surfaces): later aims are divided by the ratio the last trial showed.
+  double calibration = 1;
   auto previous = [&]() -> const Mesh& { return chain.levels.size() > 1 ? chain.levels.back().mesh : mesh; };
   size_t previousTriangles = base.triangles;
   double previousSwitch = 0;
   std::vector<double> switches = {0};
   for (int k = 1; k <= s.maxLevels; ++k) {
-    const double aimDistance = s.farMetres / std::pow(2.0, double(s.maxLevels + 1 - k));
+    // Spread the remaining levels geometrically between the last switch and far.
+    const double from = std::max({previousSwitch, s.nearMetres, s.radiusMetres, s.farMetres / std::pow(2.0, double(s.maxLevels + 1))});
+    const double aimDistance = from * std::pow(s.farMetres / from, 1.0 / double(s.maxLevels - k + 2));
     const double geometric = std::max(aimDistance - s.radiusMetres, 0.25 * aimDistance);
-    const double target = s.pxThreshold * 2 * geometric * std::tan(s.screen.fovYRadians / 2) / s.screen.heightPx /
-                          s.metresPerUnit;
+    const double aim = s.pxThreshold * 2 * geometric * std::tan(s.screen.fovYRadians / 2) / s.screen.heightPx /
+                       s.metresPerUnit;
     LodLevel level;
-    level.targetError = target;
-    const auto t0 = std::chrono::steady_clock::now();
-    level.mesh.name = mesh.name;
-    level.mesh.weights = mesh.weights;
-    for (const Primitive& p : previous().primitives) {
-      SimplifiedPrimitive sp = simplifyPrimitive(p, 0, target);
-      level.simplifierError = std::max(level.simplifierError, sp.simplifierError);
-      level.zeroAreaRemoved += sp.zeroAreaRemoved;
-      level.mesh.primitives.push_back(std::move(sp.primitive));
+    bool reduced = false;
+    double sw = HUGE_VAL;
+    LodTrial trial;
+    // The first level is tried again once with a calibrated aim when the
+    // measured error exceeds meshopt's estimate by more than 1.5x.
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      const double target = aim / calibration;
+      level = LodLevel{};
+      level.targetError = target;
+      const auto t0 = std::chrono::steady_clock::now();
+      level.mesh.name = mesh.name;
+      level.mesh.weights = mesh.weights;
+      for (const Primitive& p : previous().primitives) {
+        SimplifiedPrimitive sp = simplifyPrimitive(p, 0, target);
+        level.simplifierError = std::max(level.simplifierError, sp.simplifierError);
+        level.zeroAreaRemoved += sp.zeroAreaRemoved;
+        level.mesh.primitives.push_back(std::move(sp.primitive));
+      }
+      const double simplifyMs = msSince(t0);
+      level.triangles = triangleCount(level.mesh);
+      level.vertices = vertexCount(level.mesh);
+      const auto t1 = std::chrono::steady_clock::now();
+      reduced = double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0;
+      if (reduced) level.hausdorff = sampledHausdorff(*lod0Surface, triangleSoup(level.mesh), 0, s.threads).distance;
+      const double measureMs = msSince(t1);
+      level.milliseconds = simplifyMs + measureMs;
+      sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
+      trial = LodTrial{k, target, level.simplifierError, level.hausdorff, level.triangles, simplifyMs, measureMs, false};
+      const double ratio = reduced && level.simplifierError > 0 ? level.hausdorff / level.simplifierError : 1.0;
+      if (reduced) calibration = std::max(1.0, ratio);
+      if (k != 1 || attempt == 1 || !(ratio > 1.5)) break;
+      chain.trials.push_back(trial);  // the uncalibrated try, not kept
     }
-    const double simplifyMs = msSince(t0);
-    level.triangles = triangleCount(level.mesh);
-    level.vertices = vertexCount(level.mesh);
-    const auto t1 = std::chrono::steady_clock::now();
-    const bool reduced = double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0;
-    if (reduced) level.hausdorff = sampledHausdorff(lod0, triangleSoup(level.mesh), 0, s.threads).distance;
-    const double measureMs = msSince(t1);
-    level.milliseconds = simplifyMs + measureMs;
-    const double sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
-    LodTrial trial{k, target, level.simplifierError, level.hausdorff, level.triangles, simplifyMs, measureMs, false};
     if (reduced && sw < s.farMetres) {
       // Coarser and no worse than the previous level: that one is never selected.
       while (chain.levels.size() > 1 && sw <= previousSwitch) {

@@ -3,10 +3,14 @@
 // and its cel band error (cel_band_error.h); levels that would never be
 // selected in the view range are not made.
 //
-// Level k (1..maxLevels) aims at the error one pixel allows at distance
-// far / 2^(maxLevels + 1 - k) (far/8, far/4, far/2 for 3 levels), simplified
-// from the last kept level (simplifier: lod_simplify.h). Its switch distance
-// comes from the measured error, not the aim:
+// Level k (1..maxLevels) aims at the error one pixel allows at a distance
+// spread geometrically between the last kept level's switch distance (at
+// first the largest of near, the radius and far / 2^(maxLevels + 1)) and far:
+// from * (far / from)^(1 / (levels left + 1)). The aim is divided by how
+// much the last measured error exceeded meshopt's own estimate (about 3x on
+// smooth surfaces). Each level is simplified from the last kept one
+// (simplifier: lod_simplify.h). Its switch distance comes from the measured
+// error, not the aim:
 //   s = hausdorff_m · H / (2 · tan(fovY/2) · px) + radius_m
 // (the radius makes it hold for the nearest point of the bounding sphere,
 // since the runtime measures d to the sphere's centre). A level is kept when

@@ -64,6 +64,10 @@ if(TOONBAKE_BENCH)
   add_executable(outline_bench bench/outline_bench.cpp)
   target_link_libraries(outline_bench PRIVATE toonbake_bake toonbake_mesh toonbake_warnings)
   add_dependencies(outline_bench toonbake_imagecodec)
+  # Cel-LOD benchmark driver (tests/bench/lod_bench.sh): our metric on any output, meshopt vs OpenMesh.
+  add_executable(lod_bench bench/lod_bench.cpp)
+  target_link_libraries(lod_bench PRIVATE toonbake_bake toonbake_mesh toonbake_mesh_openmesh toonbake_warnings)
+  add_dependencies(lod_bench toonbake_imagecodec)
 endif()
 
 # Toon materials (material/): conversion rules, MToon/VRM inputs, config errors,

@@ -395,9 +395,9 @@ TEST(CelLod, DenseGameMapZdm2) {
   Scene s = loadAsset(asset("godot-demo-projects/3d/global_illumination/zdm2.glb"));
   const Json report = bakeCelLod(s, rangeOptions(0.3, 1000));
   // 58,772 triangles of mostly flat, already minimal architecture in many
-  // UV islands: meshoptimizer keeps 83 %, 81 % and 80 % at the three aims
-  // (seams collapse only along themselves), none reaches <= 80 % with an
-  // error that switches before 1000 m, so the map gets no chain and says so.
+  // UV islands: meshoptimizer keeps 83 %, 82.6 % and 81 % at the three aims
+  // (up to 0.21 m; seams collapse only along themselves), none reaches the
+  // 80 % a level must, so the map gets no chain and says so.
   size_t chains = 0;
   for (size_t n = 0; n < s.nodes.size(); ++n) chains += !levelIds(s, int(n)).empty();
   EXPECT_EQ(chains, 0u) << report.dump(1);
@@ -405,10 +405,9 @@ TEST(CelLod, DenseGameMapZdm2) {
   EXPECT_EQ(report["skipped"][0]["reason"], "no level below the error threshold within the view range");
   ASSERT_EQ(report["trials"].size(), 3u);
   EXPECT_EQ(report["trials"][0]["triangles"], 48809);
-  EXPECT_EQ(report["trials"][1]["triangles"], 47722);
-  EXPECT_EQ(report["trials"][2]["triangles"], 46913);
-  // The one trial below 80 % measures 1.44 m: switch distance ~1380 m + radius, beyond 1000 m.
-  EXPECT_NEAR(report["trials"][2]["hausdorffError"].get<double>(), 1.436, 0.001);
+  EXPECT_EQ(report["trials"][1]["triangles"], 48538);
+  EXPECT_EQ(report["trials"][2]["triangles"], 47722);
+  for (const Json& t : report["trials"]) EXPECT_FALSE(t["kept"].get<bool>());
   writeForValidator(s, "zdm2", asset("godot-demo-projects/3d/global_illumination/zdm2.glb"));
 }
 
