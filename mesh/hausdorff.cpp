@@ -199,9 +199,13 @@ double directedMax(const TriangleSoup& from, const TriangleGrid& to, double spac
                  c = vertex(from, from.indices[3 * t + 2]);
       const double longest = std::sqrt(std::max({dot(sub(b, a), sub(b, a)), dot(sub(c, a), sub(c, a)), dot(sub(c, b), sub(c, b))}));
       const int div = spacing > 0 ? std::clamp(int(std::ceil(longest / spacing)), 1, 8) : 1;
-      // Centroid, then lattice points strictly inside or on edges (corners are the vertex samples).
-      const Vec3 centroid = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
-      m = std::max(m, nearestDistance(to, centroid)), ++n;
+      // Centroid (of triangles not much smaller than the spacing: for tiny
+      // ones the corners already sample the surface that finely), then
+      // lattice points strictly inside or on edges (corners are the vertex samples).
+      if (longest > spacing / 2) {
+        const Vec3 centroid = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+        m = std::max(m, nearestDistance(to, centroid)), ++n;
+      }
       for (int i = 0; i <= div && div > 1; ++i)
         for (int j = 0; i + j <= div; ++j) {
           const int k = div - i - j;

@@ -1,8 +1,8 @@
 // Symmetric sampled Hausdorff distance between two triangle meshes: the error
 // metric every LOD level is judged by (ours, the peers' in the benchmark).
 //
-// Samples on each surface: every referenced vertex once, every triangle's
-// centroid, and a barycentric lattice inside triangles longer than the sample
+// Samples on each surface: every referenced vertex once, the centroid of
+// every triangle longer than half the sample spacing, and a barycentric lattice inside triangles longer than the sample
 // spacing (n = ceil(longest edge / spacing) subdivisions, at most 8; the spacing
 // grows by 1.5x until each side has at most 200,000 lattice points). No
 // random numbers: the same meshes give the same bits. Each sample's distance

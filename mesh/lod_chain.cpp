@@ -64,7 +64,6 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   // meshopt's estimate runs below the measured error (about 3x on smooth
   // surfaces): later aims are divided by the ratio the last trial showed.
   double calibration = 1;
-  auto previous = [&]() -> const Mesh& { return chain.levels.size() > 1 ? chain.levels.back().mesh : mesh; };
   size_t previousTriangles = base.triangles;
   double previousSwitch = 0;
   std::vector<double> switches = {0};
@@ -88,7 +87,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       const auto t0 = std::chrono::steady_clock::now();
       level.mesh.name = mesh.name;
       level.mesh.weights = mesh.weights;
-      for (const Primitive& p : previous().primitives) {
+      for (const Primitive& p : mesh.primitives) {
         SimplifiedPrimitive sp = simplifyPrimitive(p, 0, target);
         level.simplifierError = std::max(level.simplifierError, sp.simplifierError);
         level.zeroAreaRemoved += sp.zeroAreaRemoved;

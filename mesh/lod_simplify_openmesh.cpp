@@ -2,6 +2,8 @@
 
 #include <map>
 
+#include <OpenMesh/Core/System/omstream.hh>
+
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalDeviationT.hh>
@@ -21,6 +23,7 @@ using OmMesh = OpenMesh::TriMesh_ArrayKernelT<Traits>;
 
 OpenMeshSimplified simplifyWithOpenMesh(const TriangleSoup& in, size_t targetTriangles, double maxNormalDeviationDeg) {
   OpenMeshSimplified r;
+  omerr().disable();  // one line per refused face otherwise; they are counted instead
   OmMesh m;
   std::map<std::array<float, 3>, OmMesh::VertexHandle> welded;
   std::vector<OmMesh::VertexHandle> handle(in.positions.size() / 3);
