@@ -62,6 +62,7 @@ Json bakeOptionsToJson(const BakeOptions& o) {
                         {"pxThreshold", o.celLod.pxThreshold},
                         {"bandPxThreshold", o.celLod.bandPxThreshold},
                         {"maxLevels", o.celLod.maxLevels},
+                        {"celNdotl", o.celLod.celNdotl},
                         {"displayHeightPx", o.celLod.screen.heightPx},
                         {"fovYRadians", o.celLod.screen.fovYRadians}});
   return j;
@@ -108,6 +109,9 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
     } else if (key == "lodPxThreshold") {
       if (!v.is_number() || !(v.get<double>() > 0 && v.get<double>() <= 100)) fail("a number in (0, 100]");
       o.celLod.pxThreshold = v.get<double>();
+    } else if (key == "celNdotl") {
+      if (!v.is_boolean()) fail("true or false");
+      o.celLod.celNdotl = v.get<bool>();
     } else if (key == "lodMaxLevels") {
       if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > 8) fail("an integer in 1..8");
       o.celLod.maxLevels = v.get<int>();
@@ -115,7 +119,7 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
       throw BatchUsageError(where + "/options/" + key +
                             ": unknown option (known: draco, toonMaterials, config, maxTextureSize, "
                             "allowMissingTextures, outlineNormals, weldTolerance, lod, viewRange, lodPxThreshold, "
-                            "lodMaxLevels)");
+                            "lodMaxLevels, celNdotl)");
     }
   }
   return o;

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "cel_ndotl.h"
 #include "scene_ops.h"
 
 namespace toonbake {
@@ -147,6 +148,36 @@ NodeFrame frameOf(const Scene& scene, const Node& node, const Box& box) {
 
 bool hasKey(const Json& j, const char* key) { return j.is_object() && j.contains(key); }
 
+// The static key light's direction towards the light, world space; false if none.
+bool staticKeyLight(const Scene& scene, Vec3& towardsLight, int& lightNode) {
+  std::vector<uint8_t> animated(scene.nodes.size(), 0);
+  for (const Animation& a : scene.animations)
+    for (const AnimationChannel& c : a.channels) {
+      if (c.path == "pointer") return false;
+      if (c.node >= 0 && size_t(c.node) < animated.size() && c.path != "weights") animated[size_t(c.node)] = 1;
+    }
+  double best = -1;
+  lightNode = -1;
+  for (size_t n = 0; n < scene.nodes.size(); ++n) {
+    const Node& node = scene.nodes[n];
+    if (node.light < 0 || size_t(node.light) >= scene.lights.size()) continue;
+    const Light& light = scene.lights[size_t(node.light)];
+    if (light.type != "directional") continue;
+    bool moves = false;
+    for (int a = int(n); a >= 0 && !moves; a = scene.nodes[size_t(a)].parent) moves = animated[size_t(a)];
+    if (moves || !(light.intensity > best)) continue;
+    best = light.intensity;
+    lightNode = int(n);
+  }
+  if (lightNode < 0) return false;
+  const Mat4& w = scene.nodes[size_t(lightNode)].world;
+  // The light shines along its node's -Z: the direction towards it is +Z.
+  const double len = std::sqrt(w[8] * w[8] + w[9] * w[9] + w[10] * w[10]);
+  if (!(len > 0)) return false;
+  towardsLight = {w[8] / len, w[9] / len, w[10] / len};
+  return true;
+}
+
 }  // namespace
 
 ViewRange defaultViewRange(const Scene& scene) {
@@ -205,6 +236,11 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
   details["display"] = {{"heightPx", o.screen.heightPx}, {"fovYDeg", o.screen.fovYRadians * 180 / M_PI},
                         {"pxThreshold", o.pxThreshold}, {"bandPxThreshold", o.bandPxThreshold}};
   Json skipped = Json::array(), chains = Json::array(), trials = Json::array();
+  Vec3 keyLight{};
+  int keyLightNode = -1;
+  const bool hasKeyLight = staticKeyLight(scene, keyLight, keyLightNode);
+  details["staticKeyLight"] = hasKeyLight ? Json(keyLightNode) : Json(nullptr);
+  size_t ndotlVertices = 0;
 
   // Nodes already part of an MSFT_lod chain keep it.
   std::set<int> inChains;
@@ -246,6 +282,27 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
     settings.screen = o.screen;
     settings.threads = o.threads;
     settings.lights = sphereDirections(32);
+    settings.bandThresholds = bandThresholds(scene, scene.meshes[m]);
+    // One rigid user without instance rotations: its key light, in mesh space (M^T L).
+    bool keyLit = false;
+    Direction keyLocal{};
+    if (hasKeyLight && users[m].size() == 1) {
+      const Node& u = scene.nodes[size_t(users[m][0])];
+      bool rotatedInstances = false;
+      for (const Attribute& a : u.instanceAttributes) rotatedInstances |= a.semantic == "ROTATION";
+      if (u.skin < 0 && !rotatedInstances) {
+        const Mat4& w = u.world;
+        Vec3 l = {w[0] * keyLight[0] + w[1] * keyLight[1] + w[2] * keyLight[2],
+                  w[4] * keyLight[0] + w[5] * keyLight[1] + w[6] * keyLight[2],
+                  w[8] * keyLight[0] + w[9] * keyLight[1] + w[10] * keyLight[2]};
+        const double len = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+        if (len > 0) {
+          keyLocal = {l[0] / len, l[1] / len, l[2] / len};
+          settings.lights = {keyLocal};
+          keyLit = true;
+        }
+      }
+    }
     settings.metresPerUnit = 0;
     for (int n : users[m]) {
       frames.push_back(frameOf(scene, scene.nodes[size_t(n)], box));
@@ -315,10 +372,16 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
                           {"triangles", L.triangles}, {"vertices", L.vertices}, {"hausdorffError", errM},
                           {"hausdorffErrorPx", hPx}, {"bandErrorPx", bandPx}});
         coverage.push_back(i + 1 < kept.size() ? f.radiusMetres / (sw[i + 1] * tanHalf) : 0.0);
+        Json ndotl = nullptr;
+        if (o.celNdotl && keyLit && i > 0 && !vcd.is_null()) {
+          // Added below once the level mesh exists; measured here against the runtime's N·L.
+          ndotl = Json::object();
+        }
         table.push_back({{"level", i}, {"triangles", L.triangles}, {"vertices", L.vertices}, {"hausdorffError", errM},
                          {"hausdorffErrorPx", hPx}, {"bandError", L.band >= 0 ? Json(L.band * f.metresPerUnit) : Json(nullptr)},
                          {"bandErrorPx", bandPx}, {"switchDistance", sw[i]}, {"vertexCelDistance", vcd},
-                         {"shading", shading}, {"zeroAreaRemoved", L.zeroAreaRemoved}, {"milliseconds", L.milliseconds}});
+                         {"shading", shading}, {"zeroAreaRemoved", L.zeroAreaRemoved}, {"milliseconds", L.milliseconds},
+                         {"celNdotl", ndotl}});
         if (i == 0) continue;
         auto [it, added] = levelMesh.try_emplace(kept[i], int(scene.meshes.size()));
         if (added) {
@@ -328,6 +391,30 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
           copy.extras = scene.meshes[m].extras;
           scene.meshes.push_back(std::move(copy));
           ++levelMeshes;
+        }
+        if (table.back()["celNdotl"].is_object()) {
+          Mesh& lm = scene.meshes[size_t(it->second)];
+          const CelNdotlStats st = bakeCelNdotl(lm, keyLocal);
+          // The runtime's N·L: normalize(M^-T n) against the world light.
+          const Mat4 inv = inverseAffine(scene.nodes[size_t(n)].world);
+          double maxErr = 0;
+          for (const Primitive& p : lm.primitives) {
+            const Attribute* nrm = p.find("NORMAL");
+            const Attribute* baked = p.find("_CEL_NDOTL");
+            if (!nrm || !baked) continue;
+            for (size_t v = 0; v < baked->data.size(); ++v) {
+              const double x = nrm->data[3 * v], y = nrm->data[3 * v + 1], z = nrm->data[3 * v + 2];
+              const Vec3 wn = {inv[0] * x + inv[1] * y + inv[2] * z, inv[4] * x + inv[5] * y + inv[6] * z,
+                               inv[8] * x + inv[9] * y + inv[10] * z};
+              const double len = std::sqrt(wn[0] * wn[0] + wn[1] * wn[1] + wn[2] * wn[2]);
+              const double exact = len > 0 ? (wn[0] * keyLight[0] + wn[1] * keyLight[1] + wn[2] * keyLight[2]) / len : 0;
+              maxErr = std::max(maxErr, std::abs(exact - double(baked->data[v])));
+            }
+          }
+          ndotlVertices += st.vertices;
+          table.back()["celNdotl"] = {{"vertices", st.vertices}, {"bytesAdded", 4 * st.vertices},
+                                      {"lightingSavedPerDraw", fmt::format("{} per-vertex normalize + N·L", st.vertices)},
+                                      {"maxAbsNdotlError", maxErr}, {"primitivesWithoutNormal", st.primitivesWithout}};
         }
         const Node& src = scene.nodes[size_t(n)];
         Node level;
@@ -357,13 +444,15 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
       node.extras["MSFT_screencoverage"] = coverage;
       ++chainCount;
       chains.push_back({{"node", n}, {"nodeName", node.name}, {"mesh", m}, {"meshName", meshName},
-                        {"instances", f.instances}, {"radiusMetres", f.radiusMetres}, {"levels", table}});
+                        {"instances", f.instances}, {"radiusMetres", f.radiusMetres},
+                        {"bandLights", keyLit ? "static key light" : "32 directions"}, {"levels", table}});
     }
   }
   details["chains"] = chains;
   details["skipped"] = skipped;
   details["trials"] = trials;
-  details["totals"] = {{"chains", chainCount}, {"levelMeshes", levelMeshes}, {"levelNodes", levelNodes}};
+  details["totals"] = {{"chains", chainCount}, {"levelMeshes", levelMeshes}, {"levelNodes", levelNodes},
+                       {"celNdotlVertices", ndotlVertices}};
   return details;
 }
 

@@ -10,6 +10,15 @@
 // chain): meshes with morph targets or without triangles, nodes that already
 // have MSFT_lod or are a level of one, nodes whose extras is not an object,
 // meshes no level of which would be selected in the view range.
+//
+// Static key light: the brightest KHR_lights_punctual directional light whose
+// node and ancestors no animation channel targets (and no KHR_animation_pointer
+// channel exists). For a mesh drawn by one rigid node without instance
+// rotations, band error is measured for that light only (else over 32 fixed
+// directions), and with `celNdotl` its levels that are vertex-cel somewhere in
+// their range get `_CEL_NDOTL` (mesh/cel_ndotl.h); the report gives the
+// vertices whose lighting math it saves and the largest |N·L| difference to
+// the runtime's normal-matrix N·L.
 #pragma once
 
 #include <string>
@@ -26,6 +35,7 @@ struct CelLodOptions {
   double pxThreshold = 1;       // geometric error allowed at a switch distance
   double bandPxThreshold = 1;   // band displacement allowed for per-vertex cel
   int maxLevels = 3;
+  bool celNdotl = false;        // bake _CEL_NDOTL of the static key light on vertex-cel levels
   ScreenModel screen;           // default display: one Quest 2 eye, 1920 px, 90 deg
   int threads = 0;              // 0: hardware threads; output identical for any value
 };

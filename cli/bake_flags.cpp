@@ -39,6 +39,8 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
   cmd->add_option("--lod-px", o.celLod.pxThreshold, "cel LOD: screen-space error allowed at a switch distance, pixels")
       ->check(CLI::Range(0.01, 100.0))
       ->capture_default_str();
+  cmd->add_flag("--cel-ndotl", o.celLod.celNdotl,
+                "cel LOD: bake the static key light's N·L as _CEL_NDOTL on vertex-cel levels (single rigid user only)");
   cmd->add_option("--lod-levels", o.celLod.maxLevels, "cel LOD: at most this many coarser levels per mesh")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();

@@ -3,6 +3,7 @@ find_package(OpenMesh REQUIRED)
 add_library(toonbake_mesh STATIC
   angle_weighted_normals.cpp
   cel_band_error.cpp
+  cel_ndotl.cpp
   hausdorff.cpp
   lod_chain.cpp
   lod_simplify.cpp

@@ -24,7 +24,37 @@ double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1]
 
 }  // namespace
 
-BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, int subdivision, double budget) {
+std::vector<double> bandThresholds(const Scene& scene, const Mesh& mesh) {
+  std::vector<double> t;
+  auto add = [&](int bands, double shift) {
+    for (int j = 1; j < bands; ++j) {
+      const double v = double(j) / bands - shift;
+      if (v > -1 && v < 1) t.push_back(v);
+    }
+  };
+  for (const Primitive& p : mesh.primitives) {
+    const Json* toon = nullptr;
+    if (p.material >= 0 && size_t(p.material) < scene.materials.size()) {
+      const Json& ext = scene.materials[size_t(p.material)].extensions;
+      if (ext.is_object() && ext.contains("TOONBAKE_materials_toon") && ext["TOONBAKE_materials_toon"].is_object())
+        toon = &ext["TOONBAKE_materials_toon"];
+    }
+    if (!toon) {
+      add(3, 0);
+      continue;
+    }
+    if (toon->value("shading", std::string("cel")) == "unlit") continue;
+    const Json& bands = (*toon)["bands"];
+    const Json& shift = (*toon)["bandShift"];
+    add(bands.is_number_integer() ? bands.get<int>() : 3, shift.is_number() ? shift.get<double>() : 0.0);
+  }
+  std::sort(t.begin(), t.end());
+  t.erase(std::unique(t.begin(), t.end()), t.end());
+  return t;
+}
+
+BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, const std::vector<double>& thresholds,
+                       int subdivision, double budget) {
   BandError r;
   size_t triangles = 0;
   for (const Primitive& p : mesh.primitives)
@@ -82,7 +112,9 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, i
             const double f = dot3(n, L.data()) / len;
             const double vi = b0 * v[0] + b1 * v[1] + b2 * v[2];
             ++r.samples;
-            if (!((f > 0 && f < 1) || (vi > 0 && vi < 1))) continue;
+            bool nearBoundary = false;
+            for (double th : thresholds) nearBoundary |= std::abs(f - th) <= 0.1;
+            if (!nearBoundary) continue;
             const double diff = std::abs(f - vi);
             if (diff <= 1e-9) continue;  // equal up to rounding (e.g. all normals equal)
             const double disp = grad > 0 ? std::min(diff / grad, longest) : (diff > 0 ? longest : 0.0);

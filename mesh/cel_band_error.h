@@ -4,11 +4,13 @@
 // For each triangle with NORMAL, at barycentric lattice points inside it
 // (corners excluded: there both agree), for each light direction L:
 //   pixel  f = dot(normalize(sum b_i n_i), L)    vertex  v = sum b_i dot(n_i, L)
-// A band boundary (f = t for some threshold t in (0, 1)) passing there is
-// displaced, to first order, by |f - v| / |grad v| along the surface, capped at
-// the triangle's longest edge (beyond that the per-vertex band edge has left
-// the triangle). The result is the max over all samples and lights where f or
-// v lies in (0, 1), in mesh units. Deterministic (fixed lattice and lights).
+// A band boundary of the material (f = t, t = j / bands - bandShift) passing
+// there is displaced, to first order, by |f - v| / |grad v| along the
+// surface, capped at the triangle's longest edge (beyond that the per-vertex
+// band edge has left the triangle). The result is the max over the samples
+// and lights where f lies within 0.1 of a threshold (where a boundary runs for
+// that light or one close to it), in mesh units. Deterministic (fixed lattice
+// and lights).
 // Changes nothing. Triangles without NORMAL are not counted (hasNormals false).
 #pragma once
 
@@ -30,9 +32,15 @@ struct BandError {
   size_t samples = 0;
 };
 
-// samplesPerTriangle: lattice subdivision (>= 2); reduced automatically so
-// that triangles x points x lights stays under `budget` evaluations.
-BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, int subdivision = 4,
-                       double budget = 4e7);
+// The N·L values where the mesh's materials change band: for each
+// TOONBAKE_materials_toon "cel" material j / bands - bandShift (j = 1 ..
+// bands - 1), inside (-1, 1); "unlit" adds none; a primitive without a toon
+// material uses the toon defaults (3 bands, shift 0). Sorted, unique.
+std::vector<double> bandThresholds(const Scene& scene, const Mesh& mesh);
+
+// subdivision: lattice subdivision (>= 2); reduced automatically so that
+// triangles x points x lights stays under `budget` evaluations.
+BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, const std::vector<double>& thresholds,
+                       int subdivision = 4, double budget = 4e7);
 
 }  // namespace toonbake

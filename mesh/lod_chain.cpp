@@ -47,7 +47,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   LodLevel base;
   base.triangles = triangleCount(mesh);
   base.vertices = vertexCount(mesh);
-  const BandError baseBand = celBandError(mesh, s.lights);
+  const BandError baseBand = celBandError(mesh, s.lights, s.bandThresholds);
   base.band = baseBand.hasNormals ? baseBand.displacement : -1;
   chain.levels.push_back(base);
   if (base.triangles == 0) {
@@ -134,7 +134,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
     }
   }
   for (size_t k = 1; k < chain.levels.size(); ++k) {
-    const BandError band = celBandError(chain.levels[k].mesh, s.lights);
+    const BandError band = celBandError(chain.levels[k].mesh, s.lights, s.bandThresholds);
     chain.levels[k].band = band.hasNormals ? band.displacement : -1;
   }
   if (chain.levels.size() < 2)

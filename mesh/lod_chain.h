@@ -48,6 +48,7 @@ struct LodChainSettings {
   int maxLevels = 3;
   ScreenModel screen;
   std::vector<Direction> lights;  // mesh space
+  std::vector<double> bandThresholds = {1.0 / 3, 2.0 / 3};  // N·L where bands change (cel_band_error.h)
   int threads = 1;
 };
 

@@ -193,7 +193,7 @@ TEST_F(Batch, ManifestOverridesAndUsageErrors) {
   EXPECT_EQ(batch(quoted(in_ / "bad.json") + " -o " + quoted(o), &out), 2);
   EXPECT_EQ(out, "toonbake: error: " + (in_ / "good/Box.gltf").string() +
                      "/options/drako: unknown option (known: draco, toonMaterials, config, maxTextureSize, "
-                     "allowMissingTextures, outlineNormals, weldTolerance, lod, viewRange, lodPxThreshold, lodMaxLevels)\n");
+                     "allowMissingTextures, outlineNormals, weldTolerance, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl)\n");
   EXPECT_EQ(batch(quoted(in_) + " -o " + quoted(o) + " --shard 4/3", &out), 2);
   EXPECT_EQ(out, "toonbake: error: --shard: 4/3 needs 1 <= K <= N\n");
   EXPECT_EQ(batch(quoted(in_ / "missing") + " -o " + quoted(o), &out), 2);

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "bake_pipeline.h"
+#include "cel_band_error.h"
 #include "cel_lod_pass.h"
 #include "hausdorff.h"
 #include "inspect.h"
@@ -173,6 +174,14 @@ void expectClaimsHold(const Scene& s, int node, double metresPerUnit) {
     EXPECT_LE(px, 1.05) << "level " << k + 1 << " at its switch distance";
     EXPECT_EQ(level["triangles"].get<size_t>(), triangleSoup(mesh).triangleCount());
     EXPECT_EQ(zeroAreaTriangles(mesh), 0u);
+    // Band claim (32 directions, default 3 bands): a 2x denser lattice, at the
+    // nearest point of the sphere from vertexCelDistance on, stays within 1 px.
+    if (!level["vertexCelDistance"].is_null()) {
+      const double vcd = level["vertexCelDistance"].get<double>();
+      const BandError band = celBandError(mesh, sphereDirections(32), {1.0 / 3, 2.0 / 3}, 8, 1e12);
+      const double bandPx = band.displacement * metresPerUnit * kHeight / (2 * std::max(vcd - radius, 1e-9) * kTanHalf);
+      EXPECT_LE(bandPx, 1.05) << "level " << k + 1 << " band error at its vertex-cel distance";
+    }
   }
 }
 
@@ -295,6 +304,72 @@ TEST(CelLod, InstancedNodeLevelsCopyInstancesAndCoverThem) {
   }
   expectClaimsHold(s, 0, 1.0);
   writeForValidator(s, "instanced");
+}
+
+// A directional light shining straight down (node rotated -90 deg about X:
+// its -Z becomes -Y), never animated: band error for that light only, and
+// with celNdotl the vertex-cel levels carry N·L = NORMAL.y.
+Scene keyLitSphere() {
+  Scene s = sceneWithMesh(uvSphere(96, 48));
+  Light sun;
+  s.lights.push_back(sun);
+  Node light;
+  light.light = 0;
+  light.rotation = {-std::sqrt(0.5), 0, 0, std::sqrt(0.5)};
+  s.nodes.push_back(light);
+  s.scenes[0].nodes.push_back(1);
+  return s;
+}
+
+TEST(CelLod, StaticKeyLightBakesCelNdotlOnVertexCelLevelsOnly) {
+  Scene s = keyLitSphere();
+  CelLodOptions o = rangeOptions(0.3, 60);
+  o.celNdotl = true;
+  const Json report = bakeCelLod(s, o);
+  EXPECT_EQ(report["staticKeyLight"], 1);
+  ASSERT_EQ(report["chains"].size(), 1u) << report.dump(1);
+  EXPECT_EQ(report["chains"][0]["bandLights"], "static key light");
+  EXPECT_EQ(s.meshes[0].primitives[0].find("_CEL_NDOTL"), nullptr);  // LOD0 untouched
+  const std::vector<int> ids = levelIds(s, 0);
+  size_t baked = 0;
+  for (size_t k = 0; k < ids.size(); ++k) {
+    const Json& level = lodOf(s, 0)["levels"][k + 1];
+    const Primitive& p = s.meshes[size_t(s.nodes[size_t(ids[k])].mesh)].primitives[0];
+    const Attribute* ndotl = p.find("_CEL_NDOTL");
+    if (level["vertexCelDistance"].is_null()) {
+      EXPECT_EQ(ndotl, nullptr) << "level " << k + 1;
+      continue;
+    }
+    ASSERT_NE(ndotl, nullptr) << "level " << k + 1;
+    ++baked;
+    const Attribute& n = *p.find("NORMAL");
+    for (size_t v = 0; v < p.vertexCount(); ++v) {
+      const double len = std::sqrt(double(n.data[3 * v]) * n.data[3 * v] + double(n.data[3 * v + 1]) * n.data[3 * v + 1] +
+                                   double(n.data[3 * v + 2]) * n.data[3 * v + 2]);
+      EXPECT_NEAR(ndotl->data[v], n.data[3 * v + 1] / len, 1e-6);
+    }
+    EXPECT_LT(report["chains"][0]["levels"][k + 1]["celNdotl"]["maxAbsNdotlError"].get<double>(), 1e-6);
+  }
+  EXPECT_GE(baked, 1u) << report.dump(1);
+  writeForValidator(s, "keylight");
+
+  // The same light animated: no static key light, 32 directions, no attribute.
+  Scene moving = keyLitSphere();
+  Animation a;
+  AnimationSampler sampler;
+  sampler.input = {0, 1};
+  sampler.output = {"", 4, {0, 0, 0, 1, 0, 0.1f, 0, 0.995f}};
+  a.samplers.push_back(sampler);
+  AnimationChannel c;
+  c.sampler = 0;
+  c.node = 1;
+  c.path = "rotation";
+  a.channels.push_back(c);
+  moving.animations.push_back(a);
+  const Json r2 = bakeCelLod(moving, o);
+  EXPECT_TRUE(r2["staticKeyLight"].is_null());
+  EXPECT_EQ(r2["chains"][0]["bandLights"], "32 directions");
+  for (const Mesh& m : moving.meshes) EXPECT_EQ(m.primitives[0].find("_CEL_NDOTL"), nullptr);
 }
 
 TEST(CelLod, MorphTargetMeshesAreLeftWithoutAChain) {
