@@ -9,8 +9,8 @@
 // from * (far / from)^(1 / (levels left + 1)). The aim is divided by how
 // much the last measured error exceeded meshopt's own estimate (about 3x on
 // smooth surfaces). Each level is simplified from LOD0 (simplifier:
-// lod_simplify.h): simplifying from the previous level was ~2x faster but
-// measured 1.9x / 2.1x the error at levels 2 / 3 on the benchmark torus. Its switch distance comes from the measured
+// lod_simplify.h): simplifying from the previous level made levels 2-3 cost
+// milliseconds but measured 1.85x / 2.1x gltfpack's error on the benchmark torus. Its switch distance comes from the measured
 // error, not the aim:
 //   s = hausdorff_m · H / (2 · tan(fovY/2) · px) + radius_m
 // (the radius makes it hold for the nearest point of the bounding sphere,
