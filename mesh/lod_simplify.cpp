@@ -72,7 +72,7 @@ Primitive withVertices(const Primitive& src, const std::vector<unsigned int>& re
 
 }  // namespace
 
-SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError) {
+SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError, bool lockBorder) {
   SimplifiedPrimitive r;
   const Attribute* pos = p.find("POSITION");
   const size_t vertexCount = p.vertexCount();
@@ -108,7 +108,7 @@ SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles
   float resultError = 0;
   const size_t targetIndices = targetTriangles * 3;
   out.resize(meshopt_simplify(out.data(), merged.data(), merged.size(), positions.data(), unique, 12, targetIndices,
-                              relative, 0, &resultError));
+                              relative, lockBorder ? unsigned(meshopt_SimplifyLockBorder) : 0u, &resultError));
   r.simplifierError = double(resultError) * double(scale);
 
   // 3. Drop zero-area triangles, order for the vertex cache, compact.

@@ -8,7 +8,8 @@
 // vertex, so UVs, normals at hard edges, colours, JOINTS/WEIGHTS are never
 // blended (no weight bleeding across joints), and vertices that share a
 // position but differ in an attribute (UV seams, hard edges, skin splits) are
-// collapsed only along their seam, which meshopt guarantees for such wedges.
+// collapsed only along their seam, which meshopt guarantees for such wedges;
+// border vertices (open edges) stay where they are (lockBorder).
 // Zero-area triangles (repeated corner, or |u x v| <= 1e-12 x longest edge^2)
 // are removed from the result, whether they came in or were made.
 // Refuses nothing; returns the input (compacted) when it is not a triangle
@@ -30,7 +31,10 @@ struct SimplifiedPrimitive {
 
 // targetTriangles 0: stop only at the error bound. targetError: absolute, in
 // the mesh's units (meshopt's relative error is derived with meshopt_simplifyScale).
-SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError);
+// lockBorder: vertices on an open edge (one triangle) never move, so a part
+// never opens a gap to the mesh or tile it adjoins (meshopt_SimplifyLockBorder).
+SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError,
+                                       bool lockBorder = true);
 
 // The triangles of a mesh's triangle primitives as one soup (positions in mesh units).
 TriangleSoup triangleSoup(const Mesh& mesh);

@@ -206,15 +206,24 @@ void writeForValidator(const Scene& s, const std::string& name, const std::files
 
 std::filesystem::path asset(const std::string& rel) { return test::assetsDir() / rel; }
 
-TEST(CelLod, FlatGridFloorCollapsesToTwoTrianglesWithExactVertexCel) {
+TEST(CelLod, FlatGridFloorKeepsOnlyItsLockedBorderWithExactVertexCel) {
   Scene s = sceneWithMesh(gridFloor(100, 10));
   const Json report = bakeCelLod(s, rangeOptions(0.3, 50));
   const std::vector<int> ids = levelIds(s, 0);
   // Every coarser aim measures 0 error, so only the coarsest is kept: one level.
   ASSERT_EQ(ids.size(), 1u) << report.dump(1);
   const Mesh& level = s.meshes[size_t(s.nodes[size_t(ids[0])].mesh)];
-  EXPECT_EQ(triangleSoup(level).triangleCount(), 2u);
-  EXPECT_EQ(level.primitives[0].vertexCount(), 4u);
+  // Border vertices are locked (no gap to an adjoining tile): all 10,201 - 400
+  // interior vertices go, the border stays as one polygon (triangles = vertices - 2)
+  // of 319 vertices; the other 81 border points were corners only of triangles
+  // along the straight edge, zero-area, hence removed with them (no gap: the
+  // edge is still straight and covered).
+  EXPECT_EQ(triangleSoup(level).triangleCount(), 317u);
+  EXPECT_EQ(level.primitives[0].vertexCount(), 319u);
+  const Attribute& pos = *level.primitives[0].find("POSITION");
+  for (size_t v = 0; v < pos.count(); ++v)
+    EXPECT_TRUE(std::abs(pos.data[3 * v]) == 5.0f || std::abs(pos.data[3 * v + 2]) == 5.0f) << v;
+  EXPECT_EQ(zeroAreaTriangles(level), 0u);
   const Json& l1 = lodOf(s, 0)["levels"][1];
   EXPECT_LT(l1["hausdorffError"].get<double>(), 1e-6);
   // Flat: per-vertex N·L equals per-pixel N·L everywhere (directional light),
@@ -470,18 +479,18 @@ TEST(CelLod, DenseGameMapZdm2) {
   Scene s = loadAsset(asset("godot-demo-projects/3d/global_illumination/zdm2.glb"));
   const Json report = bakeCelLod(s, rangeOptions(0.3, 1000));
   // 58,772 triangles of mostly flat, already minimal architecture in many
-  // UV islands: meshoptimizer keeps 83 %, 82.6 % and 81 % at the three aims
-  // (up to 0.21 m; seams collapse only along themselves), none reaches the
-  // 80 % a level must, so the map gets no chain and says so.
+  // UV islands with open borders (locked): meshoptimizer keeps 83.7 %, 83.3 %
+  // and 82 % at the three aims (up to 0.21 m; seams collapse only along
+  // themselves), none reaches the 80 % a level must, so no chain, and it says so.
   size_t chains = 0;
   for (size_t n = 0; n < s.nodes.size(); ++n) chains += !levelIds(s, int(n)).empty();
   EXPECT_EQ(chains, 0u) << report.dump(1);
   ASSERT_EQ(report["skipped"].size(), 1u);
   EXPECT_EQ(report["skipped"][0]["reason"], "no level below the error threshold within the view range");
   ASSERT_EQ(report["trials"].size(), 3u);
-  EXPECT_EQ(report["trials"][0]["triangles"], 48809);
-  EXPECT_EQ(report["trials"][1]["triangles"], 48538);
-  EXPECT_EQ(report["trials"][2]["triangles"], 47722);
+  EXPECT_EQ(report["trials"][0]["triangles"], 49184);
+  EXPECT_EQ(report["trials"][1]["triangles"], 48943);
+  EXPECT_EQ(report["trials"][2]["triangles"], 48217);
   for (const Json& t : report["trials"]) EXPECT_FALSE(t["kept"].get<bool>());
   writeForValidator(s, "zdm2", asset("godot-demo-projects/3d/global_illumination/zdm2.glb"));
 }
