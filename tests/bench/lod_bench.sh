@@ -11,7 +11,9 @@
 # --view-range 0.3,100 (a 3-level chain on this mesh) and measures its own
 # levels; each peer runs once per level with the ratio that level reached
 # (triangles / LOD0 triangles), error bound lifted (gltfpack -se 1,
-# gltf-transform --error 1) so the ratio decides, no quantization (-noq).
+# gltf-transform --error 1) so the ratio decides, no quantization (-noq);
+# once as they default (borders free) and once with borders locked as the
+# bake locks them (gltfpack -slb, gltf-transform --lock-border true).
 # lod_bench measure scores every output against the input (symmetric sampled
 # Hausdorff, mesh/hausdorff.h).
 set -u -o pipefail
@@ -56,6 +58,12 @@ timed() {  # timed NAME CMD...: one run; prints {"tool","wallS","peakRssMiB"}
     "$BENCH" measure "$TMP/torus.glb" "$TMP/gp$k.glb" | sed "s/^{/{\"tool\":\"gltfpack\",\"ratio\":$ratio,/"
     timed "gltf-transform simplify --ratio $ratio" node "$GLTFT" simplify "$TMP/torus.glb" "$TMP/gt$k.glb" --ratio "$ratio" --error 1
     "$BENCH" measure "$TMP/torus.glb" "$TMP/gt$k.glb" | sed "s/^{/{\"tool\":\"gltf-transform\",\"ratio\":$ratio,/"
+    # The same job as the bake's: border vertices locked (the torus's seams are open borders
+    # in float: sin(2 pi) != 0, so the u = 0 / u = 1 copies are not bit-identical).
+    timed "gltfpack -si $ratio -slb" node "$GLTFPACK" -noq -si "$ratio" -se 1 -slb -i "$TMP/torus.glb" -o "$TMP/gpl$k.glb"
+    "$BENCH" measure "$TMP/torus.glb" "$TMP/gpl$k.glb" | sed "s/^{/{\"tool\":\"gltfpack -slb\",\"ratio\":$ratio,/"
+    timed "gltf-transform simplify --ratio $ratio --lock-border true" node "$GLTFT" simplify "$TMP/torus.glb" "$TMP/gtl$k.glb" --ratio "$ratio" --error 1 --lock-border true
+    "$BENCH" measure "$TMP/torus.glb" "$TMP/gtl$k.glb" | sed "s/^{/{\"tool\":\"gltf-transform --lock-border\",\"ratio\":$ratio,/"
   done
   # Simplifier comparison, same meshes, same triangle ratios (positions only for OpenMesh).
   "$BENCH" compare "$ASSETS/google-draco/testdata/CesiumMan/glTF/CesiumMan.gltf" 0.5 0.25 0.1
