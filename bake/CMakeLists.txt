@@ -11,6 +11,7 @@ add_library(toonbake_bake STATIC
   bake_options_json.cpp
   bake_pipeline.cpp
   baked_transform.cpp
+  cel_lod_pass.cpp
   batch.cpp
   batch_inputs.cpp
   cluster_merge.cpp

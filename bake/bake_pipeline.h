@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "draw_batching.h"
+#include "cel_lod_pass.h"
 #include "inspect.h"
 #include "outline_normals.h"
 #include "toon_materials.h"
@@ -21,6 +22,7 @@ struct BakeOptions {
   ToonOptions toon;
   OutlineNormalOptions outlineNormals;  // mesh/outline_normals.h; pass "outline-normals"
   BatchingOptions batching;             // bake/draw_batching.h; pass "batching"
+  CelLodOptions celLod;                 // bake/cel_lod_pass.h; pass "cel-lod" (after batch)
 };
 
 struct StepTiming {

@@ -37,6 +37,23 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
                   "batching: merge (cheapest first) until the expected triangles drawn per frame grew by this fraction")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
+  cmd->add_flag("--no-lod", f.noLod, "skip the cel-lod pass (no LOD chains)");
+  cmd->add_option_function<std::string>(
+      "--view-range",
+      [&o](const std::string& v) {
+        if (!parseViewRange(v, o.celLod.viewNear, o.celLod.viewFar))
+          throw CLI::ValidationError("--view-range", "expected NEAR,FAR in metres with 0 <= NEAR < FAR, got '" + v + "'");
+      },
+      "cel LOD: the distances the player sees the scene from, metres (default: near 0.3, far from the scene bounds "
+      "and a standing eye at 1.6 m)");
+  cmd->add_option("--lod-px", o.celLod.pxThreshold, "cel LOD: screen-space error allowed at a switch distance, pixels")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
+  cmd->add_flag("--cel-ndotl", o.celLod.celNdotl,
+                "cel LOD: bake the static key light's N·L as _CEL_NDOTL on vertex-cel levels (single rigid user only)");
+  cmd->add_option("--lod-levels", o.celLod.maxLevels, "cel LOD: at most this many coarser levels per mesh")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
 }
 
 BakeOptions resolveBakeFlags(const BakeFlags& f) {
@@ -52,6 +69,7 @@ BakeOptions resolveBakeFlags(const BakeFlags& f) {
   o.batching.instancing = !f.noInstancing;
   o.batching.atlases = !f.noAtlases;
   o.batching.merge = !f.noMerge;
+  o.celLod.enabled = !f.noLod;
   return o;
 }
 

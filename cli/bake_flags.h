@@ -15,6 +15,7 @@ struct BakeFlags {
   std::string toonConfig;
   bool noToonMaterials = false;
   bool noBatching = false, noMaterialFamilies = false, noInstancing = false, noMerge = false, noAtlases = false;
+  bool noLod = false;
 };
 
 void addBakeFlags(CLI::App* command, BakeFlags& flags);

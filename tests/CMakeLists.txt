@@ -64,6 +64,10 @@ if(TOONBAKE_BENCH)
   add_executable(outline_bench bench/outline_bench.cpp)
   target_link_libraries(outline_bench PRIVATE toonbake_bake toonbake_mesh toonbake_warnings)
   add_dependencies(outline_bench toonbake_imagecodec)
+  # Cel-LOD benchmark driver (tests/bench/lod_bench.sh): our metric on any output, meshopt vs OpenMesh.
+  add_executable(lod_bench bench/lod_bench.cpp)
+  target_link_libraries(lod_bench PRIVATE toonbake_bake toonbake_mesh toonbake_mesh_openmesh toonbake_warnings)
+  add_dependencies(lod_bench toonbake_imagecodec)
 endif()
 
 # Toon materials (material/): conversion rules, MToon/VRM inputs, config errors,
@@ -118,3 +122,15 @@ add_dependencies(runtime_test toonbake)
 add_test(NAME RuntimeInstall COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${TOONBAKE_TEST_OUT}/runtime_install $<TARGET_FILE:toonbake>)
 set_tests_properties(RuntimeInstall PROPERTIES TIMEOUT 300)
+# Cel LOD (bake/cel_lod_pass.h, mesh/lod_*.h): hard cases, claims re-measured;
+# its bakes go to test-output/lod for the validator step.
+add_executable(lod_test lod_test.cpp test_util.cpp)
+target_link_libraries(lod_test PRIVATE toonbake_bake toonbake_mesh GTest::gtest_main toonbake_warnings)
+target_compile_definitions(lod_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}"
+  TOONBAKE_CLI="$<TARGET_FILE:toonbake>")
+add_dependencies(lod_test toonbake toonbake_imagecodec)
+add_test(NAME CelLod COMMAND lod_test)
+set_tests_properties(CelLod PROPERTIES FIXTURES_SETUP lod_files TIMEOUT 600)
+add_test(NAME LodValidator
+  COMMAND sh -c "${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate.mjs' '${TOONBAKE_TEST_OUT}'/lod/*.glb && ${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs' '${TOONBAKE_TEST_OUT}/lod_assets/manifest.tsv'")
+set_tests_properties(LodValidator PROPERTIES FIXTURES_REQUIRED lod_files TIMEOUT 600)
