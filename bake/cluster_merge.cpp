@@ -114,7 +114,7 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
     }
     // The local origin: the cluster's centre, so coordinates stay small even
     // when the level sits 1e5 m from the world origin.
-    const std::array<double, 3> origin = world.center();
+    const std::array<double, 3> origin = floatExact(world.center());
     const Node& firstNode = scene.nodes[size_t(members[cluster.front()].node)];
     const Primitive& first = scene.meshes[size_t(firstNode.mesh)].primitives[size_t(members[cluster.front()].primitive)];
     Primitive out;

@@ -30,6 +30,10 @@ Aabb nodeWorldBounds(const Scene& scene, const Node& node) {
   return box;
 }
 
+std::array<double, 3> floatExact(const std::array<double, 3>& p) {
+  return {double(float(p[0])), double(float(p[1])), double(float(p[2]))};
+}
+
 int addRootNode(Scene& scene, const std::string& name, const std::array<double, 3>& origin) {
   Node n;
   n.name = name;

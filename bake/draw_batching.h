@@ -64,6 +64,12 @@ bool isBlended(const Scene& scene, const Primitive& primitive);
 // World-space bounds of a node's mesh (all its primitives).
 Aabb nodeWorldBounds(const Scene& scene, const Node& node);
 
+// `p` rounded to the nearest values a float holds exactly: cluster and
+// instance origins are rounded so that a runtime reading the node
+// translation as float places the cluster exactly where its vertices were
+// baked relative to (a 1e5 m origin would otherwise move by up to 4 mm).
+std::array<double, 3> floatExact(const std::array<double, 3>& p);
+
 // A new root node at `origin`, added to the drawn scene; returns its index.
 int addRootNode(Scene& scene, const std::string& name, const std::array<double, 3>& origin);
 // Stores TOONBAKE_cluster bounds (node-local) on a node.

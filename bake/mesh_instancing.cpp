@@ -98,7 +98,7 @@ RuleTally instanceRepeatedMeshes(Scene& scene, BatchingContext& context, const B
     // translations stay small.
     Aabb spread;
     for (size_t g : group) spread.add(items[g].bounds);
-    const std::array<double, 3> origin = spread.center();
+    const std::array<double, 3> origin = floatExact(spread.center());
     Attribute t{"TRANSLATION", 3, {}}, r{"ROTATION", 4, {}}, s{"SCALE", 3, {}};
     Aabb local;
     for (size_t g : group) {

@@ -134,3 +134,9 @@ set_tests_properties(CelLod PROPERTIES FIXTURES_SETUP lod_files TIMEOUT 600)
 add_test(NAME LodValidator
   COMMAND sh -c "${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate.mjs' '${TOONBAKE_TEST_OUT}'/lod/*.glb && ${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs' '${TOONBAKE_TEST_OUT}/lod_assets/manifest.tsv'")
 set_tests_properties(LodValidator PROPERTIES FIXTURES_REQUIRED lod_files TIMEOUT 600)
+
+# Batching seen through the runtime: compare along a path and during every
+# animation, and the level 1e5 m from the origin (lavapipe).
+toonbake_test(batching_render_test batching_render_test.cpp test_util.cpp)
+target_link_libraries(batching_render_test PRIVATE toonbake_material)
+add_dependencies(batching_render_test toonbake)

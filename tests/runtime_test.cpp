@@ -10,6 +10,7 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "bake_pipeline.h"
 #include "inspect.h"
@@ -175,14 +176,19 @@ TEST(RuntimeLoader, EveryThirdPartyDocumentLoadsOrIsOneErrorAndNeverLaxerThanThe
 
 // --- the renderer -------------------------------------------------------------
 
-// The VR level fixture baked with the default passes (batching included), and
-// without batching (toon materials and outline normals only), once per run.
+// The VR level fixture baked with the default passes (batching and cel LOD
+// included), batched without LOD chains, and with neither (toon materials and
+// outline normals only), once per run.
 const fs::path& levelDir() {
   static const fs::path dir = [] {
-    const fs::path d = test::freshDir("runtime_level");
+    // One directory per process: ctest runs each test in its own process, in parallel.
+    const fs::path d = test::freshDir("runtime_level_" + std::to_string(getpid()));
     writeAsset(makeVrLevel({1, 1}), d / "level.glb", WriteOptions{});
     bakeFile(d / "level.glb", d / "level_baked.glb", BakeOptions{});
-    BakeOptions unbatched;
+    BakeOptions noLod;
+    noLod.celLod.enabled = false;
+    bakeFile(d / "level.glb", d / "level_batched_nolod.glb", noLod);
+    BakeOptions unbatched = noLod;
     unbatched.batching.enabled = false;
     bakeFile(d / "level.glb", d / "level_unbatched.glb", unbatched);
     return d;
@@ -190,6 +196,7 @@ const fs::path& levelDir() {
   return dir;
 }
 fs::path bakedLevel() { return levelDir() / "level_baked.glb"; }
+fs::path batchedNoLodLevel() { return levelDir() / "level_batched_nolod.glb"; }
 fs::path unbatchedLevel() { return levelDir() / "level_unbatched.glb"; }
 
 rt::RenderOptions validated(uint32_t w = 256, uint32_t h = 256) {
@@ -298,9 +305,11 @@ TEST(RuntimeRender, StereoIsOneMultiviewDrawPerPrimitiveForBothEyes) {
 
 // The batched level: merged clusters and instanced nodes, each cluster one
 // draw; with the whole level in view the renderer draws inspect's figure.
+// With LOD chains (the default bake) the same draws submit fewer triangles:
+// from the default camera's distance coarser levels are chosen.
 TEST(RuntimeRender, BatchedLevelDrawsInspectsStaticFigure) {
-  const rt::BakedScene scene = rt::loadBakedFile(bakedLevel());
-  const InspectFigures figures = inspectScene(loadAsset(bakedLevel()));
+  const rt::BakedScene scene = rt::loadBakedFile(batchedNoLodLevel());
+  const InspectFigures figures = inspectScene(loadAsset(batchedNoLodLevel()));
   EXPECT_LT(figures.drawCalls, 375u);
   rt::Renderer renderer(scene, validated());
   rt::FrameStats stats;
@@ -310,6 +319,16 @@ TEST(RuntimeRender, BatchedLevelDrawsInspectsStaticFigure) {
   EXPECT_EQ(stats.trianglesSubmitted, figures.triangles + 1);
   EXPECT_EQ(stats.statistics.inputAssemblyPrimitives, stats.trianglesSubmitted);
   EXPECT_EQ(stats.validationMessages, 0u);
+
+  const rt::BakedScene withLod = rt::loadBakedFile(bakedLevel());
+  const InspectFigures lodFigures = inspectScene(loadAsset(bakedLevel()));
+  EXPECT_EQ(lodFigures.drawCalls, figures.drawCalls);
+  rt::FrameStats lodStats;
+  rt::Renderer(withLod, validated()).render(rt::defaultCamera(withLod, rt::worldMatrices(withLod), 1.0f), &lodStats);
+  EXPECT_EQ(lodStats.geometryDraws, figures.drawCalls);
+  EXPECT_LT(lodStats.trianglesSubmitted, stats.trianglesSubmitted);
+  EXPECT_EQ(lodStats.statistics.inputAssemblyPrimitives, lodStats.trianglesSubmitted);
+  EXPECT_EQ(lodStats.validationMessages, 0u);
 }
 
 // Inside the level lavapipe clips multiview triangles wrongly; the instanced

@@ -124,14 +124,32 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   gpu::FrameData frame{};
   std::array<std::array<std::array<float, 4>, 6>, 2> planes;
   Vec3 eyes[2];
+  // Camera-relative rendering: what the GPU gets (view matrices, eye, model
+  // and joint matrices) is expressed relative to the camera, so a level far
+  // from the world origin (1e5 m) keeps float precision near the viewer
+  // instead of losing it in view × model. Culling stays in world space.
+  const Vec3 origin = camera.eye;
+  auto relative = [&](Mat4f m) {  // T(-origin) × m for an affine m
+    for (size_t c = 0; c < 3; ++c) m[12 + c] -= origin[c];
+    return m;
+  };
   for (uint32_t v = 0; v < 2; ++v) {
     const float offset = layers == 2 ? (v == 0 ? -0.5f : 0.5f) * options.ipd : 0.0f;
     eyes[v] = {camera.eye[0] + right[0] * offset, camera.eye[1] + right[1] * offset, camera.eye[2] + right[2] * offset};
     const Vec3 target{camera.target[0] + right[0] * offset, camera.target[1] + right[1] * offset, camera.target[2] + right[2] * offset};
     const Mat4f vp = multiply(proj, lookAt(eyes[v], target, camera.up));
-    frame.viewProj[v] = toGpu(vp);
-    frame.eye[v] = {eyes[v][0], eyes[v][1], eyes[v][2], 1};
+    const Vec3 eyeRel = sub(eyes[v], origin), targetRel = sub(target, origin);
+    frame.viewProj[v] = toGpu(multiply(proj, lookAt(eyeRel, targetRel, camera.up)));
+    frame.eye[v] = {eyeRel[0], eyeRel[1], eyeRel[2], 1};
     planes[v] = frustumPlanes(vp);
+  }
+  {
+    auto* joints = static_cast<gpu::mat4*>(jointBuffer.mapped);
+    for (const auto& [n, base] : jointBase) {
+      const Skin& skin = scene.skins[size_t(scene.nodes[size_t(n)].skin)];
+      for (size_t j = 0; j < skin.joints.size(); ++j)
+        joints[base + j] = toGpu(relative(multiply(world[size_t(skin.joints[j])], skin.inverseBindMatrices[j])));
+    }
   }
   // The key light: the first directional light of the drawn scene (its -Z), else from above-front-left.
   Vec3 toLight = normalize({-0.4f, 0.8f, 0.45f});
@@ -197,11 +215,11 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
     const Node& geometryNode = scene.nodes[size_t(drawNode)];
     const uint32_t first = instanceCursor;
     if (geometryNode.instances.empty()) {
-      instanceData[instanceCursor++] = {toGpu(w), toGpu(normalMatrix(w))};
+      instanceData[instanceCursor++] = {toGpu(relative(w)), toGpu(normalMatrix(w))};
     } else {
       for (const Mat4f& inst : geometryNode.instances) {
         const Mat4f m = multiply(w, inst);
-        instanceData[instanceCursor++] = {toGpu(m), toGpu(normalMatrix(m))};
+        instanceData[instanceCursor++] = {toGpu(relative(m)), toGpu(normalMatrix(m))};
       }
     }
     const uint32_t count = instanceCursor - first;
