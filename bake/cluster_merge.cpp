@@ -13,7 +13,8 @@
 // Refuses, per primitive: non-static nodes (static_objects.h), modes other
 // than triangles, primitives with extensions (e.g. KHR_materials_variants),
 // alpha-blended materials (their per-object back-to-front order would be
-// lost); a node with such a primitive keeps its whole mesh.
+// lost); those stay with their node in a mesh of their own, while the node's
+// other primitives merge.
 #include <algorithm>
 #include <map>
 
@@ -69,30 +70,43 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
   std::vector<Member> members;
   std::vector<ClusterItem> items;
   std::vector<int> mergedNodes;
+  std::vector<std::pair<int, Mesh>> partial;  // nodes that keep some primitives
   for (size_t i = 0; i < nodeCount; ++i) {
     const Node& node = scene.nodes[i];
     if (node.mesh < 0 || !context.mobility.isStatic[i] || context.claimed[i]) continue;
     const Mesh& mesh = scene.meshes[size_t(node.mesh)];
-    // A node merges only when every one of its primitives can: a node cannot
-    // draw half a mesh.
-    const char* blocked = nullptr;
-    for (const Primitive& prim : mesh.primitives) {
+    // Primitives that cannot merge stay with the node, in a mesh of their own
+    // (the source mesh may be shared); the others join clusters.
+    std::vector<size_t> stay;
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const Primitive& prim = mesh.primitives[p];
+      const char* blocked = nullptr;
       if (prim.mode != PrimitiveMode::Triangles) blocked = "not triangles";
       else if (prim.extensions.is_object() && !prim.extensions.empty()) blocked = "primitive extension";
       else if (!prim.find("POSITION")) blocked = "no POSITION";
       else if (isBlended(scene, prim)) blocked = "alpha blend";
+      if (blocked) {
+        ++tally.rule.blocked[blocked];
+        stay.push_back(p);
+      }
     }
-    if (blocked) {
-      ++tally.rule.blocked[blocked];
-      continue;
-    }
+    if (stay.size() == mesh.primitives.size()) continue;
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      if (std::find(stay.begin(), stay.end(), p) != stay.end()) continue;
       const Primitive& prim = mesh.primitives[p];
       const std::pair<int, std::string> key{prim.material, layoutKey(prim)};
       auto [it, added] = groupIds.emplace(key, int(groupKeys.size()));
       if (added) groupKeys.push_back(key);
       members.push_back({int(i), int(p)});
       items.push_back({it->second, transformBounds(positionBounds(prim), node.world), prim.elementCount() / 3, prim.vertexCount()});
+    }
+    if (!stay.empty()) {
+      Mesh rest;
+      rest.name = mesh.name + "_unmerged";
+      rest.extensions = mesh.extensions;
+      rest.extras = mesh.extras;
+      for (size_t p : stay) rest.primitives.push_back(mesh.primitives[p]);
+      partial.push_back({int(i), std::move(rest)});
     }
     context.claimed[i] = true;
     mergedNodes.push_back(int(i));
@@ -151,6 +165,10 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
     ++tally.primitivesOut;
   }
   for (int node : mergedNodes) scene.nodes[size_t(node)].mesh = -1;
+  for (auto& [node, rest] : partial) {
+    scene.nodes[size_t(node)].mesh = int(scene.meshes.size());
+    scene.meshes.push_back(std::move(rest));
+  }
   return tally;
 }
 

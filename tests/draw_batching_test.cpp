@@ -234,13 +234,13 @@ TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
 
   EXPECT_EQ(in.drawCalls, 375u);
   // gltfpack 1.3 -mm -mi reaches 103 on this file (tests/bench/batching_bench.sh
-  // runs it); the case's target is 180. The glass panes (alpha blend) stay
-  // separate draws.
-  EXPECT_EQ(out.drawCalls, 88u);
+  // runs it); the case's target is 180. The four walls' window glass (alpha
+  // blend) stays with its node, the rest of those walls merges.
+  EXPECT_EQ(out.drawCalls, 84u);
   EXPECT_EQ(out.materials, 11u);
   EXPECT_EQ(out.triangles, in.triangles);
   EXPECT_EQ(report["before"]["drawCalls"], 375);
-  EXPECT_EQ(report["after"]["drawCalls"], 88);
+  EXPECT_EQ(report["after"]["drawCalls"], 84);
   // The visibility budget holds on the pass's own camera path too: at most
   // +10 % triangles per frame, and fewer draws per frame.
   const double triBefore = report["before"]["cameraPath"]["meanTriangles"].get<double>();
@@ -254,8 +254,8 @@ TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
   EXPECT_EQ(report["notStatic"], Json::parse(R"({"animated":4,"skinned":1})"));
   EXPECT_EQ(report["instancing"]["blocked"]["mirrored or sheared"], 1);
   EXPECT_GT(report["instancing"]["took"].get<int>(), 0);
-  EXPECT_EQ(report["merge"]["took"], 217);
-  EXPECT_EQ(report["merge"]["blocked"], Json::parse(R"({"alpha blend":4})"));  // the glass panes
+  EXPECT_EQ(report["merge"]["took"], 221);
+  EXPECT_EQ(report["merge"]["blocked"], Json::parse(R"({"alpha blend":4})"));  // the window glass
   EXPECT_EQ(report["materialFamilies"]["materialsAfter"], 11);
 
   const auto after = worldTriangles(scene);
@@ -457,7 +457,7 @@ TEST(Batching, BakedFixtureIsValidatorCleanAndDeterministic) {
   const BakeResult a = bakeFile(dir / "level.glb", dir / "a.glb", BakeOptions{});
   const BakeResult b = bakeFile(dir / "level.glb", dir / "b.glb", BakeOptions{});
   EXPECT_EQ(test::readBytes(dir / "a.glb"), test::readBytes(dir / "b.glb"));
-  EXPECT_EQ(a.output.drawCalls, 88u);
+  EXPECT_EQ(a.output.drawCalls, 84u);
   std::string out;
   const int rc = test::runCommand("node " + (fs::path(TOONBAKE_SOURCE_DIR) / "tests/validate.mjs").string() + " " +
                                       (dir / "a.glb").string(),
@@ -466,7 +466,7 @@ TEST(Batching, BakedFixtureIsValidatorCleanAndDeterministic) {
   EXPECT_NE(out.find("\"numErrors\":0,\"numWarnings\":0"), std::string::npos) << out;
   // The baked file reloads with the same figures.
   const Scene reloaded = loadAsset(dir / "a.glb");
-  EXPECT_EQ(inspectScene(reloaded).drawCalls, 88u);
+  EXPECT_EQ(inspectScene(reloaded).drawCalls, 84u);
 }
 
 // What must stay where it is: a rigid mesh under a joint, the subtree of an
