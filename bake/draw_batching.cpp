@@ -66,24 +66,15 @@ namespace {
 // library); nothing is removed when root extensions or pointer channels may
 // index meshes.
 int removeUnusedMeshes(Scene& scene, const std::vector<bool>& usedBefore) {
-  if (scene.extensions.is_object() && !scene.extensions.empty()) return 0;
-  for (const Animation& a : scene.animations)
-    for (const AnimationChannel& c : a.channels)
-      if (c.path == "pointer") return 0;
+  if (hasRootExtensions(scene) || animatesThroughPointers(scene)) return 0;
   std::vector<bool> used(scene.meshes.size(), false);
   for (const Node& n : scene.nodes)
     if (n.mesh >= 0) used[size_t(n.mesh)] = true;
   for (size_t i = 0; i < scene.meshes.size(); ++i)
     if (i >= usedBefore.size() || !usedBefore[i]) used[i] = true;  // new, or never used: keep
-  std::vector<int> remap(scene.meshes.size(), -1);
-  std::vector<Mesh> kept;
-  for (size_t i = 0; i < scene.meshes.size(); ++i)
-    if (used[i]) {
-      remap[i] = int(kept.size());
-      kept.push_back(std::move(scene.meshes[i]));
-    }
-  const int removed = int(scene.meshes.size() - kept.size());
-  scene.meshes = std::move(kept);
+  const size_t before = scene.meshes.size();
+  const std::vector<int> remap = keepMarked(scene.meshes, used);
+  const int removed = int(before - scene.meshes.size());
   for (Node& n : scene.nodes)
     if (n.mesh >= 0) n.mesh = remap[size_t(n.mesh)];
   return removed;
@@ -97,10 +88,7 @@ constexpr int kFrameCostViews = 32;
 // Nodes that were empty in the source stay: an engine may look them up by name.
 // Skipped when root extensions or KHR_animation_pointer may index nodes.
 int removeEmptiedNodes(Scene& scene, const std::vector<bool>& hadMesh) {
-  if (scene.extensions.is_object() && !scene.extensions.empty()) return 0;
-  for (const Animation& a : scene.animations)
-    for (const AnimationChannel& c : a.channels)
-      if (c.path == "pointer") return 0;
+  if (hasRootExtensions(scene) || animatesThroughPointers(scene)) return 0;
   const size_t n = scene.nodes.size();
   std::vector<bool> referenced(n, false);
   for (const Skin& s : scene.skins) {
@@ -110,33 +98,24 @@ int removeEmptiedNodes(Scene& scene, const std::vector<bool>& hadMesh) {
   for (const Animation& a : scene.animations)
     for (const AnimationChannel& c : a.channels)
       if (c.node >= 0) referenced[size_t(c.node)] = true;
-  std::vector<bool> remove(n, false);
+  std::vector<bool> keep(n, true);
   for (size_t i = 0; i < n; ++i) {
     const Node& node = scene.nodes[i];
-    remove[i] = i < hadMesh.size() && hadMesh[i] && node.mesh < 0 && node.children.empty() && node.camera < 0 &&
+    keep[i] = !(i < hadMesh.size() && hadMesh[i] && node.mesh < 0 && node.children.empty() && node.camera < 0 &&
                 node.light < 0 && node.skin < 0 && node.weights.empty() && node.instanceAttributes.empty() &&
                 (node.extensions.is_null() || node.extensions.empty()) && (node.extras.is_null() || node.extras.empty()) &&
-                !referenced[i];
+                !referenced[i]);
   }
-  std::vector<int> remap(n, -1);
-  std::vector<Node> kept;
-  for (size_t i = 0; i < n; ++i)
-    if (!remove[i]) {
-      remap[i] = int(kept.size());
-      kept.push_back(std::move(scene.nodes[i]));
-    }
-  const int removed = int(n - kept.size());
-  if (removed == 0) {
-    for (size_t i = 0; i < n; ++i) scene.nodes[i] = std::move(kept[i]);
-    return 0;
-  }
+  const std::vector<int> remap = keepMarked(scene.nodes, keep);
+  const int removed = int(n - scene.nodes.size());
+  if (removed == 0) return 0;
   auto renumber = [&](std::vector<int>& list) {
     std::vector<int> out;
     for (int i : list)
       if (remap[size_t(i)] >= 0) out.push_back(remap[size_t(i)]);
     list = std::move(out);
   };
-  for (Node& node : kept) {
+  for (Node& node : scene.nodes) {
     if (node.parent >= 0) node.parent = remap[size_t(node.parent)];
     renumber(node.children);
     if (!node.extensions.is_object()) continue;
@@ -156,7 +135,6 @@ int removeEmptiedNodes(Scene& scene, const std::vector<bool>& hadMesh) {
   for (Animation& a : scene.animations)
     for (AnimationChannel& c : a.channels)
       if (c.node >= 0) c.node = remap[size_t(c.node)];
-  scene.nodes = std::move(kept);
   return removed;
 }
 
@@ -200,12 +178,7 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   double expected = 0;
   forEachDrawnNode(scene, [&](int n) {
     const Node& node = scene.nodes[size_t(n)];
-    if (node.mesh < 0) return;
-    const size_t instances = node.instanceAttributes.empty() ? 1 : node.instanceAttributes.front().count();
-    size_t tris = 0;
-    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
-      if (p.mode == PrimitiveMode::Triangles) tris += p.elementCount() / 3 * instances;
-    expected += double(tris) * visibility.visibleFraction(drawnNodeBounds(scene, node));
+    if (node.mesh >= 0) expected += double(drawnTriangles(scene, node)) * visibility.visibleFraction(drawnNodeBounds(scene, node));
   });
   BatchingContext context{mobility, std::vector<bool>(scene.nodes.size(), false), visibility,
                           options.frameCostBudget * expected};

@@ -145,11 +145,7 @@ FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& p
   forEachDrawnNode(scene, [&](int n) {
     const Node& node = scene.nodes[size_t(n)];
     if (node.mesh < 0) return;
-    const size_t instances = node.instanceAttributes.empty() ? 1 : node.instanceAttributes.front().count();
-    size_t tris = 0;
-    for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
-      if (p.mode == PrimitiveMode::Triangles) tris += p.elementCount() / 3 * instances;
-    drawn.push_back({drawnNodeBounds(scene, node), tris, scene.meshes[size_t(node.mesh)].primitives.size()});
+    drawn.push_back({drawnNodeBounds(scene, node), drawnTriangles(scene, node), scene.meshes[size_t(node.mesh)].primitives.size()});
   });
   double tris = 0, draws = 0;
   for (const CameraPose& c : path) {

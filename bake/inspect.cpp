@@ -38,7 +38,7 @@ InspectFigures inspectScene(const Scene& scene) {
   forEachDrawnNode(scene, [&](int n) {
     const Node& node = scene.nodes[size_t(n)];
     if (node.mesh < 0) return;
-    const size_t instances = node.instanceAttributes.empty() ? 1 : node.instanceAttributes.front().count();
+    const size_t instances = instanceCount(node);
     for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) {
       ++f.drawCalls;
       variants.insert(variantOf(node, p));

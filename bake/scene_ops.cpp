@@ -88,4 +88,25 @@ void forEachDrawnNode(const Scene& scene, const std::function<void(int)>& visit)
   }
 }
 
+size_t instanceCount(const Node& node) {
+  return node.instanceAttributes.empty() ? 1 : node.instanceAttributes.front().count();
+}
+
+size_t drawnTriangles(const Scene& scene, const Node& node) {
+  if (node.mesh < 0) return 0;
+  size_t triangles = 0;
+  for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
+    if (p.mode == PrimitiveMode::Triangles) triangles += p.elementCount() / 3;
+  return triangles * instanceCount(node);
+}
+
+bool animatesThroughPointers(const Scene& scene) {
+  for (const Animation& a : scene.animations)
+    for (const AnimationChannel& c : a.channels)
+      if (c.path == "pointer") return true;
+  return false;
+}
+
+bool hasRootExtensions(const Scene& scene) { return scene.extensions.is_object() && !scene.extensions.empty(); }
+
 }  // namespace toonbake

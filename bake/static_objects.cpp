@@ -11,12 +11,10 @@ NodeMobility classifyNodeMobility(const Scene& scene) {
   m.reason.assign(n, "");
 
   std::vector<bool> animated(n, false), joint(n, false), drawn(n, false), lod(n, false), otherScene(n, false);
-  bool pointer = false;
+  const bool pointer = animatesThroughPointers(scene);
   for (const Animation& a : scene.animations)
-    for (const AnimationChannel& c : a.channels) {
-      if (c.path == "pointer") pointer = true;
+    for (const AnimationChannel& c : a.channels)
       if (c.node >= 0 && size_t(c.node) < n) animated[size_t(c.node)] = true;
-    }
   for (const Skin& s : scene.skins) {
     for (int j : s.joints)
       if (j >= 0 && size_t(j) < n) joint[size_t(j)] = true;
@@ -66,7 +64,7 @@ NodeMobility classifyNodeMobility(const Scene& scene) {
   spreadToDescendants(lod);
   // Root extensions (VRMC_vrm, VRMC_springBone, VRM, ...) may index nodes and
   // meshes, and spring bones move nodes at run time.
-  const bool rootExtension = scene.extensions.is_object() && !scene.extensions.empty();
+  const bool rootExtension = hasRootExtensions(scene);
 
   for (size_t i = 0; i < n; ++i) {
     const Node& node = scene.nodes[i];

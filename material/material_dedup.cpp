@@ -10,6 +10,7 @@
 // (materialProperties, expression binds) or a KHR_animation_pointer channel.
 #include <map>
 
+#include "scene_ops.h"
 #include "toon_materials.h"
 
 namespace toonbake {
@@ -69,12 +70,10 @@ int dedupMaterials(Scene& scene, std::vector<std::string>& notes) {
     notes.push_back("material dedup skipped: the VRM root extension indexes materials");
     return 0;
   }
-  for (const Animation& a : scene.animations)
-    for (const AnimationChannel& c : a.channels)
-      if (c.path == "pointer") {
-        notes.push_back("material dedup skipped: KHR_animation_pointer channels may address materials by index");
-        return 0;
-      }
+  if (animatesThroughPointers(scene)) {
+    notes.push_back("material dedup skipped: KHR_animation_pointer channels may address materials by index");
+    return 0;
+  }
 
   std::map<std::string, int> firstByIdentity;
   std::vector<int> remap(scene.materials.size());

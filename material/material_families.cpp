@@ -36,6 +36,7 @@
 #include <map>
 #include <optional>
 
+#include "scene_ops.h"
 #include "toon_materials.h"
 
 namespace toonbake {
@@ -224,12 +225,10 @@ Json mergeMaterialFamilies(Scene& scene) {
     report["skipped"] = "the VRM root extension indexes materials";
     return report;
   }
-  for (const Animation& a : scene.animations)
-    for (const AnimationChannel& ch : a.channels)
-      if (ch.path == "pointer") {
-        report["skipped"] = "KHR_animation_pointer channels may address materials by index";
-        return report;
-      }
+  if (animatesThroughPointers(scene)) {
+    report["skipped"] = "KHR_animation_pointer channels may address materials by index";
+    return report;
+  }
 
   // Materials a variant mapping can switch to or from stay as they are: the
   // mapping names a material, not a colour.

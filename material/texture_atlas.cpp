@@ -25,6 +25,7 @@
 #include <set>
 
 #include "image_codec.h"
+#include "scene_ops.h"
 #include "toon_materials.h"
 
 namespace toonbake {
@@ -182,19 +183,12 @@ void removeUnusedTexturesAndImages(Scene& s) {
       const int64_t i = index.get<int64_t>();
       if (i >= 0 && size_t(i) < usedTexture.size()) usedTexture[size_t(i)] = true;
     });
-  std::vector<int> textureRemap(s.textures.size(), -1);
-  std::vector<Texture> textures;
-  for (size_t i = 0; i < s.textures.size(); ++i)
-    if (usedTexture[i]) {
-      textureRemap[i] = int(textures.size());
-      textures.push_back(s.textures[i]);
-    }
+  const std::vector<int> textureRemap = keepMarked(s.textures, usedTexture);
   for (Material& m : s.materials)
     forEachMaterialTexture(m, [&](Json& index) {
       const int64_t i = index.get<int64_t>();
       if (i >= 0 && size_t(i) < textureRemap.size()) index = textureRemap[size_t(i)];
     });
-  s.textures = std::move(textures);
 
   std::vector<bool> usedImage(s.images.size(), false);
   auto markSource = [&](const Json& j) {
@@ -207,13 +201,7 @@ void removeUnusedTexturesAndImages(Scene& s) {
       for (const auto& [name, e] : t.extensions.items())
         if (e.is_object() && e.contains("source")) markSource(e["source"]);
   }
-  std::vector<int> imageRemap(s.images.size(), -1);
-  std::vector<Image> images;
-  for (size_t i = 0; i < s.images.size(); ++i)
-    if (usedImage[i]) {
-      imageRemap[i] = int(images.size());
-      images.push_back(std::move(s.images[i]));
-    }
+  const std::vector<int> imageRemap = keepMarked(s.images, usedImage);
   for (Texture& t : s.textures) {
     if (t.source >= 0) t.source = imageRemap[size_t(t.source)];
     if (t.extensions.is_object())
@@ -223,23 +211,20 @@ void removeUnusedTexturesAndImages(Scene& s) {
           if (i >= 0 && size_t(i) < imageRemap.size()) e["source"] = imageRemap[size_t(i)];
         }
   }
-  s.images = std::move(images);
 }
 
 }  // namespace
 
 Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
   Json report = {{"atlases", Json::array()}, {"materialsMerged", 0}, {"blocked", Json::object()}};
-  if (s.extensions.is_object() && !s.extensions.empty()) {
+  if (hasRootExtensions(s)) {
     report["skipped"] = "root extensions may index textures or images";
     return report;
   }
-  for (const Animation& a : s.animations)
-    for (const AnimationChannel& c : a.channels)
-      if (c.path == "pointer") {
-        report["skipped"] = "KHR_animation_pointer channels may address materials by index";
-        return report;
-      }
+  if (animatesThroughPointers(s)) {
+    report["skipped"] = "KHR_animation_pointer channels may address materials by index";
+    return report;
+  }
   std::vector<std::vector<Primitive*>> users(s.materials.size());
   for (Mesh& mesh : s.meshes)
     for (Primitive& p : mesh.primitives)
@@ -366,15 +351,10 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
   if (!changed) return report;
 
   // Drop the merged materials, then textures and images left unused.
-  std::vector<int> compact(s.materials.size(), -1);
-  std::vector<Material> kept;
-  for (size_t i = 0; i < s.materials.size(); ++i)
-    if (remap[i] == int(i)) {
-      compact[i] = int(kept.size());
-      kept.push_back(std::move(s.materials[i]));
-    }
+  std::vector<bool> first(s.materials.size());
+  for (size_t i = 0; i < remap.size(); ++i) first[i] = remap[i] == int(i);
+  const std::vector<int> compact = keepMarked(s.materials, first);
   for (size_t i = 0; i < remap.size(); ++i) remap[i] = compact[size_t(remap[i])];
-  s.materials = std::move(kept);
   remapMaterialIndices(s, remap);
   removeUnusedTexturesAndImages(s);
   // Renumbered texture indices are part of the toon identity.
