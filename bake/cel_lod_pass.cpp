@@ -5,11 +5,13 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <set>
 
 #include <fmt/format.h>
 
 #include "cel_ndotl.h"
+#include "parallel_for.h"
 #include "scene_ops.h"
 
 namespace toonbake {
@@ -267,6 +269,16 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
     users[size_t(node.mesh)].push_back(n);
   });
 
+  // 1. Per mesh, what its chain is built for (serial: reads the scene).
+  struct ChainJob {
+    size_t mesh = 0;
+    std::vector<NodeFrame> frames;
+    LodChainSettings settings;
+    bool keyLit = false;
+    Direction keyLocal{};
+    LodChain chain;
+  };
+  std::vector<ChainJob> jobs;
   const size_t originalMeshes = scene.meshes.size();
   size_t chainCount = 0, levelMeshes = 0, levelNodes = 0;
   for (size_t m = 0; m < originalMeshes; ++m) {
@@ -309,14 +321,39 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
       settings.metresPerUnit = std::max(settings.metresPerUnit, frames.back().metresPerUnit);
       settings.radiusMetres = std::max(settings.radiusMetres, frames.back().radiusMetres);
     }
-    const std::string meshName = scene.meshes[m].name;
     if (!(settings.metresPerUnit > 0) || box.empty()) {
-      skipped.push_back({{"mesh", m}, {"meshName", meshName}, {"reason", "zero scale or no positions"}});
+      skipped.push_back({{"mesh", m}, {"meshName", scene.meshes[m].name}, {"reason", "zero scale or no positions"}});
       continue;
     }
-    // buildLodChain reads the mesh while we append to scene.meshes: work on a copy-free reference
-    // by building before any append.
-    LodChain chain = buildLodChain(scene.meshes[m], settings);
+    jobs.push_back({m, std::move(frames), std::move(settings), keyLit, keyLocal, {}});
+  }
+
+  // 2. The chains, in parallel: one mesh per thread when there are several
+  //    (largest first, so one big mesh does not finish last alone), else the
+  //    one mesh's measurement uses the threads. Each result goes to its own
+  //    slot: the output does not depend on the thread count. Nothing is
+  //    appended to scene.meshes until every chain is built.
+  std::vector<size_t> order(jobs.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return triangleCount(scene.meshes[jobs[a].mesh]) > triangleCount(scene.meshes[jobs[b].mesh]);
+  });
+  const int innerThreads = jobs.size() > 1 ? 1 : o.threads;
+  parallelFor(order.size(), jobs.size() > 1 ? o.threads : 1, [&](size_t i) {
+    ChainJob& job = jobs[order[i]];
+    job.settings.threads = innerThreads;
+    job.chain = buildLodChain(scene.meshes[job.mesh], job.settings);
+  });
+
+  // 3. Level meshes and nodes, in mesh order.
+  for (ChainJob& job : jobs) {
+    const size_t m = job.mesh;
+    const std::vector<NodeFrame>& frames = job.frames;
+    const LodChainSettings& settings = job.settings;
+    const bool keyLit = job.keyLit;
+    const Direction keyLocal = job.keyLocal;
+    const LodChain& chain = job.chain;
+    const std::string meshName = scene.meshes[m].name;
     for (const LodTrial& t : chain.trials)
       trials.push_back({{"mesh", m}, {"meshName", meshName}, {"simplifier", "meshoptimizer"}, {"level", t.level},
                         {"inputTriangles", chain.levels.front().triangles}, {"triangles", t.triangles},

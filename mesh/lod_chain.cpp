@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "hausdorff.h"
 #include "lod_simplify.h"
@@ -59,6 +60,11 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       chain.noChainReason = "morph targets (levels would need the same simplification of every target)";
       return chain;
     }
+  // Shared by every trial; its time is counted in the first trial's.
+  const auto tPrepare = std::chrono::steady_clock::now();
+  std::vector<SimplifyInput> prepared;
+  for (const Primitive& p : mesh.primitives) prepared.push_back(prepareSimplify(p));
+  double prepareMs = msSince(tPrepare);
   const TriangleSoup lod0 = triangleSoup(mesh);
   const auto lod0Surface = prepareSurface(lod0);
   // meshopt's estimate runs below the measured error (about 3x on smooth
@@ -67,6 +73,8 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   size_t previousTriangles = base.triangles;
   double previousSwitch = 0;
   std::vector<double> switches = {0};
+  std::optional<LodLevel> spare;  // the discarded first try
+  int spareTrial = -1;
   for (int k = 1; k <= s.maxLevels; ++k) {
     // Spread the remaining levels geometrically between the last switch and far.
     const double from = std::max({previousSwitch, s.nearMetres, s.radiusMetres, s.farMetres / std::pow(2.0, double(s.maxLevels + 1))});
@@ -78,22 +86,35 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
     bool reduced = false;
     double sw = HUGE_VAL;
     LodTrial trial;
+    // The first level's uncalibrated try, when it was discarded, often lands
+    // near a later level's aim: within 1.25x of it, it is that level (its
+    // error is measured already) instead of a new simplification.
+    int reusedTrial = -1;
+    if (spare && std::abs(std::log(spare->targetError * calibration / aim)) <= std::log(1.25)) {
+      level = std::move(*spare);
+      spare.reset();
+      reusedTrial = spareTrial;
+      trial = chain.trials[size_t(spareTrial)];
+      reduced = double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0 && level.hausdorff > 0;
+      sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
+    }
     // The first level is tried again once with a calibrated aim when the
     // measured error exceeds meshopt's estimate by more than 1.5x.
-    for (int attempt = 0; attempt < 2; ++attempt) {
+    for (int attempt = 0; reusedTrial < 0 && attempt < 2; ++attempt) {
       const double target = aim / calibration;
       level = LodLevel{};
       level.targetError = target;
       const auto t0 = std::chrono::steady_clock::now();
       level.mesh.name = mesh.name;
       level.mesh.weights = mesh.weights;
-      for (const Primitive& p : mesh.primitives) {
-        SimplifiedPrimitive sp = simplifyPrimitive(p, 0, target);
+      for (const SimplifyInput& p : prepared) {
+        SimplifiedPrimitive sp = simplifyPrepared(p, 0, target);
         level.simplifierError = std::max(level.simplifierError, sp.simplifierError);
         level.zeroAreaRemoved += sp.zeroAreaRemoved;
         level.mesh.primitives.push_back(std::move(sp.primitive));
       }
-      const double simplifyMs = msSince(t0);
+      const double simplifyMs = msSince(t0) + prepareMs;
+      prepareMs = 0;
       level.triangles = triangleCount(level.mesh);
       level.vertices = vertexCount(level.mesh);
       const auto t1 = std::chrono::steady_clock::now();
@@ -106,7 +127,8 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       const double ratio = reduced && level.simplifierError > 0 ? level.hausdorff / level.simplifierError : 1.0;
       if (reduced) calibration = std::max(1.0, ratio);
       if (k != 1 || attempt == 1 || !(ratio > 1.5)) break;
-      chain.trials.push_back(trial);  // the uncalibrated try, not kept
+      if (reduced) spare = level, spareTrial = int(chain.trials.size());
+      chain.trials.push_back(trial);  // the uncalibrated try, not kept (unless reused below)
     }
     if (reduced && sw < s.farMetres) {
       // Coarser and no worse than the previous level: that one is never selected.
@@ -116,12 +138,13 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
         previousSwitch = switches.back();
       }
       trial.kept = true;
+      if (reusedTrial >= 0) chain.trials[size_t(reusedTrial)].kept = true, chain.trials[size_t(reusedTrial)].level = k;
       chain.levels.push_back(std::move(level));
       switches.push_back(sw);
       previousTriangles = chain.levels.back().triangles;
       previousSwitch = sw;
     }
-    chain.trials.push_back(trial);
+    if (reusedTrial < 0) chain.trials.push_back(trial);
     if (reduced && sw >= s.farMetres) break;  // coarser aims only get worse
   }
   // A level whose successor already switches at or before `near` is never used.

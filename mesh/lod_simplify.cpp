@@ -6,6 +6,8 @@
 
 #include <meshoptimizer.h>
 
+#include "position_weld.h"
+
 namespace toonbake {
 
 bool isZeroAreaTriangle(const float* a, const float* b, const float* c) {
@@ -72,19 +74,20 @@ Primitive withVertices(const Primitive& src, const std::vector<unsigned int>& re
 
 }  // namespace
 
-SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError, bool lockBorder) {
-  SimplifiedPrimitive r;
+SimplifyInput prepareSimplify(const Primitive& p) {
+  SimplifyInput in;
   const Attribute* pos = p.find("POSITION");
   const size_t vertexCount = p.vertexCount();
+  if (p.mode != PrimitiveMode::Triangles || !pos || pos->components != 3 || vertexCount == 0) {
+    in.primitive = p;
+    return in;
+  }
+  in.simplifiable = true;
   std::vector<uint32_t> indices;
   if (p.hasIndices) indices = p.indices;
   else {
     indices.resize(vertexCount);
     std::iota(indices.begin(), indices.end(), 0u);
-  }
-  if (p.mode != PrimitiveMode::Triangles || !pos || pos->components != 3 || vertexCount == 0) {
-    r.primitive = p;
-    return r;
   }
   indices.resize(indices.size() / 3 * 3);
 
@@ -98,20 +101,44 @@ SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles
                                                          streams.data(), streams.size());
   std::vector<uint32_t> merged(indices.size());
   meshopt_remapIndexBuffer(merged.data(), indices.data(), indices.size(), remap.data());
-  Primitive compact = withVertices(p, remap, unique, merged);
-  const std::vector<float>& positions = compact.find("POSITION")->data;
+  in.primitive = withVertices(p, remap, unique, std::move(merged));
+  const std::vector<float>& positions = in.primitive.find("POSITION")->data;
 
-  // 2. Simplify.
-  const float scale = meshopt_simplifyScale(positions.data(), unique, 12);
-  const float relative = scale > 0 ? float(targetError / double(scale)) : 0.0f;
+  // 2. Positions that are the same point up to float rounding (a seam whose
+  //    two copies were computed separately, e.g. sin(2 pi) != 0) are given
+  //    one value for the simplifier only: meshopt then sees a seam, which it
+  //    collapses on both sides alike, instead of two open borders it must
+  //    lock. The level's vertices keep their own bits (only indices change).
+  const WeldResult weld = weldPositions(positions.data(), unique, nullptr, kDefaultWeldTolerance);
+  in.seamPositions.resize(positions.size());
+  for (size_t v = 0; v < unique; ++v)
+    std::copy_n(&positions[3 * size_t(weld.firstVertex[weld.cluster[v]])], 3, &in.seamPositions[3 * v]);
+  in.scale = meshopt_simplifyScale(positions.data(), unique, 12);
+  return in;
+}
+
+SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTriangles, double targetError, bool lockBorder) {
+  SimplifiedPrimitive r;
+  if (!in.simplifiable) {
+    r.primitive = in.primitive;
+    return r;
+  }
+  const Primitive& compact = in.primitive;
+  const std::vector<float>& positions = compact.find("POSITION")->data;
+  const std::vector<uint32_t>& merged = compact.indices;
+  const size_t unique = compact.vertexCount();
+
+  // 3. Simplify.
+  const float relative = in.scale > 0 ? float(targetError / double(in.scale)) : 0.0f;
   std::vector<uint32_t> out(merged.size());
   float resultError = 0;
   const size_t targetIndices = targetTriangles * 3;
-  out.resize(meshopt_simplify(out.data(), merged.data(), merged.size(), positions.data(), unique, 12, targetIndices,
-                              relative, lockBorder ? unsigned(meshopt_SimplifyLockBorder) : 0u, &resultError));
-  r.simplifierError = double(resultError) * double(scale);
+  out.resize(meshopt_simplify(out.data(), merged.data(), merged.size(), in.seamPositions.data(), unique, 12,
+                              targetIndices, relative, lockBorder ? unsigned(meshopt_SimplifyLockBorder) : 0u,
+                              &resultError));
+  r.simplifierError = double(resultError) * double(in.scale);
 
-  // 3. Drop zero-area triangles, order for the vertex cache, compact.
+  // 4. Drop zero-area triangles, order for the vertex cache, compact.
   std::vector<uint32_t> kept;
   kept.reserve(out.size());
   for (size_t t = 0; t + 2 < out.size(); t += 3) {
@@ -130,6 +157,10 @@ SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles
   meshopt_remapIndexBuffer(final.data(), kept.data(), kept.size(), fetch.data());
   r.primitive = withVertices(compact, fetch, used, std::move(final));
   return r;
+}
+
+SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError, bool lockBorder) {
+  return simplifyPrepared(prepareSimplify(p), targetTriangles, targetError, lockBorder);
 }
 
 }  // namespace toonbake

@@ -9,7 +9,10 @@
 // blended (no weight bleeding across joints), and vertices that share a
 // position but differ in an attribute (UV seams, hard edges, skin splits) are
 // collapsed only along their seam, which meshopt guarantees for such wedges;
-// border vertices (open edges) stay where they are (lockBorder).
+// border vertices (open edges) stay where they are (lockBorder). Positions
+// within kDefaultWeldTolerance (position_weld.h, relative to the mesh) count as
+// one point for the simplifier, so a seam whose copies differ by rounding is
+// a seam, not two locked borders.
 // Zero-area triangles (repeated corner, or |u x v| <= 1e-12 x longest edge^2)
 // are removed from the result, whether they came in or were made.
 // Refuses nothing; returns the input (compacted) when it is not a triangle
@@ -35,6 +38,19 @@ struct SimplifiedPrimitive {
 // never opens a gap to the mesh or tile it adjoins (meshopt_SimplifyLockBorder).
 SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError,
                                        bool lockBorder = true);
+
+// What every simplification of one primitive shares, computed once (a chain
+// simplifies LOD0 several times): the exact-duplicate merge, the seam weld
+// and meshopt's scale. Not a triangle list (or no positions): passed through.
+struct SimplifyInput {
+  Primitive primitive;              // merged: unique vertices, indexed
+  std::vector<float> seamPositions; // positions with near-coincident ones unified
+  float scale = 0;
+  bool simplifiable = false;
+};
+SimplifyInput prepareSimplify(const Primitive& p);
+SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTriangles, double targetError,
+                                     bool lockBorder = true);
 
 // The triangles of a mesh's triangle primitives as one soup (positions in mesh units).
 TriangleSoup triangleSoup(const Mesh& mesh);

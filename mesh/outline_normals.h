@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "position_weld.h"
 #include "scene.h"
 
 namespace toonbake {
@@ -31,7 +32,7 @@ enum class OutlineNormalMode { Auto, Object, Tangent, None };
 struct OutlineNormalOptions {
   OutlineNormalMode mode = OutlineNormalMode::Auto;
   // Weld tolerance relative to the largest bounding-box extent of the mesh.
-  double weldTolerance = 0x1p-20;
+  double weldTolerance = kDefaultWeldTolerance;
   // Auto: the storage used for meshes it selects.
   bool autoTangent = false;
   int threads = 1;  // 0: all hardware threads; output is identical for any value

@@ -20,6 +20,10 @@
 
 namespace toonbake {
 
+// The default relative tolerance (outline normals, and the LOD simplifier's
+// seam detection): 2^-20 of the largest bbox extent.
+inline constexpr double kDefaultWeldTolerance = 0x1p-20;
+
 struct WeldResult {
   std::vector<uint32_t> cluster;      // per vertex: 0..clusterCount-1, numbered by first vertex
   std::vector<uint32_t> firstVertex;  // per cluster: its lowest vertex index (the canonical position)
