@@ -106,6 +106,7 @@ OJson statsJson(const rt::FrameStats& s, const std::vector<double>& cpu, const s
                              {"fragmentShaderInvocations", s.statistics.fragmentShaderInvocations}};
   j["validationMessages"] = s.validationMessages;
   j["device"] = s.device;
+  j["vulkanApi"] = s.vulkanApi;
   return j;
 }
 

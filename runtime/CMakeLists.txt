@@ -13,7 +13,7 @@ file(MAKE_DIRECTORY ${TOONBAKE_SHADER_OUT})
 set(shader_outputs)
 function(toonbake_shader source output)
   add_custom_command(OUTPUT ${TOONBAKE_SHADER_OUT}/${output}
-    COMMAND Vulkan::glslc --target-env=vulkan1.3 -O -mfmt=num ${ARGN} -I ${TOONBAKE_SHADER_DIR}
+    COMMAND Vulkan::glslc --target-env=vulkan1.1 -O -mfmt=num ${ARGN} -I ${TOONBAKE_SHADER_DIR}
             -o ${TOONBAKE_SHADER_OUT}/${output} ${TOONBAKE_SHADER_DIR}/${source}
     DEPENDS ${TOONBAKE_SHADER_DIR}/${source} ${TOONBAKE_SHADER_DIR}/shared.h ${TOONBAKE_SHADER_DIR}/common.glsl ${TOONBAKE_SHADER_DIR}/stereo.glsl
     COMMENT "glslc ${source} -> ${output}" VERBATIM)

@@ -515,6 +515,35 @@ TEST(RuntimeRender, InstancedNodeIsOneDrawAndClusterBoundsCull) {
 
 double srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
 
+// The device is used through core 1.3 entry points, or on a 1.1 device
+// through the extensions; TOONBAKE_VULKAN_API=1.1 takes that path on lavapipe
+// (ctest runs every RuntimeRender case a second time so, as Vk11.*).
+TEST(RuntimeRender, RunsOnTheVulkanPathItReports) {
+  Scene s;
+  s.meshes = {boxMesh(0.5f, 1)};
+  s.materials.resize(1);
+  s.nodes.resize(1);
+  s.nodes[0].mesh = 0;
+  s.scenes.push_back(SceneRoot{});
+  s.scenes[0].nodes = {0};
+  s.defaultScene = 0;
+  const fs::path dir = test::freshDir("runtime_api_path");
+  writeAsset(s, dir / "box.glb", WriteOptions{});
+  const rt::BakedScene scene = rt::loadBakedFile(dir / "box.glb");
+  rt::Renderer renderer(scene, validated(32, 32));
+  rt::Camera camera;
+  camera.eye = {0, 1, 4};
+  camera.target = {0, 0, 0};
+  rt::FrameStats stats;
+  renderer.render(camera, &stats);
+  const char* api = std::getenv("TOONBAKE_VULKAN_API");
+  EXPECT_EQ(stats.vulkanApi, api && std::string(api) == "1.1" ? "1.1 + extensions (device Vulkan 1.1)"
+                                                               : "1.3 core (device Vulkan 1.3)");
+  EXPECT_EQ(stats.geometryDraws, 1u);
+  EXPECT_EQ(stats.trianglesSubmitted, 12u);
+  EXPECT_EQ(stats.validationMessages, 0u);
+}
+
 TEST(RuntimeRender, VertexCelLevelUsesTheBakedNdotL) {
   const rt::BakedScene scene = rt::loadBakedFile(lodFile());
   rt::Renderer renderer(scene, validated(128, 128));

@@ -1,5 +1,6 @@
 #include "test_util.h"
 
+#include <cstdlib>
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -53,7 +54,10 @@ std::vector<uint8_t> makeGlb(const std::string& json, const std::vector<uint8_t>
 }
 
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(TOONBAKE_TEST_OUT) / name;
+  // The Vk11.* copies of the runtime tests run beside the originals (ctest -j):
+  // their own directories.
+  const char* api = std::getenv("TOONBAKE_VULKAN_API");
+  const fs::path dir = fs::path(TOONBAKE_TEST_OUT) / (api && *api ? name + "_vulkan" + api : name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

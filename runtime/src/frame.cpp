@@ -112,6 +112,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   FrameStats stats;
   stats.views = layers;
   stats.device = vk.deviceName;
+  stats.vulkanApi = vk.apiDescription();
   for (const auto& [key, p] : pipelines) stats.pipelines.push_back(key.name());
 
   // Views: mono, or two eyes ± ipd/2 along the camera's right vector.
@@ -275,16 +276,16 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   vkCheck(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
   vkCmdResetQueryPool(cmd, timestamps, 0, 2);
   vkCmdResetQueryPool(cmd, statistics, 0, 1);
-  vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, timestamps, 0);
+  vk.cmd.writeTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, timestamps, 0);
   vkCmdBeginQuery(cmd, statistics, 0, 0);
 
   const VkPipelineStageFlags2 colorStage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
   const VkPipelineStageFlags2 depthStages = VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
-  imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+  vk.imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                VK_PIPELINE_STAGE_2_COPY_BIT, 0, colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
-  imageBarrier(cmd, normal.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+  vk.imageBarrier(cmd, normal.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, 0, colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
-  imageBarrier(cmd, depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED,
+  vk.imageBarrier(cmd, depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED,
                VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | depthStages, 0, depthStages,
                VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
 
@@ -307,7 +308,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
     ri.colorAttachmentCount = colorCount;
     ri.pColorAttachments = colors;
     ri.pDepthAttachment = depthAttachment;
-    vkCmdBeginRendering(cmd, &ri);
+    vk.cmd.beginRendering(cmd, &ri);
     VkViewport viewport{0, float(options.height), float(options.width), -float(options.height), 0, 1};
     VkRect2D scissor{{0, 0}, {options.width, options.height}};
     vkCmdSetViewport(cmd, 0, 1, &viewport);
@@ -340,11 +341,11 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
         ++stats.descriptorBinds;
       }
       if (item.cull != boundCull) {
-        vkCmdSetCullMode(cmd, item.cull);
+        vk.cmd.setCullMode(cmd, item.cull);
         boundCull = item.cull;
       }
       if (item.front != boundFront) {
-        vkCmdSetFrontFace(cmd, item.front);
+        vk.cmd.setFrontFace(cmd, item.front);
         boundFront = item.front;
       }
       gpu::DrawConstants dc{{uint32_t(item.material), item.celFromAttribute, item.jointBase, 0}};
@@ -358,7 +359,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
         offsets[b] = present ? item.primitive->offsets[b] : b == kColor ? kOnesOffset : 0;
         stride[b] = present ? strides[b] : 0;
       }
-      vkCmdBindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);
+      vk.cmd.bindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);
       if (item.primitive->indexOffset != kAbsent) {
         vkCmdBindIndexBuffer(cmd, geometry.buffer, item.primitive->indexOffset, item.primitive->indexType);
         vkCmdDrawIndexed(cmd, item.primitive->elementCount, item.instanceCount * drawCopies, 0, 0, item.firstInstance);
@@ -392,17 +393,17 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   drawItems(opaque);
   drawItems(hull);
   drawItems(blend);
-  vkCmdEndRendering(cmd);
+  vk.cmd.endRendering(cmd);
 
-  imageBarrier(cmd, normal.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+  vk.imageBarrier(cmd, normal.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
                VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
-  imageBarrier(cmd, depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, layers, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+  vk.imageBarrier(cmd, depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, layers, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
                VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, depthStages, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
                VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | depthStages,
                VK_ACCESS_2_SHADER_SAMPLED_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT);
   auto colorToColor = [&] {
-    imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+    vk.imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, colorStage,
                  VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
   };
@@ -427,13 +428,13 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
     ++stats.drawCalls;
     ++stats.screenOutlineDraws;
     stats.trianglesSubmitted += 1;  // per view, as for the multiview draws
-    vkCmdEndRendering(cmd);
+    vk.cmd.endRendering(cmd);
   }
 
   vkCmdEndQuery(cmd, statistics, 0);
-  vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timestamps, 1);
+  vk.cmd.writeTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timestamps, 1);
 
-  imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+  vk.imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
                VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
   VkBufferImageCopy region{};
@@ -451,7 +452,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
   dep.bufferMemoryBarrierCount = 1;
   dep.pBufferMemoryBarriers = &hostRead;
-  vkCmdPipelineBarrier2(cmd, &dep);
+  vk.cmd.pipelineBarrier2(cmd, &dep);
   vkCheck(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
 
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};

@@ -1,7 +1,9 @@
 // See vk_context.h.
 #include "vk_context.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 namespace toonbake::rt {
@@ -33,12 +35,44 @@ bool hasLayer(const char* name) {
   return false;
 }
 
+bool hasDeviceExtension(VkPhysicalDevice device, const char* name) {
+  uint32_t n = 0;
+  vkEnumerateDeviceExtensionProperties(device, nullptr, &n, nullptr);
+  std::vector<VkExtensionProperties> extensions(n);
+  vkEnumerateDeviceExtensionProperties(device, nullptr, &n, extensions.data());
+  for (const auto& e : extensions)
+    if (std::strcmp(e.extensionName, name) == 0) return true;
+  return false;
+}
+
+// What a device below 1.3 (or TOONBAKE_VULKAN_API=1.1) needs enabled.
+const std::vector<const char*>& extensionPathExtensions() {
+  static const std::vector<const char*> names = {
+      VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME, VK_KHR_DEPTH_STENCIL_RESOLVE_EXTENSION_NAME,
+      VK_KHR_CREATE_RENDERPASS_2_EXTENSION_NAME, VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME,
+      VK_EXT_EXTENDED_DYNAMIC_STATE_EXTENSION_NAME, VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME};
+  return names;
+}
+
+bool forcedExtensionPath() {
+  const char* api = std::getenv("TOONBAKE_VULKAN_API");
+  return api && std::strcmp(api, "1.1") == 0;
+}
+
+template <typename F>
+F deviceCommand(VkDevice device, const char* name) {
+  auto f = reinterpret_cast<F>(vkGetDeviceProcAddr(device, name));
+  if (!f) throw RenderError(std::string("Vulkan: the device has no ") + name);
+  return f;
+}
+
 }  // namespace
 
 VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidation) {
+  const bool forceExtensions = forcedExtensionPath();
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "toonbake";
-  app.apiVersion = VK_API_VERSION_1_3;
+  app.apiVersion = forceExtensions ? VK_API_VERSION_1_1 : VK_API_VERSION_1_3;
   std::vector<const char*> layers, extensions;
   if (validation) {
     if (!hasLayer("VK_LAYER_KHRONOS_validation"))
@@ -65,14 +99,30 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
     if (create) vkCheck(create(instance, &debug, nullptr, &messenger), "vkCreateDebugUtilsMessengerEXT");
   }
 
+  // The first device that can run the renderer on either path.
   uint32_t count = 0;
   vkEnumeratePhysicalDevices(instance, &count, nullptr);
   std::vector<VkPhysicalDevice> devices(count);
   vkEnumeratePhysicalDevices(instance, &count, devices.data());
+  std::string rejected;
   for (VkPhysicalDevice d : devices) {
     VkPhysicalDeviceProperties p;
     vkGetPhysicalDeviceProperties(d, &p);
-    if (p.apiVersion < VK_API_VERSION_1_3) continue;
+    const uint32_t api = std::min(p.apiVersion, app.apiVersion);
+    if (api < VK_API_VERSION_1_1) {
+      rejected += std::string(rejected.empty() ? "" : "; ") + p.deviceName + ": Vulkan below 1.1";
+      continue;
+    }
+    const bool viaExtensions = api < VK_API_VERSION_1_3;
+    if (viaExtensions) {
+      std::string missing;
+      for (const char* e : extensionPathExtensions())
+        if (!hasDeviceExtension(d, e)) missing += std::string(missing.empty() ? "" : ", ") + e;
+      if (!missing.empty()) {
+        rejected += std::string(rejected.empty() ? "" : "; ") + p.deviceName + ": lacks " + missing;
+        continue;
+      }
+    }
     uint32_t qn = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(d, &qn, nullptr);
     std::vector<VkQueueFamilyProperties> qs(qn);
@@ -82,47 +132,99 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
         physical = d;
         queueFamily = q;
         properties = p;
+        apiVersion = api;
+        extensionPath = viaExtensions;
         break;
       }
     if (physical) break;
+    rejected += std::string(rejected.empty() ? "" : "; ") + p.deviceName + ": no graphics queue with timestamps";
   }
-  if (!physical) throw RenderError("no Vulkan 1.3 device with a graphics queue and timestamps (lavapipe: mesa-vulkan-drivers)");
+  if (!physical)
+    throw RenderError("no Vulkan 1.1+ device with a graphics queue and timestamps, and dynamic rendering, "
+                      "synchronization2 and extended dynamic state (core in 1.3, else as extensions)" +
+                      (rejected.empty() ? std::string(" (no device; lavapipe: mesa-vulkan-drivers)") : " (" + rejected + ")"));
   deviceName = properties.deviceName;
   vkGetPhysicalDeviceMemoryProperties(physical, &memory);
 
+  // Features: queried and enabled with the 1.1-era structs on the extension
+  // path (a 1.1 device knows no VkPhysicalDeviceVulkan1{2,3}Features), with
+  // the core ones on 1.3.
   VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
-  VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
-  f11.pNext = &f13;
-  VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-  f2.pNext = &f11;
-  vkGetPhysicalDeviceFeatures2(physical, &f2);
   VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
-  {
-    VkPhysicalDeviceFeatures2 q{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-    q.pNext = &f12;
-    vkGetPhysicalDeviceFeatures2(physical, &q);
+  VkPhysicalDeviceMultiviewFeatures fMultiview{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MULTIVIEW_FEATURES};
+  VkPhysicalDeviceShaderDrawParametersFeatures fDrawParameters{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_DRAW_PARAMETERS_FEATURES};
+  VkPhysicalDeviceDynamicRenderingFeaturesKHR fDynamicRendering{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES_KHR};
+  VkPhysicalDeviceSynchronization2FeaturesKHR fSync2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES_KHR};
+  VkPhysicalDeviceExtendedDynamicStateFeaturesEXT fDynamicState{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_FEATURES_EXT};
+  VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  fMultiview.pNext = &fDrawParameters;
+  if (extensionPath) {
+    fDrawParameters.pNext = &fDynamicRendering;
+    fDynamicRendering.pNext = &fSync2;
+    fSync2.pNext = &fDynamicState;
+  } else {
+    fDrawParameters.pNext = &f12;
+    f12.pNext = &f13;
   }
-  if (!f11.multiview || !f13.dynamicRendering || !f13.synchronization2 || !f2.features.pipelineStatisticsQuery ||
-      !f2.features.independentBlend || !f12.shaderOutputLayer)
-    throw RenderError(deviceName + " lacks multiview, dynamic rendering, synchronization2, pipeline statistics, "
-                      "independent blend or shaderOutputLayer");
+  f2.pNext = &fMultiview;
+  vkGetPhysicalDeviceFeatures2(physical, &f2);
+  const bool dynamicRendering = extensionPath ? fDynamicRendering.dynamicRendering : f13.dynamicRendering;
+  const bool synchronization2 = extensionPath ? fSync2.synchronization2 : f13.synchronization2;
+  const bool dynamicState = extensionPath ? bool(fDynamicState.extendedDynamicState) : true;  // core in 1.3
+  // The extension has no feature bit; on 1.2+ enabling it needs both 1.2 output features.
+  const bool outputLayer = extensionPath ? true : f12.shaderOutputLayer && f12.shaderOutputViewportIndex;
+  if (!fMultiview.multiview || !dynamicRendering || !synchronization2 || !dynamicState ||
+      !f2.features.pipelineStatisticsQuery || !f2.features.independentBlend || !outputLayer)
+    throw RenderError(deviceName + " lacks multiview, dynamic rendering, synchronization2, extended dynamic state, "
+                      "pipeline statistics, independent blend or shader output layer");
+
+  VkPhysicalDeviceFeatures2 e2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  e2.features.pipelineStatisticsQuery = VK_TRUE;
+  e2.features.independentBlend = VK_TRUE;  // blend pipelines leave the normal target alone
+  VkPhysicalDeviceMultiviewFeatures eMultiview{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MULTIVIEW_FEATURES};
+  eMultiview.multiview = VK_TRUE;
+  VkPhysicalDeviceShaderDrawParametersFeatures eDrawParameters{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_DRAW_PARAMETERS_FEATURES};
+  eDrawParameters.shaderDrawParameters = fDrawParameters.shaderDrawParameters;  // gl_BaseInstance for instanced stereo
+  VkPhysicalDeviceDynamicRenderingFeaturesKHR eDynamicRendering{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES_KHR};
+  eDynamicRendering.dynamicRendering = VK_TRUE;
+  VkPhysicalDeviceSynchronization2FeaturesKHR eSync2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES_KHR};
+  eSync2.synchronization2 = VK_TRUE;
+  VkPhysicalDeviceExtendedDynamicStateFeaturesEXT eDynamicState{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_FEATURES_EXT};
+  eDynamicState.extendedDynamicState = VK_TRUE;
   VkPhysicalDeviceVulkan13Features e13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   e13.dynamicRendering = VK_TRUE;
   e13.synchronization2 = VK_TRUE;
   // Relaxed stage interface matching: a vertex output an untextured fragment
   // shader does not read (its UV) is then not a validation warning.
   e13.maintenance4 = f13.maintenance4;
-  VkPhysicalDeviceVulkan11Features e11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
-  e11.multiview = VK_TRUE;
-  e11.shaderDrawParameters = f11.shaderDrawParameters;  // gl_BaseInstance for instanced stereo
-  e11.pNext = &e13;
-  VkPhysicalDeviceFeatures2 e2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-  e2.features.pipelineStatisticsQuery = VK_TRUE;
-  e2.features.independentBlend = VK_TRUE;  // blend pipelines leave the normal target alone
   VkPhysicalDeviceVulkan12Features e12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
   e12.shaderOutputLayer = VK_TRUE;  // the outline pass's layered draw
-  e13.pNext = &e12;
-  e2.pNext = &e11;
+  e12.shaderOutputViewportIndex = VK_TRUE;
+  VkPhysicalDeviceMaintenance4FeaturesKHR eMaintenance4{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_4_FEATURES_KHR};
+  eMaintenance4.maintenance4 = VK_TRUE;
+  e2.pNext = &eMultiview;
+  eMultiview.pNext = &eDrawParameters;
+  std::vector<const char*> deviceExtensions;
+  if (extensionPath) {
+    eDrawParameters.pNext = &eDynamicRendering;
+    eDynamicRendering.pNext = &eSync2;
+    eSync2.pNext = &eDynamicState;
+    deviceExtensions = extensionPathExtensions();
+    // Optional: relaxed interface matching, as e13.maintenance4 below (without
+    // it the layer reports the unread UV output as a performance warning).
+    if (hasDeviceExtension(physical, VK_KHR_MAINTENANCE_4_EXTENSION_NAME)) {
+      eDynamicState.pNext = &eMaintenance4;
+      deviceExtensions.push_back(VK_KHR_MAINTENANCE_4_EXTENSION_NAME);
+    }
+  } else {
+    eDrawParameters.pNext = &e12;
+    e12.pNext = &e13;
+    // The shaders are SPIR-V 1.3 (runnable on 1.1), whose gl_Layer needs this
+    // extension's capability even where 1.2 made the feature core.
+    if (!hasDeviceExtension(physical, VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME))
+      throw RenderError(deviceName + " lacks " VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME);
+    deviceExtensions.push_back(VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME);
+  }
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
   qci.queueFamilyIndex = queueFamily;
@@ -132,7 +234,17 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   dci.pNext = &e2;
   dci.queueCreateInfoCount = 1;
   dci.pQueueCreateInfos = &qci;
+  dci.enabledExtensionCount = uint32_t(deviceExtensions.size());
+  dci.ppEnabledExtensionNames = deviceExtensions.data();
   vkCheck(vkCreateDevice(physical, &dci, nullptr, &device), "vkCreateDevice");
+  const bool core = !extensionPath;
+  cmd.beginRendering = deviceCommand<PFN_vkCmdBeginRendering>(device, core ? "vkCmdBeginRendering" : "vkCmdBeginRenderingKHR");
+  cmd.endRendering = deviceCommand<PFN_vkCmdEndRendering>(device, core ? "vkCmdEndRendering" : "vkCmdEndRenderingKHR");
+  cmd.pipelineBarrier2 = deviceCommand<PFN_vkCmdPipelineBarrier2>(device, core ? "vkCmdPipelineBarrier2" : "vkCmdPipelineBarrier2KHR");
+  cmd.setCullMode = deviceCommand<PFN_vkCmdSetCullMode>(device, core ? "vkCmdSetCullMode" : "vkCmdSetCullModeEXT");
+  cmd.setFrontFace = deviceCommand<PFN_vkCmdSetFrontFace>(device, core ? "vkCmdSetFrontFace" : "vkCmdSetFrontFaceEXT");
+  cmd.bindVertexBuffers2 = deviceCommand<PFN_vkCmdBindVertexBuffers2>(device, core ? "vkCmdBindVertexBuffers2" : "vkCmdBindVertexBuffers2EXT");
+  cmd.writeTimestamp2 = deviceCommand<PFN_vkCmdWriteTimestamp2>(device, core ? "vkCmdWriteTimestamp2" : "vkCmdWriteTimestamp2KHR");
   vkGetDeviceQueue(device, queueFamily, 0, &queue);
   VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
@@ -245,9 +357,14 @@ void VulkanContext::endOneTime(VkCommandBuffer cmd) {
   vkFreeCommandBuffers(device, commandPool, 1, &cmd);
 }
 
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, uint32_t layers, VkImageLayout from,
-                  VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
-                  VkAccessFlags2 dstAccess) {
+std::string VulkanContext::apiDescription() const {
+  return std::string(extensionPath ? "1.1 + extensions" : "1.3 core") + " (device Vulkan " +
+         std::to_string(VK_API_VERSION_MAJOR(apiVersion)) + "." + std::to_string(VK_API_VERSION_MINOR(apiVersion)) + ")";
+}
+
+void VulkanContext::imageBarrier(VkCommandBuffer commandBuffer, VkImage image, VkImageAspectFlags aspect, uint32_t layers,
+                                 VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage,
+                                 VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) const {
   VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
   b.srcStageMask = srcStage;
   b.srcAccessMask = srcAccess;
@@ -262,7 +379,7 @@ void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect,
   VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
   dep.imageMemoryBarrierCount = 1;
   dep.pImageMemoryBarriers = &b;
-  vkCmdPipelineBarrier2(cmd, &dep);
+  cmd.pipelineBarrier2(commandBuffer, &dep);
 }
 
 }  // namespace toonbake::rt

@@ -1,8 +1,18 @@
 // The Vulkan device the renderer runs on: instance (with the Khronos
 // validation layer when asked, counting every message it reports), the first
-// device offering Vulkan 1.3 with multiview, dynamic rendering and pipeline
-// statistics, one graphics queue, one command pool; plus buffer/image helpers.
+// Vulkan 1.1+ device with a graphics queue, timestamps, multiview and
+// pipeline statistics, one command pool; plus buffer/image helpers.
 // Headless: no surface, no swapchain.
+//
+// What the renderer uses beyond 1.1 (dynamic rendering, synchronization2,
+// dynamic cull mode / front face, gl_Layer from the vertex stage) is core on a
+// 1.3 device; on a 1.1 or 1.2 device (standalone headsets ship 1.1 drivers)
+// it comes from VK_KHR_dynamic_rendering, VK_KHR_synchronization2,
+// VK_EXT_extended_dynamic_state and VK_EXT_shader_viewport_index_layer, so
+// the commands are called through the table `cmd`, filled with the core or
+// the extension entry points. TOONBAKE_VULKAN_API=1.1 takes the extension
+// path on a 1.3 device too (instance API 1.1, so the validation layer checks
+// 1.1 rules): how the tests cover it on lavapipe.
 #pragma once
 
 #include <cstdint>
@@ -32,6 +42,17 @@ struct ImageResource {
   VkFormat format = VK_FORMAT_UNDEFINED;
 };
 
+// The commands that are core in 1.3 and extensions before it.
+struct DeviceCommands {
+  PFN_vkCmdBeginRendering beginRendering = nullptr;
+  PFN_vkCmdEndRendering endRendering = nullptr;
+  PFN_vkCmdPipelineBarrier2 pipelineBarrier2 = nullptr;
+  PFN_vkCmdSetCullMode setCullMode = nullptr;
+  PFN_vkCmdSetFrontFace setFrontFace = nullptr;
+  PFN_vkCmdBindVertexBuffers2 bindVertexBuffers2 = nullptr;
+  PFN_vkCmdWriteTimestamp2 writeTimestamp2 = nullptr;
+};
+
 struct VulkanContext {
   VkInstance instance = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
@@ -43,6 +64,9 @@ struct VulkanContext {
   VkPhysicalDeviceProperties properties{};
   VkPhysicalDeviceMemoryProperties memory{};
   std::string deviceName;
+  uint32_t apiVersion = 0;     // the version the device is used at (min of instance and device)
+  bool extensionPath = false;  // the 1.1 + extensions path (see above)
+  DeviceCommands cmd;
   bool validation = false;
   uint32_t validationMessages = 0;       // warnings + errors reported by the layer
   std::vector<std::string> firstMessages;  // the first few, for the report
@@ -69,11 +93,13 @@ struct VulkanContext {
   VkCommandBuffer beginOneTime();
   void endOneTime(VkCommandBuffer cmd);
   uint32_t memoryType(uint32_t bits, VkMemoryPropertyFlags flags) const;
-};
+  // "1.3 core" or "1.1 + extensions", with the device's version.
+  std::string apiDescription() const;
 
-// One image barrier with synchronization2.
-void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, uint32_t layers, VkImageLayout from,
-                  VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage,
-                  VkAccessFlags2 dstAccess);
+  // One image barrier with synchronization2.
+  void imageBarrier(VkCommandBuffer commandBuffer, VkImage image, VkImageAspectFlags aspect, uint32_t layers,
+                    VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                    VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) const;
+};
 
 }  // namespace toonbake::rt

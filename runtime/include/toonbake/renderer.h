@@ -83,6 +83,7 @@ struct FrameStats {
   PipelineStatistics statistics;     // queried over the frame (multiview on lavapipe: view sum in query 0)
   uint32_t validationMessages = 0;
   std::string device;
+  std::string vulkanApi;  // "1.3 core" or "1.1 + extensions" (device version in brackets)
 };
 
 // RGBA8, sRGB-encoded; a stereo frame is `layers` = 2 images stacked (left eye first).
