@@ -42,7 +42,7 @@ void addCommonFlags(CLI::App* c, RenderFlags& f) {
 }
 
 std::vector<rt::Camera> camerasFor(const rt::BakedScene& scene, const RenderFlags& f) {
-  const std::vector<rt::Mat4f> world = rt::worldMatrices(scene);
+  const std::vector<rt::Mat4d> world = rt::worldMatrices(scene);
   if (f.cameraPath > 0) return rt::cameraPath(scene, world, f.cameraPath);
   rt::Camera c = rt::defaultCamera(scene, world, float(f.width) / float(f.height));
   if (!f.camera.empty()) {

@@ -69,45 +69,53 @@ TEST_F(BatchingRender, EveryAnimationPlaysAsBefore) {
 }
 
 // Cluster nodes keep a local origin, so the level baked 1e5 m away renders
-// like the one at the origin from the same relative camera. Both are baked
-// without material families: with them, the wood floor's tiles and border
-// strips share one material and one merged draw, and 3.5 % of these pixels
-// (all in the unmipmapped wood texture of the floor) come out up to ~15/255
-// different between the two copies; README "Batching" lists it as open.
+// like the one at the origin from the same relative camera: the cluster
+// translations (~1e5) are kept in double by the runtime and the camera is
+// subtracted before anything becomes float. (With float node transforms, 3.5 %
+// of these pixels differed: clusters placed to float's 8 mm at 1e5 m.)
 TEST_F(BatchingRender, FarFromOriginRendersWithoutJitter) {
   ASSERT_EQ(test::runCommand(kCli + " fixture vr-level --offset 100000,0,0 -o " + q(dir_ / "far.glb")), 0);
-  ASSERT_EQ(test::runCommand(kCli + " bake -q --no-material-families " + q(dir_ / "far.glb") + " -o " + q(dir_ / "far_baked.glb")), 0);
-  ASSERT_EQ(test::runCommand(kCli + " bake -q --no-material-families " + q(dir_ / "level.glb") + " -o " +
+  ASSERT_EQ(test::runCommand(kCli + " bake -q " + q(dir_ / "far.glb") + " -o " + q(dir_ / "far_baked.glb")), 0);
+  ASSERT_EQ(test::runCommand(kCli + " bake -q " + q(dir_ / "level.glb") + " -o " +
                              q(dir_ / "near_baked.glb")),
             0);
-  std::string out;
-  ASSERT_EQ(test::runCommand(kCli + " render " + q(dir_ / "near_baked.glb") + " -o " + q(dir_ / "near.png") +
-                                 " --width 256 --height 256 --camera 3,1.6,-6,3,1.2,6 2>&1",
-                             &out),
-            0)
-      << out;
-  ASSERT_EQ(test::runCommand(kCli + " render " + q(dir_ / "far_baked.glb") + " -o " + q(dir_ / "far.png") +
-                                 " --width 256 --height 256 --camera 100003,1.6,-6,100003,1.2,6 2>&1",
-                             &out),
-            0)
-      << out;
-  const toonbake::ImageCodec& codec = toonbake::imageCodec();
-  toonbake::DecodedImage a, b;
-  std::string error;
-  const auto na = test::readBytes(dir_ / "near.png"), fa = test::readBytes(dir_ / "far.png");
-  ASSERT_TRUE(codec.decode(na.data(), na.size(), "png", &a, &error)) << error;
-  ASSERT_TRUE(codec.decode(fa.data(), fa.size(), "png", &b, &error)) << error;
-  ASSERT_EQ(a.width, b.width);
-  ASSERT_EQ(a.channels, b.channels);
-  size_t beyond = 0;
-  const size_t pixels = size_t(a.width) * size_t(a.height);
-  for (size_t p = 0; p < pixels; ++p) {
-    bool off = false;
-    for (int c = 0; c < std::min(a.channels, 3); ++c) {
-      const size_t i = p * size_t(a.channels) + size_t(c);
-      off = off || std::fabs(a.pixels[i] - b.pixels[i]) * 255 > 8;
+  // Pixels with a channel off by more than 8/255 between the two renders.
+  auto differingPixels = [&](const std::string& flags, const std::string& name) -> size_t {
+    std::string out;
+    EXPECT_EQ(test::runCommand(kCli + " render " + q(dir_ / "near_baked.glb") + " -o " + q(dir_ / (name + "_near.png")) +
+                                   " " + flags + " --camera 3,1.6,-6,3,1.2,6 2>&1",
+                               &out),
+              0)
+        << out;
+    EXPECT_EQ(test::runCommand(kCli + " render " + q(dir_ / "far_baked.glb") + " -o " + q(dir_ / (name + "_far.png")) +
+                                   " " + flags + " --camera 100003,1.6,-6,100003,1.2,6 2>&1",
+                               &out),
+              0)
+        << out;
+    const toonbake::ImageCodec& codec = toonbake::imageCodec();
+    toonbake::DecodedImage a, b;
+    std::string error;
+    const auto na = test::readBytes(dir_ / (name + "_near.png")), fa = test::readBytes(dir_ / (name + "_far.png"));
+    EXPECT_TRUE(codec.decode(na.data(), na.size(), "png", &a, &error)) << error;
+    EXPECT_TRUE(codec.decode(fa.data(), fa.size(), "png", &b, &error)) << error;
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    EXPECT_EQ(a.channels, b.channels);
+    if (a.pixels.size() != b.pixels.size() || a.pixels.empty()) return SIZE_MAX;
+    size_t beyond = 0;
+    const size_t pixels = size_t(a.width) * size_t(a.height);
+    for (size_t p = 0; p < pixels; ++p) {
+      bool off = false;
+      for (int c = 0; c < std::min(a.channels, 3); ++c) {
+        const size_t i = p * size_t(a.channels) + size_t(c);
+        off = off || std::fabs(a.pixels[i] - b.pixels[i]) * 255 > 8;
+      }
+      beyond += off ? 1 : 0;
     }
-    beyond += off ? 1 : 0;
-  }
-  EXPECT_LE(double(beyond) / double(pixels), 0.005) << beyond << " of " << pixels << " pixels differ";
+    return beyond;
+  };
+  // Mono, and stereo: the eyes' 64 mm offset is added to the camera-relative
+  // eye, so it is not rounded to float's 8 mm steps at 1e5 m either.
+  EXPECT_EQ(differingPixels("--width 256 --height 256", "mono"), 0u);
+  EXPECT_EQ(differingPixels("--width 128 --height 128 --stereo --stereo-mode instanced", "stereo"), 0u);
 }

@@ -639,9 +639,9 @@ TEST(RuntimeAnimation, PosesTheFixturesChannelsAtTheChosenTime) {
 
 // Looks at `node` from 2.5 m in front and slightly above.
 rt::Camera cameraOn(const rt::BakedScene& s, int node) {
-  const std::vector<rt::Mat4f> world = rt::worldMatrices(s);
+  const std::vector<rt::Mat4d> world = rt::worldMatrices(s);
   rt::Camera c;
-  c.target = {world[size_t(node)][12], world[size_t(node)][13], world[size_t(node)][14]};
+  c.target = {float(world[size_t(node)][12]), float(world[size_t(node)][13]), float(world[size_t(node)][14])};
   c.eye = {c.target[0] + 0.4f, c.target[1] + 0.6f, c.target[2] + 2.5f};
   return c;
 }

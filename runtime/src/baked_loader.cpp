@@ -166,7 +166,7 @@ void readNode(const JsonReader& r, const Json& j, const std::string& p, Accessor
   if (const Json* m = r.member(j, "matrix")) {
     if (r.member(j, "translation") || r.member(j, "rotation") || r.member(j, "scale"))
       r.fail(p, "a node has either 'matrix' or translation/rotation/scale, not both");
-    const auto v = r.numbers(*m, p + "/matrix", 16);
+    const auto v = r.doubles(*m, p + "/matrix", 16);
     n.hasMatrix = true;
     std::copy(v.begin(), v.end(), n.matrix.begin());
   }
@@ -206,7 +206,8 @@ void readNode(const JsonReader& r, const Json& j, const std::string& p, Accessor
       }
     if (count == 0) r.fail(ip + "/attributes", "needs TRANSLATION, ROTATION or SCALE");
     for (uint32_t i = 0; i < count; ++i) {
-      std::array<float, 3> tt{0, 0, 0}, ss{1, 1, 1};
+      std::array<double, 3> tt{0, 0, 0};
+      std::array<float, 3> ss{1, 1, 1};
       std::array<float, 4> qq{0, 0, 0, 1};
       for (size_t c = 0; c < 3; ++c) {
         if (t.present()) tt[c] = t.at(i, c);
@@ -214,7 +215,7 @@ void readNode(const JsonReader& r, const Json& j, const std::string& p, Accessor
       }
       if (q.present())
         for (size_t c = 0; c < 4; ++c) qq[c] = q.at(i, c);
-      n.instances.push_back(trsMatrix(tt, qq, ss));
+      n.instances.push_back(toFloat(trsMatrix(tt, qq, ss)));
     }
   }
   if (const Json* cl = r.member(*ext, "TOONBAKE_cluster")) {

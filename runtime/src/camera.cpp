@@ -8,7 +8,7 @@
 namespace toonbake::rt {
 namespace {
 
-bool sceneBounds(const BakedScene& scene, const std::vector<Mat4f>& world, Vec3& lo, Vec3& hi) {
+bool sceneBounds(const BakedScene& scene, const std::vector<Mat4d>& world, Vec3& lo, Vec3& hi) {
   lo = {INFINITY, INFINITY, INFINITY};
   hi = {-INFINITY, -INFINITY, -INFINITY};
   bool any = false;
@@ -30,7 +30,7 @@ bool sceneBounds(const BakedScene& scene, const std::vector<Mat4f>& world, Vec3&
 
 }  // namespace
 
-Camera defaultCamera(const BakedScene& scene, const std::vector<Mat4f>& world, float aspect) {
+Camera defaultCamera(const BakedScene& scene, const std::vector<Mat4d>& world, float aspect) {
   Vec3 lo, hi;
   sceneBounds(scene, world, lo, hi);
   const Vec3 centre{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
@@ -50,7 +50,7 @@ Camera defaultCamera(const BakedScene& scene, const std::vector<Mat4f>& world, f
   return c;
 }
 
-std::vector<Camera> cameraPath(const BakedScene& scene, const std::vector<Mat4f>& world, int count) {
+std::vector<Camera> cameraPath(const BakedScene& scene, const std::vector<Mat4d>& world, int count) {
   Vec3 lo, hi;
   sceneBounds(scene, world, lo, hi);
   const Vec3 centre{(lo[0] + hi[0]) / 2, lo[1] + 1.6f, (lo[2] + hi[2]) / 2};

@@ -129,17 +129,23 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   // and joint matrices) is expressed relative to the camera, so a level far
   // from the world origin (1e5 m) keeps float precision near the viewer
   // instead of losing it in view × model. Culling stays in world space.
-  const Vec3 origin = camera.eye;
-  auto relative = [&](Mat4f m) {  // T(-origin) × m for an affine m
-    for (size_t c = 0; c < 3; ++c) m[12 + c] -= origin[c];
-    return m;
+  // The subtraction is in double, on the double world matrices (Mat4d), so
+  // nothing is rounded to float at world scale; eye offsets (stereo) are added
+  // to the relative eye, never to a world coordinate.
+  const std::array<double, 3> origin{camera.eye[0], camera.eye[1], camera.eye[2]};
+  auto relative = [&](const Mat4d& m) {  // T(-origin) × m for an affine m
+    Mat4f r = toFloat(m);
+    for (size_t c = 0; c < 3; ++c) r[12 + c] = float(m[12 + c] - origin[c]);
+    return r;
   };
   for (uint32_t v = 0; v < 2; ++v) {
     const float offset = layers == 2 ? (v == 0 ? -0.5f : 0.5f) * options.ipd : 0.0f;
     eyes[v] = {camera.eye[0] + right[0] * offset, camera.eye[1] + right[1] * offset, camera.eye[2] + right[2] * offset};
     const Vec3 target{camera.target[0] + right[0] * offset, camera.target[1] + right[1] * offset, camera.target[2] + right[2] * offset};
     const Mat4f vp = multiply(proj, lookAt(eyes[v], target, camera.up));
-    const Vec3 eyeRel = sub(eyes[v], origin), targetRel = sub(target, origin);
+    const Vec3 eyeRel{right[0] * offset, right[1] * offset, right[2] * offset};
+    const Vec3 targetRel{float(double(camera.target[0]) - origin[0]) + eyeRel[0], float(double(camera.target[1]) - origin[1]) + eyeRel[1],
+                         float(double(camera.target[2]) - origin[2]) + eyeRel[2]};
     frame.viewProj[v] = toGpu(multiply(proj, lookAt(eyeRel, targetRel, camera.up)));
     frame.eye[v] = {eyeRel[0], eyeRel[1], eyeRel[2], 1};
     planes[v] = frustumPlanes(vp);
@@ -157,8 +163,8 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   for (size_t n = 0; n < scene.nodes.size(); ++n) {
     const int l = scene.nodes[n].light;
     if (l >= 0 && scene.lights[size_t(l)]) {
-      const Mat4f& w = world[n];
-      toLight = normalize({w[8], w[9], w[10]});  // -(-Z): towards the light
+      const Mat4d& w = world[n];
+      toLight = normalize({float(w[8]), float(w[9]), float(w[10])});  // -(-Z): towards the light
       break;
     }
   }
@@ -175,7 +181,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   std::vector<DrawItem> opaque, hull, blend;
   for (int n : drawn) {
     const Node& node = scene.nodes[size_t(n)];
-    const Mat4f& w = world[size_t(n)];
+    const Mat4d& w = world[size_t(n)];
     float distance = 0;
     size_t level = 0;
     int drawNode = n;
@@ -216,15 +222,15 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
     const Node& geometryNode = scene.nodes[size_t(drawNode)];
     const uint32_t first = instanceCursor;
     if (geometryNode.instances.empty()) {
-      instanceData[instanceCursor++] = {toGpu(relative(w)), toGpu(normalMatrix(w))};
+      instanceData[instanceCursor++] = {toGpu(relative(w)), toGpu(normalMatrix(toFloat(w)))};
     } else {
       for (const Mat4f& inst : geometryNode.instances) {
-        const Mat4f m = multiply(w, inst);
-        instanceData[instanceCursor++] = {toGpu(relative(m)), toGpu(normalMatrix(m))};
+        const Mat4d m = multiply(w, inst);
+        instanceData[instanceCursor++] = {toGpu(relative(m)), toGpu(normalMatrix(toFloat(m)))};
       }
     }
     const uint32_t count = instanceCursor - first;
-    const bool mirrored = isMirrored(w);
+    const bool mirrored = isMirrored(toFloat(w));
     const Vec3 centre = transformPoint(w, {0, 0, 0});
     const Vec3 toCentre = sub(centre, centreEye);
     const Mesh& mesh = scene.meshes[size_t(geometryNode.mesh)];

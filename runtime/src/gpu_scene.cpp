@@ -182,7 +182,7 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
   for (const auto& [n, base] : jointBase) {
     const Skin& skin = scene.skins[size_t(scene.nodes[size_t(n)].skin)];
     for (size_t j = 0; j < skin.joints.size(); ++j)
-      joints[base + j] = toGpu(multiply(world[size_t(skin.joints[j])], skin.inverseBindMatrices[j]));
+      joints[base + j] = toGpu(toFloat(multiply(world[size_t(skin.joints[j])], skin.inverseBindMatrices[j])));
   }
 }
 

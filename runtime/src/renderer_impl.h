@@ -65,7 +65,7 @@ struct Renderer::Impl {
   VulkanContext vk;
   uint32_t layers = 1;
   bool instancedStereo = false;  // layers == 2 and StereoMode::Instanced
-  std::vector<Mat4f> world;
+  std::vector<Mat4d> world;  // double: see Mat4d
   std::vector<int> drawn;
 
   // Geometry: one device-local buffer; per mesh the first GpuPrimitive index.

@@ -1,5 +1,5 @@
 // Transforms, bounds and the drawn-node walk over a BakedScene (declared in
-// baked_scene.h). Column-major float matrices, as glTF stores them.
+// baked_scene.h). Column-major matrices, as glTF stores them; node transforms in double.
 #include <cmath>
 
 #include "toonbake/baked_scene.h"
@@ -17,12 +17,35 @@ Mat4f multiply(const Mat4f& a, const Mat4f& b) {
   return r;
 }
 
-Mat4f trsMatrix(const std::array<float, 3>& t, const std::array<float, 4>& q, const std::array<float, 3>& s) {
-  const float x = q[0], y = q[1], z = q[2], w = q[3];
-  const float len = std::sqrt(x * x + y * y + z * z + w * w);
-  const float n = len > 0 ? 1.0f / len : 0.0f;
-  const float qx = x * n, qy = y * n, qz = z * n, qw = len > 0 ? w * n : 1.0f;
-  Mat4f m{};
+Mat4d multiply(const Mat4d& a, const Mat4d& b) {
+  Mat4d r{};
+  for (int c = 0; c < 4; ++c)
+    for (int row = 0; row < 4; ++row) {
+      double s = 0;
+      for (int k = 0; k < 4; ++k) s += a[size_t(k * 4 + row)] * b[size_t(c * 4 + k)];
+      r[size_t(c * 4 + row)] = s;
+    }
+  return r;
+}
+
+Mat4d multiply(const Mat4d& a, const Mat4f& b) {
+  Mat4d wide;
+  for (size_t i = 0; i < 16; ++i) wide[i] = b[i];
+  return multiply(a, wide);
+}
+
+Mat4f toFloat(const Mat4d& m) {
+  Mat4f r;
+  for (size_t i = 0; i < 16; ++i) r[i] = float(m[i]);
+  return r;
+}
+
+Mat4d trsMatrix(const std::array<double, 3>& t, const std::array<float, 4>& q, const std::array<float, 3>& s) {
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  const double len = std::sqrt(x * x + y * y + z * z + w * w);
+  const double n = len > 0 ? 1.0 / len : 0.0;
+  const double qx = x * n, qy = y * n, qz = z * n, qw = len > 0 ? w * n : 1.0;
+  Mat4d m{};
   m[0] = (1 - 2 * (qy * qy + qz * qz)) * s[0];
   m[1] = (2 * (qx * qy + qz * qw)) * s[0];
   m[2] = (2 * (qx * qz - qy * qw)) * s[0];
@@ -39,12 +62,12 @@ Mat4f trsMatrix(const std::array<float, 3>& t, const std::array<float, 4>& q, co
   return m;
 }
 
-Mat4f localMatrix(const Node& node) {
+Mat4d localMatrix(const Node& node) {
   return node.hasMatrix ? node.matrix : trsMatrix(node.translation, node.rotation, node.scale);
 }
 
-std::vector<Mat4f> worldMatrices(const BakedScene& scene) {
-  std::vector<Mat4f> world(scene.nodes.size());
+std::vector<Mat4d> worldMatrices(const BakedScene& scene) {
+  std::vector<Mat4d> world(scene.nodes.size());
   std::vector<char> done(scene.nodes.size(), 0);
   // Parents first: the loader guarantees a forest, so walking up terminates.
   std::vector<int> chain;
@@ -58,6 +81,11 @@ std::vector<Mat4f> worldMatrices(const BakedScene& scene) {
     }
   }
   return world;
+}
+
+Vec3 transformPoint(const Mat4d& m, const Vec3& p) {
+  return {float(m[0] * p[0] + m[4] * p[1] + m[8] * p[2] + m[12]), float(m[1] * p[0] + m[5] * p[1] + m[9] * p[2] + m[13]),
+          float(m[2] * p[0] + m[6] * p[1] + m[10] * p[2] + m[14])};
 }
 
 Vec3 transformPoint(const Mat4f& m, const Vec3& p) {

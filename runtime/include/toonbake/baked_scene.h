@@ -29,6 +29,10 @@ namespace toonbake::rt {
 
 using Vec3 = std::array<float, 3>;
 using Mat4f = std::array<float, 16>;  // column-major
+// Node transforms are double: a cluster 1e5 m from the origin is placed to
+// the nanometre instead of to float's 8 mm there; the renderer subtracts the
+// camera in double before anything becomes float (camera-relative rendering).
+using Mat4d = std::array<double, 16>;  // column-major
 
 class LoadError : public std::runtime_error {
  public:
@@ -114,11 +118,11 @@ struct Node {
   std::string name;
   int parent = -1;
   std::vector<int> children;
-  std::array<float, 3> translation{0, 0, 0};
+  std::array<double, 3> translation{0, 0, 0};
   std::array<float, 4> rotation{0, 0, 0, 1};
   std::array<float, 3> scale{1, 1, 1};
   bool hasMatrix = false;
-  Mat4f matrix{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  Mat4d matrix{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   int mesh = -1, skin = -1, light = -1;
   std::vector<float> weights;
   std::vector<Mat4f> instances;  // EXT_mesh_gpu_instancing, local to the node; empty: not instanced
@@ -226,12 +230,16 @@ BakedScene loadBakedFile(const std::filesystem::path& file, const LoadOptions& o
 
 // --- transforms (scene_math.cpp)
 Mat4f multiply(const Mat4f& a, const Mat4f& b);
-Mat4f localMatrix(const Node& node);
-Mat4f trsMatrix(const std::array<float, 3>& t, const std::array<float, 4>& r, const std::array<float, 3>& s);
+Mat4d multiply(const Mat4d& a, const Mat4d& b);
+Mat4d multiply(const Mat4d& a, const Mat4f& b);
+Mat4f toFloat(const Mat4d& m);
+Mat4d localMatrix(const Node& node);
+Mat4d trsMatrix(const std::array<double, 3>& t, const std::array<float, 4>& r, const std::array<float, 3>& s);
 // World matrices for every node (parents first); level-only nodes get the world
 // matrix of their LOD0 node's parent chain, as the LOD convention says.
-std::vector<Mat4f> worldMatrices(const BakedScene& scene);
+std::vector<Mat4d> worldMatrices(const BakedScene& scene);
 Vec3 transformPoint(const Mat4f& m, const Vec3& p);
+Vec3 transformPoint(const Mat4d& m, const Vec3& p);  // in double, rounded once
 
 // Local-space AABB of what a node draws: TOONBAKE_cluster bounds when present,
 // else the union of its primitives' POSITION bounds, grown by its instances.

@@ -39,10 +39,10 @@ struct Camera {
 };
 
 // Frames the drawn scene's world bounds from a fixed direction (front, above, right).
-Camera defaultCamera(const BakedScene& scene, const std::vector<Mat4f>& world, float aspect);
+Camera defaultCamera(const BakedScene& scene, const std::vector<Mat4d>& world, float aspect);
 // N deterministic viewpoints at eye height (bounds' floor + 1.6 m), on an ellipse
 // inside the scene bounds, each looking towards the centre at eye height.
-std::vector<Camera> cameraPath(const BakedScene& scene, const std::vector<Mat4f>& world, int count);
+std::vector<Camera> cameraPath(const BakedScene& scene, const std::vector<Mat4d>& world, int count);
 
 struct RenderOptions {
   uint32_t width = 256, height = 256;
