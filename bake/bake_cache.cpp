@@ -64,7 +64,7 @@ CacheKey computeCacheKey(const fs::path& input, const std::string& outputName, c
         const std::string uri = item["uri"].get<std::string>();
         if (isDataUri(uri)) continue;  // part of the document's bytes already
         const std::string pointer = std::string("/") + array + "/" + std::to_string(i) + "/uri";
-        const ByteVector file = readWholeFile(resolveAssetUri(dir, uri, display, pointer), display, pointer);
+        const ByteVector file = readResolvedAssetFile(resolveAssetUri(dir, uri, display, pointer), display, pointer);
         hashFile(h, uri, file);
         key.inputBytes += file.size();
       }

@@ -89,7 +89,7 @@ BinaryData loadBinaryData(const JsonContext& c, const Json& doc, const std::file
         data.owned.emplace_back(d.bytes.begin(), d.bytes.end());
       } else {
         const auto path = resolveAssetUri(assetDir, uri, c.file, childPointer(p, "uri"));
-        data.owned.push_back(readWholeFile(path, c.file, childPointer(p, "uri")));
+        data.owned.push_back(readResolvedAssetFile(path, c.file, childPointer(p, "uri")));
       }
       bytes = data.owned.back();
     } else if (i == 0 && glb && glb->hasBin) {

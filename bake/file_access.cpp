@@ -1,7 +1,12 @@
 #include "file_access.h"
 
+#include <cerrno>
 #include <cstdio>
 #include <memory>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "error.h"
 #include "huge_pages.h"
@@ -10,32 +15,76 @@ namespace toonbake {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The whole of an open file; `path` only names it in errors.
+ByteVector readOpenFile(FILE* f, const fs::path& path, const std::string& displayName, const std::string& pointer) {
+  // Size the buffer from the file's size so a large asset is held once, then
+  // keep reading in case the file grew (or is not a regular file).
+  struct stat st {};
+  const bool stated = fstat(fileno(f), &st) == 0;
+  if (stated && S_ISDIR(st.st_mode)) throw AssetError(displayName, pointer, "is a directory, not a file: " + path.string());
+  const bool sized = stated && S_ISREG(st.st_mode);
+  ByteVector bytes;
+  bytes.reserve(sized ? size_t(st.st_size) : 0);
+  adviseHugePages(bytes.data(), bytes.capacity());
+  bytes.resize(sized ? size_t(st.st_size) : 0);
+  size_t used = bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), f);
+  bytes.resize(used);
+  uint8_t block[1 << 16];
+  for (;;) {
+    const size_t got = std::fread(block, 1, sizeof block, f);
+    if (got == 0) break;
+    bytes.insert(bytes.end(), block, block + got);
+  }
+  if (std::ferror(f)) throw AssetError(displayName, pointer, "read error on " + path.string());
+  return bytes;
+}
+
+using File = std::unique_ptr<FILE, int (*)(FILE*)>;
+
+}  // namespace
+
 ByteVector readWholeFile(const fs::path& path, const std::string& displayName,
                                    const std::string& pointer) {
   std::error_code ec;
   if (fs::is_directory(path, ec))
     throw AssetError(displayName, pointer, "is a directory, not a file: " + path.string());
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  File f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw AssetError(displayName, pointer, "cannot open " + path.string());
-  // Size the buffer from the file's size so a large asset is held once, then
-  // keep reading in case the file grew (or is not a regular file).
-  const auto reported = fs::file_size(path, ec);
-  ByteVector bytes;
-  bytes.reserve(ec ? 0 : size_t(reported));
-  adviseHugePages(bytes.data(), bytes.capacity());
-  bytes.resize(ec ? 0 : size_t(reported));
-  size_t used = bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), f.get());
-  bytes.resize(used);
-  uint8_t block[1 << 16];
-  for (;;) {
-    const size_t got = std::fread(block, 1, sizeof block, f.get());
-    if (got == 0) break;
-    bytes.insert(bytes.end(), block, block + got);
+  return readOpenFile(f.get(), path, displayName, pointer);
+}
+
+ByteVector readResolvedAssetFile(const fs::path& resolved, const std::string& displayName, const std::string& pointer) {
+  if (!resolved.is_absolute()) throw AssetError(displayName, pointer, "not a resolved path: " + resolved.string());
+  // Walk the canonical path one component at a time, following no symlink:
+  // the checked path has none, so one that appears now was swapped in after
+  // the check and is refused instead of followed out of the directory.
+  int dir = ::open("/", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  std::vector<std::string> parts;
+  for (const fs::path& part : resolved.relative_path()) parts.push_back(part.string());
+  if (parts.empty()) {
+    if (dir >= 0) ::close(dir);
+    throw AssetError(displayName, pointer, "is a directory, not a file: " + resolved.string());
   }
-  used = bytes.size();
-  if (std::ferror(f.get())) throw AssetError(displayName, pointer, "read error on " + path.string());
-  bytes.resize(used);
-  return bytes;
+  for (size_t i = 0; dir >= 0 && i + 1 < parts.size(); ++i) {
+    const int next = ::openat(dir, parts[i].c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+    ::close(dir);
+    dir = next;
+  }
+  const int fd = dir >= 0 ? ::openat(dir, parts.back().c_str(), O_RDONLY | O_NOFOLLOW | O_CLOEXEC) : -1;
+  const int error = errno;
+  if (dir >= 0) ::close(dir);
+  if (fd < 0)
+    throw AssetError(displayName, pointer,
+                     std::string(error == ELOOP || error == ENOTDIR ? "a symlink appeared in " : "cannot open ") +
+                         resolved.string());
+  File f(::fdopen(fd, "rb"), &std::fclose);
+  if (!f) {
+    ::close(fd);
+    throw AssetError(displayName, pointer, "cannot open " + resolved.string());
+  }
+  return readOpenFile(f.get(), resolved, displayName, pointer);
 }
 
 bool isDataUri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }

@@ -37,6 +37,13 @@ using ByteVector = std::vector<uint8_t, DefaultInitAllocator<uint8_t>>;
 ByteVector readWholeFile(const std::filesystem::path& path, const std::string& displayName,
                                    const std::string& pointer);
 
+// Reads a file that resolveAssetUri returned (canonical, absolute), opening
+// it without following any symlink on the way (openat + O_NOFOLLOW per
+// component): a link swapped in between the check and the open is refused,
+// not followed outside the asset's directory.
+ByteVector readResolvedAssetFile(const std::filesystem::path& resolved, const std::string& displayName,
+                                 const std::string& pointer);
+
 bool isDataUri(const std::string& uri);
 
 // Decodes `data:[<mime>][;base64],<payload>`. Throws AssetError naming pointer.

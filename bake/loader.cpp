@@ -269,7 +269,7 @@ void Loader::readImages(Scene& s) {
         if (options_.allowMissingImages && !fs::exists(path, ec)) {
           report_.warnings.push_back(childPointer(p, "uri") + ": image file " + u + " is missing");
         } else {
-          const ByteVector file = readWholeFile(path, c_.file, childPointer(p, "uri"));
+          const ByteVector file = readResolvedAssetFile(path, c_.file, childPointer(p, "uri"));
           img.data.assign(file.begin(), file.end());
         }
       }

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "error.h"
+#include "file_access.h"
 #include "inspect.h"
 #include "loader.h"
 #include "test_util.h"
@@ -89,6 +90,38 @@ TEST(LoaderPaths, RefusesUrisThatLeaveTheAssetDirectory) {
   fs::create_symlink(root / "secret.bin", dir / "link.bin");
   EXPECT_EQ(loadError(dir, triangleDoc("link.bin")),
             "asset.gltf: /buffers/0/uri: URI resolves outside the asset's directory: link.bin");
+}
+
+// resolveAssetUri checks a path; readResolvedAssetFile opens exactly that
+// path without following a symlink on the way, so a directory or file swapped
+// for a link after the check (a race) is refused, not followed outside.
+TEST(LoaderHostile, LinkSwappedInAfterTheCheckIsNotFollowed) {
+  const fs::path root = test::freshDir("loader_swap");
+  const fs::path dir = root / "asset", outside = root / "outside";
+  fs::create_directories(dir / "sub");
+  fs::create_directories(outside);
+  test::writeBytes(dir / "sub" / "a.bin", {1, 2, 3});
+  test::writeBytes(outside / "a.bin", {9, 9, 9, 9});
+  const fs::path checked = toonbake::resolveAssetUri(dir, "sub/a.bin", "asset.gltf", "/buffers/0/uri");
+  EXPECT_EQ(toonbake::readResolvedAssetFile(checked, "asset.gltf", "/buffers/0/uri").size(), 3u);
+  auto error = [&](const fs::path& p) {
+    try {
+      toonbake::readResolvedAssetFile(p, "asset.gltf", "/buffers/0/uri");
+    } catch (const toonbake::AssetError& e) {
+      return std::string(e.what());
+    }
+    return std::string("read");
+  };
+  // The directory becomes a link to outside.
+  fs::rename(dir / "sub", root / "sub_moved");
+  fs::create_directory_symlink(outside, dir / "sub");
+  EXPECT_EQ(error(checked), "asset.gltf: /buffers/0/uri: a symlink appeared in " + checked.string());
+  // The file itself becomes a link to outside.
+  fs::remove(dir / "sub");
+  fs::rename(root / "sub_moved", dir / "sub");
+  fs::remove(dir / "sub" / "a.bin");
+  fs::create_symlink(outside / "a.bin", dir / "sub" / "a.bin");
+  EXPECT_EQ(error(checked), "asset.gltf: /buffers/0/uri: a symlink appeared in " + checked.string());
 }
 
 TEST(LoaderHostile, HugeAccessorCountIsRefusedBeforeAllocating) {
