@@ -134,7 +134,13 @@ TriangleGrid buildGrid(const TriangleSoup& s) {
 
 // Distance from p to the nearest triangle of the grid's soup: rings of cells
 // around p's cell until the nearest unvisited cell is farther than the best.
-double nearestDistance(const TriangleGrid& g, const Vec3& p) {
+// A directed Hausdorff distance is a max over samples, so a sample only
+// matters if it is farther than the max so far (`enough`): the search stops at
+// the first triangle within `enough` and returns that (<= enough) distance.
+// The max comes out bit-identical to exact searches, in a fraction of the time
+// (most samples lie on or next to the other surface).
+double nearestDistance(const TriangleGrid& g, const Vec3& p, double enough) {
+  const double enoughSq = enough * enough;
   const TriangleSoup& s = *g.soup;
   if (s.indices.empty()) return HUGE_VAL;
   const int cx = g.clampCell(p[0], 0), cy = g.clampCell(p[1], 1), cz = g.clampCell(p[2], 2);
@@ -161,6 +167,7 @@ double nearestDistance(const TriangleGrid& g, const Vec3& p) {
             if (boxDist >= best) continue;
             best = std::min(best, triangleDistanceSq(p, vertex(s, s.indices[3 * t]), vertex(s, s.indices[3 * t + 1]),
                                                      vertex(s, s.indices[3 * t + 2])));
+            if (best <= enoughSq) return std::sqrt(best);
           }
         }
       }
@@ -192,7 +199,7 @@ double directedMax(const TriangleSoup& from, const TriangleGrid& to, double spac
     size_t n = 0;
     const size_t v0 = vertexCount * size_t(w) / size_t(workers), v1 = vertexCount * size_t(w + 1) / size_t(workers);
     for (size_t v = v0; v < v1; ++v)
-      if (referenced[v]) m = std::max(m, nearestDistance(to, vertex(from, uint32_t(v)))), ++n;
+      if (referenced[v]) m = std::max(m, nearestDistance(to, vertex(from, uint32_t(v)), m)), ++n;
     const size_t t0 = triangles * size_t(w) / size_t(workers), t1 = triangles * size_t(w + 1) / size_t(workers);
     for (size_t t = t0; t < t1; ++t) {
       const Vec3 a = vertex(from, from.indices[3 * t]), b = vertex(from, from.indices[3 * t + 1]),
@@ -204,7 +211,7 @@ double directedMax(const TriangleSoup& from, const TriangleGrid& to, double spac
       // lattice points strictly inside or on edges (corners are the vertex samples).
       if (longest > spacing / 2) {
         const Vec3 centroid = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
-        m = std::max(m, nearestDistance(to, centroid)), ++n;
+        m = std::max(m, nearestDistance(to, centroid, m)), ++n;
       }
       for (int i = 0; i <= div && div > 1; ++i)
         for (int j = 0; i + j <= div; ++j) {
@@ -212,7 +219,7 @@ double directedMax(const TriangleSoup& from, const TriangleGrid& to, double spac
           if ((i == div) || (j == div) || (k == div)) continue;
           const double u = double(i) / div, v = double(j) / div, wgt = double(k) / div;
           const Vec3 q = {u * a[0] + v * b[0] + wgt * c[0], u * a[1] + v * b[1] + wgt * c[1], u * a[2] + v * b[2] + wgt * c[2]};
-          m = std::max(m, nearestDistance(to, q)), ++n;
+          m = std::max(m, nearestDistance(to, q, m)), ++n;
         }
     }
     worst[size_t(w)] = m;
