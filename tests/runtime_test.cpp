@@ -515,6 +515,70 @@ TEST(RuntimeRender, InstancedNodeIsOneDrawAndClusterBoundsCull) {
 
 double srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
 
+// Textures carry their mip chain: a 1-texel black/white checker, repeated 16
+// times over a quad seen from far enough that ~16 texels fall on a pixel,
+// averages to mid-grey (linear 0.5, sRGB ~188); sampled from level 0 only, it
+// aliases into black and white pixels.
+TEST(RuntimeRender, MinifiedCheckerAveragesThroughItsMipChain) {
+  const fs::path dir = test::freshDir("runtime_mips");
+  rt::RenderedImage checker;
+  checker.width = checker.height = 64;
+  checker.rgba.resize(64 * 64 * 4);
+  for (uint32_t y = 0; y < 64; ++y)
+    for (uint32_t x = 0; x < 64; ++x) {
+      const uint8_t v = (x + y) % 2 ? 255 : 0;
+      uint8_t* px = &checker.rgba[(y * 64 + x) * 4];
+      px[0] = px[1] = px[2] = v;
+      px[3] = 255;
+    }
+  Scene s;
+  Mesh quad;
+  Primitive p;
+  p.attributes = {Attribute{"POSITION", 3, {-4, -4, 0, 4, -4, 0, 4, 4, 0, -4, 4, 0}},
+                  Attribute{"NORMAL", 3, {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1}},
+                  Attribute{"TEXCOORD_0", 2, {0, 0, 16, 0, 16, 16, 0, 16}}};
+  p.indices = {0, 1, 2, 0, 2, 3};
+  p.hasIndices = true;
+  p.material = 0;
+  quad.primitives.push_back(p);
+  s.meshes = {quad};
+  s.materials.resize(1);
+  s.materials[0].baseColorTexture.texture = 0;
+  s.materials[0].extensions = Json::parse(R"({"KHR_materials_unlit":{}})");
+  s.textures.resize(1);
+  s.textures[0].source = 0;
+  s.images.resize(1);
+  s.images[0].mimeType = "image/png";
+  s.images[0].data = rt::encodePng(checker);
+  s.nodes.resize(1);
+  s.nodes[0].mesh = 0;
+  s.scenes.push_back(SceneRoot{});
+  s.scenes[0].nodes = {0};
+  s.defaultScene = 0;
+  writeAsset(s, dir / "checker.glb", WriteOptions{});
+  ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " bake -q " + (dir / "checker.glb").string() + " -o " +
+                             (dir / "baked.glb").string()),
+            0);
+  const rt::BakedScene scene = rt::loadBakedFile(dir / "baked.glb");
+  rt::Renderer renderer(scene, validated(64, 64));
+  rt::Camera camera;
+  camera.eye = {0, 0, 10};
+  camera.target = {0, 0, 0};
+  rt::FrameStats stats;
+  const rt::RenderedImage image = renderer.render(camera, &stats);
+  EXPECT_EQ(stats.validationMessages, 0u);
+  // The quad covers the middle ~42 px; its central 16x16 block is grey throughout.
+  int lo = 255, hi = 0;
+  for (uint32_t y = 24; y < 40; ++y)
+    for (uint32_t x = 24; x < 40; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const int v = image.rgba[(y * 64 + x) * 4 + uint32_t(c)];
+        lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+  EXPECT_GE(lo, 170);
+  EXPECT_LE(hi, 205);
+}
+
 // The device is used through core 1.3 entry points, or on a 1.1 device
 // through the extensions; TOONBAKE_VULKAN_API=1.1 takes that path on lavapipe
 // (ctest runs every RuntimeRender case a second time so, as Vk11.*).

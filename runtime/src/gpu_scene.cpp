@@ -2,6 +2,7 @@
 // are into one geometry buffer (no interleaving, no per-vertex repacking);
 // primitives of a node with non-zero morph weights get their own morphed
 // position/normal copies, computed once at the chosen animation time.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <deque>
@@ -194,15 +195,20 @@ VkSamplerAddressMode wrapMode(int w) {
   return VK_SAMPLER_ADDRESS_MODE_REPEAT;
 }
 
-VkSampler makeSampler(VkDevice d, VkFilter mag, VkFilter min, VkSamplerAddressMode u, VkSamplerAddressMode v) {
+// mips: how the mip chain is sampled (glTF minFilter *_MIPMAP_*), or not at
+// all (NEAREST/LINEAR: level 0 only, maxLod 0).
+enum class MipUse { None, Nearest, Linear };
+
+VkSampler makeSampler(VkDevice d, VkFilter mag, VkFilter min, VkSamplerAddressMode u, VkSamplerAddressMode v,
+                      MipUse mips = MipUse::None) {
   VkSamplerCreateInfo sci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
   sci.magFilter = mag;
   sci.minFilter = min;
-  sci.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  sci.mipmapMode = mips == MipUse::Linear ? VK_SAMPLER_MIPMAP_MODE_LINEAR : VK_SAMPLER_MIPMAP_MODE_NEAREST;
   sci.addressModeU = u;
   sci.addressModeV = v;
   sci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
-  sci.maxLod = 0;
+  sci.maxLod = mips == MipUse::None ? 0.0f : VK_LOD_CLAMP_NONE;
   VkSampler s;
   vkCheck(vkCreateSampler(d, &sci, nullptr, &s), "vkCreateSampler");
   return s;
@@ -243,21 +249,48 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
     if (m.shadeOcclusionTexture.texture >= 0 && scene.textures[size_t(m.shadeOcclusionTexture.texture)].image >= 0)
       asData[size_t(scene.textures[size_t(m.shadeOcclusionTexture.texture)].image)] = true;
   }
+  // Textures get their whole mip chain, made on the GPU by linear blits
+  // (sRGB images are filtered in linear light, as blits decode and re-encode
+  // them): a VR view minifies most surfaces, and one level aliases badly.
   auto upload = [&](uint32_t w, uint32_t h, const uint8_t* rgba, VkFormat format) {
-    ImageResource img = vk.createImage(format, w, h, 1, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                                       VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D);
+    uint32_t levels = 1;
+    if (vk.canBlitMips(format))
+      while ((std::max(w, h) >> levels) > 0) ++levels;
+    ImageResource img = vk.createImage(format, w, h, 1,
+                                       VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                                           (levels > 1 ? VK_IMAGE_USAGE_TRANSFER_SRC_BIT : 0u),
+                                       VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D, levels);
     Buffer staging = vk.createBuffer(VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
     std::memcpy(staging.mapped, rgba, size_t(w) * h * 4);
     vk.submitNow([&](VkCommandBuffer c) {
       vk.imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                   VK_PIPELINE_STAGE_2_NONE, 0, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT);
+                      VK_PIPELINE_STAGE_2_NONE, 0, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, 0, levels);
       VkBufferImageCopy region{};
       region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
       region.imageExtent = {w, h, 1};
       vkCmdCopyBufferToImage(c, staging.buffer, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+      // Level k-1 (written) becomes a blit source, level k is made from it.
+      for (uint32_t k = 1; k < levels; ++k) {
+        vk.imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                        VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                        VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT, k - 1, 1);
+        VkImageBlit blit{};
+        blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, k - 1, 0, 1};
+        blit.srcOffsets[1] = {int32_t(std::max(w >> (k - 1), 1u)), int32_t(std::max(h >> (k - 1), 1u)), 1};
+        blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, k, 0, 1};
+        blit.dstOffsets[1] = {int32_t(std::max(w >> k, 1u)), int32_t(std::max(h >> k, 1u)), 1};
+        vkCmdBlitImage(c, img.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
+                       &blit, VK_FILTER_LINEAR);
+      }
+      if (levels > 1)
+        vk.imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                        VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                        VK_ACCESS_2_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                        VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, 0, levels - 1);
       vk.imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                   VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                   VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
+                      VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                      VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                      VK_ACCESS_2_SHADER_SAMPLED_READ_BIT, levels - 1, 1);
     });
     vk.destroy(staging);
     return img;
@@ -271,12 +304,18 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
   }
   textureImages.push_back(upload(1, 1, white, VK_FORMAT_R8G8B8A8_UNORM));  // the stand-in
 
-  for (const Sampler& s : scene.samplers)
+  // glTF minFilter: 9728 NEAREST, 9729 LINEAR (no mips), 9984/9985 *_MIPMAP_NEAREST,
+  // 9986/9987 *_MIPMAP_LINEAR; absent: trilinear.
+  for (const Sampler& s : scene.samplers) {
+    const MipUse mips = s.minFilter == 9728 || s.minFilter == 9729 ? MipUse::None
+                        : s.minFilter == 9984 || s.minFilter == 9985 ? MipUse::Nearest
+                                                                     : MipUse::Linear;
     samplers.push_back(makeSampler(vk.device, s.magFilter == 9728 ? VK_FILTER_NEAREST : VK_FILTER_LINEAR,
                                    (s.minFilter == 9728 || s.minFilter == 9984 || s.minFilter == 9986) ? VK_FILTER_NEAREST : VK_FILTER_LINEAR,
-                                   wrapMode(s.wrapS), wrapMode(s.wrapT)));
+                                   wrapMode(s.wrapS), wrapMode(s.wrapT), mips));
+  }
   samplers.push_back(makeSampler(vk.device, VK_FILTER_LINEAR, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT,
-                                 VK_SAMPLER_ADDRESS_MODE_REPEAT));  // glTF default
+                                 VK_SAMPLER_ADDRESS_MODE_REPEAT, MipUse::Linear));  // glTF default
   samplers.push_back(makeSampler(vk.device, VK_FILTER_NEAREST, VK_FILTER_NEAREST, VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE,
                                  VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE));  // render targets
 }

@@ -296,15 +296,24 @@ void VulkanContext::destroy(Buffer& b) {
   b = Buffer{};
 }
 
+bool VulkanContext::canBlitMips(VkFormat format) const {
+  VkFormatProperties p;
+  vkGetPhysicalDeviceFormatProperties(physical, format, &p);
+  const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_BLIT_SRC_BIT | VK_FORMAT_FEATURE_BLIT_DST_BIT |
+                                    VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
+  return (p.optimalTilingFeatures & need) == need;
+}
+
 ImageResource VulkanContext::createImage(VkFormat format, uint32_t width, uint32_t height, uint32_t layers,
-                                         VkImageUsageFlags usage, VkImageAspectFlags aspect, VkImageViewType viewType) {
+                                         VkImageUsageFlags usage, VkImageAspectFlags aspect, VkImageViewType viewType,
+                                         uint32_t mipLevels) {
   ImageResource r;
   r.format = format;
   VkImageCreateInfo ici{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
   ici.imageType = VK_IMAGE_TYPE_2D;
   ici.format = format;
   ici.extent = {width, height, 1};
-  ici.mipLevels = 1;
+  ici.mipLevels = mipLevels;
   ici.arrayLayers = layers;
   ici.samples = VK_SAMPLE_COUNT_1_BIT;
   ici.tiling = VK_IMAGE_TILING_OPTIMAL;
@@ -322,7 +331,7 @@ ImageResource VulkanContext::createImage(VkFormat format, uint32_t width, uint32
   vci.image = r.image;
   vci.viewType = viewType;
   vci.format = format;
-  vci.subresourceRange = {aspect, 0, 1, 0, layers};
+  vci.subresourceRange = {aspect, 0, mipLevels, 0, layers};
   vkCheck(vkCreateImageView(device, &vci, nullptr, &r.view), "vkCreateImageView");
   return r;
 }
@@ -364,7 +373,8 @@ std::string VulkanContext::apiDescription() const {
 
 void VulkanContext::imageBarrier(VkCommandBuffer commandBuffer, VkImage image, VkImageAspectFlags aspect, uint32_t layers,
                                  VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage,
-                                 VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) const {
+                                 VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess,
+                                 uint32_t baseMip, uint32_t mipCount) const {
   VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
   b.srcStageMask = srcStage;
   b.srcAccessMask = srcAccess;
@@ -375,7 +385,7 @@ void VulkanContext::imageBarrier(VkCommandBuffer commandBuffer, VkImage image, V
   b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
   b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
   b.image = image;
-  b.subresourceRange = {aspect, 0, 1, 0, layers};
+  b.subresourceRange = {aspect, baseMip, mipCount, 0, layers};
   VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
   dep.imageMemoryBarrierCount = 1;
   dep.pImageMemoryBarriers = &b;

@@ -81,7 +81,9 @@ struct VulkanContext {
   // Render targets get 2D_ARRAY views (multiview and the outline pass's
   // sampler2DArray need them), textures plain 2D views.
   ImageResource createImage(VkFormat format, uint32_t width, uint32_t height, uint32_t layers, VkImageUsageFlags usage,
-                            VkImageAspectFlags aspect, VkImageViewType viewType);
+                            VkImageAspectFlags aspect, VkImageViewType viewType, uint32_t mipLevels = 1);
+  // Whether images of this format can have their mip chain made by linear blits.
+  bool canBlitMips(VkFormat format) const;
   void destroy(ImageResource& image);
   // Records into a one-time command buffer, submits it and waits.
   template <typename F>
@@ -99,7 +101,8 @@ struct VulkanContext {
   // One image barrier with synchronization2.
   void imageBarrier(VkCommandBuffer commandBuffer, VkImage image, VkImageAspectFlags aspect, uint32_t layers,
                     VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
-                    VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) const;
+                    VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess, uint32_t baseMip = 0,
+                    uint32_t mipCount = 1) const;
 };
 
 }  // namespace toonbake::rt
