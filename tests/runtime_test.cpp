@@ -429,6 +429,19 @@ Mesh boxMesh(float half, int subdivisions) {
   return m;
 }
 
+// One material, one node drawing `mesh`, one scene (the default).
+Scene oneNodeScene(Mesh mesh) {
+  Scene s;
+  s.meshes = {std::move(mesh)};
+  s.materials.resize(1);
+  s.nodes.resize(1);
+  s.nodes[0].mesh = 0;
+  s.scenes.push_back(SceneRoot{});
+  s.scenes[0].nodes = {0};
+  s.defaultScene = 0;
+  return s;
+}
+
 // A hand-built LOD chain in the cel-lod branch's format: a 2-level box whose
 // LOD0 may go vertex-cel from 6 m on and switches to LOD1 at 12 m.
 fs::path lodFile() {
@@ -531,7 +544,6 @@ TEST(RuntimeRender, MinifiedCheckerAveragesThroughItsMipChain) {
       px[0] = px[1] = px[2] = v;
       px[3] = 255;
     }
-  Scene s;
   Mesh quad;
   Primitive p;
   p.attributes = {Attribute{"POSITION", 3, {-4, -4, 0, 4, -4, 0, 4, 4, 0, -4, 4, 0}},
@@ -541,8 +553,7 @@ TEST(RuntimeRender, MinifiedCheckerAveragesThroughItsMipChain) {
   p.hasIndices = true;
   p.material = 0;
   quad.primitives.push_back(p);
-  s.meshes = {quad};
-  s.materials.resize(1);
+  Scene s = oneNodeScene(quad);
   s.materials[0].baseColorTexture.texture = 0;
   s.materials[0].extensions = Json::parse(R"({"KHR_materials_unlit":{}})");
   s.textures.resize(1);
@@ -550,11 +561,6 @@ TEST(RuntimeRender, MinifiedCheckerAveragesThroughItsMipChain) {
   s.images.resize(1);
   s.images[0].mimeType = "image/png";
   s.images[0].data = rt::encodePng(checker);
-  s.nodes.resize(1);
-  s.nodes[0].mesh = 0;
-  s.scenes.push_back(SceneRoot{});
-  s.scenes[0].nodes = {0};
-  s.defaultScene = 0;
   writeAsset(s, dir / "checker.glb", WriteOptions{});
   ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " bake -q " + (dir / "checker.glb").string() + " -o " +
                              (dir / "baked.glb").string()),
@@ -583,14 +589,7 @@ TEST(RuntimeRender, MinifiedCheckerAveragesThroughItsMipChain) {
 // through the extensions; TOONBAKE_VULKAN_API=1.1 takes that path on lavapipe
 // (ctest runs every RuntimeRender case a second time so, as Vk11.*).
 TEST(RuntimeRender, RunsOnTheVulkanPathItReports) {
-  Scene s;
-  s.meshes = {boxMesh(0.5f, 1)};
-  s.materials.resize(1);
-  s.nodes.resize(1);
-  s.nodes[0].mesh = 0;
-  s.scenes.push_back(SceneRoot{});
-  s.scenes[0].nodes = {0};
-  s.defaultScene = 0;
+  const Scene s = oneNodeScene(boxMesh(0.5f, 1));
   const fs::path dir = test::freshDir("runtime_api_path");
   writeAsset(s, dir / "box.glb", WriteOptions{});
   const rt::BakedScene scene = rt::loadBakedFile(dir / "box.glb");

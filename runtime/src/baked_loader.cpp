@@ -166,7 +166,7 @@ void readNode(const JsonReader& r, const Json& j, const std::string& p, Accessor
   if (const Json* m = r.member(j, "matrix")) {
     if (r.member(j, "translation") || r.member(j, "rotation") || r.member(j, "scale"))
       r.fail(p, "a node has either 'matrix' or translation/rotation/scale, not both");
-    const auto v = r.doubles(*m, p + "/matrix", 16);
+    const auto v = r.numbers<double>(*m, p + "/matrix", 16);
     n.hasMatrix = true;
     std::copy(v.begin(), v.end(), n.matrix.begin());
   }

@@ -106,38 +106,24 @@ struct JsonReader {
       fail(pointer, "number is not finite as a 32-bit float");
     return float(d);
   }
-  // A number kept in double (node translations: a level 1e5 m from the origin
-  // keeps sub-millimetre placement), still refused beyond float range.
-  double doubleValue(const Json& v, const std::string& pointer) const {
-    numberValue(v, pointer);
-    return v.get<double>();
-  }
-  std::vector<double> doubles(const Json& value, const std::string& pointer, size_t n) const {
+  // Exactly n finite numbers, as float or (node transforms: a level 1e5 m
+  // from the origin keeps sub-millimetre placement) as double; either way
+  // refused beyond float range.
+  template <typename T = float>
+  std::vector<T> numbers(const Json& value, const std::string& pointer, size_t n) const {
     array(value, pointer);
     if (value.size() != n) fail(pointer, "expected " + std::to_string(n) + " numbers, got " + std::to_string(value.size()));
-    std::vector<double> out(n);
-    for (size_t i = 0; i < n; ++i) out[i] = doubleValue(value[i], child(pointer, i));
-    return out;
-  }
-  template <size_t N>
-  void fixed(const Json& object, const char* key, const std::string& pointer, std::array<double, N>& out) const {
-    if (const Json* v = member(object, key)) {
-      const auto n = doubles(*v, child(pointer, key), N);
-      for (size_t i = 0; i < N; ++i) out[i] = n[i];
+    std::vector<T> out(n);
+    for (size_t i = 0; i < n; ++i) {
+      numberValue(value[i], child(pointer, i));
+      out[i] = T(value[i].get<double>());
     }
-  }
-  // Exactly n finite numbers.
-  std::vector<float> numbers(const Json& value, const std::string& pointer, size_t n) const {
-    array(value, pointer);
-    if (value.size() != n) fail(pointer, "expected " + std::to_string(n) + " numbers, got " + std::to_string(value.size()));
-    std::vector<float> out(n);
-    for (size_t i = 0; i < n; ++i) out[i] = numberValue(value[i], child(pointer, i));
     return out;
   }
-  template <size_t N>
-  void fixed(const Json& object, const char* key, const std::string& pointer, std::array<float, N>& out) const {
+  template <typename T, size_t N>
+  void fixed(const Json& object, const char* key, const std::string& pointer, std::array<T, N>& out) const {
     if (const Json* v = member(object, key)) {
-      const auto n = numbers(*v, child(pointer, key), N);
+      const auto n = numbers<T>(*v, child(pointer, key), N);
       for (size_t i = 0; i < N; ++i) out[i] = n[i];
     }
   }

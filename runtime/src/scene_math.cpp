@@ -6,27 +6,24 @@
 
 namespace toonbake::rt {
 
-Mat4f multiply(const Mat4f& a, const Mat4f& b) {
-  Mat4f r{};
+namespace {
+
+template <typename T>
+std::array<T, 16> product(const std::array<T, 16>& a, const std::array<T, 16>& b) {
+  std::array<T, 16> r{};
   for (int c = 0; c < 4; ++c)
     for (int row = 0; row < 4; ++row) {
-      float s = 0;
+      T s = 0;
       for (int k = 0; k < 4; ++k) s += a[size_t(k * 4 + row)] * b[size_t(c * 4 + k)];
       r[size_t(c * 4 + row)] = s;
     }
   return r;
 }
 
-Mat4d multiply(const Mat4d& a, const Mat4d& b) {
-  Mat4d r{};
-  for (int c = 0; c < 4; ++c)
-    for (int row = 0; row < 4; ++row) {
-      double s = 0;
-      for (int k = 0; k < 4; ++k) s += a[size_t(k * 4 + row)] * b[size_t(c * 4 + k)];
-      r[size_t(c * 4 + row)] = s;
-    }
-  return r;
-}
+}  // namespace
+
+Mat4f multiply(const Mat4f& a, const Mat4f& b) { return product(a, b); }
+Mat4d multiply(const Mat4d& a, const Mat4d& b) { return product(a, b); }
 
 Mat4d multiply(const Mat4d& a, const Mat4f& b) {
   Mat4d wide;
