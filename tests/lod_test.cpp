@@ -394,6 +394,39 @@ TEST(CelLod, MorphTargetMeshesAreLeftWithoutAChain) {
   EXPECT_EQ(report["skipped"][0]["reason"], "morph targets (levels would need the same simplification of every target)");
 }
 
+// Chains of several meshes are built in parallel (one mesh per thread,
+// largest first) and applied in mesh order: the same bytes for any thread
+// count, and the same chains as building them one by one.
+TEST(CelLod, ChainsOfManyMeshesAreTheSameForAnyThreadCount) {
+  auto build = [](int threads) {
+    Scene s = sceneWithMesh(uvSphere(96, 48));
+    for (int k = 1; k < 6; ++k) {
+      s.meshes.push_back(uvSphere(24 + 12 * k, 12 + 6 * k));
+      Node n;
+      n.name = "sphere" + std::to_string(k);
+      n.mesh = k;
+      n.translation = {3.0 * k, 0, 0};
+      s.nodes.push_back(n);
+      s.scenes[0].nodes.push_back(k);
+    }
+    CelLodOptions o = rangeOptions(0.3, 30);
+    o.threads = threads;
+    const Json report = bakeCelLod(s, o);
+    const std::filesystem::path out =
+        test::freshDir("lod_parallel_" + std::to_string(threads)) / "out.glb";
+    writeAsset(s, out, WriteOptions{});
+    std::string skipped;
+    for (const Json& k : report["skipped"]) skipped += std::to_string(k["mesh"].get<int>()) + ": " + k["reason"].get<std::string>() + ";";
+    return std::make_tuple(test::readBytes(out), report["totals"]["chains"].get<int>(), skipped);
+  };
+  const auto one = build(1), two = build(2), four = build(4);
+  // The coarsest sphere (36 x 18) has no level worth switching to within 30 m.
+  EXPECT_EQ(std::get<1>(one), 5);
+  EXPECT_EQ(std::get<2>(one), "1: no level below the error threshold within the view range;");
+  EXPECT_EQ(std::get<0>(one), std::get<0>(two));
+  EXPECT_EQ(std::get<0>(one), std::get<0>(four));
+}
+
 TEST(CelLod, FileRoundTripInspectCountsOnlyLod0AndThreadsDoNotMatter) {
   const std::filesystem::path dir = test::freshDir("lod_roundtrip");
   std::vector<std::vector<uint8_t>> bytes;
