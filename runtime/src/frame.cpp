@@ -282,7 +282,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   vkCheck(vkBeginCommandBuffer(cmd, &bi), "vkBeginCommandBuffer");
   vkCmdResetQueryPool(cmd, timestamps, 0, 2);
   vkCmdResetQueryPool(cmd, statistics, 0, 1);
-  vk.cmd.writeTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, timestamps, 0);
+  vk.commands.writeTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, timestamps, 0);
   vkCmdBeginQuery(cmd, statistics, 0, 0);
 
   const VkPipelineStageFlags2 colorStage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
@@ -314,7 +314,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
     ri.colorAttachmentCount = colorCount;
     ri.pColorAttachments = colors;
     ri.pDepthAttachment = depthAttachment;
-    vk.cmd.beginRendering(cmd, &ri);
+    vk.commands.beginRendering(cmd, &ri);
     VkViewport viewport{0, float(options.height), float(options.width), -float(options.height), 0, 1};
     VkRect2D scissor{{0, 0}, {options.width, options.height}};
     vkCmdSetViewport(cmd, 0, 1, &viewport);
@@ -347,11 +347,11 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
         ++stats.descriptorBinds;
       }
       if (item.cull != boundCull) {
-        vk.cmd.setCullMode(cmd, item.cull);
+        vk.commands.setCullMode(cmd, item.cull);
         boundCull = item.cull;
       }
       if (item.front != boundFront) {
-        vk.cmd.setFrontFace(cmd, item.front);
+        vk.commands.setFrontFace(cmd, item.front);
         boundFront = item.front;
       }
       gpu::DrawConstants dc{{uint32_t(item.material), item.celFromAttribute, item.jointBase, 0}};
@@ -365,7 +365,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
         offsets[b] = present ? item.primitive->offsets[b] : b == kColor ? kOnesOffset : 0;
         stride[b] = present ? strides[b] : 0;
       }
-      vk.cmd.bindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);
+      vk.commands.bindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);
       if (item.primitive->indexOffset != kAbsent) {
         vkCmdBindIndexBuffer(cmd, geometry.buffer, item.primitive->indexOffset, item.primitive->indexType);
         vkCmdDrawIndexed(cmd, item.primitive->elementCount, item.instanceCount * drawCopies, 0, 0, item.firstInstance);
@@ -399,7 +399,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   drawItems(opaque);
   drawItems(hull);
   drawItems(blend);
-  vk.cmd.endRendering(cmd);
+  vk.commands.endRendering(cmd);
 
   vk.imageBarrier(cmd, normal.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
@@ -434,11 +434,11 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
     ++stats.drawCalls;
     ++stats.screenOutlineDraws;
     stats.trianglesSubmitted += 1;  // per view, as for the multiview draws
-    vk.cmd.endRendering(cmd);
+    vk.commands.endRendering(cmd);
   }
 
   vkCmdEndQuery(cmd, statistics, 0);
-  vk.cmd.writeTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timestamps, 1);
+  vk.commands.writeTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, timestamps, 1);
 
   vk.imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, colorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
@@ -458,7 +458,7 @@ RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* stat
   VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
   dep.bufferMemoryBarrierCount = 1;
   dep.pBufferMemoryBarriers = &hostRead;
-  vk.cmd.pipelineBarrier2(cmd, &dep);
+  vk.commands.pipelineBarrier2(cmd, &dep);
   vkCheck(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
 
   VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};

@@ -258,7 +258,7 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
       while ((std::max(w, h) >> levels) > 0) ++levels;
     ImageResource img = vk.createImage(format, w, h, 1,
                                        VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
-                                           (levels > 1 ? VK_IMAGE_USAGE_TRANSFER_SRC_BIT : 0u),
+                                           (levels > 1 ? VkImageUsageFlags(VK_IMAGE_USAGE_TRANSFER_SRC_BIT) : VkImageUsageFlags(0)),
                                        VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D, levels);
     Buffer staging = vk.createBuffer(VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
     std::memcpy(staging.mapped, rgba, size_t(w) * h * 4);

@@ -238,13 +238,13 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   dci.ppEnabledExtensionNames = deviceExtensions.data();
   vkCheck(vkCreateDevice(physical, &dci, nullptr, &device), "vkCreateDevice");
   const bool core = !extensionPath;
-  cmd.beginRendering = deviceCommand<PFN_vkCmdBeginRendering>(device, core ? "vkCmdBeginRendering" : "vkCmdBeginRenderingKHR");
-  cmd.endRendering = deviceCommand<PFN_vkCmdEndRendering>(device, core ? "vkCmdEndRendering" : "vkCmdEndRenderingKHR");
-  cmd.pipelineBarrier2 = deviceCommand<PFN_vkCmdPipelineBarrier2>(device, core ? "vkCmdPipelineBarrier2" : "vkCmdPipelineBarrier2KHR");
-  cmd.setCullMode = deviceCommand<PFN_vkCmdSetCullMode>(device, core ? "vkCmdSetCullMode" : "vkCmdSetCullModeEXT");
-  cmd.setFrontFace = deviceCommand<PFN_vkCmdSetFrontFace>(device, core ? "vkCmdSetFrontFace" : "vkCmdSetFrontFaceEXT");
-  cmd.bindVertexBuffers2 = deviceCommand<PFN_vkCmdBindVertexBuffers2>(device, core ? "vkCmdBindVertexBuffers2" : "vkCmdBindVertexBuffers2EXT");
-  cmd.writeTimestamp2 = deviceCommand<PFN_vkCmdWriteTimestamp2>(device, core ? "vkCmdWriteTimestamp2" : "vkCmdWriteTimestamp2KHR");
+  commands.beginRendering = deviceCommand<PFN_vkCmdBeginRendering>(device, core ? "vkCmdBeginRendering" : "vkCmdBeginRenderingKHR");
+  commands.endRendering = deviceCommand<PFN_vkCmdEndRendering>(device, core ? "vkCmdEndRendering" : "vkCmdEndRenderingKHR");
+  commands.pipelineBarrier2 = deviceCommand<PFN_vkCmdPipelineBarrier2>(device, core ? "vkCmdPipelineBarrier2" : "vkCmdPipelineBarrier2KHR");
+  commands.setCullMode = deviceCommand<PFN_vkCmdSetCullMode>(device, core ? "vkCmdSetCullMode" : "vkCmdSetCullModeEXT");
+  commands.setFrontFace = deviceCommand<PFN_vkCmdSetFrontFace>(device, core ? "vkCmdSetFrontFace" : "vkCmdSetFrontFaceEXT");
+  commands.bindVertexBuffers2 = deviceCommand<PFN_vkCmdBindVertexBuffers2>(device, core ? "vkCmdBindVertexBuffers2" : "vkCmdBindVertexBuffers2EXT");
+  commands.writeTimestamp2 = deviceCommand<PFN_vkCmdWriteTimestamp2>(device, core ? "vkCmdWriteTimestamp2" : "vkCmdWriteTimestamp2KHR");
   vkGetDeviceQueue(device, queueFamily, 0, &queue);
   VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
@@ -389,7 +389,7 @@ void VulkanContext::imageBarrier(VkCommandBuffer commandBuffer, VkImage image, V
   VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
   dep.imageMemoryBarrierCount = 1;
   dep.pImageMemoryBarriers = &b;
-  cmd.pipelineBarrier2(commandBuffer, &dep);
+  commands.pipelineBarrier2(commandBuffer, &dep);
 }
 
 }  // namespace toonbake::rt

@@ -9,7 +9,7 @@
 // 1.3 device; on a 1.1 or 1.2 device (standalone headsets ship 1.1 drivers)
 // it comes from VK_KHR_dynamic_rendering, VK_KHR_synchronization2,
 // VK_EXT_extended_dynamic_state and VK_EXT_shader_viewport_index_layer, so
-// the commands are called through the table `cmd`, filled with the core or
+// the commands are called through the table `commands`, filled with the core or
 // the extension entry points. TOONBAKE_VULKAN_API=1.1 takes the extension
 // path on a 1.3 device too (instance API 1.1, so the validation layer checks
 // 1.1 rules): how the tests cover it on lavapipe.
@@ -66,7 +66,7 @@ struct VulkanContext {
   std::string deviceName;
   uint32_t apiVersion = 0;     // the version the device is used at (min of instance and device)
   bool extensionPath = false;  // the 1.1 + extensions path (see above)
-  DeviceCommands cmd;
+  DeviceCommands commands;
   bool validation = false;
   uint32_t validationMessages = 0;       // warnings + errors reported by the layer
   std::vector<std::string> firstMessages;  // the first few, for the report
