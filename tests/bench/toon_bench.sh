@@ -4,8 +4,10 @@
 #   bash tests/bench/toon_bench.sh TOONBAKE_BIN INPUT.gltf [RUNS=5]
 #
 # Interleaved RUNS times after one unrecorded warm-up, in a fresh temporary directory:
-#   A  TOONBAKE_BIN bake INPUT -o a.glb --max-texture-size 256 -q   (load, materials pass, outline
-#      normals pass, write; the report's "materials" step is printed separately)
+#   A  TOONBAKE_BIN bake INPUT -o a.glb --max-texture-size 256 --no-batching --no-lod -q
+#      (load, materials pass, outline normals pass, write: the job resize does, plus the toon
+#      conversion; batching and cel LOD are left out so both tools do the same work; the
+#      report's "materials" step is printed separately)
 #   B  gltf-transform resize INPUT b.glb --width 256 --height 256   (tests/node_modules/.bin)
 # Median / min / max wall seconds (bash EPOCHREALTIME) and median peak RSS (GNU time %M).
 set -u -o pipefail
@@ -22,7 +24,7 @@ run() { # name cmd...
   e=$EPOCHREALTIME
   echo "$1 $(echo "$e - $s" | bc -l) $(cat "$T/rss")" >> "$T/times"
 }
-A=("$TB" bake "$IN" -o "$T/a.glb" --max-texture-size 256 -q --report "$T/report.json")
+A=("$TB" bake "$IN" -o "$T/a.glb" --max-texture-size 256 --no-batching --no-lod -q --report "$T/report.json")
 B=("$GT" resize "$IN" "$T/b.glb" --width 256 --height 256)
 run warm "${A[@]}"; run warm "${B[@]}"; : > "$T/times"
 for i in $(seq "$RUNS"); do
