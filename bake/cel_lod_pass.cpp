@@ -333,11 +333,10 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
   //    one mesh's measurement uses the threads. Each result goes to its own
   //    slot: the output does not depend on the thread count. Nothing is
   //    appended to scene.meshes until every chain is built.
-  std::vector<size_t> order(jobs.size());
+  std::vector<size_t> order(jobs.size()), size(jobs.size());
   std::iota(order.begin(), order.end(), size_t(0));
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return triangleCount(scene.meshes[jobs[a].mesh]) > triangleCount(scene.meshes[jobs[b].mesh]);
-  });
+  for (size_t i = 0; i < jobs.size(); ++i) size[i] = triangleCount(scene.meshes[jobs[i].mesh]);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return size[a] > size[b]; });
   const int innerThreads = jobs.size() > 1 ? 1 : o.threads;
   parallelFor(order.size(), jobs.size() > 1 ? o.threads : 1, [&](size_t i) {
     ChainJob& job = jobs[order[i]];
