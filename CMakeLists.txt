@@ -31,12 +31,30 @@ find_package(meshoptimizer CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
-configure_file(bake/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/toonbake_version.h @ONLY)
+find_package(glm CONFIG REQUIRED)
 
-add_subdirectory(bake)
-add_subdirectory(fixtures)
+# Folders are layers, each one library: scene <- mesh, material <- bake <- cli;
+# fixtures sit on scene; runtime/ depends on none of them (only the baked file
+# format). Includes are written from the repository root ("scene/scene.h").
+# Each layer exports an include root that holds only its own folder (a link
+# under build/layers/<folder>/), so a library can include the folders of the
+# libraries it links and no others: an include that points up does not compile.
+# .ci/check-layers says the same for every file, tests included.
+function(toonbake_layer target folder)
+  set(root ${PROJECT_BINARY_DIR}/layers/${folder})
+  get_filename_component(parent ${root}/${folder} DIRECTORY)
+  file(MAKE_DIRECTORY ${parent})
+  if(NOT EXISTS ${root}/${folder})
+    file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${root}/${folder} SYMBOLIC)
+  endif()
+  target_include_directories(${target} PUBLIC ${root})
+endfunction()
+
+add_subdirectory(scene)
 add_subdirectory(mesh)
 add_subdirectory(material)
+add_subdirectory(bake)
+add_subdirectory(fixtures)
 add_subdirectory(runtime)
 add_subdirectory(cli)
 

@@ -1,4 +1,4 @@
-#include "bake_cache.h"
+#include "bake/bake_cache.h"
 
 #include <fstream>
 #include <random>
@@ -9,12 +9,12 @@
 #include <cerrno>
 #include <cstdlib>
 
-#include "atomic_file.h"
-#include "error.h"
-#include "file_access.h"
-#include "glb_container.h"
-#include "sha256.h"
-#include "toonbake_version.h"
+#include "scene/atomic_file.h"
+#include "scene/error.h"
+#include "scene/file_access.h"
+#include "scene/glb_container.h"
+#include "scene/sha256.h"
+#include "scene/version.h"
 
 namespace toonbake {
 

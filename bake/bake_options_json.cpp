@@ -1,7 +1,7 @@
-#include "bake_options_json.h"
+#include "bake/bake_options_json.h"
 
-#include "batch_inputs.h"
-#include "toon_materials.h"
+#include "bake/batch_inputs.h"
+#include "material/toon_materials.h"
 
 namespace toonbake {
 
@@ -39,8 +39,8 @@ Json bakeOptionsToJson(const BakeOptions& o) {
                       o.write.dracoColorBits, o.write.dracoGenericBits};
     j["dracoSpeed"] = o.write.dracoSpeed;
   }
-  j["toonMaterials"] = o.toonMaterials;
-  if (o.toonMaterials) {
+  j["toonMaterials"] = o.toon.enabled;
+  if (o.toon.enabled) {
     Json t = Json::object();
     t["defaults"] = overrideToJson(o.toon.defaults);
     Json rules = Json::array();
@@ -53,7 +53,7 @@ Json bakeOptionsToJson(const BakeOptions& o) {
     j["toon"] = t;
   }
   // Threads are left out on purpose: the output is identical for any count.
-  j["outlineNormals"] = {{"mode", outlineNormalModeName(o.outlineNormals.mode)},
+  j["outlineNormals"] = {{"mode", outlineNormalModeName(o.outlineNormals)},
                          {"weldTolerance", o.outlineNormals.weldTolerance},
                          {"autoTangent", o.outlineNormals.autoTangent}};
   const BatchingOptions& b = o.batching;
@@ -88,50 +88,47 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
     auto fail = [&](const std::string& expected) {
       throw BatchUsageError(where + "/options/" + key + ": expected " + expected + ", got " + v.dump());
     };
-    if (key == "draco") {
+    // The on/off options: every pass's `enabled` and the passes' boolean switches.
+    const std::pair<const char*, bool*> switches[] = {
+        {"draco", &o.write.draco},
+        {"toonMaterials", &o.toon.enabled},
+        {"allowMissingTextures", &o.toon.allowMissingTextures},
+        {"batching", &o.batching.enabled},
+        {"materialFamilies", &o.batching.materialFamilies},
+        {"instancing", &o.batching.instancing},
+        {"merge", &o.batching.merge},
+        {"lod", &o.celLod.enabled},
+        {"celNdotl", &o.celLod.celNdotl},
+    };
+    bool* flag = nullptr;
+    for (const auto& [name, target] : switches)
+      if (key == name) flag = target;
+    if (flag) {
       if (!v.is_boolean()) fail("true or false");
-      o.write.draco = v.get<bool>();
-    } else if (key == "toonMaterials") {
-      if (!v.is_boolean()) fail("true or false");
-      o.toonMaterials = v.get<bool>();
+      *flag = v.get<bool>();
     } else if (key == "maxTextureSize") {
       if (!v.is_number_integer() || v.get<int64_t>() < 0 || v.get<int64_t>() > 65536) fail("an integer in 0..65536");
       o.toon.maxTextureSize = v.get<int>();
-    } else if (key == "allowMissingTextures") {
-      if (!v.is_boolean()) fail("true or false");
-      o.toon.allowMissingTextures = v.get<bool>();
     } else if (key == "config") {
       if (!v.is_string()) fail("a config file path");
       const ToonOptions parsed = parseToonConfig(v.get<std::string>());
       o.toon.defaults = parsed.defaults;
       o.toon.rules = parsed.rules;
     } else if (key == "outlineNormals") {
-      if (!v.is_string() || !parseOutlineNormalMode(v.get<std::string>(), o.outlineNormals.mode))
+      if (!v.is_string() || !parseOutlineNormalMode(v.get<std::string>(), o.outlineNormals))
         fail("one of \"auto\", \"object\", \"tangent\", \"none\"");
     } else if (key == "weldTolerance") {
       if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 0.01) fail("a number in 0..0.01");
       o.outlineNormals.weldTolerance = v.get<double>();
-    } else if (key == "batching" || key == "materialFamilies" || key == "instancing" || key == "merge") {
-      if (!v.is_boolean()) fail("true or false");
-      (key == "batching" ? o.batching.enabled
-       : key == "materialFamilies" ? o.batching.materialFamilies
-       : key == "instancing"       ? o.batching.instancing
-                                   : o.batching.merge) = v.get<bool>();
     } else if (key == "frameCostBudget") {
       if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 100) fail("a number in 0..100");
       o.batching.frameCostBudget = v.get<double>();
-    } else if (key == "lod") {
-      if (!v.is_boolean()) fail("true or false");
-      o.celLod.enabled = v.get<bool>();
     } else if (key == "viewRange") {
       if (!v.is_string() || !parseViewRange(v.get<std::string>(), o.celLod.viewNear, o.celLod.viewFar))
         fail("\"NEAR,FAR\" in metres with 0 <= NEAR < FAR");
     } else if (key == "lodPxThreshold") {
       if (!v.is_number() || !(v.get<double>() > 0 && v.get<double>() <= 100)) fail("a number in (0, 100]");
       o.celLod.pxThreshold = v.get<double>();
-    } else if (key == "celNdotl") {
-      if (!v.is_boolean()) fail("true or false");
-      o.celLod.celNdotl = v.get<bool>();
     } else if (key == "lodMaxLevels") {
       if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > 8) fail("an integer in 1..8");
       o.celLod.maxLevels = v.get<int>();

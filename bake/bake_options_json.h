@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "bake_pipeline.h"
+#include "bake/pipeline.h"
 
 namespace toonbake {
 

@@ -1,4 +1,4 @@
-#include "batch.h"
+#include "bake/batch.h"
 
 #include <algorithm>
 #include <chrono>
@@ -9,11 +9,12 @@
 
 #include <fmt/format.h>
 
-#include "atomic_file.h"
-#include "bake_cache.h"
-#include "bake_options_json.h"
-#include "error.h"
-#include "toonbake_version.h"
+#include "scene/atomic_file.h"
+#include "bake/bake_cache.h"
+#include "bake/bake_options_json.h"
+#include "scene/error.h"
+#include "scene/parallel_for.h"
+#include "scene/version.h"
 
 namespace toonbake {
 
@@ -62,8 +63,8 @@ class MemoryBudget {
   std::condition_variable changed_;
 };
 
-// A bake holds about the input, the Scene and the output at once (README,
-// Performance: peak RSS about 3x the input).
+// A bake holds about the input, the Scene and the output at once (docs/batch-in-ci.md,
+// Speed: peak RSS about 3x the input).
 constexpr uint64_t kMemoryPerInputByte = 4;
 
 std::string oneLine(std::string s) {
@@ -98,7 +99,7 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
     cache->removeStaleTemporaries();
   }
 
-  const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = hardwareThreads();
   int jobs = options.jobs > 0 ? std::min(options.jobs, cores) : cores;
   jobs = int(std::max<size_t>(1, std::min<size_t>(size_t(jobs), items.size())));
   // One pool for the run: with one job the passes may use every core inside
@@ -106,9 +107,7 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
   // there are never more threads than cores. Outputs do not depend on it.
   for (BakeOptions& o : perItem) {
     const int inside = jobs == 1 ? std::min(cores, options.jobs > 0 ? options.jobs : cores) : 1;
-    o.toon.threads = inside;
-    o.outlineNormals.threads = inside;
-    o.celLod.threads = inside;
+    o.threads = inside;
   }
 
   BatchResult result;
@@ -118,7 +117,6 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
   std::mutex progressMutex;
   BatchProgress state;
   state.total = items.size();
-  std::atomic<size_t> next{0};
   std::vector<fs::path> emptyDirsToRemove;  // made for failed assets; removed once every worker is done
 
   auto process = [&](size_t i) {
@@ -159,7 +157,7 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
         std::error_code sizeError;
         const uint64_t inputBytes = key ? key->inputBytes : uint64_t(fs::file_size(r.item.input, sizeError));
         const uint64_t reserve = kMemoryPerInputByte * inputBytes;
-        BakeResult baked;
+        BakeReport baked;
         budget.acquire(reserve);
         try {
           baked = bakeFile(r.item.input, r.output, perItem[i]);
@@ -196,18 +194,10 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
     if (progress) progress(state);
   };
 
-  auto worker = [&] {
-    for (;;) {
-      if (stop && stop->load()) return;
-      const size_t i = next.fetch_add(1);
-      if (i >= items.size()) return;
-      process(i);
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < jobs; ++t) threads.emplace_back(worker);
-  worker();
-  for (std::thread& t : threads) t.join();
+  parallelFor(items.size(), jobs, [&](size_t i) {
+    if (stop && stop->load()) return;
+    process(i);
+  });
   // Deepest first; removing only succeeds while a folder is empty, so one
   // that a good asset shares stays.
   std::sort(emptyDirsToRemove.begin(), emptyDirsToRemove.end(),

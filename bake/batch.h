@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "bake_pipeline.h"
-#include "batch_inputs.h"
+#include "bake/pipeline.h"
+#include "bake/batch_inputs.h"
 
 namespace toonbake {
 

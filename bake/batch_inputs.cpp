@@ -1,4 +1,4 @@
-#include "batch_inputs.h"
+#include "bake/batch_inputs.h"
 
 #include <algorithm>
 #include <fstream>

@@ -1,11 +1,14 @@
-#include "bake_flags.h"
+#include "cli/bake_flags.h"
 
-#include "toon_materials.h"
+#include "material/toon_materials.h"
 
 namespace toonbake {
 
 void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
   BakeOptions& o = f.options;
+  cmd->add_option("--threads", o.threads, "threads for every pass (0: all cores; the output is the same for any count)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   cmd->add_flag("--draco", o.write.draco, "compress triangle geometry with KHR_draco_mesh_compression");
   cmd->add_option("--config", f.toonConfig, "toon material config (JSON): defaults and per-material overrides by name glob");
   cmd->add_option("--max-texture-size", o.toon.maxTextureSize,
@@ -17,7 +20,7 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
   cmd->add_option_function<std::string>(
          "--outline-normals",
          [&o](const std::string& v) {
-           if (!parseOutlineNormalMode(v, o.outlineNormals.mode))
+           if (!parseOutlineNormalMode(v, o.outlineNormals))
              throw CLI::ValidationError("--outline-normals", "expected auto, object, tangent or none, got '" + v + "'");
          },
          "smoothed normals for hull outlines: auto (meshes whose material has a hull outline; default), object "
@@ -63,7 +66,7 @@ BakeOptions resolveBakeFlags(const BakeFlags& f) {
     o.toon.defaults = parsed.defaults;
     o.toon.rules = parsed.rules;
   }
-  o.toonMaterials = !f.noToonMaterials;
+  o.toon.enabled = !f.noToonMaterials;
   o.batching.enabled = !f.noBatching;
   o.batching.materialFamilies = !f.noMaterialFamilies;
   o.batching.instancing = !f.noInstancing;

@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "bake_pipeline.h"
+#include "bake/pipeline.h"
 
 namespace toonbake {
 
@@ -20,7 +20,7 @@ struct BakeFlags {
 
 void addBakeFlags(CLI::App* command, BakeFlags& flags);
 
-// Reads the --config file. Throws ToonConfigError (exit 2).
+// Reads the --config file. Throws ConfigError (exit 2).
 BakeOptions resolveBakeFlags(const BakeFlags& flags);
 
 }  // namespace toonbake

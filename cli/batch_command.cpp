@@ -1,4 +1,4 @@
-#include "batch_command.h"
+#include "cli/batch_command.h"
 
 #include <csignal>
 #include <cstdio>
@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "atomic_file.h"
+#include "scene/atomic_file.h"
 
 namespace toonbake {
 

@@ -4,8 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "bake_flags.h"
-#include "batch.h"
+#include "cli/bake_flags.h"
+#include "bake/batch.h"
 
 namespace toonbake {
 

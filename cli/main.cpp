@@ -8,19 +8,19 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "atomic_file.h"
-#include "bake_flags.h"
-#include "batch_command.h"
-#include "bake_pipeline.h"
-#include "render_command.h"
-#include "error.h"
-#include "frame_cost.h"
-#include "scene_ops.h"
-#include "inspect.h"
-#include "loader.h"
-#include "toonbake_version.h"
-#include "vr_level.h"
-#include "writer.h"
+#include "scene/atomic_file.h"
+#include "cli/bake_flags.h"
+#include "cli/batch_command.h"
+#include "bake/pipeline.h"
+#include "cli/render_command.h"
+#include "scene/error.h"
+#include "bake/batching/frame_cost.h"
+#include "scene/scene_ops.h"
+#include "scene/inspect.h"
+#include "scene/loader.h"
+#include "scene/version.h"
+#include "fixtures/vr_level.h"
+#include "scene/writer.h"
 
 namespace {
 
@@ -52,11 +52,11 @@ int runInspect(const std::string& file, bool json, int cameraPathViews) {
 
 int runBake(const std::string& in, const std::string& out, const std::string& reportPath, const BakeOptions& options,
             bool quiet, const std::string& lodReportPath) {
-  const BakeResult result = bakeFile(in, out, options);
+  const BakeReport result = bakeFile(in, out, options);
   if (!lodReportPath.empty()) {
     Json details;
-    for (const PassReport& p : result.passes)
-      if (p.name == "cel-lod") details = p.details;
+    for (const StepReport& s : result.steps)
+      if (s.name == "cel-lod") details = s.details;
     const std::string text = lodReportPath.ends_with(".json") ? details["trials"].dump(2) + "\n" : celLodTrialsCsv(details);
     writeFileAtomically(lodReportPath, text.data(), text.size());
   }
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   inspect->add_flag("--json", inspectJson, "print JSON with the keys nodes, meshes, primitives, drawCalls, ...");
   int inspectCameraPath = 0;
   inspect->add_option("--camera-path", inspectCameraPath,
-                      "also estimate triangles and draws per frame over N eye-height viewpoints (bake/frame_cost.h)")
+                      "also estimate triangles and draws per frame over N eye-height viewpoints (bake/batching/frame_cost.h)")
       ->check(CLI::Range(1, 100000));
 
   std::string bakeIn, bakeOut, bakeReport, bakeLodReport;
@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
   } catch (const BatchUsageError& e) {
     printError(e.what());
     return 2;
-  } catch (const ToonConfigError& e) {
+  } catch (const ConfigError& e) {
     printError(e.what());
     return 2;
   } catch (const AssetError& e) {

@@ -1,5 +1,5 @@
 // See render_command.h.
-#include "render_command.h"
+#include "cli/render_command.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -10,14 +10,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "atomic_file.h"
-#include "error.h"
-#include "loader.h"
-#include "outline_normal_storage.h"
-#include "outline_normals.h"
-#include "toon_materials.h"
+#include "bake/pipeline.h"
+#include "scene/atomic_file.h"
+#include "scene/error.h"
+#include "scene/loader.h"
 #include "toonbake/renderer.h"
-#include "writer.h"
+#include "scene/writer.h"
 
 namespace toonbake {
 namespace {
@@ -203,14 +201,15 @@ int runRenderCommand(const RenderCommand& command) {
 
 int runCompareCommand(const CompareCommand& command) {
   // The original, converted the way `bake` would, written to a private temporary directory.
-  Scene original = loadAsset(command.original);
+  // Batching and LOD are what the comparison measures, so they stay off.
+  BakeOptions toonOnly;
+  toonOnly.batching.enabled = false;
+  toonOnly.celLod.enabled = false;
+  Scene original = loadAsset(command.original, nullptr, loadOptionsFor(toonOnly));
   try {
-    convertMaterialsToToon(original, ToonOptions{});
-    bakeOutlineNormals(original, OutlineNormalOptions{});
-  } catch (const MaterialError& e) {
-    throw AssetError(std::filesystem::path(command.original).filename().string(), e.pointer(), e.message());
-  } catch (const OutlineNormalRefusal& e) {
-    throw AssetError(std::filesystem::path(command.original).filename().string(), e.pointer(), e.what());
+    bakeScene(original, toonOnly);
+  } catch (const AssetError& e) {
+    throw e.inFile(std::filesystem::path(command.original).filename().string());
   }
   std::string dirTemplate = (std::filesystem::temp_directory_path() / "toonbake-compare-XXXXXX").string();
   if (!mkdtemp(dirTemplate.data())) throw AssetError(command.original, "", "cannot create a temporary directory");

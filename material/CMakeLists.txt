@@ -3,7 +3,7 @@
 # plugin. OpenImageIO is linked by the plugin only (image_codec.h says why).
 find_package(OpenImageIO CONFIG REQUIRED)
 # Debian 12's OpenImageIO target lists /usr/include/opencv4, which does not
-# exist and makes CMake refuse the target (DESIGN.md): drop it.
+# exist and makes CMake refuse the target (docs/design-notes.md): drop it.
 foreach(target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
   if(TARGET ${target})
     get_target_property(dirs ${target} INTERFACE_INCLUDE_DIRECTORIES)
@@ -18,6 +18,7 @@ endforeach()
 # decoded, encoded or resized. The only target that links OpenImageIO.
 add_library(toonbake_imagecodec MODULE image_codec_oiio.cpp)
 target_link_libraries(toonbake_imagecodec PRIVATE OpenImageIO::OpenImageIO toonbake_warnings)
+toonbake_layer(toonbake_imagecodec material)
 set_target_properties(toonbake_imagecodec PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/toonbake)
@@ -36,7 +37,7 @@ add_library(toonbake_material STATIC
   image_codec.cpp
   toon_materials.cpp
 )
-target_include_directories(toonbake_material PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+toonbake_layer(toonbake_material material)
 target_link_libraries(toonbake_material PUBLIC toonbake_scene PRIVATE ${CMAKE_DL_LIBS} toonbake_warnings)
 # Where image_codec.cpp looks for the plugin (after $TOONBAKE_PLUGIN_DIR, before
 # <exe>/../lib/toonbake). Executables that can reach texture code also

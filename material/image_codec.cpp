@@ -1,18 +1,17 @@
 // Loads the image codec plugin (image_codec.h) on first use: dlopen() of
 // libtoonbake_imagecodec.so from $TOONBAKE_PLUGIN_DIR, the build tree, or
 // <exe dir>/../lib/toonbake, in that order. The handle is never closed.
-#include "image_codec.h"
+#include "material/image_codec.h"
 
 #include <dlfcn.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <system_error>
 
-#include "toon_model.h"
+#include "material/toon_model.h"
 
 #ifndef TOONBAKE_IMAGECODEC_FILE
 #error "TOONBAKE_IMAGECODEC_FILE (the plugin's file name) must be defined by the build"
@@ -96,7 +95,7 @@ const ImageCodec& imageCodec() {
                " (OpenImageIO), needed to decode, resize or encode textures; tried: " +
                tried + ". Set TOONBAKE_PLUGIN_DIR to the directory that holds it (installed: <prefix>/lib/toonbake)";
   });
-  if (!gCodec) throw MaterialError("", gError);
+  if (!gCodec) throw AssetError("", gError);
   return *gCodec;
 }
 

@@ -51,7 +51,7 @@ inline constexpr const char* kImageCodecEntry = "toonbake_image_codec";
 // The codec loaded from the plugin on first use (thread-safe). Looks for the
 // module, in order: in $TOONBAKE_PLUGIN_DIR; in the build tree's output
 // directory of the module; in <directory of /proc/self/exe>/../lib/toonbake/.
-// Throws MaterialError (toon_model.h) with an empty pointer, naming every
+// Throws AssetError (toon_model.h) with an empty pointer, naming every
 // path tried and why it failed; the failure is remembered, later calls throw
 // the same error. (image_codec.cpp; this header stays free of the Scene
 // model so that the plugin needs nothing but it and OpenImageIO.)

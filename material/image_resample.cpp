@@ -1,4 +1,4 @@
-#include "image_resample.h"
+#include "material/image_resample.h"
 
 #include <algorithm>
 #include <cmath>

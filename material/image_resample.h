@@ -1,6 +1,6 @@
 // Downscaling float images, our own separable code: a 2×2 box halving step
 // and a lanczos3 resample. OpenImageIO's 2-D ImageBuf resize took ~45 % of a
-// FlightHelmet bake (README, Toon materials); separable passes over plain
+// FlightHelmet bake (docs/benchmarks.md, Toon materials); separable passes over plain
 // arrays do the same filtering in a fraction of the time, with the same
 // result on every machine (no threads, fixed operation order).
 #pragma once

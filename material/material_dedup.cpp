@@ -10,8 +10,8 @@
 // (materialProperties, expression binds) or a KHR_animation_pointer channel.
 #include <map>
 
-#include "scene_ops.h"
-#include "toon_materials.h"
+#include "scene/scene_ops.h"
+#include "material/toon_materials.h"
 
 namespace toonbake {
 

@@ -36,8 +36,8 @@
 #include <map>
 #include <optional>
 
-#include "scene_ops.h"
-#include "toon_materials.h"
+#include "scene/scene_ops.h"
+#include "material/toon_materials.h"
 
 namespace toonbake {
 

@@ -24,7 +24,7 @@
 #include <cmath>
 #include <set>
 
-#include "toon_materials.h"
+#include "material/toon_materials.h"
 
 namespace toonbake {
 

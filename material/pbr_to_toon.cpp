@@ -1,7 +1,7 @@
 // PBR metallic-roughness (or KHR_materials_unlit) → ToonMaterial.
 //
 // Changes nothing in the Scene; returns the toon material. The rules, each in
-// the README's "Toon materials" section and tested in toon_material_test:
+// docs/toon-materials.md and tested in toon_material_test:
 //   base        = baseColorFactor / baseColorTexture (alpha kept, also 0)
 //   shade       = base.rgb * shadeTint, tint (0.6, 0.55, 0.75) in linear space
 //                 (darker, shifted towards blue); the base texture again
@@ -16,7 +16,7 @@
 // not sampled (the rim uses the factors only).
 #include <algorithm>
 
-#include "toon_materials.h"
+#include "material/toon_materials.h"
 
 namespace toonbake {
 

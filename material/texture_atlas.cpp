@@ -24,9 +24,9 @@
 #include <map>
 #include <set>
 
-#include "image_codec.h"
-#include "scene_ops.h"
-#include "toon_materials.h"
+#include "material/image_codec.h"
+#include "scene/scene_ops.h"
+#include "material/toon_materials.h"
 
 namespace toonbake {
 
@@ -298,7 +298,7 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
     image.mimeType = "image/png";
     std::string error;
     if (!codec.encode("png", size, size, 4, SampleType::Uint8, atlas.data(), &image.data, &error))
-      throw MaterialError("/images", "cannot encode the atlas: " + error);
+      throw AssetError("/images", "cannot encode the atlas: " + error);
     const int imageIndex = int(s.images.size());
     s.images.push_back(std::move(image));
     Texture texture;

@@ -13,25 +13,24 @@
 // back to sRGB, data textures (normal, occlusion, metallic-roughness, masks)
 // as stored. Only resized images are re-encoded, in their own format with
 // fixed settings (PNG zlib level 6, JPEG/WebP quality 90, no metadata).
-// Refuses (MaterialError naming the image and a material that uses it): an
+// Refuses (AssetError naming the image and a material that uses it): an
 // image with no bytes or that does not decode — unless allowMissingTextures,
 // then a 1×1 placeholder (white; flat normal for normal maps) and a warning.
 // KTX2 / AVIF / DDS images are left as they are (counted as skipped).
 // The codec plugin is loaded only when an image is decoded or a placeholder
 // encoded: a scene with no referenced images never loads it. If it cannot be
-// loaded, the pass fails with MaterialError (empty pointer) saying where it
+// loaded, the pass fails with AssetError (empty pointer) saying where it
 // looked.
 #include <algorithm>
-#include <atomic>
 #include <exception>
-#include <thread>
 #include <cmath>
 #include <map>
 #include <set>
 
-#include "image_codec.h"
-#include "image_resample.h"
-#include "toon_materials.h"
+#include "material/image_codec.h"
+#include "material/image_resample.h"
+#include "material/toon_materials.h"
+#include "scene/parallel_for.h"
 
 namespace toonbake {
 
@@ -116,7 +115,7 @@ std::vector<uint8_t> placeholderPng(bool normal) {
   std::vector<uint8_t> bytes;
   std::string error;
   if (!imageCodec().encode("png", 1, 1, 4, SampleType::Uint8, px, &bytes, &error))
-    throw MaterialError("", "cannot encode a placeholder PNG: " + error);
+    throw AssetError("", "cannot encode a placeholder PNG: " + error);
   return bytes;
 }
 
@@ -247,7 +246,7 @@ ImageOutcome processImage(const Image& img, const ImageUse& u, const ToonOptions
   resizeImage(d, options.maxTextureSize, o.color, o.newWidth, o.newHeight);
   const SampleType type = d.uint16Samples && std::string(format) == "png" ? SampleType::Uint16 : SampleType::Uint8;
   if (!codec.encode(format, o.newWidth, o.newHeight, d.channels, type, d.pixels.data(), &o.bytes, &o.error))
-    throw MaterialError("", "encode failed: " + o.error);  // rethrown with the image's pointer below
+    throw AssetError("", "encode failed: " + o.error);  // rethrown with the image's pointer below
   o.kind = ImageOutcome::Resized;
   return o;
 }
@@ -276,25 +275,17 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
   std::vector<std::exception_ptr> crashes(scene.images.size());  // anything else, rethrown after the join
   if (!work.empty()) {
     const ImageCodec& codec = imageCodec();
-    const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-    const size_t threads = std::min<size_t>(work.size(), options.threads > 0 ? size_t(options.threads) : cores);
-    std::atomic<size_t> next{0};
-    auto worker = [&] {
-      for (size_t k; (k = next.fetch_add(1)) < work.size();) {
-        const size_t i = work[k];
-        try {
-          outcomes[i] = processImage(scene.images[i], uses[i], options, codec, codecFormat(scene.images[i].mimeType));
-        } catch (const MaterialError& e) {
-          encodeErrors[i] = e.message();
-        } catch (...) {
-          crashes[i] = std::current_exception();
-        }
+    parallelFor(work.size(), options.threads, [&](size_t k) {
+      const size_t i = work[k];
+      try {
+        outcomes[i] = processImage(scene.images[i], uses[i], options, codec, codecFormat(scene.images[i].mimeType));
+      } catch (const AssetError& e) {
+        encodeErrors[i] = e.message();
+      } catch (...) {
+        crashes[i] = std::current_exception();
       }
-    };
-    std::vector<std::thread> pool;
-    for (size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (std::thread& t : pool) t.join();
+    });
+    // Anything else is rethrown for the lowest image index, whichever thread saw it first.
     for (const std::exception_ptr& e : crashes)
       if (e) std::rethrow_exception(e);
   }
@@ -307,7 +298,7 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
     auto failed = [&](const std::string& what) {
       const std::string message =
           describeImage(scene, i) + " used by " + describeMaterial(scene, u.material) + ": " + what;
-      if (!options.allowMissingTextures) throw MaterialError(pointer, message);
+      if (!options.allowMissingTextures) throw AssetError(pointer, message);
       report.warnings.push_back(pointer + ": " + message + "; replaced by a 1x1 placeholder");
       img.data = placeholderPng((u.use & kNormal) != 0 && (u.use & kColor) == 0);
       img.mimeType = "image/png";
@@ -320,7 +311,7 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
       ++report.imagesSkipped;
       continue;
     }
-    if (!encodeErrors[i].empty()) throw MaterialError(pointer, describeImage(scene, i) + ": " + encodeErrors[i]);
+    if (!encodeErrors[i].empty()) throw AssetError(pointer, describeImage(scene, i) + ": " + encodeErrors[i]);
     ImageOutcome& o = outcomes[i];
     if (o.kind == ImageOutcome::DecodeFailed) {
       failed("cannot decode " + img.mimeType + (o.error.empty() ? std::string() : ": " + o.error));

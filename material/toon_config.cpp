@@ -7,7 +7,7 @@
 //             rim { color [r,g,b], power (0..64), strength (0..4) },
 //             outline { mode "none"|"screen"|"hull", width (0..1), color [r,g,b] }
 //
-// Changes nothing but the options it returns. Refuses (ToonConfigError naming
+// Changes nothing but the options it returns. Refuses (ConfigError naming
 // the file and the JSON pointer of the key): unreadable file, bad JSON, an
 // unknown key, a wrong type, a value out of range — one line each:
 //   toon.json: /materials/1/outline/mode: expected one of "none", "screen", "hull", got "thick"
@@ -15,7 +15,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "toon_materials.h"
+#include "material/toon_materials.h"
 
 namespace toonbake {
 
@@ -23,7 +23,7 @@ namespace {
 struct Ctx {
   std::string file;
   [[noreturn]] void fail(const std::string& pointer, const std::string& message) const {
-    throw ToonConfigError(file, pointer, message);
+    throw ConfigError(file, pointer, message);
   }
 };
 
@@ -161,7 +161,7 @@ ToonOptions parseToonConfigText(const std::string& text, const std::string& disp
 ToonOptions parseToonConfig(const std::filesystem::path& file) {
   const std::string name = file.filename().string();
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw ToonConfigError(name, "", "cannot open " + file.string());
+  if (!in) throw ConfigError(name, "", "cannot open " + file.string());
   std::ostringstream s;
   s << in.rdbuf();
   return parseToonConfigText(s.str(), name);

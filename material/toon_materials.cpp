@@ -10,7 +10,7 @@
 //    one by the same values plus our overrides).
 // 3. Equal materials are merged (material_dedup.cpp), then images are
 //    validated, merged and resized (texture_resize.cpp).
-#include "toon_materials.h"
+#include "material/toon_materials.h"
 
 namespace toonbake {
 

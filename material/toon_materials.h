@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "toon_model.h"
+#include "material/toon_model.h"
 
 namespace toonbake {
 
 // --- pbr_to_toon.cpp
-// The PBR rules (README "Toon materials"). `defaults` replaces the rule's
+// The PBR rules (docs/toon-materials.md). `defaults` replaces the rule's
 // result field by field.
 ToonMaterial toonFromPbr(const Material& material, const ToonOverride& defaults);
 // shadingShift / shadingToony equivalent of bands, softness and shift.
@@ -63,7 +63,7 @@ struct AtlasOptions {
 };
 // Toon materials differing only in their base-colour texture share one
 // atlas. Returns {atlases:[{image,size,tiles,materials,padding,mipLevelsSafe}],
-// materialsMerged, blocked:{reason:count}, skipped?}. Throws MaterialError
+// materialsMerged, blocked:{reason:count}, skipped?}. Throws AssetError
 // when the atlas cannot be encoded.
 Json buildTextureAtlases(Scene& scene, const AtlasOptions& options);
 
@@ -84,7 +84,7 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options);
 // materials and images, resizes textures. Returns the report details:
 // {materials, converted:{pbr,unlit,mtoon1,vrm0}, deduplicated,
 //  textures:{decoded,resized,deduplicated,skipped,resizedImages}, notes, warnings}.
-// Throws MaterialError for a corrupt or missing image (unless allowed).
+// Throws AssetError for a corrupt or missing image (unless allowed).
 Json convertMaterialsToToon(Scene& scene, const ToonOptions& options);
 
 }  // namespace toonbake

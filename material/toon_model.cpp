@@ -1,5 +1,5 @@
 // ToonMaterial → TOONBAKE_materials_toon JSON and its canonical key.
-#include "toon_model.h"
+#include "material/toon_model.h"
 
 #include <charconv>
 #include <cmath>
@@ -16,16 +16,6 @@ const char* outlineModeName(OutlineMode mode) {
   }
   return "none";
 }
-
-ToonConfigError::ToonConfigError(std::string file, std::string pointer, std::string message)
-    : std::runtime_error(file + ": " + (pointer.empty() ? std::string() : pointer + ": ") + message),
-      file_(std::move(file)),
-      pointer_(std::move(pointer)) {}
-
-MaterialError::MaterialError(std::string pointer, std::string message)
-    : std::runtime_error((pointer.empty() ? std::string() : pointer + ": ") + message),
-      pointer_(std::move(pointer)),
-      message_(std::move(message)) {}
 
 uint64_t fnv1a64(const void* data, size_t size, uint64_t seed) {
   const auto* p = static_cast<const uint8_t*>(data);

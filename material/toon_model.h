@@ -1,8 +1,8 @@
 // The toon material model, its options, and its canonical identity.
 //
 // One ToonMaterial per glTF material, written as the material extension
-// TOONBAKE_materials_toon (schema: TOONBAKE_materials_toon.schema.json). The
-// runtime shades it as
+// TOONBAKE_materials_toon (schema:
+// docs/extensions/TOONBAKE_materials_toon.schema.json). The runtime shades it as
 //
 //   lit   = baseColorFactor * baseColorTexture
 //   shade = shadeColorFactor * shadeTexture * mix(1, occlusion, strength)
@@ -17,7 +17,7 @@
 //
 // An unlit toon material (KHR_materials_unlit) is `lit` only. shadingShift /
 // shadingToony are the VRMC_materials_mtoon 1.0 equivalents: kept as given by
-// an MToon source, derived from the bands otherwise (README "Toon materials").
+// an MToon source, derived from the bands otherwise (docs/toon-materials.md).
 //
 // Identity: canonicalKey() is a 16-hex-digit FNV-1a 64 of the extension JSON
 // without its "key" member; two toon materials with the same key render the
@@ -31,7 +31,8 @@
 #include <string>
 #include <vector>
 
-#include "scene.h"
+#include "scene/error.h"
+#include "scene/scene.h"
 
 namespace toonbake {
 
@@ -117,29 +118,7 @@ struct ToonOptions {
   bool dedupMaterials = true;
   bool dedupImages = true;
   int threads = 0;  // image decoding/resizing; 0: all cores. The output is the same for any count.
-};
-
-// Bad --config file: names the config file and the JSON pointer of the key.
-class ToonConfigError : public std::runtime_error {
- public:
-  ToonConfigError(std::string file, std::string pointer, std::string message);
-  const std::string& file() const { return file_; }
-  const std::string& pointer() const { return pointer_; }
-
- private:
-  std::string file_, pointer_;
-};
-
-// A pass refused the Scene: a JSON pointer into it and a message. The bake
-// pipeline turns it into an AssetError naming the input file.
-class MaterialError : public std::runtime_error {
- public:
-  MaterialError(std::string pointer, std::string message);
-  const std::string& pointer() const { return pointer_; }
-  const std::string& message() const { return message_; }
-
- private:
-  std::string pointer_, message_;
+  bool enabled = true;  // --no-toon-materials turns the pass off
 };
 
 // The TOONBAKE_materials_toon JSON (every field written, fixed order,

@@ -1,7 +1,9 @@
-# Geometry passes over the Scene model only (bake/scene.h, bake/scene_ops.h).
+# Geometry passes over the Scene model only (scene/): outline normals, the
+# cel-LOD pass (cel_lod_pass.h) and the algorithms under it.
 find_package(OpenMesh REQUIRED)
 add_library(toonbake_mesh STATIC
   angle_weighted_normals.cpp
+  cel_lod_pass.cpp
   cel_band_error.cpp
   cel_ndotl.cpp
   hausdorff.cpp
@@ -12,12 +14,12 @@ add_library(toonbake_mesh STATIC
   outline_selection.cpp
   position_weld.cpp
 )
-target_include_directories(toonbake_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+toonbake_layer(toonbake_mesh mesh)
 target_link_libraries(toonbake_mesh PUBLIC toonbake_scene PRIVATE toonbake_warnings meshoptimizer::meshoptimizer)
 # Same bits on every machine and for every thread count: no FMA contraction.
 target_compile_options(toonbake_mesh PRIVATE -ffp-contract=off)
 
 # OpenMesh's Decimater, for the simplifier comparison in tests/bench (not in the bake).
 add_library(toonbake_mesh_openmesh STATIC lod_simplify_openmesh.cpp)
-target_include_directories(toonbake_mesh_openmesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 target_link_libraries(toonbake_mesh_openmesh PUBLIC toonbake_mesh PRIVATE OpenMeshCore OpenMeshTools)

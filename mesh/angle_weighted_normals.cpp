@@ -1,8 +1,9 @@
-#include "angle_weighted_normals.h"
+#include "mesh/angle_weighted_normals.h"
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
+
+#include "scene/parallel_for.h"
 
 namespace toonbake {
 
@@ -56,7 +57,7 @@ AngleWeightedSums angleWeightedSums(const float* xyz, size_t vertexCount, const 
   double* sum = r.sum.data();
   double* weight = r.weight.data();
 
-  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= 0) threads = hardwareThreads();
   constexpr size_t kBlock = 1 << 16;  // triangles per parallel block
   if (threads == 1 || triangleCount < 2 * kBlock) {
     for (size_t t = 0; t < triangleCount; ++t) {
@@ -89,14 +90,11 @@ AngleWeightedSums angleWeightedSums(const float* xyz, size_t vertexCount, const 
       }
     };
     const size_t slice = (end - begin + size_t(threads) - 1) / size_t(threads);
-    std::vector<std::thread> workers;
-    for (int w = 1; w < threads; ++w) {
-      const size_t from = begin + size_t(w) * slice;
-      if (from >= end) break;
-      workers.emplace_back(compute, from, std::min(end, from + slice));
-    }
-    compute(begin, std::min(end, begin + slice));
-    for (std::thread& w : workers) w.join();
+    const size_t slices = (end - begin + slice - 1) / slice;
+    parallelFor(slices, threads, [&](size_t w) {
+      const size_t from = begin + w * slice;
+      compute(from, std::min(end, from + slice));
+    });
     for (size_t t = begin; t < end; ++t) {
       const Terms& x = buffer[t - begin];
       if (!x.ok) {

@@ -1,4 +1,4 @@
-#include "cel_band_error.h"
+#include "mesh/cel_band_error.h"
 
 #include <algorithm>
 #include <cmath>

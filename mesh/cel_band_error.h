@@ -17,7 +17,7 @@
 #include <array>
 #include <vector>
 
-#include "scene.h"
+#include "scene/scene.h"
 
 namespace toonbake {
 

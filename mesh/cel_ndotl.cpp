@@ -1,4 +1,4 @@
-#include "cel_ndotl.h"
+#include "mesh/cel_ndotl.h"
 
 #include <cmath>
 

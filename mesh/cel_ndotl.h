@@ -7,8 +7,8 @@
 // The light direction is the unit vector towards the light, in mesh space.
 #pragma once
 
-#include "cel_band_error.h"
-#include "scene.h"
+#include "mesh/cel_band_error.h"
+#include "scene/scene.h"
 
 namespace toonbake {
 

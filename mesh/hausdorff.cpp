@@ -1,68 +1,64 @@
-#include "hausdorff.h"
+#include "mesh/hausdorff.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <thread>
+
+#include "scene/math.h"
+#include "scene/parallel_for.h"
 
 namespace toonbake {
 
 namespace {
 
-using Vec3 = std::array<double, 3>;
+using glm::dvec3;
 
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
-Vec3 vertex(const TriangleSoup& s, uint32_t i) {
+dvec3 vertex(const TriangleSoup& s, uint32_t i) {
   return {s.positions[3 * size_t(i)], s.positions[3 * size_t(i) + 1], s.positions[3 * size_t(i) + 2]};
 }
 
-double segmentDistanceSq(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 ab = sub(b, a), ap = sub(p, a);
-  const double len = dot(ab, ab);
-  double t = len > 0 ? dot(ap, ab) / len : 0;
+double segmentDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b) {
+  const dvec3 ab = b - a, ap = p - a;
+  const double len = glm::dot(ab, ab);
+  double t = len > 0 ? glm::dot(ap, ab) / len : 0;
   t = std::clamp(t, 0.0, 1.0);
-  const Vec3 d = {ap[0] - t * ab[0], ap[1] - t * ab[1], ap[2] - t * ab[2]};
-  return dot(d, d);
+  const dvec3 d = ap - t * ab;
+  return glm::dot(d, d);
 }
 
 // Squared distance from p to triangle abc (closest point by Voronoi regions,
 // after Ericson, Real-Time Collision Detection 5.1.5). Zero-area triangles
 // fall back to their edges, where the region test would divide by zero.
-double triangleDistanceSq(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = sub(b, a), ac = sub(c, a);
-  const Vec3 n = cross(ab, ac);
-  const double longest = std::max({dot(ab, ab), dot(ac, ac), dot(sub(c, b), sub(c, b))});
-  if (dot(n, n) <= 1e-24 * longest * longest)
+double triangleDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b, const dvec3& c) {
+  const dvec3 ab = b - a, ac = c - a;
+  const dvec3 n = glm::cross(ab, ac);
+  const double longest = std::max({glm::dot(ab, ab), glm::dot(ac, ac), glm::dot(c - b, c - b)});
+  if (glm::dot(n, n) <= 1e-24 * longest * longest)
     return std::min({segmentDistanceSq(p, a, b), segmentDistanceSq(p, b, c), segmentDistanceSq(p, a, c)});
-  const Vec3 ap = sub(p, a);
-  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0) return dot(ap, ap);
-  const Vec3 bp = sub(p, b);
-  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) return dot(bp, bp);
+  const dvec3 ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return glm::dot(ap, ap);
+  const dvec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return glm::dot(bp, bp);
   const double vc = d1 * d4 - d3 * d2;
   if (vc <= 0 && d1 >= 0 && d3 <= 0) return segmentDistanceSq(p, a, b);
-  const Vec3 cp = sub(p, c);
-  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) return dot(cp, cp);
+  const dvec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return glm::dot(cp, cp);
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return segmentDistanceSq(p, a, c);
   const double va = d3 * d6 - d5 * d4;
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return segmentDistanceSq(p, b, c);
   // Inside the face: distance to the plane.
-  const double h = dot(ap, n);
-  return h * h / dot(n, n);
+  const double h = glm::dot(ap, n);
+  return h * h / glm::dot(n, n);
 }
 
 // Triangles of one soup binned by bounding box into a uniform grid.
 struct TriangleGrid {
   const TriangleSoup* soup = nullptr;
-  Vec3 origin{};
+  dvec3 origin{0.0};
   double cell = 1;
   std::array<int, 3> dims{1, 1, 1};
   std::vector<uint32_t> start;  // CSR over cells
@@ -71,7 +67,7 @@ struct TriangleGrid {
 
   size_t cellIndex(int x, int y, int z) const { return (size_t(z) * size_t(dims[1]) + size_t(y)) * size_t(dims[0]) + size_t(x); }
   int clampCell(double v, int axis) const {
-    const double c = std::floor((v - origin[size_t(axis)]) / cell);
+    const double c = std::floor((v - origin[axis]) / cell);
     return int(std::clamp(c, 0.0, double(dims[size_t(axis)] - 1)));
   }
 };
@@ -79,14 +75,14 @@ struct TriangleGrid {
 TriangleGrid buildGrid(const TriangleSoup& s) {
   TriangleGrid g;
   g.soup = &s;
-  Vec3 lo = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
   for (uint32_t i : s.indices) {
-    const Vec3 v = vertex(s, i);
-    for (size_t k = 0; k < 3; ++k) lo[k] = std::min(lo[k], v[k]), hi[k] = std::max(hi[k], v[k]);
+    const dvec3 v = vertex(s, i);
+    lo = glm::min(lo, v), hi = glm::max(hi, v);
   }
   if (s.indices.empty()) return g;
-  const Vec3 ext = sub(hi, lo);
-  const double diag = std::sqrt(dot(ext, ext));
+  const dvec3 ext = hi - lo;
+  const double diag = glm::length(ext);
   const double floorExt = std::max(diag * 1e-3, 1e-30);
   const double volume = std::max(ext[0], floorExt) * std::max(ext[1], floorExt) * std::max(ext[2], floorExt);
   // Cells about the size of an average triangle (a surface, not a volume,
@@ -94,20 +90,20 @@ TriangleGrid buildGrid(const TriangleSoup& s) {
   const double target = double(std::max<size_t>(1, s.triangleCount()));
   double area = 0;
   for (size_t t = 0; t < s.triangleCount(); ++t) {
-    const Vec3 a = vertex(s, s.indices[3 * t]);
-    const Vec3 n = cross(sub(vertex(s, s.indices[3 * t + 1]), a), sub(vertex(s, s.indices[3 * t + 2]), a));
-    area += std::sqrt(dot(n, n)) / 2;
+    const dvec3 a = vertex(s, s.indices[3 * t]);
+    const dvec3 n = glm::cross(vertex(s, s.indices[3 * t + 1]) - a, vertex(s, s.indices[3 * t + 2]) - a);
+    area += glm::length(n) / 2;
   }
   g.cell = std::max({std::sqrt(area / target) * 0.7, std::cbrt(volume / (4 * target)), diag / 512.0, 1e-30});
-  for (size_t k = 0; k < 3; ++k) g.dims[k] = std::clamp(int(std::ceil(ext[k] / g.cell)), 1, 512);
+  for (int k = 0; k < 3; ++k) g.dims[size_t(k)] = std::clamp(int(std::ceil(ext[k] / g.cell)), 1, 512);
   g.origin = lo;
   const size_t cells = size_t(g.dims[0]) * size_t(g.dims[1]) * size_t(g.dims[2]);
   g.start.assign(cells + 1, 0);
   auto forCells = [&](size_t t, auto&& fn) {
-    Vec3 tlo = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, thi = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    dvec3 tlo(HUGE_VAL), thi(-HUGE_VAL);
     for (size_t c = 0; c < 3; ++c) {
-      const Vec3 v = vertex(s, s.indices[3 * t + c]);
-      for (size_t k = 0; k < 3; ++k) tlo[k] = std::min(tlo[k], v[k]), thi[k] = std::max(thi[k], v[k]);
+      const dvec3 v = vertex(s, s.indices[3 * t + c]);
+      tlo = glm::min(tlo, v), thi = glm::max(thi, v);
     }
     const int x0 = g.clampCell(tlo[0], 0), x1 = g.clampCell(thi[0], 0);
     const int y0 = g.clampCell(tlo[1], 1), y1 = g.clampCell(thi[1], 1);
@@ -139,7 +135,7 @@ TriangleGrid buildGrid(const TriangleSoup& s) {
 // the first triangle within `enough` and returns that (<= enough) distance.
 // The max comes out bit-identical to exact searches, in a fraction of the time
 // (most samples lie on or next to the other surface).
-double nearestDistance(const TriangleGrid& g, const Vec3& p, double enough) {
+double nearestDistance(const TriangleGrid& g, const dvec3& p, double enough) {
   const double enoughSq = enough * enough;
   const TriangleSoup& s = *g.soup;
   if (s.indices.empty()) return HUGE_VAL;
@@ -160,7 +156,7 @@ double nearestDistance(const TriangleGrid& g, const Vec3& p, double enough) {
             const size_t t = g.items[k];
             const double* box = &g.boxes[6 * t];
             double boxDist = 0;
-            for (size_t a = 0; a < 3; ++a) {
+            for (int a = 0; a < 3; ++a) {
               const double d = std::max({box[a] - p[a], p[a] - box[3 + a], 0.0});
               boxDist += d * d;
             }
@@ -174,10 +170,11 @@ double nearestDistance(const TriangleGrid& g, const Vec3& p, double enough) {
     // Lower bound on the distance to any cell outside rings 0..r.
     double bound = HUGE_VAL;
     const std::array<int, 3> lo = {x0, y0, z0}, hi = {x1, y1, z1}, cellOf = {cx, cy, cz};
-    for (size_t k = 0; k < 3; ++k) {
+    for (int k = 0; k < 3; ++k) {
       (void)cellOf;
-      if (lo[k] > 0) bound = std::min(bound, p[k] - (g.origin[k] + double(lo[k]) * g.cell));
-      if (hi[k] < g.dims[k] - 1) bound = std::min(bound, g.origin[k] + double(hi[k] + 1) * g.cell - p[k]);
+      const size_t K = size_t(k);
+      if (lo[K] > 0) bound = std::min(bound, p[k] - (g.origin[k] + double(lo[K]) * g.cell));
+      if (hi[K] < g.dims[K] - 1) bound = std::min(bound, g.origin[k] + double(hi[K] + 1) * g.cell - p[k]);
     }
     if (bound == HUGE_VAL) break;  // every cell visited
     if (best < HUGE_VAL && bound > 0 && bound * bound >= best) break;
@@ -202,15 +199,15 @@ double directedMax(const TriangleSoup& from, const TriangleGrid& to, double spac
       if (referenced[v]) m = std::max(m, nearestDistance(to, vertex(from, uint32_t(v)), m)), ++n;
     const size_t t0 = triangles * size_t(w) / size_t(workers), t1 = triangles * size_t(w + 1) / size_t(workers);
     for (size_t t = t0; t < t1; ++t) {
-      const Vec3 a = vertex(from, from.indices[3 * t]), b = vertex(from, from.indices[3 * t + 1]),
-                 c = vertex(from, from.indices[3 * t + 2]);
-      const double longest = std::sqrt(std::max({dot(sub(b, a), sub(b, a)), dot(sub(c, a), sub(c, a)), dot(sub(c, b), sub(c, b))}));
+      const dvec3 a = vertex(from, from.indices[3 * t]), b = vertex(from, from.indices[3 * t + 1]),
+                  c = vertex(from, from.indices[3 * t + 2]);
+      const double longest = std::sqrt(std::max({glm::dot(b - a, b - a), glm::dot(c - a, c - a), glm::dot(c - b, c - b)}));
       const int div = spacing > 0 ? std::clamp(int(std::ceil(longest / spacing)), 1, 8) : 1;
       // Centroid (of triangles not much smaller than the spacing: for tiny
       // ones the corners already sample the surface that finely), then
       // lattice points strictly inside or on edges (corners are the vertex samples).
       if (longest > spacing / 2) {
-        const Vec3 centroid = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+        const dvec3 centroid = (a + b + c) / 3.0;
         m = std::max(m, nearestDistance(to, centroid, m)), ++n;
       }
       for (int i = 0; i <= div && div > 1; ++i)
@@ -218,20 +215,16 @@ double directedMax(const TriangleSoup& from, const TriangleGrid& to, double spac
           const int k = div - i - j;
           if ((i == div) || (j == div) || (k == div)) continue;
           const double u = double(i) / div, v = double(j) / div, wgt = double(k) / div;
-          const Vec3 q = {u * a[0] + v * b[0] + wgt * c[0], u * a[1] + v * b[1] + wgt * c[1], u * a[2] + v * b[2] + wgt * c[2]};
+          const dvec3 q = u * a + v * b + wgt * c;
           m = std::max(m, nearestDistance(to, q, m)), ++n;
         }
     }
     worst[size_t(w)] = m;
     counts[size_t(w)] = n;
   };
-  if (workers == 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) pool.emplace_back(work, w);
-    for (std::thread& t : pool) t.join();
-  }
+  // One slice per worker: each slice keeps its own running max (the early
+  // exit), and a max over slices is the same whatever ran where.
+  parallelFor(size_t(workers), workers, [&](size_t w) { work(int(w)); });
   double m = 0;
   for (int w = 0; w < workers; ++w) m = std::max(m, worst[size_t(w)]), samples += counts[size_t(w)];
   return m;
@@ -258,22 +251,22 @@ namespace {
 HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const TriangleSoup& b, double spacing, int threads) {
   HausdorffResult r;
   if (spacing <= 0) {
-    Vec3 lo = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
     for (uint32_t i : a.indices) {
-      const Vec3 v = vertex(a, i);
-      for (size_t k = 0; k < 3; ++k) lo[k] = std::min(lo[k], v[k]), hi[k] = std::max(hi[k], v[k]);
+      const dvec3 v = vertex(a, i);
+      lo = glm::min(lo, v), hi = glm::max(hi, v);
     }
-    spacing = a.indices.empty() ? 0 : std::sqrt(dot(sub(hi, lo), sub(hi, lo))) / 128.0;
+    spacing = a.indices.empty() ? 0 : glm::length(hi - lo) / 128.0;
   }
-  if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= 0) threads = hardwareThreads();
   // Lattice points beyond the vertices and centroids: at most ~kLatticeBudget
   // per direction (coarser spacing for meshes of many long triangles).
   constexpr double kLatticeBudget = 2e5;
   auto latticePoints = [&](const TriangleSoup& s, double sp) {
     double n = 0;
     for (size_t t = 0; t < s.triangleCount(); ++t) {
-      const Vec3 p0 = vertex(s, s.indices[3 * t]), p1 = vertex(s, s.indices[3 * t + 1]), p2 = vertex(s, s.indices[3 * t + 2]);
-      const double longest = std::sqrt(std::max({dot(sub(p1, p0), sub(p1, p0)), dot(sub(p2, p0), sub(p2, p0)), dot(sub(p2, p1), sub(p2, p1))}));
+      const dvec3 p0 = vertex(s, s.indices[3 * t]), p1 = vertex(s, s.indices[3 * t + 1]), p2 = vertex(s, s.indices[3 * t + 2]);
+      const double longest = std::sqrt(std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p0, p2 - p0), glm::dot(p2 - p1, p2 - p1)}));
       const int div = std::clamp(int(std::ceil(longest / sp)), 1, 8);
       n += div > 1 ? double((div + 1) * (div + 2) / 2 - 3) : 0.0;
     }

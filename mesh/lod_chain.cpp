@@ -1,11 +1,11 @@
-#include "lod_chain.h"
+#include "mesh/lod_chain.h"
 
 #include <chrono>
 #include <cmath>
 #include <optional>
 
-#include "hausdorff.h"
-#include "lod_simplify.h"
+#include "mesh/hausdorff.h"
+#include "mesh/lod_simplify.h"
 
 namespace toonbake {
 

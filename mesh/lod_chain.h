@@ -26,12 +26,12 @@
 #include <string>
 #include <vector>
 
-#include "cel_band_error.h"
-#include "scene.h"
+#include "mesh/cel_band_error.h"
+#include "scene/scene.h"
 
 namespace toonbake {
 
-// DESIGN.md's screen-space error: px = err · H / (2 · d · tan(fovY/2)).
+// docs/design-notes.md's screen-space error: px = err · H / (2 · d · tan(fovY/2)).
 struct ScreenModel {
   double heightPx = 1920;              // one Quest 2 eye, 1832 x 1920
   double fovYRadians = M_PI / 2;       // 90 degrees

@@ -1,4 +1,4 @@
-#include "lod_simplify.h"
+#include "mesh/lod_simplify.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include <meshoptimizer.h>
 
-#include "position_weld.h"
+#include "mesh/position_weld.h"
 
 namespace toonbake {
 

@@ -21,8 +21,8 @@
 
 #include <cstddef>
 
-#include "hausdorff.h"
-#include "scene.h"
+#include "mesh/hausdorff.h"
+#include "scene/scene.h"
 
 namespace toonbake {
 

@@ -1,4 +1,4 @@
-#include "lod_simplify_openmesh.h"
+#include "mesh/lod_simplify_openmesh.h"
 
 #include <map>
 

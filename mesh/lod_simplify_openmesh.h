@@ -7,10 +7,10 @@
 // edges, repeated corners) are left out of its mesh and counted; seam
 // attributes are not kept (a half-edge vertex has one position and the
 // benchmark compares geometry). Not used by the bake: the measured figures in
-// the README ("Cel LOD") show meshoptimizer faster at equal or lower error.
+// docs/benchmarks.md ("Cel LOD") show meshoptimizer faster at equal or lower error.
 #pragma once
 
-#include "hausdorff.h"
+#include "mesh/hausdorff.h"
 
 namespace toonbake {
 

@@ -1,4 +1,4 @@
-#include "outline_normal_storage.h"
+#include "mesh/outline_normal_storage.h"
 
 #include <cmath>
 
@@ -47,9 +47,9 @@ void requireTangentFrame(const Primitive& primitive, const std::string& where) {
   const Attribute* nrm = primitive.find("NORMAL");
   const Attribute* tan = primitive.find("TANGENT");
   if (!nrm || nrm->components != 3)
-    throw OutlineNormalRefusal(where, "--outline-normals tangent needs NORMAL on every outlined primitive; this one has none");
+    throw AssetError(where, "--outline-normals tangent needs NORMAL on every outlined primitive; this one has none");
   if (!tan || tan->components != 4)
-    throw OutlineNormalRefusal(where,
+    throw AssetError(where,
                                "--outline-normals tangent needs TANGENT (no MikkTSpace generator is available on this "
                                "system): export tangents with the model, or use --outline-normals object");
 }

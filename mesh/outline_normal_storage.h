@@ -10,35 +10,25 @@
 // octahedrally encoded into a new TEXCOORD_n (n = the first free set), values
 // in [-1, 1]. Decode: f = (x, y, 1 - |x| - |y|); if f.z < 0, f.xy =
 // (1 - |f.yx|) * sign(f.xy); o = normalize(f.x T + f.y B + f.z N).
-// Refuses (OutlineNormalRefusal) a primitive without NORMAL or TANGENT.
+// Refuses (AssetError) a primitive without NORMAL or TANGENT.
 #pragma once
 
 #include <cstddef>
 #include <stdexcept>
 #include <string>
 
-#include "scene.h"
+#include "scene/error.h"
+
+#include "scene/scene.h"
 
 namespace toonbake {
 
 inline constexpr const char* kOutlineNormalSemantic = "_OUTLINE_NORMAL";
 
-// What the pass refuses, with the JSON pointer of the element (the bake
-// pipeline turns it into an AssetError naming the file).
-class OutlineNormalRefusal : public std::runtime_error {
- public:
-  OutlineNormalRefusal(std::string pointer, const std::string& message)
-      : std::runtime_error(message), pointer_(std::move(pointer)) {}
-  const std::string& pointer() const { return pointer_; }
-
- private:
-  std::string pointer_;
-};
-
 // normals: 3 floats per vertex of the primitive.
 void storeObjectSpace(Primitive& primitive, const float* normals);
 
-// Throws OutlineNormalRefusal unless the primitive has NORMAL (VEC3) and TANGENT (VEC4).
+// Throws AssetError unless the primitive has NORMAL (VEC3) and TANGENT (VEC4).
 void requireTangentFrame(const Primitive& primitive, const std::string& where);
 
 // Returns the TEXCOORD set index written. `where` names the primitive in errors

@@ -1,12 +1,12 @@
-#include "outline_normals.h"
+#include "mesh/outline_normals.h"
 
 #include <chrono>
 #include <cmath>
 
-#include "angle_weighted_normals.h"
-#include "outline_normal_storage.h"
-#include "outline_selection.h"
-#include "position_weld.h"
+#include "mesh/angle_weighted_normals.h"
+#include "mesh/outline_normal_storage.h"
+#include "mesh/outline_selection.h"
+#include "mesh/position_weld.h"
 
 namespace toonbake {
 
@@ -39,21 +39,25 @@ double angleBetween(const float* a, const float* b) {
 
 }  // namespace
 
-bool parseOutlineNormalMode(const std::string& text, OutlineNormalMode& mode) {
-  if (text == "auto") mode = OutlineNormalMode::Auto;
-  else if (text == "object") mode = OutlineNormalMode::Object;
-  else if (text == "tangent") mode = OutlineNormalMode::Tangent;
-  else if (text == "none") mode = OutlineNormalMode::None;
+bool parseOutlineNormalMode(const std::string& text, OutlineNormalOptions& options) {
+  if (text == "none") {
+    options.enabled = false;
+    return true;
+  }
+  if (text == "auto") options.mode = OutlineNormalMode::Auto;
+  else if (text == "object") options.mode = OutlineNormalMode::Object;
+  else if (text == "tangent") options.mode = OutlineNormalMode::Tangent;
   else return false;
+  options.enabled = true;
   return true;
 }
 
-const char* outlineNormalModeName(OutlineNormalMode mode) {
-  switch (mode) {
+const char* outlineNormalModeName(const OutlineNormalOptions& options) {
+  if (!options.enabled) return "none";
+  switch (options.mode) {
     case OutlineNormalMode::Auto: return "auto";
     case OutlineNormalMode::Object: return "object";
     case OutlineNormalMode::Tangent: return "tangent";
-    case OutlineNormalMode::None: return "none";
   }
   return "?";
 }
@@ -76,7 +80,7 @@ MeshOutlineNormals computeOutlineNormals(const Mesh& mesh, double weldTolerance,
   st.vertices = vertexCount;
   st.triangles = triangleCount;
   if (vertexCount == 0) return out;
-  if (vertexCount >= 0xFFFFFFFFull) throw OutlineNormalRefusal("", "mesh has too many vertices for outline normals");
+  if (vertexCount >= 0xFFFFFFFFull) throw AssetError("", "mesh has too many vertices for outline normals");
 
   std::vector<float> xyz(3 * vertexCount);
   std::vector<uint8_t> group(vertexCount);
@@ -191,10 +195,10 @@ MeshOutlineNormals computeOutlineNormals(const Mesh& mesh, double weldTolerance,
 
 Json bakeOutlineNormals(Scene& scene, const OutlineNormalOptions& options) {
   Json report = Json::object();
-  report["mode"] = outlineNormalModeName(options.mode);
+  report["mode"] = outlineNormalModeName(options);
   report["weldTolerance"] = options.weldTolerance;
   Json meshes = Json::array();
-  if (options.mode == OutlineNormalMode::None) {
+  if (!options.enabled) {
     report["meshes"] = meshes;
     return report;
   }

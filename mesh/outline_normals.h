@@ -14,7 +14,7 @@
 // hull outline; `Object` / `Tangent` every mesh with triangles; `None` none.
 // Changes: adds or replaces `_OUTLINE_NORMAL` (Object, Auto) or adds a
 // TEXCOORD_n set (Tangent) on the triangle primitives of the chosen meshes;
-// nothing else. Refuses (OutlineNormalRefusal): Tangent on a chosen primitive without
+// nothing else. Refuses (AssetError): Tangent on a chosen primitive without
 // NORMAL or TANGENT (no MikkTSpace generator here: export tangents, or use
 // object mode). Points and lines are never touched.
 #pragma once
@@ -22,12 +22,12 @@
 #include <string>
 #include <vector>
 
-#include "position_weld.h"
-#include "scene.h"
+#include "mesh/position_weld.h"
+#include "scene/scene.h"
 
 namespace toonbake {
 
-enum class OutlineNormalMode { Auto, Object, Tangent, None };
+enum class OutlineNormalMode { Auto, Object, Tangent };
 
 struct OutlineNormalOptions {
   OutlineNormalMode mode = OutlineNormalMode::Auto;
@@ -35,7 +35,8 @@ struct OutlineNormalOptions {
   double weldTolerance = kDefaultWeldTolerance;
   // Auto: the storage used for meshes it selects.
   bool autoTangent = false;
-  int threads = 1;  // 0: all hardware threads; output is identical for any value
+  int threads = 0;  // 0: all hardware threads; output is identical for any value
+  bool enabled = true;  // --outline-normals none turns it off
 };
 
 // What smoothing one mesh found (the per-mesh report, minus the storage).
@@ -63,8 +64,9 @@ struct MeshOutlineNormals {
 MeshOutlineNormals computeOutlineNormals(const Mesh& mesh, double weldTolerance, int threads = 1);
 
 // "auto" | "object" | "tangent" | "none"; false for anything else.
-bool parseOutlineNormalMode(const std::string& text, OutlineNormalMode& mode);
-const char* outlineNormalModeName(OutlineNormalMode mode);
+// "auto" | "object" | "tangent" set the mode; "none" switches the pass off.
+bool parseOutlineNormalMode(const std::string& text, OutlineNormalOptions& options);
+const char* outlineNormalModeName(const OutlineNormalOptions& options);
 
 // Runs the pass; returns {"mode", "weldTolerance", "meshes": [per-mesh report],
 // totals}. Per mesh: vertices, triangles, clusters, weldedVertices, tolerance,

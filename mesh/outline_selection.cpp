@@ -1,4 +1,4 @@
-#include "outline_selection.h"
+#include "mesh/outline_selection.h"
 
 namespace toonbake {
 

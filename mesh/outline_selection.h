@@ -13,7 +13,7 @@
 
 #include <vector>
 
-#include "scene.h"
+#include "scene/scene.h"
 
 namespace toonbake {
 

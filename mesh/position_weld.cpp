@@ -1,10 +1,12 @@
-#include "position_weld.h"
+#include "mesh/position_weld.h"
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
+
+#include "scene/math.h"
 
 namespace toonbake {
 
@@ -15,41 +17,42 @@ constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
 bool finite3(const float* p) { return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]); }
 
 struct Bounds {
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  Aabb box;  // of the finite positions (0, 0 when there are none)
   double maxAbs = 0;
   bool any = false;
 };
 
+// Largest side of the box (0 at least).
+double extentOf(const Aabb& box) {
+  const glm::dvec3 size = box.size();
+  double extent = 0;
+  for (int k = 0; k < 3; ++k) extent = std::max(extent, size[k]);
+  return extent;
+}
+
 Bounds boundsOf(const float* xyz, size_t count) {
   Bounds b;
-  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  glm::vec3 lo(0.0f), hi(0.0f);  // float: min and max of the float positions
   for (size_t i = 0; i < count; ++i) {
     const float* p = xyz + 3 * i;
     if (!finite3(p)) continue;
+    const glm::vec3 v = glm::make_vec3(p);
     if (!b.any) {
-      std::copy(p, p + 3, lo);
-      std::copy(p, p + 3, hi);
+      lo = hi = v;
       b.any = true;
       continue;
     }
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], p[k]);
-      hi[k] = std::max(hi[k], p[k]);
-    }
+    lo = glm::min(lo, v);
+    hi = glm::max(hi, v);
   }
-  for (int k = 0; k < 3; ++k) {
-    b.lo[k] = lo[k];
-    b.hi[k] = hi[k];
-    b.maxAbs = std::max({b.maxAbs, std::fabs(b.lo[k]), std::fabs(b.hi[k])});
-  }
+  b.box = {glm::dvec3(lo), glm::dvec3(hi)};
+  for (int k = 0; k < 3; ++k) b.maxAbs = std::max({b.maxAbs, std::fabs(b.box.min[k]), std::fabs(b.box.max[k])});
   return b;
 }
 
 double toleranceFor(const Bounds& b, double relative) {
   if (!(relative > 0) || !b.any) return 0;
-  double extent = 0;
-  for (int k = 0; k < 3; ++k) extent = std::max(extent, b.hi[k] - b.lo[k]);
-  return std::max(relative * extent, std::ldexp(b.maxAbs, -22));
+  return std::max(relative * extentOf(b.box), std::ldexp(b.maxAbs, -22));
 }
 
 uint64_t mix(uint64_t h) {
@@ -124,8 +127,7 @@ WeldResult weldPositions(const float* xyz, size_t count, const uint8_t* group, d
   const size_t mask = table.size() - 1;
 
   const bool exact = !(tol > 0);
-  double extent = 0;
-  for (int k = 0; k < 3; ++k) extent = std::max(extent, b.hi[k] - b.lo[k]);
+  const double extent = extentOf(b.box);
   // Cell coordinates stay below 2^30.
   const double cell = exact ? 1 : std::max({tol, std::min(64 * tol, extent / 4096), extent * 0x1p-30});
   const double inv = 1 / cell;
@@ -169,7 +171,7 @@ WeldResult weldPositions(const float* xyz, size_t count, const uint8_t* group, d
       c[0] = int32_t(x), c[1] = int32_t(y), c[2] = int32_t(z);
     } else {
       for (int k = 0; k < 3; ++k) {
-        const double d = double(p[k]) - b.lo[k];
+        const double d = double(p[k]) - b.box.min[k];
         c[k] = int32_t(std::floor(d * inv));
         const double local = d - double(c[k]) * cell;
         lo[k] = local <= reach ? -1 : 0;

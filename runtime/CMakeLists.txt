@@ -4,6 +4,7 @@
 # package in the prefix; consumers do find_package(toonbake) and link
 # toonbake::runtime.
 find_package(Vulkan REQUIRED COMPONENTS glslc)
+find_package(glm CONFIG REQUIRED)
 
 # Shaders: compiled at build time with glslc into SPIR-V words (-mfmt=num),
 # included into pipelines.cpp. shared.h is the one struct header for C++ and GLSL.
@@ -51,8 +52,11 @@ set_target_properties(toonbake_runtime PROPERTIES EXPORT_NAME runtime)
 target_include_directories(toonbake_runtime
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${TOONBAKE_SHADER_OUT} ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# GLM (header-only) is used inside src/ only, the public headers keep std::array
+# types: build-interface only, so the installed package neither exports nor
+# needs it (toonbakeConfig.cmake has no find_dependency(glm)).
 target_link_libraries(toonbake_runtime PRIVATE Vulkan::Vulkan nlohmann_json::nlohmann_json PkgConfig::STB
-  $<BUILD_INTERFACE:toonbake_warnings>)
+  $<BUILD_INTERFACE:glm::glm> $<BUILD_INTERFACE:toonbake_warnings>)
 # Vulkan structs are initialised as {VK_STRUCTURE_TYPE_...} with the rest
 # zeroed on purpose; -Wextra would flag every one of them.
 target_compile_options(toonbake_runtime PRIVATE -Wno-missing-field-initializers)

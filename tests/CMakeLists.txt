@@ -1,3 +1,6 @@
+# Tests sit above every layer and may include any of them (root-relative).
+include_directories(${PROJECT_SOURCE_DIR})
+
 include(GoogleTest)
 
 # Third-party test data lives beside the repository (../shared/assets); tests
@@ -18,6 +21,20 @@ function(toonbake_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# A suite that writes baked files for a later validator step: one ctest test
+# (named `test`) that sets up the ctest fixture `files` the validator requires.
+function(toonbake_writing_test name test files timeout)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE toonbake_bake GTest::gtest_main toonbake_warnings)
+  target_compile_definitions(${name} PRIVATE
+    TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}"
+    TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}"
+    TOONBAKE_CLI="$<TARGET_FILE:toonbake>")
+  add_dependencies(${name} toonbake_imagecodec)
+  add_test(NAME ${test} COMMAND ${name})
+  set_tests_properties(${test} PROPERTIES FIXTURES_SETUP ${files} TIMEOUT ${timeout})
+endfunction()
+
 toonbake_test(loader_test loader_test.cpp test_util.cpp)
 toonbake_test(validator_suite_test validator_suite_test.cpp test_util.cpp)
 
@@ -32,12 +49,7 @@ gtest_discover_tests(fixture_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The round trip writes its outputs for the validator step, so it runs as one
 # ctest test that the validator test depends on.
-add_executable(roundtrip_test roundtrip_test.cpp test_util.cpp)
-target_link_libraries(roundtrip_test PRIVATE toonbake_bake GTest::gtest_main toonbake_warnings)
-target_compile_definitions(roundtrip_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
-add_dependencies(roundtrip_test toonbake_imagecodec)
-add_test(NAME RoundTrip COMMAND roundtrip_test)
-set_tests_properties(RoundTrip PROPERTIES FIXTURES_SETUP roundtrip_files TIMEOUT 900)
+toonbake_writing_test(roundtrip_test RoundTrip roundtrip_files 900 roundtrip_test.cpp test_util.cpp)
 find_program(NODE node REQUIRED)
 add_test(NAME RoundTripValidator
   COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs
@@ -48,7 +60,7 @@ toonbake_test(cli_test cli_test.cpp test_util.cpp)
 add_dependencies(cli_test toonbake)
 
 # tinygltf as an independent reader of our output, with its Draco decoder
-# compiled in (one TU, see DESIGN.md); Debian's libtinygltf is not linked.
+# compiled in (one TU, see docs/design-notes.md); Debian's libtinygltf is not linked.
 add_executable(tinygltf_crosscheck_test tinygltf_crosscheck_test.cpp test_util.cpp)
 target_link_libraries(tinygltf_crosscheck_test PRIVATE toonbake_bake draco::draco GTest::gtest_main)
 target_compile_definitions(tinygltf_crosscheck_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
@@ -77,12 +89,7 @@ target_link_libraries(toon_material_test PRIVATE toonbake_material)
 target_compile_definitions(toon_material_test PRIVATE TOONBAKE_IMAGECODEC_TEST_FILE="$<TARGET_FILE_NAME:toonbake_imagecodec>")
 add_dependencies(toon_material_test toonbake)
 # The textured models baked with toon materials, then checked by gltf-validator.
-add_executable(toon_bake_test toon_bake_test.cpp test_util.cpp)
-target_link_libraries(toon_bake_test PRIVATE toonbake_bake toonbake_material GTest::gtest_main toonbake_warnings)
-target_compile_definitions(toon_bake_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
-add_dependencies(toon_bake_test toonbake_imagecodec)
-add_test(NAME ToonBake COMMAND toon_bake_test)
-set_tests_properties(ToonBake PROPERTIES FIXTURES_SETUP toon_files TIMEOUT 900)
+toonbake_writing_test(toon_bake_test ToonBake toon_files 900 toon_bake_test.cpp test_util.cpp)
 add_test(NAME ToonValidator
   COMMAND sh -c "${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate.mjs' '${TOONBAKE_TEST_OUT}'/toon/*.glb")
 set_tests_properties(ToonValidator PROPERTIES FIXTURES_REQUIRED toon_files TIMEOUT 600)
@@ -92,12 +99,8 @@ set_tests_properties(ToonValidator PROPERTIES FIXTURES_REQUIRED toon_files TIMEO
 # validator step (OutlineNormalsValidator).
 toonbake_test(outline_normals_test outline_normals_test.cpp test_util.cpp)
 target_link_libraries(outline_normals_test PRIVATE toonbake_mesh)
-add_executable(outline_normals_assets_test outline_normals_assets_test.cpp test_util.cpp)
-target_link_libraries(outline_normals_assets_test PRIVATE toonbake_bake toonbake_mesh GTest::gtest_main toonbake_warnings)
-target_compile_definitions(outline_normals_assets_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
-add_dependencies(outline_normals_assets_test toonbake_imagecodec)
-add_test(NAME OutlineNormalsAssets COMMAND outline_normals_assets_test)
-set_tests_properties(OutlineNormalsAssets PROPERTIES FIXTURES_SETUP outline_normal_files TIMEOUT 900)
+toonbake_writing_test(outline_normals_assets_test OutlineNormalsAssets outline_normal_files 900
+  outline_normals_assets_test.cpp test_util.cpp)
 add_test(NAME OutlineNormalsValidator
   COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs ${TOONBAKE_TEST_OUT}/outline_normals/manifest.tsv)
 set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outline_normal_files TIMEOUT 600)
@@ -105,7 +108,7 @@ set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outlin
 toonbake_test(image_resample_test image_resample_test.cpp)
 target_link_libraries(image_resample_test PRIVATE toonbake_material)
 
-# The batching pass (bake/draw_batching.h): families, instancing, cluster merge
+# The batching pass (bake/batching/draw_batching.h): families, instancing, cluster merge
 # on the VR level fixture and hand-built scenes; world-space triangles compared.
 toonbake_test(draw_batching_test draw_batching_test.cpp test_util.cpp)
 target_link_libraries(draw_batching_test PRIVATE toonbake_fixtures toonbake_material)
@@ -125,15 +128,10 @@ gtest_discover_tests(runtime_test TEST_PREFIX "Vk11." TEST_FILTER "RuntimeRender
 add_test(NAME RuntimeInstall COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${TOONBAKE_TEST_OUT}/runtime_install $<TARGET_FILE:toonbake>)
 set_tests_properties(RuntimeInstall PROPERTIES TIMEOUT 300)
-# Cel LOD (bake/cel_lod_pass.h, mesh/lod_*.h): hard cases, claims re-measured;
+# Cel LOD (mesh/cel_lod_pass.h, mesh/lod_*.h): hard cases, claims re-measured;
 # its bakes go to test-output/lod for the validator step.
-add_executable(lod_test lod_test.cpp test_util.cpp)
-target_link_libraries(lod_test PRIVATE toonbake_bake toonbake_mesh GTest::gtest_main toonbake_warnings)
-target_compile_definitions(lod_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}"
-  TOONBAKE_CLI="$<TARGET_FILE:toonbake>")
-add_dependencies(lod_test toonbake toonbake_imagecodec)
-add_test(NAME CelLod COMMAND lod_test)
-set_tests_properties(CelLod PROPERTIES FIXTURES_SETUP lod_files TIMEOUT 600)
+toonbake_writing_test(lod_test CelLod lod_files 600 lod_test.cpp test_util.cpp)
+add_dependencies(lod_test toonbake)
 add_test(NAME LodValidator
   COMMAND sh -c "${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate.mjs' '${TOONBAKE_TEST_OUT}'/lod/*.glb && ${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs' '${TOONBAKE_TEST_OUT}/lod_assets/manifest.tsv'")
 set_tests_properties(LodValidator PROPERTIES FIXTURES_REQUIRED lod_files TIMEOUT 600)
@@ -143,3 +141,9 @@ set_tests_properties(LodValidator PROPERTIES FIXTURES_REQUIRED lod_files TIMEOUT
 toonbake_test(batching_render_test batching_render_test.cpp test_util.cpp)
 target_link_libraries(batching_render_test PRIVATE toonbake_material)
 add_dependencies(batching_render_test toonbake)
+
+# Every TOONBAKE_* extension in baked outputs (the fixture as GLB and .gltf, a VRM 0.x and an
+# MToon 1.0 asset) against its JSON Schema in docs/extensions/ (validate_extensions.mjs, ajv).
+add_test(NAME ExtensionSchemas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/extension_schemas.sh
+  $<TARGET_FILE:toonbake> ${NODE} ${TOONBAKE_TEST_OUT}/extension_schemas ${TOONBAKE_ASSETS_DIR})
+set_tests_properties(ExtensionSchemas PROPERTIES TIMEOUT 300)

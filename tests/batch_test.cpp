@@ -12,8 +12,8 @@
 #include <map>
 #include <thread>
 
-#include "scene.h"
-#include "test_util.h"
+#include "scene/scene.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {

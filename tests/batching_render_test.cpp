@@ -8,9 +8,9 @@
 
 #include <unistd.h>
 
-#include "image_codec.h"
-#include "test_util.h"
-#include "toon_model.h"
+#include "material/image_codec.h"
+#include "tests/test_util.h"
+#include "material/toon_model.h"
 
 namespace fs = std::filesystem;
 using toonbake::Json;

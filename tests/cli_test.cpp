@@ -7,8 +7,8 @@
 
 #include <cstring>
 
-#include "scene.h"
-#include "test_util.h"
+#include "scene/scene.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {

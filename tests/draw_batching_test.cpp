@@ -1,4 +1,4 @@
-// The batching pass (bake/draw_batching.h) on the VR level fixture and on
+// The batching pass (bake/batching/draw_batching.h) on the VR level fixture and on
 // small hand-built scenes. The central check is geometric: the world-space
 // triangles the scene draws (positions, normals, winding) are the same before
 // and after batching, whatever was instanced or merged, so a wrong transform,
@@ -10,17 +10,17 @@
 #include <filesystem>
 #include <map>
 
-#include "bake_pipeline.h"
-#include "draw_batching.h"
-#include "frame_cost.h"
-#include "inspect.h"
-#include "loader.h"
-#include "scene_ops.h"
-#include "static_objects.h"
-#include "test_util.h"
-#include "toon_materials.h"
-#include "vr_level.h"
-#include "writer.h"
+#include "bake/pipeline.h"
+#include "bake/batching/draw_batching.h"
+#include "bake/batching/frame_cost.h"
+#include "scene/inspect.h"
+#include "scene/loader.h"
+#include "scene/scene_ops.h"
+#include "bake/batching/static_objects.h"
+#include "tests/test_util.h"
+#include "material/toon_materials.h"
+#include "fixtures/vr_level.h"
+#include "scene/writer.h"
 
 namespace fs = std::filesystem;
 using namespace toonbake;
@@ -454,8 +454,8 @@ TEST(Batching, RepeatedHeavyMeshBecomesInstancesAndMirrorsAreMergedRightSideOut)
 TEST(Batching, BakedFixtureIsValidatorCleanAndDeterministic) {
   const fs::path dir = test::freshDir("batching_bake");
   ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " fixture vr-level -o " + (dir / "level.glb").string()), 0);
-  const BakeResult a = bakeFile(dir / "level.glb", dir / "a.glb", BakeOptions{});
-  const BakeResult b = bakeFile(dir / "level.glb", dir / "b.glb", BakeOptions{});
+  const BakeReport a = bakeFile(dir / "level.glb", dir / "a.glb", BakeOptions{});
+  const BakeReport b = bakeFile(dir / "level.glb", dir / "b.glb", BakeOptions{});
   EXPECT_EQ(test::readBytes(dir / "a.glb"), test::readBytes(dir / "b.glb"));
   EXPECT_EQ(a.output.drawCalls, 84u);
   std::string out;

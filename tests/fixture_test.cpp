@@ -8,8 +8,8 @@
 #include <set>
 #include <vector>
 
-#include "scene_ops.h"
-#include "vr_level.h"
+#include "scene/scene_ops.h"
+#include "fixtures/vr_level.h"
 
 namespace toonbake {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <numeric>
 
-#include "image_resample.h"
+#include "material/image_resample.h"
 
 namespace toonbake {
 namespace {

@@ -5,11 +5,11 @@
 #include <cmath>
 #include <cstring>
 
-#include "error.h"
-#include "file_access.h"
-#include "inspect.h"
-#include "loader.h"
-#include "test_util.h"
+#include "scene/error.h"
+#include "scene/file_access.h"
+#include "scene/inspect.h"
+#include "scene/loader.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {

@@ -1,4 +1,4 @@
-// Cel LOD (bake/cel_lod_pass.h, mesh/lod_chain.h): hard cases with exact
+// Cel LOD (mesh/cel_lod_pass.h, mesh/lod_chain.h): hard cases with exact
 // structural facts, and every level's claimed error re-measured here against
 // the bound it claims. The bakes go to test-output/lod for LodValidator.
 #include <gtest/gtest.h>
@@ -7,16 +7,16 @@
 #include <map>
 #include <set>
 
-#include "bake_pipeline.h"
-#include "cel_band_error.h"
-#include "cel_lod_pass.h"
-#include "hausdorff.h"
-#include "inspect.h"
-#include "loader.h"
-#include "lod_simplify.h"
-#include "scene_ops.h"
-#include "test_util.h"
-#include "writer.h"
+#include "bake/pipeline.h"
+#include "mesh/cel_band_error.h"
+#include "mesh/cel_lod_pass.h"
+#include "mesh/hausdorff.h"
+#include "scene/inspect.h"
+#include "scene/loader.h"
+#include "mesh/lod_simplify.h"
+#include "scene/scene_ops.h"
+#include "tests/test_util.h"
+#include "scene/writer.h"
 
 namespace toonbake {
 namespace {

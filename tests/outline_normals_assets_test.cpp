@@ -12,13 +12,13 @@
 #include <fstream>
 #include <numeric>
 
-#include "error.h"
-#include "loader.h"
-#include "outline_normal_storage.h"
-#include "outline_normals.h"
-#include "scene_ops.h"
-#include "test_util.h"
-#include "writer.h"
+#include "scene/error.h"
+#include "scene/loader.h"
+#include "mesh/outline_normal_storage.h"
+#include "mesh/outline_normals.h"
+#include "scene/scene_ops.h"
+#include "tests/test_util.h"
+#include "scene/writer.h"
 
 namespace toonbake {
 namespace {

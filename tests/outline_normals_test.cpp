@@ -8,16 +8,16 @@
 #include <fstream>
 #include <numeric>
 
-#include "angle_weighted_normals.h"
-#include "error.h"
-#include "loader.h"
-#include "outline_normal_storage.h"
-#include "outline_normals.h"
-#include "outline_selection.h"
-#include "position_weld.h"
-#include "scene_ops.h"
-#include "test_util.h"
-#include "writer.h"
+#include "mesh/angle_weighted_normals.h"
+#include "scene/error.h"
+#include "scene/loader.h"
+#include "mesh/outline_normal_storage.h"
+#include "mesh/outline_normals.h"
+#include "mesh/outline_selection.h"
+#include "mesh/position_weld.h"
+#include "scene/scene_ops.h"
+#include "tests/test_util.h"
+#include "scene/writer.h"
 
 namespace toonbake {
 namespace {
@@ -361,14 +361,16 @@ TEST(OutlineNormals, AutoModeFollowsHullOutlineMaterials) {
   EXPECT_EQ(r["meshesBaked"], 3);
   EXPECT_EQ(s.meshes[2].primitives[0].find(kOutlineNormalSemantic), nullptr);
   EXPECT_NE(s.meshes[3].primitives[0].find(kOutlineNormalSemantic), nullptr);
-  bakeOutlineNormals(s, {OutlineNormalMode::None});
+  OutlineNormalOptions off;
+  off.enabled = false;
+  bakeOutlineNormals(s, off);
   EXPECT_EQ(s.meshes[2].primitives[0].find(kOutlineNormalSemantic), nullptr);
 }
 
 TEST(OutlineNormals, TangentModeEncodesAndRefusesWithoutTangents) {
   Scene s;
   s.meshes.push_back(box({1, 0.5, 0.25}, {0, 0, 0}, 2));
-  EXPECT_THROW(bakeOutlineNormals(s, {OutlineNormalMode::Tangent}), OutlineNormalRefusal);
+  EXPECT_THROW(bakeOutlineNormals(s, {OutlineNormalMode::Tangent}), AssetError);
   EXPECT_EQ(s.meshes[0].primitives[0].find("TEXCOORD_0"), nullptr);  // refused before any change
   for (Primitive& p : s.meshes[0].primitives) {
     Attribute t{"TANGENT", 4, {}};

@@ -11,11 +11,11 @@
 #include <fstream>
 #include <map>
 
-#include "error.h"
-#include "inspect.h"
-#include "loader.h"
-#include "test_util.h"
-#include "writer.h"
+#include "scene/error.h"
+#include "scene/inspect.h"
+#include "scene/loader.h"
+#include "tests/test_util.h"
+#include "scene/writer.h"
 
 namespace toonbake {
 namespace {

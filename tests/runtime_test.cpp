@@ -12,14 +12,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "bake_pipeline.h"
-#include "inspect.h"
-#include "loader.h"
-#include "test_util.h"
+#include "bake/pipeline.h"
+#include "scene/inspect.h"
+#include "scene/loader.h"
+#include "tests/test_util.h"
 #include "toonbake/baked_scene.h"
 #include "toonbake/renderer.h"
-#include "vr_level.h"
-#include "writer.h"
+#include "fixtures/vr_level.h"
+#include "scene/writer.h"
 
 namespace toonbake {
 namespace {

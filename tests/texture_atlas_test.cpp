@@ -4,8 +4,8 @@
 // left alone.
 #include <gtest/gtest.h>
 
-#include "image_codec.h"
-#include "toon_materials.h"
+#include "material/image_codec.h"
+#include "material/toon_materials.h"
 
 using namespace toonbake;
 

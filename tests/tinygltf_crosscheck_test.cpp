@@ -1,14 +1,14 @@
 // An independent reader for what we write: tinygltf (Debian's header,
 // compiled here with TINYGLTF_ENABLE_DRACO in this one translation unit, as
-// DESIGN.md prescribes, and without linking Debian's Draco-less libtinygltf)
+// docs/design-notes.md prescribes, and without linking Debian's Draco-less libtinygltf)
 // opens every round-trip output, plain and Draco, and must see the same
 // meshes, counts and, for plain files, the same position values as our
 // loader.
 // Our headers first: tiny_gltf.h includes nlohmann/json.hpp under hidden
 // visibility, which must not become the visibility of our Scene's Json.
-#include "error.h"
-#include "loader.h"
-#include "test_util.h"
+#include "scene/error.h"
+#include "scene/loader.h"
+#include "tests/test_util.h"
 
 #include <gtest/gtest.h>
 

@@ -7,10 +7,10 @@
 
 #include <fstream>
 
-#include "loader.h"
-#include "test_util.h"
-#include "toon_materials.h"
-#include "writer.h"
+#include "scene/loader.h"
+#include "tests/test_util.h"
+#include "material/toon_materials.h"
+#include "scene/writer.h"
 
 namespace toonbake {
 namespace {

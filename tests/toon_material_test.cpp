@@ -8,11 +8,11 @@
 #include <fstream>
 #include <iterator>
 
-#include "image_codec.h"
-#include "loader.h"
-#include "test_util.h"
-#include "toon_materials.h"
-#include "writer.h"
+#include "material/image_codec.h"
+#include "scene/loader.h"
+#include "tests/test_util.h"
+#include "material/toon_materials.h"
+#include "scene/writer.h"
 
 namespace toonbake {
 namespace {
@@ -286,7 +286,7 @@ TEST(ToonMToon, Vrm0InputsMatchTheirMaterialProperties) {
 std::string configError(const std::string& text) {
   try {
     parseToonConfigText(text, "toon.json");
-  } catch (const ToonConfigError& e) {
+  } catch (const ConfigError& e) {
     return e.what();
   }
   return "(no error)";
@@ -431,7 +431,7 @@ TEST(ToonTextures, CorruptImageNamesImageAndMaterialOrBecomesPlaceholder) {
   try {
     convertMaterialsToToon(s, o);
     ADD_FAILURE() << "no error";
-  } catch (const MaterialError& e) {
+  } catch (const AssetError& e) {
     EXPECT_EQ(e.pointer(), "/images/0");
     EXPECT_EQ(e.message().rfind("image 0 used by material 0 'base': cannot decode image/png", 0), 0u) << e.message();
   }

@@ -8,9 +8,9 @@
 #include <map>
 #include <set>
 
-#include "error.h"
-#include "loader.h"
-#include "test_util.h"
+#include "scene/error.h"
+#include "scene/loader.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {

@@ -19,11 +19,11 @@
 #include <draco/mesh/mesh.h>
 #include <gtest/gtest.h>
 
-#include "atomic_file.h"
-#include "error.h"
-#include "scene.h"
-#include "toonbake_version.h"
-#include "writer.h"
+#include "scene/atomic_file.h"
+#include "scene/error.h"
+#include "scene/scene.h"
+#include "scene/version.h"
+#include "scene/writer.h"
 
 namespace toonbake {
 namespace {

@@ -5,12 +5,14 @@
 //   frame.cpp       one frame: LOD, culling, draw list, recording, readback, stats
 #pragma once
 
+#include <chrono>
 #include <cstring>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "../shaders/shared.h"
+#include "glm_math.h"
 #include "toonbake/renderer.h"
 #include "vk_context.h"
 
@@ -47,17 +49,27 @@ struct PipelineKey {
   std::string name() const;
 };
 
-// Determinant of the upper 3x3; negative flips the winding (glTF: mirrored nodes).
-inline float det3(const Mat4f& m) {
-  return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[4] * (m[1] * m[10] - m[2] * m[9]) + m[8] * (m[1] * m[6] - m[2] * m[5]);
-}
-inline bool isMirrored(const Mat4f& m) { return det3(m) < 0; }
+// Determinant of the upper 3x3 negative: the winding flips (glTF: mirrored nodes).
+inline bool isMirrored(const glm::mat4& m) { return glm::determinant(glm::mat3(m)) < 0; }
 
 inline gpu::mat4 toGpu(const Mat4f& m) {
   gpu::mat4 g;
   std::memcpy(g.m, m.data(), sizeof g.m);
   return g;
 }
+inline gpu::mat4 toGpu(const glm::mat4& m) {
+  gpu::mat4 g;
+  std::memcpy(g.m, glm::value_ptr(m), sizeof g.m);
+  return g;
+}
+
+// One frame's working data (frame.cpp).
+struct FrameViews;
+struct LodChoice;
+struct NodeDraw;
+struct DrawItem;
+struct DrawLists;
+struct BindState;
 
 struct Renderer::Impl {
   BakedScene scene;  // posed copy (animation applied)
@@ -107,8 +119,26 @@ struct Renderer::Impl {
   // pipelines.cpp
   std::vector<PipelineKey> neededPipelines() const;
   void createPipelines();
-  // frame.cpp
+  // frame.cpp: renderFrame and the steps it runs, in order (each says why at its definition)
   RenderedImage renderFrame(const Camera& camera, FrameStats* stats);
+  FrameStats setupStats() const;
+  void writeJointMatrices(const glm::dvec3& origin);
+  void writeFrameData(const Camera& camera, gpu::FrameData& frame);
+  DrawLists buildDrawLists(const FrameViews& views, FrameStats& stats);
+  LodChoice chooseLod(int node, const glm::dmat4& world, const glm::vec3& centreEye) const;
+  void writeInstances(const Node& geometryNode, const glm::dmat4& world, const glm::dvec3& origin, uint32_t& cursor);
+  void appendPrimitiveDraws(const NodeDraw& node, DrawLists& lists) const;
+  void recordFrame(const DrawLists& lists, FrameStats& stats);
+  void beginRendering(const VkRenderingAttachmentInfo* colors, uint32_t colorCount, const VkRenderingAttachmentInfo* depthAttachment,
+                      bool multiview);
+  void recordGeometryPass(const DrawLists& lists, BindState& bound, FrameStats& stats);
+  void recordDraws(const std::vector<DrawItem>& items, BindState& bound, FrameStats& stats);
+  void bindVertexStreams(const GpuPrimitive& primitive);
+  void recordScreenOutlinePass(BindState& bound, FrameStats& stats);
+  void recordReadbackCopy();
+  void submitAndWait(std::chrono::steady_clock::time_point start, FrameStats& stats);
+  void readQueryResults(FrameStats& stats);
+  RenderedImage readbackImage() const;
 
   // Which level of node n's LOD table to draw at distance d (0 without a table).
   size_t lodLevel(int node, float distance) const;

@@ -2,61 +2,29 @@
 // baked_scene.h). Column-major matrices, as glTF stores them; node transforms in double.
 #include <cmath>
 
+#include <glm/gtc/quaternion.hpp>
+
+#include "glm_math.h"
 #include "toonbake/baked_scene.h"
 
 namespace toonbake::rt {
 
-namespace {
+Mat4f multiply(const Mat4f& a, const Mat4f& b) { return fromGlm(product(toGlm(a), toGlm(b))); }
+Mat4d multiply(const Mat4d& a, const Mat4d& b) { return fromGlm(product(toGlm(a), toGlm(b))); }
+Mat4d multiply(const Mat4d& a, const Mat4f& b) { return fromGlm(product(toGlm(a), glm::dmat4(toGlm(b)))); }
 
-template <typename T>
-std::array<T, 16> product(const std::array<T, 16>& a, const std::array<T, 16>& b) {
-  std::array<T, 16> r{};
-  for (int c = 0; c < 4; ++c)
-    for (int row = 0; row < 4; ++row) {
-      T s = 0;
-      for (int k = 0; k < 4; ++k) s += a[size_t(k * 4 + row)] * b[size_t(c * 4 + k)];
-      r[size_t(c * 4 + row)] = s;
-    }
-  return r;
-}
-
-}  // namespace
-
-Mat4f multiply(const Mat4f& a, const Mat4f& b) { return product(a, b); }
-Mat4d multiply(const Mat4d& a, const Mat4d& b) { return product(a, b); }
-
-Mat4d multiply(const Mat4d& a, const Mat4f& b) {
-  Mat4d wide;
-  for (size_t i = 0; i < 16; ++i) wide[i] = b[i];
-  return multiply(a, wide);
-}
-
-Mat4f toFloat(const Mat4d& m) {
-  Mat4f r;
-  for (size_t i = 0; i < 16; ++i) r[i] = float(m[i]);
-  return r;
-}
+Mat4f toFloat(const Mat4d& m) { return fromGlm(glm::mat4(toGlm(m))); }
 
 Mat4d trsMatrix(const std::array<double, 3>& t, const std::array<float, 4>& q, const std::array<float, 3>& s) {
   const double x = q[0], y = q[1], z = q[2], w = q[3];
+  // The length summed x, y, z, w (glm::length of a quat sums (w + x) + (y + z)).
   const double len = std::sqrt(x * x + y * y + z * z + w * w);
   const double n = len > 0 ? 1.0 / len : 0.0;
-  const double qx = x * n, qy = y * n, qz = z * n, qw = len > 0 ? w * n : 1.0;
-  Mat4d m{};
-  m[0] = (1 - 2 * (qy * qy + qz * qz)) * s[0];
-  m[1] = (2 * (qx * qy + qz * qw)) * s[0];
-  m[2] = (2 * (qx * qz - qy * qw)) * s[0];
-  m[4] = (2 * (qx * qy - qz * qw)) * s[1];
-  m[5] = (1 - 2 * (qx * qx + qz * qz)) * s[1];
-  m[6] = (2 * (qy * qz + qx * qw)) * s[1];
-  m[8] = (2 * (qx * qz + qy * qw)) * s[2];
-  m[9] = (2 * (qy * qz - qx * qw)) * s[2];
-  m[10] = (1 - 2 * (qx * qx + qy * qy)) * s[2];
-  m[12] = t[0];
-  m[13] = t[1];
-  m[14] = t[2];
-  m[15] = 1;
-  return m;
+  const glm::dquat unit(len > 0 ? w * n : 1.0, x * n, y * n, z * n);  // glm order: w, x, y, z
+  const glm::dmat3 r = glm::mat3_cast(unit);
+  // Scaled columns; the w row stays +0 (scaling it would make -0 for a negative scale).
+  return fromGlm(glm::dmat4(glm::dvec4(r[0] * double(s[0]), 0), glm::dvec4(r[1] * double(s[1]), 0),
+                            glm::dvec4(r[2] * double(s[2]), 0), glm::dvec4(glm::make_vec3(t.data()), 1)));
 }
 
 Mat4d localMatrix(const Node& node) {
@@ -80,15 +48,9 @@ std::vector<Mat4d> worldMatrices(const BakedScene& scene) {
   return world;
 }
 
-Vec3 transformPoint(const Mat4d& m, const Vec3& p) {
-  return {float(m[0] * p[0] + m[4] * p[1] + m[8] * p[2] + m[12]), float(m[1] * p[0] + m[5] * p[1] + m[9] * p[2] + m[13]),
-          float(m[2] * p[0] + m[6] * p[1] + m[10] * p[2] + m[14])};
-}
+Vec3 transformPoint(const Mat4d& m, const Vec3& p) { return fromGlm(transformToFloat(toGlm(m), toGlm(p))); }
 
-Vec3 transformPoint(const Mat4f& m, const Vec3& p) {
-  return {m[0] * p[0] + m[4] * p[1] + m[8] * p[2] + m[12], m[1] * p[0] + m[5] * p[1] + m[9] * p[2] + m[13],
-          m[2] * p[0] + m[6] * p[1] + m[10] * p[2] + m[14]};
-}
+Vec3 transformPoint(const Mat4f& m, const Vec3& p) { return fromGlm(transformPoint(toGlm(m), toGlm(p))); }
 
 bool nodeLocalBounds(const BakedScene& scene, int nodeIndex, Vec3& lo, Vec3& hi) {
   const Node& node = scene.nodes[size_t(nodeIndex)];
@@ -98,29 +60,20 @@ bool nodeLocalBounds(const BakedScene& scene, int nodeIndex, Vec3& lo, Vec3& hi)
     hi = (*node.clusterBounds)[1];
     return true;
   }
-  Vec3 a{INFINITY, INFINITY, INFINITY}, b{-INFINITY, -INFINITY, -INFINITY};
-  for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives)
-    for (size_t c = 0; c < 3; ++c) {
-      a[c] = std::fmin(a[c], p.boundsMin[c]);
-      b[c] = std::fmax(b[c], p.boundsMax[c]);
-    }
+  glm::vec3 a(INFINITY), b(-INFINITY);
+  for (const Primitive& p : scene.meshes[size_t(node.mesh)].primitives) {
+    growMin(a, toGlm(p.boundsMin));
+    growMax(b, toGlm(p.boundsMax));
+  }
   if (!node.instances.empty()) {
     // The union of every instance's transformed box corners.
-    Vec3 ia{INFINITY, INFINITY, INFINITY}, ib{-INFINITY, -INFINITY, -INFINITY};
-    for (const Mat4f& m : node.instances)
-      for (int corner = 0; corner < 8; ++corner) {
-        const Vec3 p{corner & 1 ? b[0] : a[0], corner & 2 ? b[1] : a[1], corner & 4 ? b[2] : a[2]};
-        const Vec3 q = transformPoint(m, p);
-        for (size_t c = 0; c < 3; ++c) {
-          ia[c] = std::fmin(ia[c], q[c]);
-          ib[c] = std::fmax(ib[c], q[c]);
-        }
-      }
+    glm::vec3 ia(INFINITY), ib(-INFINITY);
+    for (const Mat4f& m : node.instances) growByTransformedBox(toGlm(m), a, b, ia, ib);
     a = ia;
     b = ib;
   }
-  lo = a;
-  hi = b;
+  lo = fromGlm(a);
+  hi = fromGlm(b);
   return true;
 }
 

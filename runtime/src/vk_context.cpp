@@ -66,15 +66,14 @@ F deviceCommand(VkDevice device, const char* name) {
   return f;
 }
 
-}  // namespace
-
-VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidation) {
-  const bool forceExtensions = forcedExtensionPath();
+// Instance at the API the renderer targets, with the validation layer and a
+// messenger counting its warnings and errors when asked.
+void createInstance(VulkanContext& ctx, uint32_t apiVersion) {
   VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
   app.pApplicationName = "toonbake";
-  app.apiVersion = forceExtensions ? VK_API_VERSION_1_1 : VK_API_VERSION_1_3;
+  app.apiVersion = apiVersion;
   std::vector<const char*> layers, extensions;
-  if (validation) {
+  if (ctx.validation) {
     if (!hasLayer("VK_LAYER_KHRONOS_validation"))
       throw RenderError("the Khronos validation layer is not installed (Debian: vulkan-validationlayers)");
     layers.push_back("VK_LAYER_KHRONOS_validation");
@@ -85,30 +84,45 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   debug.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                       VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
   debug.pfnUserCallback = onMessage;
-  debug.pUserData = this;
+  debug.pUserData = &ctx;
   VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
   ici.pApplicationInfo = &app;
   ici.enabledLayerCount = uint32_t(layers.size());
   ici.ppEnabledLayerNames = layers.data();
   ici.enabledExtensionCount = uint32_t(extensions.size());
   ici.ppEnabledExtensionNames = extensions.data();
-  if (validation) ici.pNext = &debug;
-  vkCheck(vkCreateInstance(&ici, nullptr, &instance), "vkCreateInstance (is a Vulkan driver installed? Debian: mesa-vulkan-drivers)");
-  if (validation) {
-    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
-    if (create) vkCheck(create(instance, &debug, nullptr, &messenger), "vkCreateDebugUtilsMessengerEXT");
+  if (ctx.validation) ici.pNext = &debug;  // also covers vkCreateInstance itself
+  vkCheck(vkCreateInstance(&ici, nullptr, &ctx.instance), "vkCreateInstance (is a Vulkan driver installed? Debian: mesa-vulkan-drivers)");
+  if (ctx.validation) {
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT"));
+    if (create) vkCheck(create(ctx.instance, &debug, nullptr, &ctx.messenger), "vkCreateDebugUtilsMessengerEXT");
   }
+}
 
-  // The first device that can run the renderer on either path.
+// The first queue family of the device that draws and has timestamps; -1 when none does.
+int graphicsQueueWithTimestamps(VkPhysicalDevice device) {
+  uint32_t n = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &n, nullptr);
+  std::vector<VkQueueFamilyProperties> families(n);
+  vkGetPhysicalDeviceQueueFamilyProperties(device, &n, families.data());
+  for (uint32_t q = 0; q < n; ++q)
+    if ((families[q].queueFlags & VK_QUEUE_GRAPHICS_BIT) && families[q].timestampValidBits > 0) return int(q);
+  return -1;
+}
+
+// The first device that can run the renderer on either path (1.3 core, or
+// 1.1/1.2 with the extension path's extensions), its queue family and the
+// version it is used at; the error lists why each device was passed over.
+void choosePhysicalDevice(VulkanContext& ctx, uint32_t instanceApi) {
   uint32_t count = 0;
-  vkEnumeratePhysicalDevices(instance, &count, nullptr);
+  vkEnumeratePhysicalDevices(ctx.instance, &count, nullptr);
   std::vector<VkPhysicalDevice> devices(count);
-  vkEnumeratePhysicalDevices(instance, &count, devices.data());
+  vkEnumeratePhysicalDevices(ctx.instance, &count, devices.data());
   std::string rejected;
   for (VkPhysicalDevice d : devices) {
     VkPhysicalDeviceProperties p;
     vkGetPhysicalDeviceProperties(d, &p);
-    const uint32_t api = std::min(p.apiVersion, app.apiVersion);
+    const uint32_t api = std::min(p.apiVersion, instanceApi);
     if (api < VK_API_VERSION_1_1) {
       rejected += std::string(rejected.empty() ? "" : "; ") + p.deviceName + ": Vulkan below 1.1";
       continue;
@@ -123,32 +137,37 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
         continue;
       }
     }
-    uint32_t qn = 0;
-    vkGetPhysicalDeviceQueueFamilyProperties(d, &qn, nullptr);
-    std::vector<VkQueueFamilyProperties> qs(qn);
-    vkGetPhysicalDeviceQueueFamilyProperties(d, &qn, qs.data());
-    for (uint32_t q = 0; q < qn; ++q)
-      if ((qs[q].queueFlags & VK_QUEUE_GRAPHICS_BIT) && qs[q].timestampValidBits > 0) {
-        physical = d;
-        queueFamily = q;
-        properties = p;
-        apiVersion = api;
-        extensionPath = viaExtensions;
-        break;
-      }
-    if (physical) break;
-    rejected += std::string(rejected.empty() ? "" : "; ") + p.deviceName + ": no graphics queue with timestamps";
+    const int queueFamily = graphicsQueueWithTimestamps(d);
+    if (queueFamily < 0) {
+      rejected += std::string(rejected.empty() ? "" : "; ") + p.deviceName + ": no graphics queue with timestamps";
+      continue;
+    }
+    ctx.physical = d;
+    ctx.queueFamily = uint32_t(queueFamily);
+    ctx.properties = p;
+    ctx.apiVersion = api;
+    ctx.extensionPath = viaExtensions;
+    break;
   }
-  if (!physical)
+  if (!ctx.physical)
     throw RenderError("no Vulkan 1.1+ device with a graphics queue and timestamps, and dynamic rendering, "
                       "synchronization2 and extended dynamic state (core in 1.3, else as extensions)" +
                       (rejected.empty() ? std::string(" (no device; lavapipe: mesa-vulkan-drivers)") : " (" + rejected + ")"));
-  deviceName = properties.deviceName;
-  vkGetPhysicalDeviceMemoryProperties(physical, &memory);
+  ctx.deviceName = ctx.properties.deviceName;
+  vkGetPhysicalDeviceMemoryProperties(ctx.physical, &ctx.memory);
+}
 
-  // Features: queried and enabled with the 1.1-era structs on the extension
-  // path (a 1.1 device knows no VkPhysicalDeviceVulkan1{2,3}Features), with
-  // the core ones on 1.3.
+// What the device has of the features enabled only where present.
+struct OptionalFeatures {
+  VkBool32 shaderDrawParameters = VK_FALSE;  // gl_BaseInstance for instanced stereo
+  VkBool32 maintenance4 = VK_FALSE;          // 1.3 path: relaxed stage interface matching
+};
+
+// Features: queried with the 1.1-era structs on the extension path (a 1.1
+// device knows no VkPhysicalDeviceVulkan1{2,3}Features), with the core ones on
+// 1.3; throws when the device lacks one the renderer needs.
+OptionalFeatures queryFeatures(const VulkanContext& ctx) {
+  const bool extensionPath = ctx.extensionPath;
   VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
   VkPhysicalDeviceMultiviewFeatures fMultiview{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MULTIVIEW_FEATURES};
@@ -167,7 +186,7 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
     f12.pNext = &f13;
   }
   f2.pNext = &fMultiview;
-  vkGetPhysicalDeviceFeatures2(physical, &f2);
+  vkGetPhysicalDeviceFeatures2(ctx.physical, &f2);
   const bool dynamicRendering = extensionPath ? fDynamicRendering.dynamicRendering : f13.dynamicRendering;
   const bool synchronization2 = extensionPath ? fSync2.synchronization2 : f13.synchronization2;
   const bool dynamicState = extensionPath ? bool(fDynamicState.extendedDynamicState) : true;  // core in 1.3
@@ -175,16 +194,21 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   const bool outputLayer = extensionPath ? true : f12.shaderOutputLayer && f12.shaderOutputViewportIndex;
   if (!fMultiview.multiview || !dynamicRendering || !synchronization2 || !dynamicState ||
       !f2.features.pipelineStatisticsQuery || !f2.features.independentBlend || !outputLayer)
-    throw RenderError(deviceName + " lacks multiview, dynamic rendering, synchronization2, extended dynamic state, "
+    throw RenderError(ctx.deviceName + " lacks multiview, dynamic rendering, synchronization2, extended dynamic state, "
                       "pipeline statistics, independent blend or shader output layer");
+  return {fDrawParameters.shaderDrawParameters, f13.maintenance4};
+}
 
+// The logical device: the renderer's features and extensions enabled, chained
+// as the path in use (extension structs, or the 1.2/1.3 core ones) needs.
+void createDevice(VulkanContext& ctx, const OptionalFeatures& supported) {
   VkPhysicalDeviceFeatures2 e2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
   e2.features.pipelineStatisticsQuery = VK_TRUE;
   e2.features.independentBlend = VK_TRUE;  // blend pipelines leave the normal target alone
   VkPhysicalDeviceMultiviewFeatures eMultiview{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MULTIVIEW_FEATURES};
   eMultiview.multiview = VK_TRUE;
   VkPhysicalDeviceShaderDrawParametersFeatures eDrawParameters{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_DRAW_PARAMETERS_FEATURES};
-  eDrawParameters.shaderDrawParameters = fDrawParameters.shaderDrawParameters;  // gl_BaseInstance for instanced stereo
+  eDrawParameters.shaderDrawParameters = supported.shaderDrawParameters;  // gl_BaseInstance for instanced stereo
   VkPhysicalDeviceDynamicRenderingFeaturesKHR eDynamicRendering{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES_KHR};
   eDynamicRendering.dynamicRendering = VK_TRUE;
   VkPhysicalDeviceSynchronization2FeaturesKHR eSync2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES_KHR};
@@ -196,7 +220,7 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   e13.synchronization2 = VK_TRUE;
   // Relaxed stage interface matching: a vertex output an untextured fragment
   // shader does not read (its UV) is then not a validation warning.
-  e13.maintenance4 = f13.maintenance4;
+  e13.maintenance4 = supported.maintenance4;
   VkPhysicalDeviceVulkan12Features e12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
   e12.shaderOutputLayer = VK_TRUE;  // the outline pass's layered draw
   e12.shaderOutputViewportIndex = VK_TRUE;
@@ -205,14 +229,14 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   e2.pNext = &eMultiview;
   eMultiview.pNext = &eDrawParameters;
   std::vector<const char*> deviceExtensions;
-  if (extensionPath) {
+  if (ctx.extensionPath) {
     eDrawParameters.pNext = &eDynamicRendering;
     eDynamicRendering.pNext = &eSync2;
     eSync2.pNext = &eDynamicState;
     deviceExtensions = extensionPathExtensions();
-    // Optional: relaxed interface matching, as e13.maintenance4 below (without
+    // Optional: relaxed interface matching, as e13.maintenance4 above (without
     // it the layer reports the unread UV output as a performance warning).
-    if (hasDeviceExtension(physical, VK_KHR_MAINTENANCE_4_EXTENSION_NAME)) {
+    if (hasDeviceExtension(ctx.physical, VK_KHR_MAINTENANCE_4_EXTENSION_NAME)) {
       eDynamicState.pNext = &eMaintenance4;
       deviceExtensions.push_back(VK_KHR_MAINTENANCE_4_EXTENSION_NAME);
     }
@@ -221,13 +245,13 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
     e12.pNext = &e13;
     // The shaders are SPIR-V 1.3 (runnable on 1.1), whose gl_Layer needs this
     // extension's capability even where 1.2 made the feature core.
-    if (!hasDeviceExtension(physical, VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME))
-      throw RenderError(deviceName + " lacks " VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME);
+    if (!hasDeviceExtension(ctx.physical, VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME))
+      throw RenderError(ctx.deviceName + " lacks " VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME);
     deviceExtensions.push_back(VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME);
   }
   const float priority = 1.0f;
   VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
-  qci.queueFamilyIndex = queueFamily;
+  qci.queueFamilyIndex = ctx.queueFamily;
   qci.queueCount = 1;
   qci.pQueuePriorities = &priority;
   VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
@@ -236,20 +260,40 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   dci.pQueueCreateInfos = &qci;
   dci.enabledExtensionCount = uint32_t(deviceExtensions.size());
   dci.ppEnabledExtensionNames = deviceExtensions.data();
-  vkCheck(vkCreateDevice(physical, &dci, nullptr, &device), "vkCreateDevice");
-  const bool core = !extensionPath;
-  commands.beginRendering = deviceCommand<PFN_vkCmdBeginRendering>(device, core ? "vkCmdBeginRendering" : "vkCmdBeginRenderingKHR");
-  commands.endRendering = deviceCommand<PFN_vkCmdEndRendering>(device, core ? "vkCmdEndRendering" : "vkCmdEndRenderingKHR");
-  commands.pipelineBarrier2 = deviceCommand<PFN_vkCmdPipelineBarrier2>(device, core ? "vkCmdPipelineBarrier2" : "vkCmdPipelineBarrier2KHR");
-  commands.setCullMode = deviceCommand<PFN_vkCmdSetCullMode>(device, core ? "vkCmdSetCullMode" : "vkCmdSetCullModeEXT");
-  commands.setFrontFace = deviceCommand<PFN_vkCmdSetFrontFace>(device, core ? "vkCmdSetFrontFace" : "vkCmdSetFrontFaceEXT");
-  commands.bindVertexBuffers2 = deviceCommand<PFN_vkCmdBindVertexBuffers2>(device, core ? "vkCmdBindVertexBuffers2" : "vkCmdBindVertexBuffers2EXT");
-  commands.writeTimestamp2 = deviceCommand<PFN_vkCmdWriteTimestamp2>(device, core ? "vkCmdWriteTimestamp2" : "vkCmdWriteTimestamp2KHR");
-  vkGetDeviceQueue(device, queueFamily, 0, &queue);
+  vkCheck(vkCreateDevice(ctx.physical, &dci, nullptr, &ctx.device), "vkCreateDevice");
+}
+
+// The command table (see vk_context.h): the core entry points on 1.3, the extensions' otherwise.
+DeviceCommands loadDeviceCommands(VkDevice device, bool core) {
+  DeviceCommands c;
+  c.beginRendering = deviceCommand<PFN_vkCmdBeginRendering>(device, core ? "vkCmdBeginRendering" : "vkCmdBeginRenderingKHR");
+  c.endRendering = deviceCommand<PFN_vkCmdEndRendering>(device, core ? "vkCmdEndRendering" : "vkCmdEndRenderingKHR");
+  c.pipelineBarrier2 = deviceCommand<PFN_vkCmdPipelineBarrier2>(device, core ? "vkCmdPipelineBarrier2" : "vkCmdPipelineBarrier2KHR");
+  c.setCullMode = deviceCommand<PFN_vkCmdSetCullMode>(device, core ? "vkCmdSetCullMode" : "vkCmdSetCullModeEXT");
+  c.setFrontFace = deviceCommand<PFN_vkCmdSetFrontFace>(device, core ? "vkCmdSetFrontFace" : "vkCmdSetFrontFaceEXT");
+  c.bindVertexBuffers2 = deviceCommand<PFN_vkCmdBindVertexBuffers2>(device, core ? "vkCmdBindVertexBuffers2" : "vkCmdBindVertexBuffers2EXT");
+  c.writeTimestamp2 = deviceCommand<PFN_vkCmdWriteTimestamp2>(device, core ? "vkCmdWriteTimestamp2" : "vkCmdWriteTimestamp2KHR");
+  return c;
+}
+
+// One pool on the queue family whose buffers can be reset (the renderer re-records its frame buffer).
+void createCommandPool(VulkanContext& ctx) {
   VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
   pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-  pci.queueFamilyIndex = queueFamily;
-  vkCheck(vkCreateCommandPool(device, &pci, nullptr, &commandPool), "vkCreateCommandPool");
+  pci.queueFamilyIndex = ctx.queueFamily;
+  vkCheck(vkCreateCommandPool(ctx.device, &pci, nullptr, &ctx.commandPool), "vkCreateCommandPool");
+}
+
+}  // namespace
+
+VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidation) {
+  const uint32_t instanceApi = forcedExtensionPath() ? VK_API_VERSION_1_1 : VK_API_VERSION_1_3;
+  createInstance(*this, instanceApi);
+  choosePhysicalDevice(*this, instanceApi);
+  createDevice(*this, queryFeatures(*this));
+  commands = loadDeviceCommands(device, !extensionPath);
+  vkGetDeviceQueue(device, queueFamily, 0, &queue);
+  createCommandPool(*this);
 }
 
 VulkanContext::~VulkanContext() {

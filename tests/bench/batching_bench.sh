@@ -11,7 +11,7 @@
 #   C  gltf-transform optimize IN out_gt.glb --simplify false --compress false --texture-compress false
 # Wall time from EPOCHREALTIME, peak RSS from GNU time (%M). Then, for the input and each
 # output, `toonbake inspect --json --camera-path 32`: static draw calls and the mean triangles
-# and draws per frame over 32 eye-height views with per-node frustum culling (bake/frame_cost.h).
+# and draws per frame over 32 eye-height views with per-node frustum culling (bake/batching/frame_cost.h).
 # Prints a markdown table; --json PATH writes the figures (tests/bench/results/batching_bench.json).
 set -u -o pipefail
 export LC_ALL=C

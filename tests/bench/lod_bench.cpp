@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "hausdorff.h"
-#include "loader.h"
-#include "lod_simplify.h"
-#include "lod_simplify_openmesh.h"
-#include "scene_ops.h"
+#include "mesh/hausdorff.h"
+#include "scene/loader.h"
+#include "mesh/lod_simplify.h"
+#include "mesh/lod_simplify_openmesh.h"
+#include "scene/scene_ops.h"
 
 using namespace toonbake;
 

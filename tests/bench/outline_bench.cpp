@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "loader.h"
-#include "outline_normals.h"
-#include "writer.h"
+#include "scene/loader.h"
+#include "mesh/outline_normals.h"
+#include "scene/writer.h"
 
 using namespace toonbake;
 

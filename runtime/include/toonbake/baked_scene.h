@@ -140,7 +140,7 @@ struct TextureSlot {
 enum class AlphaMode : uint8_t { Opaque, Mask, Blend };
 enum class OutlineMode : uint8_t { None, Screen, Hull };
 
-// TOONBAKE_materials_toon (schema: material/TOONBAKE_materials_toon.schema.json).
+// TOONBAKE_materials_toon (schema: docs/extensions/TOONBAKE_materials_toon.schema.json).
 // Materials without it get the PBR conversion's defaults from their base colour.
 struct ToonMaterial {
   std::string name;

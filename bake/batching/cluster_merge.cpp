@@ -1,0 +1,175 @@
+// Cluster merge: static primitives with the same material and attribute
+// layout become one primitive per cluster; which primitives share a cluster
+// is decided by measured cost (visibility_clustering.h).
+//
+// Changes: adds one root node per cluster, at the centre of its bounds (its
+// local origin: coordinates stay small even when the level sits 1e5 m from
+// the world origin), drawing a one-primitive mesh. World transforms are baked into the geometry
+// (baked_transform.h); indices are reordered for the vertex cache and
+// vertices for fetch (meshoptimizer), which the writer stores as 16-bit
+// indices whenever a cluster has at most 65535 vertices. Each cluster node
+// carries TOONBAKE_cluster bounds. Merged nodes stay in the hierarchy without
+// their mesh.
+// Refuses, per primitive: non-static nodes (static_objects.h), modes other
+// than triangles, primitives with extensions (e.g. KHR_materials_variants),
+// alpha-blended materials (their per-object back-to-front order would be
+// lost); those stay with their node in a mesh of their own, while the node's
+// other primitives merge.
+#include <algorithm>
+#include <map>
+
+#include <meshoptimizer.h>
+
+#include "bake/batching/draw_batching.h"
+
+namespace toonbake {
+
+namespace {
+
+// Attribute layout identity; COLOR_0 is left out because a missing one is
+// filled with white (and a VEC3 one widened) when merging.
+std::string layoutKey(const Primitive& p) {
+  std::vector<std::string> parts;
+  for (const Attribute& a : p.attributes)
+    if (a.semantic != "COLOR_0") parts.push_back(a.semantic + ":" + std::to_string(a.components));
+  std::sort(parts.begin(), parts.end());
+  std::string key;
+  for (const std::string& s : parts) key += s + ";";
+  return key;
+}
+
+// Reorders triangles for the post-transform cache and vertices for fetch.
+// The FIFO variant: what tiled mobile GPUs (the Quest's Adreno) have, and
+// several times faster to compute than the LRU model on big clusters.
+void optimizeForGpu(Primitive& p) {
+  const size_t n = p.vertexCount();
+  if (n == 0 || p.indices.empty()) return;
+  std::vector<uint32_t> cached(p.indices.size());
+  meshopt_optimizeVertexCacheFifo(cached.data(), p.indices.data(), p.indices.size(), n, 16);
+  std::vector<uint32_t> remap(n);
+  const size_t unique = meshopt_optimizeVertexFetchRemap(remap.data(), cached.data(), cached.size(), n);
+  meshopt_remapIndexBuffer(p.indices.data(), cached.data(), cached.size(), remap.data());
+  for (Attribute& a : p.attributes) {
+    std::vector<float> out(unique * size_t(a.components));
+    meshopt_remapVertexBuffer(out.data(), a.data.data(), n, sizeof(float) * size_t(a.components), remap.data());
+    a.data = std::move(out);
+  }
+}
+
+}  // namespace
+
+MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
+  MergeTally tally;
+  const size_t nodeCount = context.mobility.isStatic.size();
+  struct Member {
+    int node;
+    int primitive;
+  };
+  std::map<std::pair<int, std::string>, int> groupIds;  // (material, layout) -> group
+  std::vector<std::pair<int, std::string>> groupKeys;
+  std::vector<Member> members;
+  std::vector<ClusterItem> items;
+  std::vector<int> mergedNodes;
+  std::vector<std::pair<int, Mesh>> partial;  // nodes that keep some primitives
+  for (size_t i = 0; i < nodeCount; ++i) {
+    const Node& node = scene.nodes[i];
+    if (node.mesh < 0 || !context.mobility.isStatic[i] || context.claimed[i]) continue;
+    const Mesh& mesh = scene.meshes[size_t(node.mesh)];
+    // Primitives that cannot merge stay with the node, in a mesh of their own
+    // (the source mesh may be shared); the others join clusters.
+    std::vector<size_t> stay;
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      const Primitive& prim = mesh.primitives[p];
+      const char* blocked = nullptr;
+      if (prim.mode != PrimitiveMode::Triangles) blocked = "not triangles";
+      else if (prim.extensions.is_object() && !prim.extensions.empty()) blocked = "primitive extension";
+      else if (!prim.find("POSITION")) blocked = "no POSITION";
+      else if (isBlended(scene, prim)) blocked = "alpha blend";
+      if (blocked) {
+        ++tally.rule.blocked[blocked];
+        stay.push_back(p);
+      }
+    }
+    if (stay.size() == mesh.primitives.size()) continue;
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      if (std::find(stay.begin(), stay.end(), p) != stay.end()) continue;
+      const Primitive& prim = mesh.primitives[p];
+      const std::pair<int, std::string> key{prim.material, layoutKey(prim)};
+      auto [it, added] = groupIds.emplace(key, int(groupKeys.size()));
+      if (added) groupKeys.push_back(key);
+      members.push_back({int(i), int(p)});
+      items.push_back({it->second, transformBounds(positionBounds(prim), node.world), prim.elementCount() / 3, prim.vertexCount()});
+    }
+    if (!stay.empty()) {
+      Mesh rest;
+      rest.name = mesh.name + "_unmerged";
+      rest.extensions = mesh.extensions;
+      rest.extras = mesh.extras;
+      for (size_t p : stay) rest.primitives.push_back(mesh.primitives[p]);
+      partial.push_back({int(i), std::move(rest)});
+    }
+    context.claimed[i] = true;
+    mergedNodes.push_back(int(i));
+    ++tally.rule.took;
+  }
+
+  const ClusteringResult clustering = clusterByVisibility(items, context.visibility, std::max(context.budgetLeft, 0.0));
+  context.budgetLeft -= clustering.costUsed;
+  tally.costUsed = clustering.costUsed;
+
+  for (const std::vector<size_t>& cluster : clustering.clusters) {
+    const int material = groupKeys[size_t(items[cluster.front()].group)].first;
+    Aabb world;
+    bool anyColor = false;
+    for (size_t i : cluster) {
+      world.add(items[i].bounds);
+      const Node& node = scene.nodes[size_t(members[i].node)];
+      if (scene.meshes[size_t(node.mesh)].primitives[size_t(members[i].primitive)].find("COLOR_0")) anyColor = true;
+    }
+    // The local origin: the cluster's centre, so coordinates stay small even
+    // when the level sits 1e5 m from the world origin.
+    const std::array<double, 3> origin = floatExact(world.center());
+    const Node& firstNode = scene.nodes[size_t(members[cluster.front()].node)];
+    const Primitive& first = scene.meshes[size_t(firstNode.mesh)].primitives[size_t(members[cluster.front()].primitive)];
+    Primitive out;
+    out.material = material;
+    for (const Attribute& a : first.attributes)
+      if (a.semantic != "COLOR_0") out.attributes.push_back({a.semantic, a.components, {}, a.sourceType, a.sourceNormalized});
+    if (anyColor) out.attributes.push_back({"COLOR_0", 4, {}});
+    size_t vertices = 0, elements = 0;
+    for (size_t i : cluster) {
+      const Primitive& src = scene.meshes[size_t(scene.nodes[size_t(members[i].node)].mesh)].primitives[size_t(members[i].primitive)];
+      vertices += src.vertexCount();
+      elements += src.elementCount();
+    }
+    for (Attribute& a : out.attributes) a.data.reserve(vertices * size_t(a.components));
+    out.indices.reserve(elements);
+    for (size_t i : cluster) {
+      const Node& node = scene.nodes[size_t(members[i].node)];
+      appendTransformed(scene.meshes[size_t(node.mesh)].primitives[size_t(members[i].primitive)],
+                        relativeTo(origin, node.world), out);
+      ++tally.primitivesIn;
+    }
+    optimizeForGpu(out);
+    const std::string materialName =
+        material >= 0 && size_t(material) < scene.materials.size() ? scene.materials[size_t(material)].name : "nomaterial";
+    Mesh mesh;
+    mesh.name = "cluster_" + std::to_string(tally.clusters) + "_" + materialName;
+    const Aabb local = positionBounds(out);
+    mesh.primitives.push_back(std::move(out));
+    const int index = addRootNode(scene, mesh.name, origin);
+    scene.nodes[size_t(index)].mesh = int(scene.meshes.size());
+    setClusterBounds(scene.nodes[size_t(index)], local);
+    scene.meshes.push_back(std::move(mesh));
+    ++tally.clusters;
+    ++tally.primitivesOut;
+  }
+  for (int node : mergedNodes) scene.nodes[size_t(node)].mesh = -1;
+  for (auto& [node, rest] : partial) {
+    scene.nodes[size_t(node)].mesh = int(scene.meshes.size());
+    scene.meshes.push_back(std::move(rest));
+  }
+  return tally;
+}
+
+}  // namespace toonbake

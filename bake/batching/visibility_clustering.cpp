@@ -1,0 +1,191 @@
+#include "bake/batching/visibility_clustering.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <queue>
+#include <set>
+#include <tuple>
+
+namespace toonbake {
+
+VisibilityModel::VisibilityModel(const Aabb& b, int gridSize, int directions) {
+  if (b.empty()) return;
+  const double dx = b.max[0] - b.min[0], dy = b.max[1] - b.min[1], dz = b.max[2] - b.min[2];
+  const double far = std::sqrt(dx * dx + dy * dy + dz * dz);
+  for (int gx = 0; gx < gridSize; ++gx)
+    for (int gz = 0; gz < gridSize; ++gz)
+      for (int d = 0; d < directions; ++d) {
+        CameraPose pose;
+        pose.eye = {b.min[0] + dx * (gx + 0.5) / gridSize, b.min[1] + 1.6, b.min[2] + dz * (gz + 0.5) / gridSize};
+        const double a = 2 * 3.14159265358979323846 * (d + 0.5 * ((gx + gz) & 1)) / directions;
+        pose.forward = {std::cos(a), 0, std::sin(a)};
+        frusta_.push_back(makeFrustum(pose, far));
+      }
+}
+
+ViewSet VisibilityModel::visibleViews(const Aabb& box, const ViewSet* known) const {
+  ViewSet set((frusta_.size() + 63) / 64, 0);
+  for (size_t i = 0; i < frusta_.size(); ++i) {
+    const uint64_t bit = uint64_t(1) << (i % 64);
+    if ((known && ((*known)[i / 64] & bit)) || frusta_[i].intersects(box)) set[i / 64] |= bit;
+  }
+  return set;
+}
+
+double VisibilityModel::fraction(const ViewSet& views) const {
+  if (frusta_.empty()) return 1.0;
+  size_t seen = 0;
+  for (uint64_t w : views) seen += size_t(__builtin_popcountll(w));
+  return double(seen) / double(frusta_.size());
+}
+
+double VisibilityModel::visibleFraction(const Aabb& box) const { return fraction(visibleViews(box)); }
+
+namespace {
+struct Cluster {
+  Aabb bounds;
+  size_t triangles = 0, vertices = 0;
+  double cost = 0;  // triangles x visible fraction
+  ViewSet views;
+  int version = 0;
+  bool alive = true;
+  std::vector<size_t> items;
+  std::set<size_t> neighbours;
+};
+double centerDistance2(const Aabb& a, const Aabb& b) {
+  const auto ca = a.center(), cb = b.center();
+  double d = 0;
+  for (int i = 0; i < 3; ++i) d += (ca[i] - cb[i]) * (ca[i] - cb[i]);
+  return d;
+}
+}  // namespace
+
+ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model,
+                                     double budget, size_t maxVertices, int neighbours) {
+  std::vector<Cluster> clusters(items.size());
+  std::map<int, std::vector<size_t>> byGroup;
+  for (size_t i = 0; i < items.size(); ++i) {
+    Cluster& c = clusters[i];
+    c.bounds = items[i].bounds;
+    c.triangles = items[i].triangles;
+    c.vertices = items[i].vertices;
+    c.views = model.visibleViews(c.bounds);
+    c.cost = double(c.triangles) * model.fraction(c.views);
+    c.items = {i};
+    byGroup[items[i].group].push_back(i);
+  }
+  // Candidate pairs: each item's nearest same-group neighbours by centre.
+  // Exact for groups up to kExactGroup items; in larger groups searched among
+  // the 4k items next to it in Morton (Z-curve) order of the centres, so a
+  // group of 50k primitives costs O(n k), not O(n^2).
+  constexpr size_t kExactGroup = 4096;
+  for (const auto& [group, members] : byGroup) {
+    Aabb span;
+    for (size_t a : members) span.add(items[a].bounds.center());
+    auto morton = [&](size_t a) {
+      const auto c = items[a].bounds.center();
+      uint64_t code = 0;
+      uint32_t q[3];
+      for (int i = 0; i < 3; ++i) {
+        const double extent = span.max[i] - span.min[i];
+        const double t = extent > 0 ? (c[i] - span.min[i]) / extent : 0;
+        q[i] = uint32_t(std::clamp(t, 0.0, 1.0) * 2097151.0);  // 21 bits
+      }
+      for (int bit = 20; bit >= 0; --bit)
+        for (size_t i = 0; i < 3; ++i) code = (code << 1) | ((q[i] >> bit) & 1u);
+      return code;
+    };
+    std::vector<std::pair<uint64_t, size_t>> order;
+    for (size_t a : members) order.push_back({morton(a), a});
+    std::sort(order.begin(), order.end());
+    const size_t window = members.size() <= kExactGroup ? members.size() : size_t(neighbours) * 2;
+    for (size_t p = 0; p < order.size(); ++p) {
+      const size_t a = order[p].second;
+      std::vector<std::pair<double, size_t>> near;
+      const size_t lo = p >= window ? p - window : 0, hi = std::min(order.size(), p + window + 1);
+      for (size_t q = lo; q < hi; ++q)
+        if (q != p) near.push_back({centerDistance2(items[a].bounds, items[order[q].second].bounds), order[q].second});
+      const size_t k = std::min(near.size(), size_t(neighbours));
+      std::partial_sort(near.begin(), near.begin() + std::ptrdiff_t(k), near.end());
+      for (size_t j = 0; j < k; ++j) {
+        clusters[a].neighbours.insert(near[j].second);
+        clusters[near[j].second].neighbours.insert(a);
+      }
+    }
+  }
+
+  // (cost growth, a, b, version a, version b): smallest growth first.
+  using Candidate = std::tuple<double, size_t, size_t, int, int>;
+  std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
+  // Views that see either part see the merged bounds too: only the others are tested.
+  auto mergedViews = [&](size_t a, size_t b, const Aabb& merged) {
+    ViewSet known = clusters[a].views;
+    for (size_t w = 0; w < known.size(); ++w) known[w] |= clusters[b].views[w];
+    return model.visibleViews(merged, &known);
+  };
+  auto growth = [&](size_t a, size_t b, Aabb& merged) {
+    merged = clusters[a].bounds;
+    merged.add(clusters[b].bounds);
+    const size_t tris = clusters[a].triangles + clusters[b].triangles;
+    return double(tris) * model.fraction(mergedViews(a, b, merged)) - clusters[a].cost - clusters[b].cost;
+  };
+  auto push = [&](size_t a, size_t b) {
+    if (a > b) std::swap(a, b);
+    if (clusters[a].vertices + clusters[b].vertices > maxVertices) return;
+    Aabb merged;
+    queue.push({growth(a, b, merged), a, b, clusters[a].version, clusters[b].version});
+  };
+  for (size_t a = 0; a < clusters.size(); ++a)
+    for (size_t b : clusters[a].neighbours)
+      if (a < b) push(a, b);
+
+  ClusteringResult result;
+  while (!queue.empty()) {
+    const auto [g, a, b, va, vb] = queue.top();
+    queue.pop();
+    if (!clusters[a].alive || !clusters[b].alive || clusters[a].version != va || clusters[b].version != vb) continue;
+    if (result.costUsed + std::max(g, 0.0) > budget) break;
+    // Merge b into a.
+    Cluster& ca = clusters[a];
+    Cluster& cb = clusters[b];
+    Aabb merged = ca.bounds;
+    merged.add(cb.bounds);
+    ca.views = mergedViews(a, b, merged);
+    ca.bounds = merged;
+    ca.triangles += cb.triangles;
+    ca.vertices += cb.vertices;
+    ca.cost = double(ca.triangles) * model.fraction(ca.views);
+    ca.items.insert(ca.items.end(), cb.items.begin(), cb.items.end());
+    ++ca.version;
+    cb.alive = false;
+    result.costUsed += std::max(g, 0.0);
+    std::set<size_t> next;
+    for (size_t n : ca.neighbours)
+      if (n != b && clusters[n].alive) next.insert(n);
+    for (size_t n : cb.neighbours)
+      if (n != a && clusters[n].alive) next.insert(n);
+    for (size_t n : cb.neighbours) clusters[n].neighbours.erase(b), clusters[n].neighbours.insert(a);
+    // A grown cluster keeps its 2k nearest neighbours as candidates: the union
+    // of both lists would grow without bound and cost a re-evaluation each.
+    if (next.size() > size_t(2 * neighbours)) {
+      std::vector<std::pair<double, size_t>> near;
+      for (size_t n : next) near.push_back({centerDistance2(ca.bounds, clusters[n].bounds), n});
+      std::partial_sort(near.begin(), near.begin() + 2 * neighbours, near.end());
+      next.clear();
+      for (int j = 0; j < 2 * neighbours; ++j) next.insert(near[size_t(j)].second);
+    }
+    ca.neighbours = next;
+    cb.neighbours.clear();
+    for (size_t n : ca.neighbours) push(a, n);
+  }
+  for (Cluster& c : clusters)
+    if (c.alive) {
+      std::sort(c.items.begin(), c.items.end());
+      result.clusters.push_back(std::move(c.items));
+    }
+  std::sort(result.clusters.begin(), result.clusters.end(), [](const auto& x, const auto& y) { return x.front() < y.front(); });
+  return result;
+}
+
+}  // namespace toonbake

@@ -1,0 +1,108 @@
+#include "bake/pipeline.h"
+
+#include <chrono>
+
+#include "scene/error.h"
+#include "scene/loader.h"
+#include "scene/version.h"
+
+namespace toonbake {
+
+namespace {
+class Stopwatch {
+ public:
+  double elapsedMs() const {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+}  // namespace
+
+LoadOptions loadOptionsFor(const BakeOptions& options) {
+  LoadOptions load;
+  load.allowMissingImages = options.toon.enabled && options.toon.allowMissingTextures;
+  return load;
+}
+
+BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
+  BakeReport report;
+  report.input = inspectScene(scene);
+  auto runPass = [&](const std::string& name, auto&& pass) {
+    Stopwatch clock;
+    Json details = pass();
+    report.steps.push_back({name, clock.elapsedMs(), std::move(details)});
+  };
+
+  if (options.toon.enabled) runPass("materials", [&] {
+      ToonOptions toon = options.toon;
+      toon.threads = options.threads;
+      Json details = convertMaterialsToToon(scene, toon);
+      for (const Json& w : details["warnings"]) report.warnings.push_back(w.get<std::string>());
+      return details;
+    });
+  if (options.outlineNormals.enabled) runPass("outline-normals", [&] {
+      OutlineNormalOptions outline = options.outlineNormals;
+      outline.threads = options.threads;
+      return bakeOutlineNormals(scene, outline);
+    });
+  if (options.batching.enabled) runPass("batching", [&] {
+      // Families and atlases rewrite toon materials: without the toon pass there are none.
+      BatchingOptions batching = options.batching;
+      batching.materialFamilies = batching.materialFamilies && options.toon.enabled;
+      batching.atlases = batching.atlases && options.toon.enabled;
+      return batchDrawCalls(scene, batching);
+    });
+  if (options.celLod.enabled) runPass("cel-lod", [&] {
+      CelLodOptions lod = options.celLod;
+      lod.threads = options.threads;
+      return bakeCelLod(scene, lod);
+    });
+
+  report.output = inspectScene(scene);
+  return report;
+}
+
+BakeReport bakeFile(const std::filesystem::path& input, const std::filesystem::path& output, const BakeOptions& options) {
+  Stopwatch load;
+  LoadReport loadReport;
+  Scene scene = loadAsset(input, &loadReport, loadOptionsFor(options));
+  const double loadMs = load.elapsedMs();
+
+  BakeReport report;
+  try {
+    report = bakeScene(scene, options);
+  } catch (const AssetError& e) {
+    throw e.inFile(input.filename().string());
+  }
+  report.steps.insert(report.steps.begin(), StepReport{"load", loadMs, nullptr});
+  report.warnings.insert(report.warnings.begin(), loadReport.warnings.begin(), loadReport.warnings.end());
+
+  Stopwatch write;
+  const WrittenAsset written = writeAsset(scene, output, options.write);
+  report.steps.push_back({"write", write.elapsedMs(), nullptr});
+  report.output.extensionsUsed = written.extensionsUsed;
+  report.output.extensionsRequired = written.extensionsRequired;
+  report.files = written.files;
+  return report;
+}
+
+Json bakeReportToJson(const BakeReport& report, const std::filesystem::path& input, const std::filesystem::path& output) {
+  Json j = Json::object();
+  j["toonbake"] = TOONBAKE_VERSION;
+  j["input"] = {{"file", input.string()}, {"figures", figuresToJson(report.input)}};
+  j["output"] = {{"file", output.string()}, {"figures", figuresToJson(report.output)}};
+  Json timings = Json::array();
+  Json passes = Json::array();
+  for (const StepReport& s : report.steps) {
+    timings.push_back({{"step", s.name}, {"milliseconds", s.milliseconds}});
+    if (s.isPass()) passes.push_back({{"pass", s.name}, {"milliseconds", s.milliseconds}, {"details", s.details}});
+  }
+  j["timings"] = timings;
+  j["passes"] = passes;
+  j["warnings"] = report.warnings;
+  return j;
+}
+
+}  // namespace toonbake

@@ -1,0 +1,876 @@
+#include "scene/writer.h"
+
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "scene/atomic_file.h"
+#include "scene/draco_encode.h"
+#include "scene/huge_pages.h"
+#include "scene/error.h"
+#include "scene/image_type.h"
+#include "scene/version.h"
+
+namespace toonbake {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "binary data is stored with memcpy");
+
+constexpr int kArrayBuffer = 34962;
+constexpr int kElementArrayBuffer = 34963;
+constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
+constexpr uint32_t kGlbChunkJson = 0x4E4F534A;  // "JSON"
+constexpr uint32_t kGlbChunkBin = 0x004E4942;   // "BIN\0"
+
+size_t align4(size_t n) { return (n + 3) & ~size_t(3); }
+
+// A float as the shortest decimal that reads back as the same float, so 0.8f
+// is written as 0.8, not 0.800000011920929. Used for factors and parameters;
+// accessor min/max use the exact value instead (validators compare them with
+// the stored floats).
+Json shortFloat(float f) {
+  if (!std::isfinite(f)) return Json(double(f));
+  char text[64];
+  const auto end = fmt::format_to_n(text, sizeof(text), "{}", f).out;
+  double d = 0;
+  std::from_chars(text, end, d);
+  return Json(d);
+}
+
+template <size_t N>
+Json shortFloats(const std::array<float, N>& values) {
+  Json a = Json::array();
+  for (float v : values) a.push_back(shortFloat(v));
+  return a;
+}
+
+Json shortFloats(const std::vector<float>& values) {
+  Json a = Json::array();
+  for (float v : values) a.push_back(shortFloat(v));
+  return a;
+}
+
+template <size_t N>
+Json doubles(const std::array<double, N>& values) {
+  Json a = Json::array();
+  for (double v : values) a.push_back(v);
+  return a;
+}
+
+const char* accessorType(int components) {
+  switch (components) {
+    case 1: return "SCALAR";
+    case 2: return "VEC2";
+    case 3: return "VEC3";
+    case 4: return "VEC4";
+    case 9: return "MAT3";
+    case 16: return "MAT4";
+    default: return nullptr;
+  }
+}
+
+bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+// Writes extensions (only a non-empty object) and extras (when present).
+void putExtensionsAndExtras(Json& object, const Json& extensions, const Json& extras) {
+  if (extensions.is_object() && !extensions.empty()) object["extensions"] = extensions;
+  if (!extras.is_null()) object["extras"] = extras;
+}
+
+Json extensionsCopy(const Json& verbatim) { return verbatim.is_object() ? verbatim : Json::object(); }
+
+// parent[key] as an object, replacing a non-object value.
+Json& objectMember(Json& parent, const char* key) {
+  Json& member = parent[key];
+  if (!member.is_object()) member = Json::object();
+  return member;
+}
+
+// RFC 3986: everything outside the unreserved set becomes %XX (UTF-8 bytes).
+std::string percentEncode(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s) {
+    const bool unreserved = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+                            c == '-' || c == '.' || c == '_' || c == '~';
+    if (unreserved) {
+      out += char(c);
+    } else {
+      out += fmt::format("%{:02X}", c);
+    }
+  }
+  return out;
+}
+
+// Every key of every "extensions" object in the tree, extras excluded.
+void collectExtensionNames(const Json& j, std::set<std::string>& names) {
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) {
+      if (key == "extras") continue;
+      if (key == "extensions" && value.is_object())
+        for (const auto& [name, unused] : value.items()) names.insert(name);
+      collectExtensionNames(value, names);
+    }
+  } else if (j.is_array()) {
+    for (const Json& element : j) collectExtensionNames(element, names);
+  }
+}
+
+class DocumentBuilder {
+ public:
+  DocumentBuilder(const Scene& scene, const WriteOptions& options) : scene_(scene), options_(options) {}
+
+  // Builds the JSON document; binary data accumulates in bin().
+  Json build();
+  std::vector<uint8_t>& bin() { return bin_; }
+  bool dracoWritten() const { return dracoWritten_; }
+
+ private:
+  // Appends a 4-byte aligned bufferView. target 0: none.
+  int addView(const void* data, size_t size, int target, size_t byteStride = 0);
+  int addAccessor(Json accessor);
+
+  int writeFloatAccessor(const Attribute& a, int target, bool bounds, const std::string& pointer);
+  int writeFloatAccessor(const std::vector<float>& data, int components, int target, bool bounds,
+                         const std::string& pointer);
+  int writeJoints(const Attribute& a, const std::string& pointer);
+  int writeIndices(const std::vector<uint32_t>& indices, const std::string& pointer);
+  int writeVertexAttribute(const Attribute& a, const std::string& pointer);
+
+  Json buildPrimitive(const Primitive& p, const std::string& pointer);
+  std::optional<Json> buildDracoPrimitive(const Primitive& p, const std::string& pointer);
+  Json buildMaterial(const Material& m);
+  Json buildNode(const Node& n, const std::string& pointer);
+  Json buildAnimation(const Animation& a, const std::string& pointer);
+
+  const Scene& scene_;
+  const WriteOptions& options_;
+  std::vector<uint8_t> bin_;
+  Json bufferViews_ = Json::array();
+  Json accessors_ = Json::array();
+  std::map<std::vector<float>, int> animationInputs_;  // shared key-time accessors
+  bool dracoWritten_ = false;
+};
+
+int DocumentBuilder::addView(const void* data, size_t size, int target, size_t byteStride) {
+  bin_.resize(align4(bin_.size()), 0);
+  const size_t offset = bin_.size();
+  const auto* bytes = static_cast<const uint8_t*>(data);
+  bin_.insert(bin_.end(), bytes, bytes + size);
+  Json view;
+  view["buffer"] = 0;
+  if (offset != 0) view["byteOffset"] = offset;
+  view["byteLength"] = size;
+  if (byteStride != 0) view["byteStride"] = byteStride;
+  if (target != 0) view["target"] = target;
+  bufferViews_.push_back(std::move(view));
+  return int(bufferViews_.size() - 1);
+}
+
+int DocumentBuilder::addAccessor(Json accessor) {
+  accessors_.push_back(std::move(accessor));
+  return int(accessors_.size() - 1);
+}
+
+int DocumentBuilder::writeFloatAccessor(const std::vector<float>& data, int components, int target, bool bounds,
+                                        const std::string& pointer) {
+  const char* type = accessorType(components);
+  if (!type) throw AssetError("", pointer, fmt::format("no accessor type has {} components", components));
+  const size_t comps = size_t(components);
+  if (data.size() % comps != 0)
+    throw AssetError("", pointer, fmt::format("{} values are not a multiple of {} components", data.size(), comps));
+  const size_t count = data.size() / comps;
+  if (count == 0) throw AssetError("", pointer, "accessor has no elements");
+
+  Json accessor;
+  // glTF defines an accessor without a bufferView as all zeros: write zero
+  // data that way (common for morph-target deltas), which also keeps the
+  // meaning of sources that relied on it.
+  const bool allZero = std::all_of(data.begin(), data.end(), [](float v) { return v == 0.0f; });
+  if (!allZero) accessor["bufferView"] = addView(data.data(), data.size() * sizeof(float), target);
+  accessor["componentType"] = int(ComponentType::Float);
+  accessor["count"] = count;
+  accessor["type"] = type;
+  if (bounds) {
+    std::vector<float> lo(data.begin(), data.begin() + std::ptrdiff_t(comps)), hi = lo;
+    for (size_t i = 1; i < count; ++i) {
+      for (size_t c = 0; c < comps; ++c) {
+        const float v = data[i * comps + c];
+        lo[c] = std::min(lo[c], v);
+        hi[c] = std::max(hi[c], v);
+      }
+    }
+    Json max = Json::array(), min = Json::array();
+    for (size_t c = 0; c < comps; ++c) {
+      max.push_back(double(hi[c]));
+      min.push_back(double(lo[c]));
+    }
+    accessor["max"] = std::move(max);
+    accessor["min"] = std::move(min);
+  }
+  return addAccessor(std::move(accessor));
+}
+
+int DocumentBuilder::writeFloatAccessor(const Attribute& a, int target, bool bounds, const std::string& pointer) {
+  return writeFloatAccessor(a.data, a.components, target, bounds, pointer);
+}
+
+// JOINTS_n: UNSIGNED_BYTE when every value fits, else UNSIGNED_SHORT.
+ComponentType jointsComponentType(const Attribute& a, const std::string& pointer) {
+  float maxValue = 0;
+  for (float v : a.data) {
+    const float r = std::round(v);
+    if (!(r >= 0 && r <= 65535)) throw AssetError("", pointer, fmt::format("joint index {} out of range", v));
+    maxValue = std::max(maxValue, r);
+  }
+  return maxValue < 256 ? ComponentType::UnsignedByte : ComponentType::UnsignedShort;
+}
+
+int DocumentBuilder::writeJoints(const Attribute& a, const std::string& pointer) {
+  const char* type = accessorType(a.components);
+  if (!type || a.components > 4)
+    throw AssetError("", pointer, fmt::format("JOINTS with {} components", a.components));
+  const size_t comps = size_t(a.components);
+  const size_t count = a.count();
+  if (count == 0 || a.data.size() % comps != 0) throw AssetError("", pointer, "accessor has no elements");
+  const ComponentType componentType = jointsComponentType(a, pointer);
+  const size_t componentSize = componentType == ComponentType::UnsignedByte ? 1 : 2;
+  const size_t elementSize = comps * componentSize;
+  // Vertex attribute elements must start on 4-byte boundaries.
+  const size_t stride = align4(elementSize);
+
+  std::vector<uint8_t> bytes(count * stride, 0);
+  for (size_t i = 0; i < count; ++i) {
+    for (size_t c = 0; c < comps; ++c) {
+      const auto v = uint16_t(std::round(a.data[i * comps + c]));
+      uint8_t* out = &bytes[i * stride + c * componentSize];
+      if (componentSize == 1) {
+        *out = uint8_t(v);
+      } else {
+        std::memcpy(out, &v, 2);
+      }
+    }
+  }
+  // The last element needs no padding after it.
+  bytes.resize((count - 1) * stride + elementSize);
+
+  Json accessor;
+  accessor["bufferView"] = addView(bytes.data(), bytes.size(), kArrayBuffer, stride != elementSize ? stride : 0);
+  accessor["componentType"] = int(componentType);
+  accessor["count"] = count;
+  accessor["type"] = type;
+  return addAccessor(std::move(accessor));
+}
+
+int DocumentBuilder::writeIndices(const std::vector<uint32_t>& indices, const std::string& pointer) {
+  if (indices.empty()) throw AssetError("", pointer, "primitive has an empty index list");
+  const uint32_t maxIndex = *std::max_element(indices.begin(), indices.end());
+  Json accessor;
+  if (maxIndex < 65535) {  // 65535 is the primitive restart value
+    std::vector<uint16_t> shorts(indices.begin(), indices.end());
+    accessor["bufferView"] = addView(shorts.data(), shorts.size() * 2, kElementArrayBuffer);
+    accessor["componentType"] = int(ComponentType::UnsignedShort);
+  } else {
+    accessor["bufferView"] = addView(indices.data(), indices.size() * 4, kElementArrayBuffer);
+    accessor["componentType"] = int(ComponentType::UnsignedInt);
+  }
+  accessor["count"] = indices.size();
+  accessor["type"] = "SCALAR";
+  return addAccessor(std::move(accessor));
+}
+
+int DocumentBuilder::writeVertexAttribute(const Attribute& a, const std::string& pointer) {
+  if (startsWith(a.semantic, "JOINTS_")) return writeJoints(a, pointer);
+  return writeFloatAccessor(a, kArrayBuffer, a.semantic == "POSITION", pointer);
+}
+
+std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, const std::string& pointer) {
+  if (!options_.draco || p.mode != PrimitiveMode::Triangles || !p.targets.empty() || p.attributes.empty())
+    return std::nullopt;
+  // Draco refuses meshes without a single proper triangle; those stay uncompressed.
+  bool anyTriangle = false;
+  const size_t elements = p.elementCount() / 3 * 3;
+  for (size_t t = 0; t < elements && !anyTriangle; t += 3) {
+    const uint32_t a = p.hasIndices ? p.indices[t] : uint32_t(t);
+    const uint32_t b = p.hasIndices ? p.indices[t + 1] : uint32_t(t + 1);
+    const uint32_t c = p.hasIndices ? p.indices[t + 2] : uint32_t(t + 2);
+    anyTriangle = a != b && b != c && a != c;
+  }
+  if (!anyTriangle) return std::nullopt;
+  if (p.hasIndices ? p.indices.size() < 3 : p.vertexCount() < 3) return std::nullopt;
+
+  std::vector<DracoInputAttribute> inputs;
+  for (const Attribute& a : p.attributes) {
+    const std::string attributePointer = pointer + "/attributes/" + a.semantic;
+    // Draco attributes hold 1..4 components: a primitive with a matrix-shaped
+    // custom attribute stays uncompressed (the plain writer handles it).
+    if (!accessorType(a.components) || a.components > 4) return std::nullopt;
+    DracoInputAttribute input;
+    input.attribute = &a;
+    if (startsWith(a.semantic, "JOINTS_")) input.componentType = jointsComponentType(a, attributePointer);
+    inputs.push_back(input);
+  }
+
+  DracoSettings settings;
+  settings.positionBits = options_.dracoPositionBits;
+  settings.normalBits = options_.dracoNormalBits;
+  settings.texcoordBits = options_.dracoTexcoordBits;
+  settings.colorBits = options_.dracoColorBits;
+  settings.genericBits = options_.dracoGenericBits;
+  settings.speed = options_.dracoSpeed;
+  // Draco is an optional size optimisation: a primitive it cannot encode and
+  // decode back (e.g. every triangle collapsed to one point) stays uncompressed.
+  DracoEncodedMesh encoded;
+  try {
+    encoded = encodeDracoMesh(inputs, p.vertexCount(), p.hasIndices ? &p.indices : nullptr, settings, pointer);
+  } catch (const AssetError&) {
+    return std::nullopt;
+  }
+
+  Json prim;
+  Json attributes = Json::object();
+  Json dracoAttributes = Json::object();
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const Attribute& a = *inputs[i].attribute;
+    Json accessor;
+    accessor["componentType"] = int(inputs[i].componentType);
+    accessor["count"] = encoded.pointCount;
+    accessor["type"] = accessorType(a.components);
+    if (a.semantic == "POSITION" && encoded.hasPositionBounds) {
+      Json max = Json::array(), min = Json::array();
+      for (size_t c = 0; c < std::min<size_t>(size_t(a.components), 3); ++c) {
+        max.push_back(double(encoded.positionMax[c]));
+        min.push_back(double(encoded.positionMin[c]));
+      }
+      accessor["max"] = std::move(max);
+      accessor["min"] = std::move(min);
+    }
+    attributes[a.semantic] = addAccessor(std::move(accessor));
+    dracoAttributes[a.semantic] = encoded.uniqueIds[i];
+  }
+  prim["attributes"] = std::move(attributes);
+
+  // A Draco mesh is always indexed, also when the source primitive was not.
+  Json indices;
+  indices["componentType"] =
+      int(encoded.pointCount <= 65535 ? ComponentType::UnsignedShort : ComponentType::UnsignedInt);
+  indices["count"] = encoded.faceCount * 3;
+  indices["type"] = "SCALAR";
+  prim["indices"] = addAccessor(std::move(indices));
+  if (p.material >= 0) prim["material"] = p.material;
+
+  Json extensions = extensionsCopy(p.extensions);
+  Json draco;
+  draco["bufferView"] = addView(encoded.bytes.data(), encoded.bytes.size(), 0);
+  draco["attributes"] = std::move(dracoAttributes);
+  extensions["KHR_draco_mesh_compression"] = std::move(draco);
+  putExtensionsAndExtras(prim, extensions, p.extras);
+  dracoWritten_ = true;
+  return prim;
+}
+
+Json DocumentBuilder::buildPrimitive(const Primitive& p, const std::string& pointer) {
+  if (std::optional<Json> draco = buildDracoPrimitive(p, pointer)) return std::move(*draco);
+
+  Json prim;
+  Json attributes = Json::object();
+  for (const Attribute& a : p.attributes)
+    attributes[a.semantic] = writeVertexAttribute(a, pointer + "/attributes/" + a.semantic);
+  prim["attributes"] = std::move(attributes);
+  if (p.hasIndices) prim["indices"] = writeIndices(p.indices, pointer + "/indices");
+  if (p.material >= 0) prim["material"] = p.material;
+  if (p.mode != PrimitiveMode::Triangles) prim["mode"] = int(p.mode);
+  if (!p.targets.empty()) {
+    Json targets = Json::array();
+    for (size_t t = 0; t < p.targets.size(); ++t) {
+      Json target = Json::object();
+      for (const Attribute& a : p.targets[t].attributes)
+        target[a.semantic] = writeFloatAccessor(a, kArrayBuffer, a.semantic == "POSITION",
+                                                fmt::format("{}/targets/{}/{}", pointer, t, a.semantic));
+      targets.push_back(std::move(target));
+    }
+    prim["targets"] = std::move(targets);
+  }
+  putExtensionsAndExtras(prim, p.extensions, p.extras);
+  return prim;
+}
+
+// scaleKey: "scale" (normalTexture), "strength" (occlusionTexture) or nullptr.
+void putTextureInfo(Json& object, const char* key, const TextureRef& t, const char* scaleKey = nullptr) {
+  if (t.texture < 0) return;
+  Json info;
+  info["index"] = t.texture;
+  if (t.texCoord != 0) info["texCoord"] = t.texCoord;
+  if (scaleKey && t.scale != 1.0f) info[scaleKey] = shortFloat(t.scale);
+  putExtensionsAndExtras(info, t.extensions, t.extras);
+  object[key] = std::move(info);
+}
+
+Json DocumentBuilder::buildMaterial(const Material& m) {
+  Json j = Json::object();
+  if (!m.name.empty()) j["name"] = m.name;
+
+  Json pbr = Json::object();
+  if (m.baseColorFactor != std::array<float, 4>{1, 1, 1, 1}) pbr["baseColorFactor"] = shortFloats(m.baseColorFactor);
+  putTextureInfo(pbr, "baseColorTexture", m.baseColorTexture);
+  if (m.metallicFactor != 1.0f) pbr["metallicFactor"] = shortFloat(m.metallicFactor);
+  if (m.roughnessFactor != 1.0f) pbr["roughnessFactor"] = shortFloat(m.roughnessFactor);
+  putTextureInfo(pbr, "metallicRoughnessTexture", m.metallicRoughnessTexture);
+  putExtensionsAndExtras(pbr, m.pbrExtensions, m.pbrExtras);
+  if (m.hasPbr || !pbr.empty()) j["pbrMetallicRoughness"] = std::move(pbr);
+
+  putTextureInfo(j, "normalTexture", m.normalTexture, "scale");
+  putTextureInfo(j, "occlusionTexture", m.occlusionTexture, "strength");
+  putTextureInfo(j, "emissiveTexture", m.emissiveTexture);
+  if (m.emissiveFactor != std::array<float, 3>{0, 0, 0}) j["emissiveFactor"] = shortFloats(m.emissiveFactor);
+  if (m.alphaMode == AlphaMode::Mask) {
+    j["alphaMode"] = "MASK";
+    if (m.alphaCutoff != 0.5f) j["alphaCutoff"] = shortFloat(m.alphaCutoff);
+  } else if (m.alphaMode == AlphaMode::Blend) {
+    j["alphaMode"] = "BLEND";
+  }
+  if (m.doubleSided) j["doubleSided"] = true;
+  putExtensionsAndExtras(j, m.extensions, m.extras);
+  return j;
+}
+
+Json DocumentBuilder::buildNode(const Node& n, const std::string& pointer) {
+  Json j = Json::object();
+  if (!n.name.empty()) j["name"] = n.name;
+  if (n.camera >= 0) j["camera"] = n.camera;
+  if (!n.children.empty()) j["children"] = n.children;
+  if (n.skin >= 0) j["skin"] = n.skin;
+  if (n.mesh >= 0) j["mesh"] = n.mesh;
+  if (n.hasMatrix) {
+    if (n.matrix != kIdentity) j["matrix"] = doubles(n.matrix);
+  } else {
+    if (n.translation != std::array<double, 3>{0, 0, 0}) j["translation"] = doubles(n.translation);
+    if (n.rotation != std::array<double, 4>{0, 0, 0, 1}) j["rotation"] = doubles(n.rotation);
+    if (n.scale != std::array<double, 3>{1, 1, 1}) j["scale"] = doubles(n.scale);
+  }
+  if (!n.weights.empty()) j["weights"] = shortFloats(n.weights);
+
+  Json extensions = extensionsCopy(n.extensions);
+  if (n.light >= 0) objectMember(extensions, "KHR_lights_punctual")["light"] = n.light;
+  if (!n.instanceAttributes.empty()) {
+    Json attributes = Json::object();
+    for (const Attribute& a : n.instanceAttributes)
+      attributes[a.semantic] = writeFloatAccessor(
+          a, 0, false, pointer + "/extensions/EXT_mesh_gpu_instancing/attributes/" + a.semantic);
+    objectMember(extensions, "EXT_mesh_gpu_instancing")["attributes"] = std::move(attributes);
+  }
+  putExtensionsAndExtras(j, extensions, n.extras);
+  return j;
+}
+
+Json DocumentBuilder::buildAnimation(const Animation& a, const std::string& pointer) {
+  Json j = Json::object();
+  if (!a.name.empty()) j["name"] = a.name;
+  Json channels = Json::array();
+  for (const AnimationChannel& c : a.channels) {
+    Json channel;
+    channel["sampler"] = c.sampler;
+    Json target = Json::object();
+    if (c.node >= 0) target["node"] = c.node;
+    target["path"] = c.path;
+    putExtensionsAndExtras(target, c.targetExtensions, c.targetExtras);
+    channel["target"] = std::move(target);
+    putExtensionsAndExtras(channel, c.extensions, c.extras);
+    channels.push_back(std::move(channel));
+  }
+  j["channels"] = std::move(channels);
+
+  Json samplers = Json::array();
+  for (size_t i = 0; i < a.samplers.size(); ++i) {
+    const AnimationSampler& s = a.samplers[i];
+    const std::string samplerPointer = fmt::format("{}/samplers/{}", pointer, i);
+    Json sampler;
+    auto found = animationInputs_.find(s.input);
+    if (found == animationInputs_.end()) {
+      const int accessor = writeFloatAccessor(s.input, 1, 0, true, samplerPointer + "/input");
+      found = animationInputs_.emplace(s.input, accessor).first;
+    }
+    sampler["input"] = found->second;
+    if (!s.interpolation.empty() && s.interpolation != "LINEAR") sampler["interpolation"] = s.interpolation;
+    sampler["output"] = writeFloatAccessor(s.output, 0, false, samplerPointer + "/output");
+    putExtensionsAndExtras(sampler, s.extensions, s.extras);
+    samplers.push_back(std::move(sampler));
+  }
+  j["samplers"] = std::move(samplers);
+  putExtensionsAndExtras(j, a.extensions, a.extras);
+  return j;
+}
+
+Json buildCamera(const Camera& c) {
+  Json j = Json::object();
+  if (!c.name.empty()) j["name"] = c.name;
+  Json params = Json::object();
+  if (c.perspective) {
+    j["type"] = "perspective";
+    if (c.aspectRatio > 0) params["aspectRatio"] = c.aspectRatio;
+    params["yfov"] = c.yfov;
+    if (c.zfar > 0) params["zfar"] = c.zfar;
+    params["znear"] = c.znear;
+    j["perspective"] = std::move(params);
+  } else {
+    j["type"] = "orthographic";
+    params["xmag"] = c.xmag;
+    params["ymag"] = c.ymag;
+    params["zfar"] = c.zfar;
+    params["znear"] = c.znear;
+    j["orthographic"] = std::move(params);
+  }
+  putExtensionsAndExtras(j, c.extensions, c.extras);
+  return j;
+}
+
+Json buildLight(const Light& l) {
+  Json j = Json::object();
+  if (!l.name.empty()) j["name"] = l.name;
+  j["type"] = l.type;
+  j["color"] = shortFloats(l.color);
+  j["intensity"] = shortFloat(l.intensity);
+  if (l.range > 0) j["range"] = shortFloat(l.range);
+  if (l.type == "spot") {
+    Json spot;
+    spot["innerConeAngle"] = shortFloat(l.innerConeAngle);
+    spot["outerConeAngle"] = shortFloat(l.outerConeAngle);
+    j["spot"] = std::move(spot);
+  }
+  putExtensionsAndExtras(j, l.extensions, l.extras);
+  return j;
+}
+
+// An upper estimate of the binary payload, so the buffer grows once instead
+// of doubling (which would briefly hold up to twice the output in memory).
+size_t estimateBinarySize(const Scene& s) {
+  size_t bytes = 0;
+  auto attrs = [&](const std::vector<Attribute>& list) {
+    for (const Attribute& a : list) bytes += a.data.size() * 4 + 4;
+  };
+  for (const Mesh& m : s.meshes)
+    for (const Primitive& p : m.primitives) {
+      attrs(p.attributes);
+      for (const MorphTarget& t : p.targets) attrs(t.attributes);
+      bytes += p.indices.size() * 4 + 4;
+    }
+  for (const Node& n : s.nodes) attrs(n.instanceAttributes);
+  for (const Image& i : s.images) bytes += i.data.size() + 4;
+  for (const Skin& k : s.skins) bytes += k.inverseBindMatrices.size() * 4 + 4;
+  for (const Animation& a : s.animations)
+    for (const AnimationSampler& smp : a.samplers) bytes += (smp.input.size() + smp.output.data.size()) * 4 + 8;
+  return bytes;
+}
+
+Json DocumentBuilder::build() {
+  const Scene& s = scene_;
+  bin_.reserve(estimateBinarySize(s));
+  adviseHugePages(bin_.data(), bin_.capacity());
+
+  Json asset;
+  asset["version"] = s.asset.version.empty() ? "2.0" : s.asset.version;
+  asset["generator"] = options_.generator.empty() ? std::string("toonbake ") + TOONBAKE_VERSION : options_.generator;
+  if (!s.asset.copyright.empty()) asset["copyright"] = s.asset.copyright;
+  if (!s.asset.minVersion.empty()) asset["minVersion"] = s.asset.minVersion;
+  putExtensionsAndExtras(asset, s.asset.extensions, s.asset.extras);
+
+  // Binary data order: meshes, skins, animations, instancing, images.
+  Json meshes = Json::array();
+  for (size_t mi = 0; mi < s.meshes.size(); ++mi) {
+    const Mesh& m = s.meshes[mi];
+    Json mesh = Json::object();
+    if (!m.name.empty()) mesh["name"] = m.name;
+    Json primitives = Json::array();
+    for (size_t pi = 0; pi < m.primitives.size(); ++pi)
+      primitives.push_back(buildPrimitive(m.primitives[pi], fmt::format("/meshes/{}/primitives/{}", mi, pi)));
+    mesh["primitives"] = std::move(primitives);
+    if (!m.weights.empty()) mesh["weights"] = shortFloats(m.weights);
+    putExtensionsAndExtras(mesh, m.extensions, m.extras);
+    meshes.push_back(std::move(mesh));
+  }
+
+  Json skins = Json::array();
+  for (size_t si = 0; si < s.skins.size(); ++si) {
+    const Skin& sk = s.skins[si];
+    Json skin = Json::object();
+    if (!sk.name.empty()) skin["name"] = sk.name;
+    if (!sk.inverseBindMatrices.empty())
+      skin["inverseBindMatrices"] =
+          writeFloatAccessor(sk.inverseBindMatrices, 16, 0, false, fmt::format("/skins/{}/inverseBindMatrices", si));
+    if (sk.skeleton >= 0) skin["skeleton"] = sk.skeleton;
+    skin["joints"] = sk.joints;
+    putExtensionsAndExtras(skin, sk.extensions, sk.extras);
+    skins.push_back(std::move(skin));
+  }
+
+  Json animations = Json::array();
+  for (size_t ai = 0; ai < s.animations.size(); ++ai)
+    animations.push_back(buildAnimation(s.animations[ai], fmt::format("/animations/{}", ai)));
+
+  Json nodes = Json::array();
+  for (size_t ni = 0; ni < s.nodes.size(); ++ni) nodes.push_back(buildNode(s.nodes[ni], fmt::format("/nodes/{}", ni)));
+
+  Json images = Json::array();
+  for (size_t ii = 0; ii < s.images.size(); ++ii) {
+    const Image& im = s.images[ii];
+    const std::string pointer = fmt::format("/images/{}", ii);
+    Json image = Json::object();
+    if (!im.name.empty()) image["name"] = im.name;
+    if (!im.data.empty()) {
+      const std::string mimeType = im.mimeType.empty() ? sniffImageType(im.data) : im.mimeType;
+      if (mimeType.empty()) throw AssetError("", pointer, "cannot determine the image MIME type");
+      image["bufferView"] = addView(im.data.data(), im.data.size(), 0);
+      image["mimeType"] = mimeType;
+    } else if (!im.uri.empty()) {
+      image["uri"] = im.uri;
+    } else {
+      throw AssetError("", pointer, "image has neither data nor uri");
+    }
+    putExtensionsAndExtras(image, im.extensions, im.extras);
+    images.push_back(std::move(image));
+  }
+
+  Json materials = Json::array();
+  for (const Material& m : s.materials) materials.push_back(buildMaterial(m));
+
+  Json textures = Json::array();
+  for (const Texture& t : s.textures) {
+    Json texture = Json::object();
+    if (!t.name.empty()) texture["name"] = t.name;
+    if (t.sampler >= 0) texture["sampler"] = t.sampler;
+    if (t.source >= 0) texture["source"] = t.source;
+    putExtensionsAndExtras(texture, t.extensions, t.extras);
+    textures.push_back(std::move(texture));
+  }
+
+  Json samplers = Json::array();
+  for (const Sampler& sa : s.samplers) {
+    Json sampler = Json::object();
+    if (!sa.name.empty()) sampler["name"] = sa.name;
+    if (sa.magFilter >= 0) sampler["magFilter"] = sa.magFilter;
+    if (sa.minFilter >= 0) sampler["minFilter"] = sa.minFilter;
+    if (sa.wrapS != 10497) sampler["wrapS"] = sa.wrapS;
+    if (sa.wrapT != 10497) sampler["wrapT"] = sa.wrapT;
+    putExtensionsAndExtras(sampler, sa.extensions, sa.extras);
+    samplers.push_back(std::move(sampler));
+  }
+
+  Json cameras = Json::array();
+  for (const Camera& c : s.cameras) cameras.push_back(buildCamera(c));
+
+  Json scenes = Json::array();
+  for (const SceneRoot& sr : s.scenes) {
+    Json scene = Json::object();
+    if (!sr.name.empty()) scene["name"] = sr.name;
+    if (!sr.nodes.empty()) scene["nodes"] = sr.nodes;
+    putExtensionsAndExtras(scene, sr.extensions, sr.extras);
+    scenes.push_back(std::move(scene));
+  }
+
+  Json rootExtensions = extensionsCopy(s.extensions);
+  if (!s.lights.empty()) {
+    Json lights = Json::array();
+    for (const Light& l : s.lights) lights.push_back(buildLight(l));
+    objectMember(rootExtensions, "KHR_lights_punctual")["lights"] = std::move(lights);
+  }
+
+  // Everything but asset and the extension lists, in output order.
+  Json body = Json::object();
+  if (s.defaultScene >= 0) body["scene"] = s.defaultScene;
+  auto putArray = [&](const char* key, Json& array) {
+    if (!array.empty()) body[key] = std::move(array);
+  };
+  putArray("scenes", scenes);
+  putArray("nodes", nodes);
+  putArray("cameras", cameras);
+  putArray("meshes", meshes);
+  putArray("materials", materials);
+  putArray("textures", textures);
+  putArray("images", images);
+  putArray("samplers", samplers);
+  putArray("skins", skins);
+  putArray("animations", animations);
+  putArray("accessors", accessors_);
+  putArray("bufferViews", bufferViews_);
+  // "buffers" is added by the caller, which knows the container format.
+  putExtensionsAndExtras(body, rootExtensions, s.extras);
+
+  std::set<std::string> used;
+  collectExtensionNames(asset, used);
+  collectExtensionNames(body, used);
+  // Image formats that glTF only allows when their extension is declared,
+  // even if no texture names the extension (the source declared it so).
+  for (const Image& image : s.images) {
+    const char* ext = image.mimeType == "image/webp"   ? "EXT_texture_webp"
+                      : image.mimeType == "image/ktx2" ? "KHR_texture_basisu"
+                      : image.mimeType == "image/avif" ? "EXT_texture_avif"
+                                                       : nullptr;
+    if (ext && std::find(s.extensionsUsed.begin(), s.extensionsUsed.end(), ext) != s.extensionsUsed.end()) used.insert(ext);
+  }
+  std::set<std::string> required;
+  for (const std::string& name : s.extensionsRequired)
+    if (used.count(name)) required.insert(name);
+  if (dracoWritten_) required.insert("KHR_draco_mesh_compression");
+
+  Json root;
+  root["asset"] = std::move(asset);
+  if (!used.empty()) root["extensionsUsed"] = Json(std::vector<std::string>(used.begin(), used.end()));
+  if (!required.empty()) root["extensionsRequired"] = Json(std::vector<std::string>(required.begin(), required.end()));
+  for (auto& [key, value] : body.items()) root[key] = std::move(value);
+  return root;
+}
+
+// Inserts "buffers" before the root extensions/extras so the key order stays
+// the documented one.
+void putBuffers(Json& root, Json buffer) {
+  Json extensions = root.contains("extensions") ? std::move(root["extensions"]) : Json();
+  Json extras = root.contains("extras") ? std::move(root["extras"]) : Json();
+  root.erase("extensions");
+  root.erase("extras");
+  root["buffers"] = Json::array({std::move(buffer)});
+  if (!extensions.is_null()) root["extensions"] = std::move(extensions);
+  if (!extras.is_null()) root["extras"] = std::move(extras);
+}
+
+void appendU32(std::vector<uint8_t>& out, uint32_t v) {
+  const uint8_t bytes[4] = {uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16), uint8_t(v >> 24)};
+  out.insert(out.end(), bytes, bytes + 4);
+}
+
+}  // namespace
+
+OutputFormat outputFormatForPath(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return ext == ".gltf" ? OutputFormat::Gltf : OutputFormat::Glb;
+}
+
+namespace {
+
+// The output in the pieces it is written from: for GLB the header, JSON
+// chunk and BIN chunk header in `head` and the padded payload in `bin`; for
+// .gltf the JSON text in `head` and the .bin file in `bin`.
+struct EncodedParts {
+  std::vector<uint8_t> head;
+  std::vector<uint8_t> bin;
+  std::vector<std::string> extensionsUsed, extensionsRequired;
+};
+
+EncodedParts encodeParts(const Scene& scene, OutputFormat format, const std::string& binFileName,
+                         const WriteOptions& options) {
+  DocumentBuilder builder(scene, options);
+  Json root = builder.build();
+  EncodedParts out;
+  out.bin = std::move(builder.bin());
+  for (auto [key, list] : {std::pair{"extensionsUsed", &out.extensionsUsed}, {"extensionsRequired", &out.extensionsRequired}})
+    if (root.contains(key)) *list = root[key].get<std::vector<std::string>>();
+  std::vector<uint8_t>& bin = out.bin;
+
+  if (!bin.empty()) {
+    Json buffer;
+    if (format == OutputFormat::Gltf) buffer["uri"] = percentEncode(binFileName);
+    buffer["byteLength"] = bin.size();
+    putBuffers(root, std::move(buffer));
+  }
+
+  if (format == OutputFormat::Gltf) {
+    std::string text = root.dump(2, ' ', false, Json::error_handler_t::replace);
+    text += '\n';
+    out.head.assign(text.begin(), text.end());
+    return out;
+  }
+
+  std::string json = root.dump(-1, ' ', false, Json::error_handler_t::replace);
+  root = Json();
+  json.resize(align4(json.size()), ' ');
+  const size_t binChunk = align4(bin.size());
+  const size_t total = 12 + 8 + json.size() + (bin.empty() ? 0 : 8 + binChunk);
+  if (total > std::numeric_limits<uint32_t>::max())
+    throw AssetError("", "", fmt::format("GLB would be {} bytes, more than the format's 4 GiB limit", total));
+
+  std::vector<uint8_t>& head = out.head;
+  head.reserve(12 + 8 + json.size() + 8);
+  appendU32(head, kGlbMagic);
+  appendU32(head, 2);
+  appendU32(head, uint32_t(total));
+  appendU32(head, uint32_t(json.size()));
+  appendU32(head, kGlbChunkJson);
+  head.insert(head.end(), json.begin(), json.end());
+  if (!bin.empty()) {
+    appendU32(head, uint32_t(binChunk));
+    appendU32(head, kGlbChunkBin);
+    bin.resize(binChunk, 0);
+  }
+  return out;
+}
+
+}  // namespace
+
+EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::string& binFileName,
+                         const WriteOptions& options) {
+  EncodedParts parts = encodeParts(scene, format, binFileName, options);
+  EncodedAsset out;
+  if (format == OutputFormat::Gltf) {
+    out.document = std::move(parts.head);
+    out.bin = std::move(parts.bin);
+  } else {
+    out.document = std::move(parts.head);
+    out.document.insert(out.document.end(), parts.bin.begin(), parts.bin.end());
+  }
+  return out;
+}
+
+WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const WriteOptions& options) {
+  const std::string outName = outPath.string();
+  const OutputFormat format = outputFormatForPath(outPath);
+  const fs::path binPath = outPath.parent_path() / (outPath.stem().string() + ".bin");
+
+  EncodedParts encoded;
+  try {
+    encoded = encodeParts(scene, format, binPath.filename().string(), options);
+  } catch (const AssetError& e) {
+    throw AssetError(outName, e.pointer(), e.message());
+  }
+
+  WrittenAsset written;
+  written.files = {outPath};
+  written.extensionsUsed = std::move(encoded.extensionsUsed);
+  written.extensionsRequired = std::move(encoded.extensionsRequired);
+  try {
+    if (format == OutputFormat::Glb || encoded.bin.empty()) {
+      StagedFile file(outPath, {std::span<const uint8_t>(encoded.head), std::span<const uint8_t>(encoded.bin)});
+      file.commit();
+      return written;
+    }
+    // Stage both files before renaming either, so an I/O failure (disk full,
+    // permissions) cannot leave a new .bin beside an old .gltf.
+    StagedFile bin(binPath, encoded.bin.data(), encoded.bin.size());
+    StagedFile document(outPath, encoded.head.data(), encoded.head.size());
+    bin.commit();
+    try {
+      document.commit();
+    } catch (...) {
+      std::error_code ignored;
+      fs::remove(binPath, ignored);
+      throw;
+    }
+  } catch (const AssetError& e) {
+    if (e.file() == outName) throw;
+    throw AssetError(outName, "", e.file() + ": " + e.message());
+  }
+  written.files.push_back(binPath);
+  return written;
+}
+
+}  // namespace toonbake
