@@ -7,14 +7,25 @@
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/oiioversion.h>
 
+#include <memory>
+#include <mutex>
 #include <string>
 
-#include "image_codec.h"
+#include "material/image_codec.h"
 
 namespace toonbake {
 namespace {
 
 using namespace OIIO;
+
+// OpenImageIO 2.4 parses a file's metadata while it opens it (for PNG the
+// XMP packet in iTXt and the iCCP profile), and that parsing is not safe to
+// run on two threads at once: decoding two such PNGs in parallel corrupted
+// the heap (a worker died at its exit in tcache_thread_shutdown, or the
+// process at exit, in a few bakes of VRMC_materials_mtoon_UV_Animation_Test
+// out of 30; never with one thread). Opening is cheap; the pixels, which are
+// the cost, are still decoded in parallel.
+std::mutex gHeaderLock;
 
 bool decodeImage(const uint8_t* data, size_t size, const char* format, DecodedImage* out, std::string* error) {
   Filesystem::IOMemReader mem(data, size);
@@ -22,15 +33,20 @@ bool decodeImage(const uint8_t* data, size_t size, const char* format, DecodedIm
   void* proxy = &mem;
   config.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
   config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = ImageInput::create(format, false, &config, &mem);
-  if (!in) {
-    *error = OIIO::geterror();
-    return false;
-  }
+  std::unique_ptr<ImageInput> in;
   ImageSpec sp;
-  if (!in->open(std::string("memory.") + format, sp, config)) {
-    *error = in->geterror();
-    return false;
+  {
+    // Header and metadata one image at a time: see gHeaderLock.
+    std::lock_guard<std::mutex> lock(gHeaderLock);
+    in = ImageInput::create(format, false, &config, &mem);
+    if (!in) {
+      *error = OIIO::geterror();
+      return false;
+    }
+    if (!in->open(std::string("memory.") + format, sp, config)) {
+      *error = in->geterror();
+      return false;
+    }
   }
   if (sp.width <= 0 || sp.height <= 0 || sp.nchannels <= 0 || sp.nchannels > 4) {
     *error = "unsupported dimensions or channel count";
