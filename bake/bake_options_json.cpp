@@ -44,7 +44,8 @@ Json bakeOptionsToJson(const BakeOptions& o) {
     Json t = Json::object();
     t["defaults"] = overrideToJson(o.toon.defaults);
     Json rules = Json::array();
-    for (const ToonMaterialRule& r : o.toon.rules) rules.push_back({{"match", r.match}, {"values", overrideToJson(r.values)}});
+    for (const ToonMaterialRule& r : o.toon.rules)
+      rules.push_back({{"match", r.match}, {"values", overrideToJson(r.values)}});
     t["rules"] = rules;
     t["maxTextureSize"] = o.toon.maxTextureSize;
     t["allowMissingTextures"] = o.toon.allowMissingTextures;
@@ -133,10 +134,11 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
       if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > 8) fail("an integer in 1..8");
       o.celLod.maxLevels = v.get<int>();
     } else {
-      throw BatchUsageError(where + "/options/" + key +
-                            ": unknown option (known: draco, toonMaterials, config, maxTextureSize, "
-                            "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, "
-                            "instancing, merge, frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl)");
+      throw BatchUsageError(
+          where + "/options/" + key +
+          ": unknown option (known: draco, toonMaterials, config, maxTextureSize, "
+          "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, "
+          "instancing, merge, frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl)");
     }
   }
   return o;

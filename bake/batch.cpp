@@ -9,9 +9,9 @@
 
 #include <fmt/format.h>
 
-#include "scene/atomic_file.h"
 #include "bake/bake_cache.h"
 #include "bake/bake_options_json.h"
+#include "scene/atomic_file.h"
 #include "scene/error.h"
 #include "scene/parallel_for.h"
 #include "scene/version.h"
@@ -22,10 +22,14 @@ namespace fs = std::filesystem;
 
 const char* statusName(AssetStatus s) {
   switch (s) {
-    case AssetStatus::Baked: return "baked";
-    case AssetStatus::Cached: return "cached";
-    case AssetStatus::Failed: return "failed";
-    case AssetStatus::NotRun: return "not-run";
+    case AssetStatus::Baked:
+      return "baked";
+    case AssetStatus::Cached:
+      return "cached";
+    case AssetStatus::Failed:
+      return "failed";
+    case AssetStatus::NotRun:
+      return "not-run";
   }
   return "?";
 }
@@ -85,7 +89,8 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
 
   // Every manifest override is checked before any work starts.
   std::vector<BakeOptions> perItem;
-  for (const BatchItem& item : items) perItem.push_back(applyOptionOverrides(options.bake, item.options, item.input.string()));
+  for (const BatchItem& item : items)
+    perItem.push_back(applyOptionOverrides(options.bake, item.options, item.input.string()));
 
   std::error_code ec;
   fs::create_directories(options.outDir, ec);
@@ -214,10 +219,18 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
       r.output = options.outDir / fs::path(items[i].relative);
     }
     switch (r.status) {
-      case AssetStatus::Baked: ++result.baked; break;
-      case AssetStatus::Cached: ++result.cached; break;
-      case AssetStatus::Failed: ++result.failed; break;
-      case AssetStatus::NotRun: ++result.notRun; break;
+      case AssetStatus::Baked:
+        ++result.baked;
+        break;
+      case AssetStatus::Cached:
+        ++result.cached;
+        break;
+      case AssetStatus::Failed:
+        ++result.failed;
+        break;
+      case AssetStatus::NotRun:
+        ++result.notRun;
+        break;
     }
   }
   result.seconds = secondsSince(start);
@@ -260,14 +273,26 @@ std::string xmlEscape(const std::string& s) {
   std::string out;
   for (unsigned char ch : s) {
     switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
       default:
-        if (ch < 0x20 && ch != '\t' && ch != '\n') out += ' ';  // not allowed in XML 1.0
-        else out += char(ch);
+        if (ch < 0x20 && ch != '\t' && ch != '\n')
+          out += ' ';  // not allowed in XML 1.0
+        else
+          out += char(ch);
     }
   }
   return out;
@@ -281,8 +306,8 @@ std::string batchReportToJUnit(const BatchResult& result) {
   x += "<testsuites name=\"toonbake batch\" " + counts + ">\n";
   x += "  <testsuite name=\"toonbake batch\" " + counts + ">\n";
   for (const BatchAssetResult& r : result.assets) {
-    x += fmt::format("    <testcase classname=\"toonbake.bake\" name=\"{}\" time=\"{:.3f}\"", xmlEscape(r.item.relative),
-                     r.milliseconds / 1000.0);
+    x += fmt::format("    <testcase classname=\"toonbake.bake\" name=\"{}\" time=\"{:.3f}\"",
+                     xmlEscape(r.item.relative), r.milliseconds / 1000.0);
     if (r.status == AssetStatus::Failed) {
       x += ">\n      <failure type=\"AssetError\" message=\"" + xmlEscape(r.error) + "\">" + xmlEscape(r.error) +
            "</failure>\n    </testcase>\n";
@@ -308,10 +333,14 @@ uint64_t parseByteSize(const std::string& text) {
   }
   const std::string unit = text.substr(used);
   uint64_t scale = 1;
-  if (unit == "K" || unit == "k" || unit == "KiB") scale = uint64_t(1) << 10;
-  else if (unit == "M" || unit == "MiB") scale = uint64_t(1) << 20;
-  else if (unit == "G" || unit == "GiB") scale = uint64_t(1) << 30;
-  else if (!unit.empty()) throw BatchUsageError("--max-memory: unknown unit '" + unit + "' (K, M, G)");
+  if (unit == "K" || unit == "k" || unit == "KiB")
+    scale = uint64_t(1) << 10;
+  else if (unit == "M" || unit == "MiB")
+    scale = uint64_t(1) << 20;
+  else if (unit == "G" || unit == "GiB")
+    scale = uint64_t(1) << 30;
+  else if (!unit.empty())
+    throw BatchUsageError("--max-memory: unknown unit '" + unit + "' (K, M, G)");
   return value * scale;
 }
 

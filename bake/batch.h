@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "bake/pipeline.h"
 #include "bake/batch_inputs.h"
+#include "bake/pipeline.h"
 
 namespace toonbake {
 
@@ -35,14 +35,14 @@ struct BatchAssetResult {
   std::filesystem::path output;
   AssetStatus status = AssetStatus::NotRun;
   double milliseconds = 0;
-  std::string error;    // one line, for Failed
-  Json report;          // bake report (figures, timings) for Baked and Cached
+  std::string error;  // one line, for Failed
+  Json report;        // bake report (figures, timings) for Baked and Cached
   bool cacheWasCorrupt = false;
 };
 
 struct BatchProgress {
   size_t done = 0, total = 0, failed = 0;
-  std::string current;   // the asset just started, or ""
+  std::string current;                         // the asset just started, or ""
   const BatchAssetResult* finished = nullptr;  // the asset just finished, or null
   double elapsedSeconds = 0;
 };

@@ -40,7 +40,8 @@ void addDirectory(const fs::path& dir, const std::vector<fs::path>& exclude, std
     const fs::path p = it->path();
     if (it->is_directory()) {
       const fs::path c = canonicalOrSelf(p);
-      if (std::any_of(exclude.begin(), exclude.end(), [&](const fs::path& x) { return c == x; })) it.disable_recursion_pending();
+      if (std::any_of(exclude.begin(), exclude.end(), [&](const fs::path& x) { return c == x; }))
+        it.disable_recursion_pending();
       continue;
     }
     if (!it->is_regular_file() || !isAssetFile(p)) continue;
@@ -86,8 +87,10 @@ void addManifest(const fs::path& manifest, std::vector<BatchItem>& out) {
       input = a.get<std::string>();
     } else if (a.is_object()) {
       for (auto it = a.begin(); it != a.end(); ++it)
-        if (it.key() != "input" && it.key() != "options") throw BatchUsageError(name + ": " + p + "/" + it.key() + ": unknown key (expected input, options)");
-      if (!a.contains("input") || !a["input"].is_string()) throw BatchUsageError(name + ": " + p + "/input: must be a string");
+        if (it.key() != "input" && it.key() != "options")
+          throw BatchUsageError(name + ": " + p + "/" + it.key() + ": unknown key (expected input, options)");
+      if (!a.contains("input") || !a["input"].is_string())
+        throw BatchUsageError(name + ": " + p + "/input: must be a string");
       input = a["input"].get<std::string>();
       if (a.contains("options")) {
         if (!a["options"].is_object()) throw BatchUsageError(name + ": " + p + "/options: must be an object");
@@ -97,7 +100,8 @@ void addManifest(const fs::path& manifest, std::vector<BatchItem>& out) {
       throw BatchUsageError(name + ": " + p + ": must be a path or an object with 'input'");
     }
     const fs::path path = canonicalOrSelf(base / input);
-    if (!isInside(base, path)) throw BatchUsageError(name + ": " + p + "/input: '" + input + "' is outside the manifest's root directory");
+    if (!isInside(base, path))
+      throw BatchUsageError(name + ": " + p + "/input: '" + input + "' is outside the manifest's root directory");
     out.push_back({path, fs::relative(path, base).generic_string(), options.empty() ? Json() : options});
   }
 }
@@ -114,7 +118,8 @@ uint64_t stableHash(const std::string& s) {
 
 }  // namespace
 
-std::vector<BatchItem> collectBatchInputs(const std::vector<std::string>& inputs, const std::vector<fs::path>& exclude) {
+std::vector<BatchItem> collectBatchInputs(const std::vector<std::string>& inputs,
+                                          const std::vector<fs::path>& exclude) {
   std::vector<fs::path> excluded;
   for (const fs::path& x : exclude) excluded.push_back(canonicalOrSelf(x));
   std::vector<BatchItem> items;

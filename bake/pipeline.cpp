@@ -35,26 +35,30 @@ BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
     report.steps.push_back({name, clock.elapsedMs(), std::move(details)});
   };
 
-  if (options.toon.enabled) runPass("materials", [&] {
+  if (options.toon.enabled)
+    runPass("materials", [&] {
       ToonOptions toon = options.toon;
       toon.threads = options.threads;
       Json details = convertMaterialsToToon(scene, toon);
       for (const Json& w : details["warnings"]) report.warnings.push_back(w.get<std::string>());
       return details;
     });
-  if (options.outlineNormals.enabled) runPass("outline-normals", [&] {
+  if (options.outlineNormals.enabled)
+    runPass("outline-normals", [&] {
       OutlineNormalOptions outline = options.outlineNormals;
       outline.threads = options.threads;
       return bakeOutlineNormals(scene, outline);
     });
-  if (options.batching.enabled) runPass("batching", [&] {
+  if (options.batching.enabled)
+    runPass("batching", [&] {
       // Families and atlases rewrite toon materials: without the toon pass there are none.
       BatchingOptions batching = options.batching;
       batching.materialFamilies = batching.materialFamilies && options.toon.enabled;
       batching.atlases = batching.atlases && options.toon.enabled;
       return batchDrawCalls(scene, batching);
     });
-  if (options.celLod.enabled) runPass("cel-lod", [&] {
+  if (options.celLod.enabled)
+    runPass("cel-lod", [&] {
       CelLodOptions lod = options.celLod;
       lod.threads = options.threads;
       return bakeCelLod(scene, lod);
@@ -64,7 +68,8 @@ BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
   return report;
 }
 
-BakeReport bakeFile(const std::filesystem::path& input, const std::filesystem::path& output, const BakeOptions& options) {
+BakeReport bakeFile(const std::filesystem::path& input, const std::filesystem::path& output,
+                    const BakeOptions& options) {
   Stopwatch load;
   LoadReport loadReport;
   Scene scene = loadAsset(input, &loadReport, loadOptionsFor(options));
@@ -88,7 +93,8 @@ BakeReport bakeFile(const std::filesystem::path& input, const std::filesystem::p
   return report;
 }
 
-Json bakeReportToJson(const BakeReport& report, const std::filesystem::path& input, const std::filesystem::path& output) {
+Json bakeReportToJson(const BakeReport& report, const std::filesystem::path& input,
+                      const std::filesystem::path& output) {
   Json j = Json::object();
   j["toonbake"] = TOONBAKE_VERSION;
   j["input"] = {{"file", input.string()}, {"figures", figuresToJson(report.input)}};

@@ -56,12 +56,14 @@ struct BakeReport {
 BakeReport bakeScene(Scene& scene, const BakeOptions& options);
 
 // Load, bakeScene, write; errors name the input file.
-BakeReport bakeFile(const std::filesystem::path& input, const std::filesystem::path& output, const BakeOptions& options);
+BakeReport bakeFile(const std::filesystem::path& input, const std::filesystem::path& output,
+                    const BakeOptions& options);
 
 // The load options a bake of these options needs (missing images allowed
 // only where the materials pass will replace them).
 LoadOptions loadOptionsFor(const BakeOptions& options);
 
-Json bakeReportToJson(const BakeReport& report, const std::filesystem::path& input, const std::filesystem::path& output);
+Json bakeReportToJson(const BakeReport& report, const std::filesystem::path& input,
+                      const std::filesystem::path& output);
 
 }  // namespace toonbake

@@ -10,13 +10,15 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   cmd->add_flag("--draco", o.write.draco, "compress triangle geometry with KHR_draco_mesh_compression");
-  cmd->add_option("--config", f.toonConfig, "toon material config (JSON): defaults and per-material overrides by name glob");
+  cmd->add_option("--config", f.toonConfig,
+                  "toon material config (JSON): defaults and per-material overrides by name glob");
   cmd->add_option("--max-texture-size", o.toon.maxTextureSize,
                   "downscale textures to fit inside N x N (sRGB-correct for colour textures; 0 = keep)")
       ->check(CLI::Range(1, 65536));
   cmd->add_flag("--allow-missing-textures", o.toon.allowMissingTextures,
                 "a missing or corrupt image becomes a 1x1 placeholder and a warning instead of an error");
-  cmd->add_flag("--no-toon-materials", f.noToonMaterials, "skip the toon material pass (materials and textures stay as they are)");
+  cmd->add_flag("--no-toon-materials", f.noToonMaterials,
+                "skip the toon material pass (materials and textures stay as they are)");
   cmd->add_option_function<std::string>(
          "--outline-normals",
          [&o](const std::string& v) {
@@ -24,7 +26,8 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
              throw CLI::ValidationError("--outline-normals", "expected auto, object, tangent or none, got '" + v + "'");
          },
          "smoothed normals for hull outlines: auto (meshes whose material has a hull outline; default), object "
-         "(_OUTLINE_NORMAL on every triangle mesh), tangent (octahedral TEXCOORD in tangent space; needs TANGENT), none")
+         "(_OUTLINE_NORMAL on every triangle mesh), tangent (octahedral TEXCOORD in tangent space; needs TANGENT), "
+         "none")
       ->check(CLI::IsMember({"auto", "object", "tangent", "none"}));
   cmd->add_option("--weld-tolerance", o.outlineNormals.weldTolerance,
                   "outline normals: weld vertices closer than this fraction of the mesh's largest extent")
@@ -33,7 +36,8 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
   cmd->add_flag("--no-batching", f.noBatching, "skip the batching pass (material families, instancing, cluster merge)");
   cmd->add_flag("--no-material-families", f.noMaterialFamilies,
                 "batching: keep materials that differ only in colour factors apart (no COLOR_0 tint)");
-  cmd->add_flag("--no-atlases", f.noAtlases, "batching: do not pack base-colour textures of otherwise equal materials into atlases");
+  cmd->add_flag("--no-atlases", f.noAtlases,
+                "batching: do not pack base-colour textures of otherwise equal materials into atlases");
   cmd->add_flag("--no-instancing", f.noInstancing, "batching: do not create EXT_mesh_gpu_instancing nodes");
   cmd->add_flag("--no-merge", f.noMerge, "batching: do not merge static primitives per spatial cluster");
   cmd->add_option("--frame-cost-budget", o.batching.frameCostBudget,
@@ -45,7 +49,8 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
       "--view-range",
       [&o](const std::string& v) {
         if (!parseViewRange(v, o.celLod.viewNear, o.celLod.viewFar))
-          throw CLI::ValidationError("--view-range", "expected NEAR,FAR in metres with 0 <= NEAR < FAR, got '" + v + "'");
+          throw CLI::ValidationError("--view-range",
+                                     "expected NEAR,FAR in metres with 0 <= NEAR < FAR, got '" + v + "'");
       },
       "cel LOD: the distances the player sees the scene from, metres (default: near 0.3, far from the scene bounds "
       "and a standing eye at 1.6 m)");

@@ -50,8 +50,8 @@ class ProgressPrinter {
     if (dirty_) std::fprintf(stderr, "\r\033[K");
     dirty_ = false;
     if (r.status == AssetStatus::Failed) {
-      std::fprintf(stderr, "%sFAILED%s %s: %s\n", color_ ? "\033[31m" : "", color_ ? "\033[0m" : "", r.item.relative.c_str(),
-                   r.error.c_str());
+      std::fprintf(stderr, "%sFAILED%s %s: %s\n", color_ ? "\033[31m" : "", color_ ? "\033[0m" : "",
+                   r.item.relative.c_str(), r.error.c_str());
     } else {
       std::fprintf(stderr, "%s %s (%.0f ms)\n", statusName(r.status), r.item.relative.c_str(), r.milliseconds);
     }
@@ -62,13 +62,16 @@ class ProgressPrinter {
   bool dirty_ = false;
 };
 
-void writeText(const std::string& path, const std::string& text) { writeFileAtomically(path, text.data(), text.size()); }
+void writeText(const std::string& path, const std::string& text) {
+  writeFileAtomically(path, text.data(), text.size());
+}
 
 }  // namespace
 
 CLI::App* addBatchCommand(CLI::App& app, BatchCommand& c) {
   CLI::App* batch = app.add_subcommand("batch", "Bake many assets: files, directories (recursive) or JSON manifests");
-  batch->add_option("INPUT", c.options.inputs, "files, directories (.gltf/.glb/.vrm, recursive) or manifest .json")->required();
+  batch->add_option("INPUT", c.options.inputs, "files, directories (.gltf/.glb/.vrm, recursive) or manifest .json")
+      ->required();
   batch->add_option("-o,--output", c.options.outDir, "output directory (mirrors the input tree)")->required();
   batch->add_option("-j,--jobs", c.options.jobs, "worker threads (default: the number of cores; never more)")
       ->check(CLI::Range(1, 4096));
@@ -95,8 +98,8 @@ int runBatchCommand(BatchCommand& c) {
 
   if (!c.reportPath.empty()) writeText(c.reportPath, batchReportToJson(result).dump(2) + "\n");
   if (!c.junitPath.empty()) writeText(c.junitPath, batchReportToJUnit(result));
-  std::fprintf(stderr, "batch: %zu assets: %zu baked, %zu cached, %zu failed%s in %.2f s (%d jobs)\n", result.assets.size(),
-               result.baked, result.cached, result.failed,
+  std::fprintf(stderr, "batch: %zu assets: %zu baked, %zu cached, %zu failed%s in %.2f s (%d jobs)\n",
+               result.assets.size(), result.baked, result.cached, result.failed,
                result.notRun ? fmt::format(", {} not run (stopped)", result.notRun).c_str() : "", result.seconds,
                result.jobs);
   if (gSignal) return 128 + int(gSignal);

@@ -4,8 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cli/bake_flags.h"
 #include "bake/batch.h"
+#include "cli/bake_flags.h"
 
 namespace toonbake {
 

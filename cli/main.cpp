@@ -5,21 +5,21 @@
 #include <iostream>
 #include <new>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
-#include "scene/atomic_file.h"
+#include "bake/batching/frame_cost.h"
+#include "bake/pipeline.h"
 #include "cli/bake_flags.h"
 #include "cli/batch_command.h"
-#include "bake/pipeline.h"
 #include "cli/render_command.h"
+#include "fixtures/vr_level.h"
+#include "scene/atomic_file.h"
 #include "scene/error.h"
-#include "bake/batching/frame_cost.h"
-#include "scene/scene_ops.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
+#include "scene/scene_ops.h"
 #include "scene/version.h"
-#include "fixtures/vr_level.h"
 #include "scene/writer.h"
 
 namespace {
@@ -36,15 +36,18 @@ int runInspect(const std::string& file, bool json, int cameraPathViews) {
   if (cameraPathViews > 0) {
     computeWorldTransforms(scene);
     const FrameCost cost = estimateFrameCost(scene, eyeHeightCameraPath(scene, cameraPathViews));
-    j["cameraPath"] = {{"views", cost.views}, {"meanTriangles", cost.meanTriangles}, {"meanDrawCalls", cost.meanDrawCalls}};
+    j["cameraPath"] = {
+        {"views", cost.views}, {"meanTriangles", cost.meanTriangles}, {"meanDrawCalls", cost.meanDrawCalls}};
   }
-  if (json) std::cout << j.dump(2) << "\n";
+  if (json)
+    std::cout << j.dump(2) << "\n";
   else {
     std::cout << formatFigures(f);
     if (cameraPathViews > 0)
-      std::cout << fmt::format("{:<20}{:.0f} triangles, {:.1f} draw calls per frame (mean of {} views, frustum-culled by node bounds)\n",
-                               "cameraPath", j["cameraPath"]["meanTriangles"].get<double>(),
-                               j["cameraPath"]["meanDrawCalls"].get<double>(), cameraPathViews);
+      std::cout << fmt::format(
+          "{:<20}{:.0f} triangles, {:.1f} draw calls per frame (mean of {} views, frustum-culled by node bounds)\n",
+          "cameraPath", j["cameraPath"]["meanTriangles"].get<double>(), j["cameraPath"]["meanDrawCalls"].get<double>(),
+          cameraPathViews);
   }
   for (const auto& w : report.warnings) std::fprintf(stderr, "toonbake: warning: %s: %s\n", file.c_str(), w.c_str());
   return 0;
@@ -57,7 +60,8 @@ int runBake(const std::string& in, const std::string& out, const std::string& re
     Json details;
     for (const StepReport& s : result.steps)
       if (s.name == "cel-lod") details = s.details;
-    const std::string text = lodReportPath.ends_with(".json") ? details["trials"].dump(2) + "\n" : celLodTrialsCsv(details);
+    const std::string text =
+        lodReportPath.ends_with(".json") ? details["trials"].dump(2) + "\n" : celLodTrialsCsv(details);
     writeFileAtomically(lodReportPath, text.data(), text.size());
   }
   for (const auto& w : result.warnings) std::fprintf(stderr, "toonbake: warning: %s: %s\n", in.c_str(), w.c_str());
@@ -69,7 +73,8 @@ int runBake(const std::string& in, const std::string& out, const std::string& re
   return 0;
 }
 
-int runFixture(const std::string& kind, const std::string& out, uint32_t seed, int scale, const std::vector<double>& offset) {
+int runFixture(const std::string& kind, const std::string& out, uint32_t seed, int scale,
+               const std::vector<double>& offset) {
   if (kind != "vr-level") throw CLI::ValidationError("fixture", "unknown fixture '" + kind + "' (known: vr-level)");
   VrLevelOptions options{seed, scale};
   if (!offset.empty()) options.offset = {offset[0], offset[1], offset[2]};
@@ -91,8 +96,10 @@ int main(int argc, char** argv) {
   inspect->add_option("FILE", inspectFile, "input .gltf/.glb/.vrm")->required();
   inspect->add_flag("--json", inspectJson, "print JSON with the keys nodes, meshes, primitives, drawCalls, ...");
   int inspectCameraPath = 0;
-  inspect->add_option("--camera-path", inspectCameraPath,
-                      "also estimate triangles and draws per frame over N eye-height viewpoints (bake/batching/frame_cost.h)")
+  inspect
+      ->add_option(
+          "--camera-path", inspectCameraPath,
+          "also estimate triangles and draws per frame over N eye-height viewpoints (bake/batching/frame_cost.h)")
       ->check(CLI::Range(1, 100000));
 
   std::string bakeIn, bakeOut, bakeReport, bakeLodReport;
@@ -114,7 +121,9 @@ int main(int argc, char** argv) {
   fixture->add_option("KIND", fixtureKind, "vr-level")->required();
   fixture->add_option("-o,--output", fixtureOut, "output file")->required();
   fixture->add_option("--seed", fixtureSeed, "random seed")->capture_default_str();
-  fixture->add_option("--scale", fixtureScale, "multiply the level K times")->check(CLI::Range(1, 1000))->capture_default_str();
+  fixture->add_option("--scale", fixtureScale, "multiply the level K times")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   std::vector<double> fixtureOffset;
   fixture->add_option("--offset", fixtureOffset, "move the whole level by X,Y,Z metres (precision tests)")
       ->delimiter(',')

@@ -1,11 +1,11 @@
 // See render_command.h.
 #include "cli/render_command.h"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
-#include <unistd.h>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -14,8 +14,8 @@
 #include "scene/atomic_file.h"
 #include "scene/error.h"
 #include "scene/loader.h"
-#include "toonbake/renderer.h"
 #include "scene/writer.h"
+#include "toonbake/renderer.h"
 
 namespace toonbake {
 namespace {
@@ -27,16 +27,25 @@ void addCommonFlags(CLI::App* c, RenderFlags& f) {
   c->add_option("--height", f.height, "image height in pixels")->check(CLI::Range(1u, 8192u))->capture_default_str();
   auto* cam = c->add_option("--camera", f.camera, "EYE,TARGET as ex,ey,ez,tx,ty,tz (default: frame the scene bounds)");
   c->add_option("--camera-path", f.cameraPath, "N deterministic viewpoints at eye height 1.6 m")
-      ->check(CLI::Range(1, 1000))->excludes(cam);
+      ->check(CLI::Range(1, 1000))
+      ->excludes(cam);
   c->add_flag("--stereo", f.stereo, "both eyes in one VK_KHR_multiview pass, written side by side");
-  c->add_option("--stereo-mode", f.stereoMode, "multiview (VK_KHR_multiview) or instanced (two instances a draw, layered)")
-      ->check(CLI::IsMember({"multiview", "instanced"}))->capture_default_str();
-  c->add_option("--ipd", f.ipd, "interpupillary distance in metres")->check(CLI::Range(0.0f, 1.0f))->capture_default_str();
+  c->add_option("--stereo-mode", f.stereoMode,
+                "multiview (VK_KHR_multiview) or instanced (two instances a draw, layered)")
+      ->check(CLI::IsMember({"multiview", "instanced"}))
+      ->capture_default_str();
+  c->add_option("--ipd", f.ipd, "interpupillary distance in metres")
+      ->check(CLI::Range(0.0f, 1.0f))
+      ->capture_default_str();
   c->add_flag("--validation", f.validation, "enable the Khronos validation layer (messages counted in the stats)");
   c->add_option("--animation", f.animation, "pose animation N at --time")->check(CLI::Range(0, 100000));
   c->add_option("--time", f.time, "animation time in seconds")->check(CLI::Range(0.0f, 1e6f));
-  c->add_option("--frames", f.frames, "render each view N times; stats give the median cpuMs/gpuMs")->check(CLI::Range(1, 10000))->capture_default_str();
-  c->add_option("--warmup", f.warmup, "frames rendered first and not counted")->check(CLI::Range(0, 10000))->capture_default_str();
+  c->add_option("--frames", f.frames, "render each view N times; stats give the median cpuMs/gpuMs")
+      ->check(CLI::Range(1, 10000))
+      ->capture_default_str();
+  c->add_option("--warmup", f.warmup, "frames rendered first and not counted")
+      ->check(CLI::Range(0, 10000))
+      ->capture_default_str();
 }
 
 std::vector<rt::Camera> camerasFor(const rt::BakedScene& scene, const RenderFlags& f) {
@@ -64,7 +73,8 @@ rt::RenderOptions renderOptions(const RenderFlags& f) {
   o.height = f.height;
   o.stereo = f.stereo;
   o.ipd = f.ipd;
-  o.stereoMode = f.stereoMode == "instanced" ? rt::RenderOptions::StereoMode::Instanced : rt::RenderOptions::StereoMode::Multiview;
+  o.stereoMode =
+      f.stereoMode == "instanced" ? rt::RenderOptions::StereoMode::Instanced : rt::RenderOptions::StereoMode::Multiview;
   o.validation = f.validation || std::getenv("TOONBAKE_VULKAN_VALIDATION") != nullptr;
   o.animation = f.animation;
   o.time = f.time;
@@ -114,7 +124,8 @@ struct Frame {
 };
 
 // Renders every camera; warm-up and repeated frames for timing.
-std::vector<Frame> renderAll(const rt::BakedScene& scene, const RenderFlags& f, const std::vector<rt::Camera>& cameras) {
+std::vector<Frame> renderAll(const rt::BakedScene& scene, const RenderFlags& f,
+                             const std::vector<rt::Camera>& cameras) {
   rt::Renderer renderer(scene, renderOptions(f));
   std::vector<Frame> frames;
   for (const rt::Camera& c : cameras) {
@@ -145,7 +156,9 @@ void writePng(const std::string& path, const rt::RenderedImage& image) {
   writeFileAtomically(path, png.data(), png.size());
 }
 
-void writeText(const std::string& path, const std::string& text) { writeFileAtomically(path, text.data(), text.size()); }
+void writeText(const std::string& path, const std::string& text) {
+  writeFileAtomically(path, text.data(), text.size());
+}
 
 // Runtime errors carry their own "file: /pointer: what" text: one line, exit 1.
 template <typename F>
@@ -172,30 +185,32 @@ CLI::App* addRenderCommand(CLI::App& app, RenderCommand& command) {
 }
 
 CLI::App* addCompareCommand(CLI::App& app, CompareCommand& command) {
-  auto* c = app.add_subcommand("compare", "Render an original (toon-converted in memory) and a baked file from the same cameras and compare");
+  auto* c = app.add_subcommand(
+      "compare", "Render an original (toon-converted in memory) and a baked file from the same cameras and compare");
   c->add_option("ORIGINAL", command.original, "the source .gltf/.glb")->required();
   c->add_option("BAKED", command.baked, "the baked .glb/.gltf")->required();
   c->add_option("-o,--output", command.output, "PNG: original | baked | difference × 4");
   c->add_flag("--json", command.json, "print the comparison as JSON");
   c->add_option("--tolerance", command.tolerance, "per-channel difference (0..255) a pixel may have")
-      ->check(CLI::Range(0u, 255u))->capture_default_str();
+      ->check(CLI::Range(0u, 255u))
+      ->capture_default_str();
   addCommonFlags(c, command.flags);
   return c;
 }
 
 int runRenderCommand(const RenderCommand& command) {
   return reportingRuntimeErrors([&] {
-  const rt::BakedScene scene = rt::loadBakedFile(command.file);
-  const std::vector<rt::Camera> cameras = camerasFor(scene, command.flags);
-  const std::vector<Frame> frames = renderAll(scene, command.flags, cameras);
-  for (size_t i = 0; i < frames.size(); ++i) writePng(numbered(command.output, i, frames.size()), frames[i].image);
-  if (!command.statsPath.empty()) {
-    OJson j = frames.size() == 1 ? frames[0].stats : OJson{{"frames", OJson::array()}};
-    if (frames.size() > 1)
-      for (const Frame& f : frames) j["frames"].push_back(f.stats);
-    writeText(command.statsPath, j.dump(2) + "\n");
-  }
-  return 0;
+    const rt::BakedScene scene = rt::loadBakedFile(command.file);
+    const std::vector<rt::Camera> cameras = camerasFor(scene, command.flags);
+    const std::vector<Frame> frames = renderAll(scene, command.flags, cameras);
+    for (size_t i = 0; i < frames.size(); ++i) writePng(numbered(command.output, i, frames.size()), frames[i].image);
+    if (!command.statsPath.empty()) {
+      OJson j = frames.size() == 1 ? frames[0].stats : OJson{{"frames", OJson::array()}};
+      if (frames.size() > 1)
+        for (const Frame& f : frames) j["frames"].push_back(f.stats);
+      writeText(command.statsPath, j.dump(2) + "\n");
+    }
+    return 0;
   });
 }
 
@@ -225,65 +240,65 @@ int runCompareCommand(const CompareCommand& command) {
   writeAsset(original, convertedPath, WriteOptions{});
 
   return reportingRuntimeErrors([&] {
-  const rt::BakedScene a = rt::loadBakedFile(convertedPath);
-  const rt::BakedScene b = rt::loadBakedFile(command.baked);
-  const std::vector<rt::Camera> cameras = camerasFor(a, command.flags);
-  const std::vector<Frame> fa = renderAll(a, command.flags, cameras);
-  const std::vector<Frame> fb = renderAll(b, command.flags, cameras);
-  // One difference over all cameras: the images are concatenated.
-  rt::RenderedImage all[2];
-  for (int side = 0; side < 2; ++side) {
-    const auto& frames = side == 0 ? fa : fb;
-    all[side].width = frames[0].image.width;
-    all[side].height = frames[0].image.height;
-    all[side].layers = 0;
-    for (const Frame& f : frames) {
-      all[side].layers += f.image.layers;
-      all[side].rgba.insert(all[side].rgba.end(), f.image.rgba.begin(), f.image.rgba.end());
-    }
-  }
-  const rt::ImageDifference d = rt::compareImages(all[0], all[1], command.tolerance);
-  OJson j;
-  j["original"] = {{"file", command.original}, {"stats", OJson::array()}};
-  j["baked"] = {{"file", command.baked}, {"stats", OJson::array()}};
-  for (const Frame& f : fa) j["original"]["stats"].push_back(f.stats);
-  for (const Frame& f : fb) j["baked"]["stats"].push_back(f.stats);
-  j["difference"] = {{"meanAbsoluteDifference", d.meanAbsoluteDifference},
-                     {"pixelsBeyondTolerance", d.pixelsBeyondTolerance},
-                     {"pixelsBeyondTolerancePercent", d.pixelsBeyondTolerance * 100.0},
-                     {"tolerance", d.tolerance},
-                     {"psnr", d.psnr},
-                     {"pixels", d.pixels}};
-  // "No visible change": at most 0.5 % of pixels beyond the tolerance.
-  j["noVisibleChange"] = d.pixelsBeyondTolerance <= 0.005;
-  if (!command.output.empty()) {
-    // Stack all cameras vertically, each stereo pair side by side.
-    auto stack = [](const std::vector<Frame>& frames) {
-      rt::RenderedImage out;
+    const rt::BakedScene a = rt::loadBakedFile(convertedPath);
+    const rt::BakedScene b = rt::loadBakedFile(command.baked);
+    const std::vector<rt::Camera> cameras = camerasFor(a, command.flags);
+    const std::vector<Frame> fa = renderAll(a, command.flags, cameras);
+    const std::vector<Frame> fb = renderAll(b, command.flags, cameras);
+    // One difference over all cameras: the images are concatenated.
+    rt::RenderedImage all[2];
+    for (int side = 0; side < 2; ++side) {
+      const auto& frames = side == 0 ? fa : fb;
+      all[side].width = frames[0].image.width;
+      all[side].height = frames[0].image.height;
+      all[side].layers = 0;
       for (const Frame& f : frames) {
-        const rt::RenderedImage s = f.image.layers > 1 ? rt::sideBySide(f.image) : f.image;
-        out.width = s.width;
-        out.height += s.height;
-        out.rgba.insert(out.rgba.end(), s.rgba.begin(), s.rgba.end());
+        all[side].layers += f.image.layers;
+        all[side].rgba.insert(all[side].rgba.end(), f.image.rgba.begin(), f.image.rgba.end());
       }
-      return out;
-    };
-    writePng(command.output, rt::differencePicture(stack(fa), stack(fb)));
-  }
-  if (command.json) {
-    std::cout << j.dump(2) << "\n";
-  } else {
-    const OJson& sa = j["original"]["stats"][0];
-    const OJson& sb = j["baked"]["stats"][0];
-    std::cout << fmt::format("{:<22} {:>10} {:>10}\n", "", "original", "baked");
-    for (const char* k : {"drawCalls", "pipelineBinds", "descriptorBinds", "trianglesSubmitted"})
-      std::cout << fmt::format("{:<22} {:>10} {:>10}\n", k, sa[k].dump(), sb[k].dump());
-    std::cout << fmt::format("{:<22} {:>10} {:>10}\n", "pipelines", sa["pipelines"].size(), sb["pipelines"].size());
-    std::cout << fmt::format("mean abs difference {:.3f}, {:.3f} % of pixels beyond {}, PSNR {:.2f} dB: {}\n",
-                             d.meanAbsoluteDifference, d.pixelsBeyondTolerance * 100.0, d.tolerance, d.psnr,
-                             j["noVisibleChange"].get<bool>() ? "no visible change" : "VISIBLE CHANGE");
-  }
-  return 0;
+    }
+    const rt::ImageDifference d = rt::compareImages(all[0], all[1], command.tolerance);
+    OJson j;
+    j["original"] = {{"file", command.original}, {"stats", OJson::array()}};
+    j["baked"] = {{"file", command.baked}, {"stats", OJson::array()}};
+    for (const Frame& f : fa) j["original"]["stats"].push_back(f.stats);
+    for (const Frame& f : fb) j["baked"]["stats"].push_back(f.stats);
+    j["difference"] = {{"meanAbsoluteDifference", d.meanAbsoluteDifference},
+                       {"pixelsBeyondTolerance", d.pixelsBeyondTolerance},
+                       {"pixelsBeyondTolerancePercent", d.pixelsBeyondTolerance * 100.0},
+                       {"tolerance", d.tolerance},
+                       {"psnr", d.psnr},
+                       {"pixels", d.pixels}};
+    // "No visible change": at most 0.5 % of pixels beyond the tolerance.
+    j["noVisibleChange"] = d.pixelsBeyondTolerance <= 0.005;
+    if (!command.output.empty()) {
+      // Stack all cameras vertically, each stereo pair side by side.
+      auto stack = [](const std::vector<Frame>& frames) {
+        rt::RenderedImage out;
+        for (const Frame& f : frames) {
+          const rt::RenderedImage s = f.image.layers > 1 ? rt::sideBySide(f.image) : f.image;
+          out.width = s.width;
+          out.height += s.height;
+          out.rgba.insert(out.rgba.end(), s.rgba.begin(), s.rgba.end());
+        }
+        return out;
+      };
+      writePng(command.output, rt::differencePicture(stack(fa), stack(fb)));
+    }
+    if (command.json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      const OJson& sa = j["original"]["stats"][0];
+      const OJson& sb = j["baked"]["stats"][0];
+      std::cout << fmt::format("{:<22} {:>10} {:>10}\n", "", "original", "baked");
+      for (const char* k : {"drawCalls", "pipelineBinds", "descriptorBinds", "trianglesSubmitted"})
+        std::cout << fmt::format("{:<22} {:>10} {:>10}\n", k, sa[k].dump(), sb[k].dump());
+      std::cout << fmt::format("{:<22} {:>10} {:>10}\n", "pipelines", sa["pipelines"].size(), sb["pipelines"].size());
+      std::cout << fmt::format("mean abs difference {:.3f}, {:.3f} % of pixels beyond {}, PSNR {:.2f} dB: {}\n",
+                               d.meanAbsoluteDifference, d.pixelsBeyondTolerance * 100.0, d.tolerance, d.psnr,
+                               j["noVisibleChange"].get<bool>() ? "no visible change" : "VISIBLE CHANGE");
+    }
+    return 0;
   });
 }
 

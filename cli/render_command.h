@@ -14,8 +14,8 @@ namespace toonbake {
 
 struct RenderFlags {
   unsigned width = 256, height = 256;
-  std::string camera;   // "ex,ey,ez,tx,ty,tz"
-  int cameraPath = 0;   // N viewpoints
+  std::string camera;  // "ex,ey,ez,tx,ty,tz"
+  int cameraPath = 0;  // N viewpoints
   bool stereo = false;
   float ipd = 0.064f;
   std::string stereoMode = "multiview";  // or "instanced"

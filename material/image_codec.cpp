@@ -73,7 +73,8 @@ const ImageCodec* openImageCodec(const std::vector<std::string>& files, std::str
     }
     const ImageCodec* codec = entry(kImageCodecAbi);
     if (!codec || codec->abi != kImageCodecAbi || codec->size != sizeof(ImageCodec)) {
-      note(file, "built for another codec ABI than " + std::to_string(kImageCodecAbi) + ": rebuild it with this toonbake");
+      note(file,
+           "built for another codec ABI than " + std::to_string(kImageCodecAbi) + ": rebuild it with this toonbake");
       dlclose(handle);
       continue;
     }
@@ -89,7 +90,8 @@ const ImageCodec& imageCodec() {
   std::call_once(gOnce, [] {
     std::string tried;
     gCodec = detail::openImageCodec(detail::imageCodecCandidates(), &tried);
-    if (gCodec) gLoaded.store(true, std::memory_order_release);
+    if (gCodec)
+      gLoaded.store(true, std::memory_order_release);
     else
       gError = "cannot load the image codec plugin " TOONBAKE_IMAGECODEC_FILE
                " (OpenImageIO), needed to decode, resize or encode textures; tried: " +

@@ -22,18 +22,18 @@ inline constexpr int kImageCodecAbi = 2;  // 2: resizing left the plugin
 
 struct DecodedImage {
   int width = 0, height = 0, channels = 0;
-  int alphaChannel = -1;        // as the file declares it; -1: none declared
-  bool uint16Samples = false;   // stored as 16-bit unsigned samples (16-bit PNG)
-  std::vector<float> pixels;    // width*height*channels, interleaved, unassociated alpha, 0..1
+  int alphaChannel = -1;       // as the file declares it; -1: none declared
+  bool uint16Samples = false;  // stored as 16-bit unsigned samples (16-bit PNG)
+  std::vector<float> pixels;   // width*height*channels, interleaved, unassociated alpha, 0..1
 };
 
 enum class SampleType : int { Uint8 = 8, Uint16 = 16 };
 
 // Every function returns false and sets *error (may be empty) on failure.
 struct ImageCodec {
-  int abi;          // kImageCodecAbi
-  size_t size;      // sizeof(ImageCodec)
-  const char* name; // "OpenImageIO 2.4.x.y": the version the plugin was built with
+  int abi;           // kImageCodecAbi
+  size_t size;       // sizeof(ImageCodec)
+  const char* name;  // "OpenImageIO 2.4.x.y": the version the plugin was built with
   // format: "png", "jpeg" or "webp". Decodes to float, 1..4 channels.
   bool (*decode)(const uint8_t* data, size_t size, const char* format, DecodedImage* out, std::string* error);
   // Encodes w×h×channels float pixels (clamped by the writer) with fixed

@@ -59,7 +59,8 @@ bool decodeImage(const uint8_t* data, size_t size, const char* format, DecodedIm
   out->uint16Samples = sp.format == TypeDesc::UINT16;
   // The header's size is untrusted: a tiny file may claim 100000 x 100000.
   if (uint64_t(sp.width) * uint64_t(sp.height) * uint64_t(sp.nchannels) > (uint64_t(1) << 28)) {
-    *error = "image is " + std::to_string(sp.width) + " x " + std::to_string(sp.height) + ", larger than toonbake decodes";
+    *error =
+        "image is " + std::to_string(sp.width) + " x " + std::to_string(sp.height) + ", larger than toonbake decodes";
     return false;
   }
   out->pixels.resize(size_t(sp.width) * size_t(sp.height) * size_t(sp.nchannels));
@@ -84,9 +85,12 @@ bool encodeImage(const char* format, int w, int h, int nc, SampleType sampleType
   void* proxy = &vec;
   spec.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
   spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (std::string(format) == "png") spec.attribute("png:compressionLevel", 6);
-  else spec.attribute("Compression", std::string(format) + ":90");
-  if (!out->open(std::string("memory.") + format, spec) || !out->write_image(TypeDesc::FLOAT, pixels) || !out->close()) {
+  if (std::string(format) == "png")
+    spec.attribute("png:compressionLevel", 6);
+  else
+    spec.attribute("Compression", std::string(format) + ":90");
+  if (!out->open(std::string("memory.") + format, spec) || !out->write_image(TypeDesc::FLOAT, pixels) ||
+      !out->close()) {
     *error = out->geterror();
     return false;
   }

@@ -10,8 +10,8 @@
 // (materialProperties, expression binds) or a KHR_animation_pointer channel.
 #include <map>
 
-#include "scene/scene_ops.h"
 #include "material/toon_materials.h"
+#include "scene/scene_ops.h"
 
 namespace toonbake {
 
@@ -28,8 +28,8 @@ Json materialIdentityJson(const Material& m) {
   Json j = Json::object();
   Json pbr = Json::object();
   pbr["hasPbr"] = m.hasPbr;
-  pbr["baseColorFactor"] = Json::array({tidy(m.baseColorFactor[0]), tidy(m.baseColorFactor[1]), tidy(m.baseColorFactor[2]),
-                                        tidy(m.baseColorFactor[3])});
+  pbr["baseColorFactor"] = Json::array(
+      {tidy(m.baseColorFactor[0]), tidy(m.baseColorFactor[1]), tidy(m.baseColorFactor[2]), tidy(m.baseColorFactor[3])});
   pbr["baseColorTexture"] = texJson(m.baseColorTexture, nullptr);
   pbr["metallicFactor"] = tidy(m.metallicFactor);
   pbr["roughnessFactor"] = tidy(m.roughnessFactor);

@@ -36,8 +36,8 @@
 #include <map>
 #include <optional>
 
-#include "scene/scene_ops.h"
 #include "material/toon_materials.h"
+#include "scene/scene_ops.h"
 
 namespace toonbake {
 
@@ -219,8 +219,11 @@ Material familyMaterial(const Material& first, const Candidate& c, const std::ar
 }  // namespace
 
 Json mergeMaterialFamilies(Scene& scene) {
-  Json report = {{"materialsBefore", scene.materials.size()}, {"families", 0}, {"materialsMerged", 0},
-                 {"primitivesTinted", 0}, {"blocked", Json::object()}};
+  Json report = {{"materialsBefore", scene.materials.size()},
+                 {"families", 0},
+                 {"materialsMerged", 0},
+                 {"primitivesTinted", 0},
+                 {"blocked", Json::object()}};
   if (scene.extensions.is_object() && (scene.extensions.contains("VRM") || scene.extensions.contains("VRMC_vrm"))) {
     report["skipped"] = "the VRM root extension indexes materials";
     return report;
@@ -299,14 +302,15 @@ Json mergeMaterialFamilies(Scene& scene) {
     const int index = int(kept.size());
     bool rimPerVertex = false;
     for (size_t m : members) rimPerVertex = rimPerVertex || candidates[m]->rim != candidates[i]->rim;
-    kept.push_back(familyMaterial(scene.materials[i], *candidates[i], familyTint[size_t(familyOf[i])], members.size(), rimPerVertex));
+    kept.push_back(familyMaterial(scene.materials[i], *candidates[i], familyTint[size_t(familyOf[i])], members.size(),
+                                  rimPerVertex));
     for (size_t m : members) {
       remap[m] = index;
       tinted[m] = true;
       rimOf[m] = rimPerVertex ? std::optional<std::array<float, 4>>(candidates[m]->rim) : std::nullopt;
       const Material& mm = scene.materials[m];
-      if (mm.metallicFactor != scene.materials[i].metallicFactor || mm.roughnessFactor != scene.materials[i].roughnessFactor ||
-          candidates[m]->rim != candidates[i]->rim)
+      if (mm.metallicFactor != scene.materials[i].metallicFactor ||
+          mm.roughnessFactor != scene.materials[i].roughnessFactor || candidates[m]->rim != candidates[i]->rim)
         ++fallbackApproximated;
     }
     ++families;

@@ -94,8 +94,8 @@ std::array<float, 3> srgb3(const std::array<float, 3>& c) {
 Json texOut(const TextureRef& r) { return textureRefToJson(r, nullptr); }
 
 Json arr3(const std::array<float, 3>& v) {
-  return Json::array({tidy(std::clamp(v[0], 0.0f, 1.0f)), tidy(std::clamp(v[1], 0.0f, 1.0f)),
-                      tidy(std::clamp(v[2], 0.0f, 1.0f))});
+  return Json::array(
+      {tidy(std::clamp(v[0], 0.0f, 1.0f)), tidy(std::clamp(v[1], 0.0f, 1.0f)), tidy(std::clamp(v[2], 0.0f, 1.0f))});
 }
 
 bool sameTexture(const TextureRef& a, const TextureRef& b) {
@@ -127,11 +127,20 @@ ToonMaterial toonFromMToon1(const Material& m, const Json& x) {
   t.outlineWidthTexture = texInfo(x, "outlineWidthMultiplyTexture");
   // Everything the toon model does not shade is carried verbatim (matcap, UV
   // animation, GI, render queue, and pre-1.0 names such as giIntensityFactor).
-  static const std::set<std::string> kModelled = {
-      "specVersion", "shadeColorFactor", "shadeMultiplyTexture", "shadingShiftFactor", "shadingToonyFactor",
-      "parametricRimColorFactor", "parametricRimFresnelPowerFactor", "parametricRimLiftFactor", "rimLightingMixFactor",
-      "outlineWidthMode", "outlineWidthFactor", "outlineColorFactor", "outlineLightingMixFactor",
-      "outlineWidthMultiplyTexture"};
+  static const std::set<std::string> kModelled = {"specVersion",
+                                                  "shadeColorFactor",
+                                                  "shadeMultiplyTexture",
+                                                  "shadingShiftFactor",
+                                                  "shadingToonyFactor",
+                                                  "parametricRimColorFactor",
+                                                  "parametricRimFresnelPowerFactor",
+                                                  "parametricRimLiftFactor",
+                                                  "rimLightingMixFactor",
+                                                  "outlineWidthMode",
+                                                  "outlineWidthFactor",
+                                                  "outlineColorFactor",
+                                                  "outlineLightingMixFactor",
+                                                  "outlineWidthMultiplyTexture"};
   if (x.is_object())
     for (auto it = x.begin(); it != x.end(); ++it)
       if (!kModelled.count(it.key())) t.mtoonPassthrough[it.key()] = it.value();
@@ -178,7 +187,8 @@ ToonMaterial toonFromVrm0(const Material& m, const Json& p) {
     t.mtoonPassthrough["matcapTexture"] = textureRefToJson(sphere, nullptr);
     t.mtoonPassthrough["matcapFactor"] = Json::array({1, 1, 1});
   }
-  t.mtoonPassthrough["giEqualizationFactor"] = tidy(std::clamp(1.0f - num(f, "_IndirectLightIntensity", 0.1f), 0.0f, 1.0f));
+  t.mtoonPassthrough["giEqualizationFactor"] =
+      tidy(std::clamp(1.0f - num(f, "_IndirectLightIntensity", 0.1f), 0.0f, 1.0f));
   return t;
 }
 
@@ -193,14 +203,17 @@ Json mtoon1FromToon(const ToonMaterial& t) {
   j["shadeColorFactor"] = arr3(shade);
   if (t.shadeTexture.texture >= 0) j["shadeMultiplyTexture"] = texOut(t.shadeTexture);
   j["shadingShiftFactor"] = tidy(t.unlit ? 0.0f : t.shadingShift);
-  if (t.mtoonPassthrough.contains("shadingShiftTexture")) j["shadingShiftTexture"] = t.mtoonPassthrough["shadingShiftTexture"];
+  if (t.mtoonPassthrough.contains("shadingShiftTexture"))
+    j["shadingShiftTexture"] = t.mtoonPassthrough["shadingShiftTexture"];
   j["shadingToonyFactor"] = tidy(t.unlit ? 1.0f : t.shadingToony);
   j["giEqualizationFactor"] = t.mtoonPassthrough.value("giEqualizationFactor", Json(0.9));
   j["matcapFactor"] = t.mtoonPassthrough.value("matcapFactor", Json::array({0, 0, 0}));
   if (t.mtoonPassthrough.contains("matcapTexture")) j["matcapTexture"] = t.mtoonPassthrough["matcapTexture"];
-  std::array<float, 3> rim = {t.rimColor[0] * t.rimStrength, t.rimColor[1] * t.rimStrength, t.rimColor[2] * t.rimStrength};
+  std::array<float, 3> rim = {t.rimColor[0] * t.rimStrength, t.rimColor[1] * t.rimStrength,
+                              t.rimColor[2] * t.rimStrength};
   j["parametricRimColorFactor"] = arr3(rim);
-  if (t.mtoonPassthrough.contains("rimMultiplyTexture")) j["rimMultiplyTexture"] = t.mtoonPassthrough["rimMultiplyTexture"];
+  if (t.mtoonPassthrough.contains("rimMultiplyTexture"))
+    j["rimMultiplyTexture"] = t.mtoonPassthrough["rimMultiplyTexture"];
   j["rimLightingMixFactor"] = tidy(std::clamp(t.rimLightingMix, 0.0f, 1.0f));
   j["parametricRimFresnelPowerFactor"] = tidy(std::max(t.rimPower, 0.0f));
   j["parametricRimLiftFactor"] = tidy(t.rimLift);

@@ -25,8 +25,8 @@
 #include <set>
 
 #include "material/image_codec.h"
-#include "scene/scene_ops.h"
 #include "material/toon_materials.h"
+#include "scene/scene_ops.h"
 
 namespace toonbake {
 
@@ -34,9 +34,7 @@ namespace {
 
 constexpr int kClampToEdge = 33071;
 
-bool isTextureKey(const std::string& key) {
-  return key.size() > 7 && key.compare(key.size() - 7, 7, "Texture") == 0;
-}
+bool isTextureKey(const std::string& key) { return key.size() > 7 && key.compare(key.size() - 7, 7, "Texture") == 0; }
 
 // Every textureInfo-shaped object ("...Texture": {"index": i}) inside j.
 template <typename F>
@@ -55,8 +53,8 @@ void forEachTextureIndex(Json& j, F&& f) {
 
 template <typename F>
 void forEachMaterialTexture(Material& m, F&& f) {
-  for (TextureRef* r : {&m.baseColorTexture, &m.metallicRoughnessTexture, &m.normalTexture, &m.occlusionTexture,
-                        &m.emissiveTexture})
+  for (TextureRef* r :
+       {&m.baseColorTexture, &m.metallicRoughnessTexture, &m.normalTexture, &m.occlusionTexture, &m.emissiveTexture})
     if (r->texture >= 0) {
       Json proxy = r->texture;
       f(proxy);
@@ -131,7 +129,8 @@ std::string qualify(const Scene& s, size_t index, const std::vector<std::vector<
   ext.erase("key");
   ext.erase("baseColorTexture");
   ext.erase("shadeTexture");
-  if (identity["extensions"].contains(kMToonExtension)) identity["extensions"][kMToonExtension].erase("shadeMultiplyTexture");
+  if (identity["extensions"].contains(kMToonExtension))
+    identity["extensions"][kMToonExtension].erase("shadeMultiplyTexture");
   Json sampler = Json::array();
   if (t.sampler >= 0) {
     const Sampler& smp = s.samplers[size_t(t.sampler)];
@@ -235,8 +234,7 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
   for (size_t i = 0; i < s.materials.size(); ++i) {
     const std::string why = qualify(s, i, users, qualified[i]);
     if (!why.empty()) {
-      if (s.materials[i].baseColorTexture.texture >= 0)
-        report["blocked"][why] = report["blocked"].value(why, 0) + 1;
+      if (s.materials[i].baseColorTexture.texture >= 0) report["blocked"][why] = report["blocked"].value(why, 0) + 1;
       continue;
     }
     if (qualified[i].texture >= 0) groups[qualified[i].groupKey].push_back(i);
@@ -259,17 +257,20 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
     for (size_t i = 0; i < imageList.size() && ok; ++i) {
       const Image& img = s.images[size_t(imageList[i])];
       std::string error;
-      ok = codec.decode(img.data.data(), img.data.size(), img.mimeType == "image/png" ? "png" : "jpeg", &decoded[i], &error);
+      ok = codec.decode(img.data.data(), img.data.size(), img.mimeType == "image/png" ? "png" : "jpeg", &decoded[i],
+                        &error);
       if (ok) tiles.push_back({imageList[i], decoded[i].width, decoded[i].height});
     }
     if (!ok) {
-      report["blocked"]["image does not decode"] = report["blocked"].value("image does not decode", 0) + int(members.size());
+      report["blocked"]["image does not decode"] =
+          report["blocked"].value("image does not decode", 0) + int(members.size());
       continue;
     }
     int size = 1;
     while (size <= options.maxSize && !pack(tiles, options.padding, size, size)) size *= 2;
     if (size > options.maxSize) {
-      report["blocked"]["atlas larger than maxSize"] = report["blocked"].value("atlas larger than maxSize", 0) + int(members.size());
+      report["blocked"]["atlas larger than maxSize"] =
+          report["blocked"].value("atlas larger than maxSize", 0) + int(members.size());
       continue;
     }
     // Compose: each padded tile pixel copies the nearest pixel of its image.
@@ -279,7 +280,8 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
       const Tile& t = tiles[i];
       for (int y = 0; y < t.height + 2 * options.padding; ++y)
         for (int x = 0; x < t.width + 2 * options.padding; ++x) {
-          const int sx = std::clamp(x - options.padding, 0, d.width - 1), sy = std::clamp(y - options.padding, 0, d.height - 1);
+          const int sx = std::clamp(x - options.padding, 0, d.width - 1),
+                    sy = std::clamp(y - options.padding, 0, d.height - 1);
           const float* src = &d.pixels[(size_t(sy) * size_t(d.width) + size_t(sx)) * size_t(d.channels)];
           float rgba[4] = {0, 0, 0, 1};
           if (d.channels >= 3) {
@@ -336,7 +338,8 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
     Json& toon = first.extensions[kToonExtension];
     toon["baseColorTexture"]["index"] = textureIndex;
     if (toon.contains("shadeTexture")) toon["shadeTexture"]["index"] = textureIndex;
-    if (first.extensions.contains(kMToonExtension) && first.extensions[kMToonExtension].contains("shadeMultiplyTexture"))
+    if (first.extensions.contains(kMToonExtension) &&
+        first.extensions[kMToonExtension].contains("shadeMultiplyTexture"))
       first.extensions[kMToonExtension]["shadeMultiplyTexture"]["index"] = textureIndex;
     toon["key"] = canonicalKeyOfJson(toon);
     report["atlases"].push_back({{"image", s.images[size_t(imageIndex)].name},

@@ -22,8 +22,8 @@
 // loaded, the pass fails with AssetError (empty pointer) saying where it
 // looked.
 #include <algorithm>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <set>
 
@@ -44,9 +44,10 @@ struct ImageUse {
 };
 
 const std::set<std::string>& colorKeys() {
-  static const std::set<std::string> k = {"baseColorTexture", "emissiveTexture", "shadeTexture", "shadeMultiplyTexture",
-                                          "matcapTexture", "rimMultiplyTexture", "sheenColorTexture",
-                                          "specularColorTexture", "diffuseTexture", "specularGlossinessTexture"};
+  static const std::set<std::string> k = {"baseColorTexture",         "emissiveTexture",      "shadeTexture",
+                                          "shadeMultiplyTexture",     "matcapTexture",        "rimMultiplyTexture",
+                                          "sheenColorTexture",        "specularColorTexture", "diffuseTexture",
+                                          "specularGlossinessTexture"};
   return k;
 }
 
@@ -57,7 +58,8 @@ std::vector<int> imagesOfTexture(const Scene& s, int texture) {
   if (t.source >= 0) out.push_back(t.source);
   if (t.extensions.is_object())
     for (const auto& [name, ext] : t.extensions.items())
-      if (ext.is_object() && ext.contains("source") && ext["source"].is_number_integer()) out.push_back(ext["source"].get<int>());
+      if (ext.is_object() && ext.contains("source") && ext["source"].is_number_integer())
+        out.push_back(ext["source"].get<int>());
   return out;
 }
 
@@ -204,7 +206,9 @@ int dedupImages(Scene& s) {
     for (size_t i = 0; i < kept.size(); ++i) s.images[i] = std::move(kept[i]);
     return 0;
   }
-  auto remap = [&](int old) { return old >= 0 && size_t(old) < target.size() ? newIndex[size_t(target[size_t(old)])] : old; };
+  auto remap = [&](int old) {
+    return old >= 0 && size_t(old) < target.size() ? newIndex[size_t(target[size_t(old)])] : old;
+  };
   for (Texture& t : s.textures) {
     t.source = remap(t.source);
     if (t.extensions.is_object())
@@ -257,9 +261,9 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
   TextureReport report;
   // Image indices also live in root extensions this pass does not remap
   // (VRM thumbnails, image-based lights): then images keep their places.
-  const bool rootIndexesImages = scene.extensions.is_object() &&
-                                 (scene.extensions.contains("VRMC_vrm") || scene.extensions.contains("VRM") ||
-                                  scene.extensions.contains("EXT_lights_image_based"));
+  const bool rootIndexesImages =
+      scene.extensions.is_object() && (scene.extensions.contains("VRMC_vrm") || scene.extensions.contains("VRM") ||
+                                       scene.extensions.contains("EXT_lights_image_based"));
   if (options.dedupImages && !rootIndexesImages) report.imagesDeduplicated = dedupImages(scene);
   const std::vector<ImageUse> uses = collectUses(scene);
 
@@ -321,7 +325,9 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
     if (o.kind != ImageOutcome::Resized) continue;
     img.data = std::move(o.bytes);
     ++report.imagesResized;
-    report.resized.push_back({{"image", int(i)}, {"from", {o.width, o.height}}, {"to", {o.newWidth, o.newHeight}},
+    report.resized.push_back({{"image", int(i)},
+                              {"from", {o.width, o.height}},
+                              {"to", {o.newWidth, o.newHeight}},
                               {"space", o.color ? "sRGB" : "linear"}});
   }
   return report;

@@ -72,7 +72,8 @@ float number(const Ctx& c, const Json& j, const std::string& p, double lo, doubl
 
 std::array<float, 3> color(const Ctx& c, const Json& j, const std::string& p, double hi) {
   if (!j.is_array() || j.size() != 3)
-    c.fail(p, "expected an array of 3 numbers in [0, " + fmtNum(hi) + "], got " + (j.is_array() ? "an array of " + std::to_string(j.size()) : typeName(j)));
+    c.fail(p, "expected an array of 3 numbers in [0, " + fmtNum(hi) + "], got " +
+                  (j.is_array() ? "an array of " + std::to_string(j.size()) : typeName(j)));
   std::array<float, 3> out{};
   for (size_t i = 0; i < 3; ++i) out[i] = number(c, j[i], p + "/" + std::to_string(i), 0, hi);
   return out;
@@ -81,9 +82,12 @@ std::array<float, 3> color(const Ctx& c, const Json& j, const std::string& p, do
 ToonOverride values(const Ctx& c, const Json& j, const std::string& p, bool withMatch) {
   requireObject(c, j, p);
   if (withMatch)
-    knownKeys(c, j, p, {"match", "bands", "bandSoftness", "bandShift", "ambientFloor", "shadeColor", "shadeTint", "rim", "outline"});
+    knownKeys(
+        c, j, p,
+        {"match", "bands", "bandSoftness", "bandShift", "ambientFloor", "shadeColor", "shadeTint", "rim", "outline"});
   else
-    knownKeys(c, j, p, {"bands", "bandSoftness", "bandShift", "ambientFloor", "shadeColor", "shadeTint", "rim", "outline"});
+    knownKeys(c, j, p,
+              {"bands", "bandSoftness", "bandShift", "ambientFloor", "shadeColor", "shadeTint", "rim", "outline"});
   ToonOverride o;
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string k = it.key(), q = p + "/" + k;
@@ -117,10 +121,14 @@ ToonOverride values(const Ctx& c, const Json& j, const std::string& p, bool with
         const std::string expected = R"(expected one of "none", "screen", "hull", got )";
         if (!m.is_string()) c.fail(q + "/mode", expected + typeName(m));
         const std::string s = m.get<std::string>();
-        if (s == "none") o.outlineMode = OutlineMode::None;
-        else if (s == "screen") o.outlineMode = OutlineMode::Screen;
-        else if (s == "hull") o.outlineMode = OutlineMode::Hull;
-        else c.fail(q + "/mode", expected + shown(m));
+        if (s == "none")
+          o.outlineMode = OutlineMode::None;
+        else if (s == "screen")
+          o.outlineMode = OutlineMode::Screen;
+        else if (s == "hull")
+          o.outlineMode = OutlineMode::Hull;
+        else
+          c.fail(q + "/mode", expected + shown(m));
       }
       if (v.contains("width")) o.outlineWidth = number(c, v["width"], q + "/width", 0, 1);
       if (v.contains("color")) o.outlineColor = color(c, v["color"], q + "/color", 1);

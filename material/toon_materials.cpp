@@ -22,7 +22,8 @@ const Json* vrm0Properties(const Scene& s, size_t index, const std::string& name
   auto props = vrm->find("materialProperties");
   if (props == vrm->end() || !props->is_array()) return nullptr;
   auto isMToon = [](const Json& p) {
-    return p.is_object() && p.contains("shader") && p["shader"].is_string() && p["shader"].get<std::string>() == "VRM/MToon";
+    return p.is_object() && p.contains("shader") && p["shader"].is_string() &&
+           p["shader"].get<std::string>() == "VRM/MToon";
   };
   auto nameOf = [](const Json& p) {
     return p.is_object() && p.contains("name") && p["name"].is_string() ? p["name"].get<std::string>() : std::string();
@@ -43,11 +44,15 @@ Json convertMaterialsToToon(Scene& scene, const ToonOptions& options) {
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     Material& m = scene.materials[i];
     ToonMaterial toon;
-    const Json* mtoon = m.extensions.is_object() && m.extensions.contains(kMToonExtension) ? &m.extensions[kMToonExtension] : nullptr;
+    const Json* mtoon =
+        m.extensions.is_object() && m.extensions.contains(kMToonExtension) ? &m.extensions[kMToonExtension] : nullptr;
     const Json* vrm0 = mtoon ? nullptr : vrm0Properties(scene, i, m.name);
-    if (mtoon) toon = toonFromMToon1(m, *mtoon);
-    else if (vrm0) toon = toonFromVrm0(m, *vrm0);
-    else toon = toonFromPbr(m, options.defaults);
+    if (mtoon)
+      toon = toonFromMToon1(m, *mtoon);
+    else if (vrm0)
+      toon = toonFromVrm0(m, *vrm0);
+    else
+      toon = toonFromPbr(m, options.defaults);
     Json applied = Json::array();
     for (size_t r = 0; r < options.rules.size(); ++r)
       if (globMatch(options.rules[r].match, m.name)) {
@@ -58,7 +63,8 @@ Json convertMaterialsToToon(Scene& scene, const ToonOptions& options) {
     if (!m.extensions.is_object()) m.extensions = Json::object();
     m.extensions[kToonExtension] = toonToJson(toon);
     m.extensions[kMToonExtension] = mtoon1FromToon(toon);
-    Json note = {{"material", int(i)}, {"name", m.name}, {"source", toon.source}, {"key", m.extensions[kToonExtension]["key"]}};
+    Json note = {
+        {"material", int(i)}, {"name", m.name}, {"source", toon.source}, {"key", m.extensions[kToonExtension]["key"]}};
     if (!applied.empty()) note["rules"] = applied;
     if (toon.shadeOcclusionTexture.texture >= 0) note["occlusion"] = "darkens the shade term (no MToon 1.0 equivalent)";
     perMaterial.push_back(std::move(note));

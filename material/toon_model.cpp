@@ -10,9 +10,12 @@ namespace toonbake {
 
 const char* outlineModeName(OutlineMode mode) {
   switch (mode) {
-    case OutlineMode::None: return "none";
-    case OutlineMode::Screen: return "screen";
-    case OutlineMode::Hull: return "hull";
+    case OutlineMode::None:
+      return "none";
+    case OutlineMode::Screen:
+      return "screen";
+    case OutlineMode::Hull:
+      return "hull";
   }
   return "none";
 }
@@ -35,13 +38,9 @@ double tidy(float value) {
   return std::strtod(buf, nullptr);
 }
 
-float srgbToLinear(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
+float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 
-float linearToSrgb(float c) {
-  return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
-}
+float linearToSrgb(float c) { return c <= 0.0031308f ? c * 12.92f : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f; }
 
 bool globMatch(const std::string& pattern, const std::string& text) {
   // Iterative matcher with single-star backtracking.

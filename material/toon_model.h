@@ -117,7 +117,7 @@ struct ToonOptions {
   bool allowMissingTextures = false;
   bool dedupMaterials = true;
   bool dedupImages = true;
-  int threads = 0;  // image decoding/resizing; 0: all cores. The output is the same for any count.
+  int threads = 0;      // image decoding/resizing; 0: all cores. The output is the same for any count.
   bool enabled = true;  // --no-toon-materials turns the pass off
 };
 

@@ -63,9 +63,9 @@ dvec3 rotate(const std::array<double, 4>& q, const dvec3& v) {
 
 // Where one LOD0 node's chain is measured from, and how its units map to metres.
 struct NodeFrame {
-  dvec3 center{0.0};          // node-local (the runtime's d = |eye - world(center)|)
-  double radiusMetres = 0;    // sphere around all of the node's geometry (all instances)
-  double metresPerUnit = 1;   // for errors measured in mesh units
+  dvec3 center{0.0};         // node-local (the runtime's d = |eye - world(center)|)
+  double radiusMetres = 0;   // sphere around all of the node's geometry (all instances)
+  double metresPerUnit = 1;  // for errors measured in mesh units
   size_t instances = 1;
 };
 
@@ -98,8 +98,9 @@ NodeFrame frameOf(const Scene& scene, const Node& node, const Aabb& box) {
   double maxInstanceScale = 0;
   for (size_t i = 0; i < f.instances; ++i) {
     const dvec3 tr = t ? dvec3{t->data[3 * i], t->data[3 * i + 1], t->data[3 * i + 2]} : dvec3{0, 0, 0};
-    const std::array<double, 4> q = r ? std::array<double, 4>{r->data[4 * i], r->data[4 * i + 1], r->data[4 * i + 2], r->data[4 * i + 3]}
-                                      : std::array<double, 4>{0, 0, 0, 1};
+    const std::array<double, 4> q =
+        r ? std::array<double, 4>{r->data[4 * i], r->data[4 * i + 1], r->data[4 * i + 2], r->data[4 * i + 3]}
+          : std::array<double, 4>{0, 0, 0, 1};
     const dvec3 sc = s ? dvec3{s->data[3 * i], s->data[3 * i + 1], s->data[3 * i + 2]} : dvec3{1, 1, 1};
     maxInstanceScale = std::max({maxInstanceScale, std::abs(sc[0]), std::abs(sc[1]), std::abs(sc[2])});
     for (const dvec3& c : box.corners()) all.add(rotate(q, c * sc) + tr);
@@ -151,7 +152,8 @@ ViewRange defaultViewRange(const Scene& scene) {
     if (node.mesh < 0 || size_t(node.mesh) >= scene.meshes.size()) return;
     const Aabb b = meshBox(scene.meshes[size_t(node.mesh)]);
     if (b.empty()) return;
-    const Mat4 m = node.skin >= 0 && size_t(node.skin) < scene.skins.size() ? skinnedBindToWorld(scene, node) : node.world;
+    const Mat4 m =
+        node.skin >= 0 && size_t(node.skin) < scene.skins.size() ? skinnedBindToWorld(scene, node) : node.world;
     if (node.instanceAttributes.empty()) {
       for (const dvec3& c : b.corners()) world.add(transformPoint(m, c));
     } else {
@@ -183,7 +185,8 @@ bool parseViewRange(const std::string& text, double& nearMetres, double& farMetr
     return ec == std::errc() && end == s.data() + s.size() && std::isfinite(out);
   };
   double n = 0, f = 0;
-  if (!parse(std::string_view(text).substr(0, comma), n) || !parse(std::string_view(text).substr(comma + 1), f)) return false;
+  if (!parse(std::string_view(text).substr(0, comma), n) || !parse(std::string_view(text).substr(comma + 1), f))
+    return false;
   if (!(n >= 0 && f > n)) return false;
   nearMetres = n;
   farMetres = f;
@@ -224,7 +227,9 @@ std::vector<std::vector<int>> chainUsers(const Scene& scene, Json& skipped) {
       return;
     }
     if (!node.extras.is_null() && !node.extras.is_object()) {
-      skipped.push_back({{"node", n}, {"mesh", node.mesh}, {"reason", "node extras is not an object (no room for MSFT_screencoverage)"}});
+      skipped.push_back({{"node", n},
+                         {"mesh", node.mesh},
+                         {"reason", "node extras is not an object (no room for MSFT_screencoverage)"}});
       return;
     }
     users[size_t(node.mesh)].push_back(n);
@@ -313,8 +318,10 @@ void selectLevels(const LodChain& chain, const LodChainSettings& mine, const Vie
     kept.push_back(k), sw.push_back(s);
   }
   for (size_t i = 1; i + 1 < kept.size();)
-    if (sw[i + 1] <= range.nearMetres) kept.erase(kept.begin() + ptrdiff_t(i)), sw.erase(sw.begin() + ptrdiff_t(i));
-    else ++i;
+    if (sw[i + 1] <= range.nearMetres)
+      kept.erase(kept.begin() + ptrdiff_t(i)), sw.erase(sw.begin() + ptrdiff_t(i));
+    else
+      ++i;
 }
 
 // Bakes _CEL_NDOTL into a level mesh and measures it against the runtime's
@@ -336,9 +343,11 @@ Json bakeAndMeasureCelNdotl(Mesh& lm, const Direction& keyLocal, const Node& nod
     }
   }
   ndotlVertices += st.vertices;
-  return {{"vertices", st.vertices}, {"bytesAdded", 4 * st.vertices},
+  return {{"vertices", st.vertices},
+          {"bytesAdded", 4 * st.vertices},
           {"lightingSavedPerDraw", fmt::format("{} per-vertex normalize + N·L", st.vertices)},
-          {"maxAbsNdotlError", maxErr}, {"primitivesWithoutNormal", st.primitivesWithout}};
+          {"maxAbsNdotlError", maxErr},
+          {"primitivesWithoutNormal", st.primitivesWithout}};
 }
 
 // The node that draws level `level` of `src`: the same transform, skin,
@@ -355,7 +364,8 @@ Node levelNodeOf(const Node& src, size_t level, int mesh) {
   node.skin = src.skin;
   node.weights = src.weights;
   node.instanceAttributes = src.instanceAttributes;
-  if (hasKey(src.extensions, "TOONBAKE_cluster")) node.extensions["TOONBAKE_cluster"] = src.extensions["TOONBAKE_cluster"];
+  if (hasKey(src.extensions, "TOONBAKE_cluster"))
+    node.extensions["TOONBAKE_cluster"] = src.extensions["TOONBAKE_cluster"];
   node.world = src.world;
   return node;
 }
@@ -364,14 +374,18 @@ Node levelNodeOf(const Node& src, size_t level, int mesh) {
 
 Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
   computeWorldTransforms(scene);
-  const ViewRange range = o.viewNear >= 0 && o.viewFar > o.viewNear ? ViewRange{o.viewNear, o.viewFar} : defaultViewRange(scene);
+  const ViewRange range =
+      o.viewNear >= 0 && o.viewFar > o.viewNear ? ViewRange{o.viewNear, o.viewFar} : defaultViewRange(scene);
   const double tanHalf = std::tan(o.screen.fovYRadians / 2);
 
   Json details = Json::object();
-  details["viewRange"] = {{"near", range.nearMetres}, {"far", range.farMetres},
+  details["viewRange"] = {{"near", range.nearMetres},
+                          {"far", range.farMetres},
                           {"source", o.viewNear >= 0 && o.viewFar > o.viewNear ? "option" : "scene bounds"}};
-  details["display"] = {{"heightPx", o.screen.heightPx}, {"fovYDeg", o.screen.fovYRadians * 180 / M_PI},
-                        {"pxThreshold", o.pxThreshold}, {"bandPxThreshold", o.bandPxThreshold}};
+  details["display"] = {{"heightPx", o.screen.heightPx},
+                        {"fovYDeg", o.screen.fovYRadians * 180 / M_PI},
+                        {"pxThreshold", o.pxThreshold},
+                        {"bandPxThreshold", o.bandPxThreshold}};
   Json skipped = Json::array(), chains = Json::array(), trials = Json::array();
   dvec3 keyLight{0.0};
   int keyLightNode = -1;
@@ -402,12 +416,18 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
     const LodChain& chain = job.chain;
     const std::string meshName = scene.meshes[m].name;
     for (const LodTrial& t : chain.trials)
-      trials.push_back({{"mesh", m}, {"meshName", meshName}, {"simplifier", "meshoptimizer"}, {"level", t.level},
-                        {"inputTriangles", chain.levels.front().triangles}, {"triangles", t.triangles},
+      trials.push_back({{"mesh", m},
+                        {"meshName", meshName},
+                        {"simplifier", "meshoptimizer"},
+                        {"level", t.level},
+                        {"inputTriangles", chain.levels.front().triangles},
+                        {"triangles", t.triangles},
                         {"targetError", t.targetError * settings.metresPerUnit},
                         {"simplifierError", t.simplifierError * settings.metresPerUnit},
-                        {"hausdorffError", t.hausdorff * settings.metresPerUnit}, {"simplifyMs", t.simplifyMs},
-                        {"measureMs", t.measureMs}, {"kept", t.kept}});
+                        {"hausdorffError", t.hausdorff * settings.metresPerUnit},
+                        {"simplifyMs", t.simplifyMs},
+                        {"measureMs", t.measureMs},
+                        {"kept", t.kept}});
     if (chain.levels.size() < 2) {
       skipped.push_back({{"mesh", m}, {"meshName", meshName}, {"reason", chain.noChainReason}});
       continue;
@@ -423,7 +443,10 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
       std::vector<double> sw;
       selectLevels(chain, mine, range, o.pxThreshold, kept, sw);
       if (kept.size() < 2) {
-        skipped.push_back({{"node", n}, {"mesh", m}, {"meshName", meshName}, {"reason", "no level selected within the view range at this node's scale"}});
+        skipped.push_back({{"node", n},
+                           {"mesh", m},
+                           {"meshName", meshName},
+                           {"reason", "no level selected within the view range at this node's scale"}});
         continue;
       }
       Json ids = Json::array(), levels = Json::array(), coverage = Json::array(), table = Json::array();
@@ -443,19 +466,32 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
           }
         }
         const double hPx = i == 0 ? 0.0 : o.screen.pixels(errM, sw[i]);
-        levels.push_back({{"switchDistance", sw[i]}, {"vertexCelDistance", vcd}, {"shading", shading},
-                          {"triangles", L.triangles}, {"vertices", L.vertices}, {"hausdorffError", errM},
-                          {"hausdorffErrorPx", hPx}, {"bandErrorPx", bandPx}});
+        levels.push_back({{"switchDistance", sw[i]},
+                          {"vertexCelDistance", vcd},
+                          {"shading", shading},
+                          {"triangles", L.triangles},
+                          {"vertices", L.vertices},
+                          {"hausdorffError", errM},
+                          {"hausdorffErrorPx", hPx},
+                          {"bandErrorPx", bandPx}});
         coverage.push_back(i + 1 < kept.size() ? f.radiusMetres / (sw[i + 1] * tanHalf) : 0.0);
         Json ndotl = nullptr;
         if (o.celNdotl && keyLit && i > 0 && !vcd.is_null()) {
           // Added below once the level mesh exists; measured here against the runtime's N·L.
           ndotl = Json::object();
         }
-        table.push_back({{"level", i}, {"triangles", L.triangles}, {"vertices", L.vertices}, {"hausdorffError", errM},
-                         {"hausdorffErrorPx", hPx}, {"bandError", L.band >= 0 ? Json(L.band * f.metresPerUnit) : Json(nullptr)},
-                         {"bandErrorPx", bandPx}, {"switchDistance", sw[i]}, {"vertexCelDistance", vcd},
-                         {"shading", shading}, {"zeroAreaRemoved", L.zeroAreaRemoved}, {"milliseconds", L.milliseconds},
+        table.push_back({{"level", i},
+                         {"triangles", L.triangles},
+                         {"vertices", L.vertices},
+                         {"hausdorffError", errM},
+                         {"hausdorffErrorPx", hPx},
+                         {"bandError", L.band >= 0 ? Json(L.band * f.metresPerUnit) : Json(nullptr)},
+                         {"bandErrorPx", bandPx},
+                         {"switchDistance", sw[i]},
+                         {"vertexCelDistance", vcd},
+                         {"shading", shading},
+                         {"zeroAreaRemoved", L.zeroAreaRemoved},
+                         {"milliseconds", L.milliseconds},
                          {"celNdotl", ndotl}});
         if (i == 0) continue;
         auto [it, added] = levelMesh.try_emplace(kept[i], int(scene.meshes.size()));
@@ -469,7 +505,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
         }
         if (table.back()["celNdotl"].is_object()) {
           table.back()["celNdotl"] = bakeAndMeasureCelNdotl(scene.meshes[size_t(it->second)], keyLocal,
-                                                             scene.nodes[size_t(n)], keyLight, ndotlVertices);
+                                                            scene.nodes[size_t(n)], keyLight, ndotlVertices);
         }
         Node level = levelNodeOf(scene.nodes[size_t(n)], i, it->second);
         ids.push_back(scene.nodes.size());
@@ -485,21 +521,30 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
       if (node.extras.is_null()) node.extras = Json::object();
       node.extras["MSFT_screencoverage"] = coverage;
       ++chainCount;
-      chains.push_back({{"node", n}, {"nodeName", node.name}, {"mesh", m}, {"meshName", meshName},
-                        {"instances", f.instances}, {"radiusMetres", f.radiusMetres},
-                        {"bandLights", keyLit ? "static key light" : "32 directions"}, {"levels", table}});
+      chains.push_back({{"node", n},
+                        {"nodeName", node.name},
+                        {"mesh", m},
+                        {"meshName", meshName},
+                        {"instances", f.instances},
+                        {"radiusMetres", f.radiusMetres},
+                        {"bandLights", keyLit ? "static key light" : "32 directions"},
+                        {"levels", table}});
     }
   }
   details["chains"] = chains;
   details["skipped"] = skipped;
   details["trials"] = trials;
-  details["totals"] = {{"chains", chainCount}, {"levelMeshes", levelMeshes}, {"levelNodes", levelNodes},
+  details["totals"] = {{"chains", chainCount},
+                       {"levelMeshes", levelMeshes},
+                       {"levelNodes", levelNodes},
                        {"celNdotlVertices", ndotlVertices}};
   return details;
 }
 
 std::string celLodTrialsCsv(const Json& details) {
-  std::string csv = "mesh,meshName,simplifier,level,inputTriangles,triangles,targetError_m,simplifierError_m,hausdorffError_m,simplifyMs,measureMs,kept\n";
+  std::string csv =
+      "mesh,meshName,simplifier,level,inputTriangles,triangles,targetError_m,simplifierError_m,hausdorffError_m,"
+      "simplifyMs,measureMs,kept\n";
   if (!details.contains("trials")) return csv;
   for (const Json& t : details["trials"]) {
     std::string name = t["meshName"].get<std::string>();

@@ -29,15 +29,15 @@
 namespace toonbake {
 
 struct CelLodOptions {
-  bool enabled = true;          // --no-lod turns it off
-  double viewNear = -1;         // metres; < 0: from the scene (see defaultViewRange)
+  bool enabled = true;   // --no-lod turns it off
+  double viewNear = -1;  // metres; < 0: from the scene (see defaultViewRange)
   double viewFar = -1;
-  double pxThreshold = 1;       // geometric error allowed at a switch distance
-  double bandPxThreshold = 1;   // band displacement allowed for per-vertex cel
+  double pxThreshold = 1;      // geometric error allowed at a switch distance
+  double bandPxThreshold = 1;  // band displacement allowed for per-vertex cel
   int maxLevels = 3;
-  bool celNdotl = false;        // bake _CEL_NDOTL of the static key light on vertex-cel levels
-  ScreenModel screen;           // default display: one Quest 2 eye, 1920 px, 90 deg
-  int threads = 0;              // 0: hardware threads; output identical for any value
+  bool celNdotl = false;  // bake _CEL_NDOTL of the static key light on vertex-cel levels
+  ScreenModel screen;     // default display: one Quest 2 eye, 1920 px, 90 deg
+  int threads = 0;        // 0: hardware threads; output identical for any value
 };
 
 struct ViewRange {

@@ -65,7 +65,9 @@ struct TriangleGrid {
   std::vector<uint32_t> items;
   std::vector<double> boxes;  // per triangle: lo xyz, hi xyz (cheap rejection before the exact test)
 
-  size_t cellIndex(int x, int y, int z) const { return (size_t(z) * size_t(dims[1]) + size_t(y)) * size_t(dims[0]) + size_t(x); }
+  size_t cellIndex(int x, int y, int z) const {
+    return (size_t(z) * size_t(dims[1]) + size_t(y)) * size_t(dims[0]) + size_t(x);
+  }
   int clampCell(double v, int axis) const {
     const double c = std::floor((v - origin[axis]) / cell);
     return int(std::clamp(c, 0.0, double(dims[size_t(axis)] - 1)));
@@ -115,7 +117,8 @@ TriangleGrid buildGrid(const TriangleSoup& s) {
   g.boxes.resize(6 * s.triangleCount());
   for (size_t t = 0; t < s.triangleCount(); ++t)
     for (size_t k = 0; k < 3; ++k) {
-      const double a = s.positions[3 * size_t(s.indices[3 * t]) + k], b = s.positions[3 * size_t(s.indices[3 * t + 1]) + k],
+      const double a = s.positions[3 * size_t(s.indices[3 * t]) + k],
+                   b = s.positions[3 * size_t(s.indices[3 * t + 1]) + k],
                    c = s.positions[3 * size_t(s.indices[3 * t + 2]) + k];
       g.boxes[6 * t + k] = std::min({a, b, c});
       g.boxes[6 * t + 3 + k] = std::max({a, b, c});
@@ -201,7 +204,8 @@ double directedMax(const TriangleSoup& from, const TriangleGrid& to, double spac
     for (size_t t = t0; t < t1; ++t) {
       const dvec3 a = vertex(from, from.indices[3 * t]), b = vertex(from, from.indices[3 * t + 1]),
                   c = vertex(from, from.indices[3 * t + 2]);
-      const double longest = std::sqrt(std::max({glm::dot(b - a, b - a), glm::dot(c - a, c - a), glm::dot(c - b, c - b)}));
+      const double longest =
+          std::sqrt(std::max({glm::dot(b - a, b - a), glm::dot(c - a, c - a), glm::dot(c - b, c - b)}));
       const int div = spacing > 0 ? std::clamp(int(std::ceil(longest / spacing)), 1, 8) : 1;
       // Centroid (of triangles not much smaller than the spacing: for tiny
       // ones the corners already sample the surface that finely), then
@@ -248,7 +252,8 @@ std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter> prepareSurface(const Tr
 
 namespace {
 
-HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const TriangleSoup& b, double spacing, int threads) {
+HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const TriangleSoup& b, double spacing,
+                        int threads) {
   HausdorffResult r;
   if (spacing <= 0) {
     dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
@@ -265,14 +270,17 @@ HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const 
   auto latticePoints = [&](const TriangleSoup& s, double sp) {
     double n = 0;
     for (size_t t = 0; t < s.triangleCount(); ++t) {
-      const dvec3 p0 = vertex(s, s.indices[3 * t]), p1 = vertex(s, s.indices[3 * t + 1]), p2 = vertex(s, s.indices[3 * t + 2]);
-      const double longest = std::sqrt(std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p0, p2 - p0), glm::dot(p2 - p1, p2 - p1)}));
+      const dvec3 p0 = vertex(s, s.indices[3 * t]), p1 = vertex(s, s.indices[3 * t + 1]),
+                  p2 = vertex(s, s.indices[3 * t + 2]);
+      const double longest =
+          std::sqrt(std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p0, p2 - p0), glm::dot(p2 - p1, p2 - p1)}));
       const int div = std::clamp(int(std::ceil(longest / sp)), 1, 8);
       n += div > 1 ? double((div + 1) * (div + 2) / 2 - 3) : 0.0;
     }
     return n;
   };
-  for (int i = 0; i < 20 && spacing > 0 && std::max(latticePoints(a, spacing), latticePoints(b, spacing)) > kLatticeBudget; ++i)
+  for (int i = 0;
+       i < 20 && spacing > 0 && std::max(latticePoints(a, spacing), latticePoints(b, spacing)) > kLatticeBudget; ++i)
     spacing *= 1.5;
   const TriangleGrid gridB = buildGrid(b);
   r.forward = directedMax(a, gridB, spacing, threads, r.samples);

@@ -26,10 +26,10 @@ struct TriangleSoup {
 };
 
 struct HausdorffResult {
-  double distance = 0;   // symmetric: max(forward, backward), in the soups' units
-  double forward = 0;    // max over samples of a of the distance to b
-  double backward = 0;   // max over samples of b of the distance to a
-  size_t samples = 0;    // both directions together
+  double distance = 0;  // symmetric: max(forward, backward), in the soups' units
+  double forward = 0;   // max over samples of a of the distance to b
+  double backward = 0;  // max over samples of b of the distance to a
+  size_t samples = 0;   // both directions together
 };
 
 // spacing <= 0: 1/128 of a's bounding-box diagonal. threads: 0 = hardware

@@ -77,11 +77,12 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   int spareTrial = -1;
   for (int k = 1; k <= s.maxLevels; ++k) {
     // Spread the remaining levels geometrically between the last switch and far.
-    const double from = std::max({previousSwitch, s.nearMetres, s.radiusMetres, s.farMetres / std::pow(2.0, double(s.maxLevels + 1))});
+    const double from =
+        std::max({previousSwitch, s.nearMetres, s.radiusMetres, s.farMetres / std::pow(2.0, double(s.maxLevels + 1))});
     const double aimDistance = from * std::pow(s.farMetres / from, 1.0 / double(s.maxLevels - k + 2));
     const double geometric = std::max(aimDistance - s.radiusMetres, 0.25 * aimDistance);
-    const double aim = s.pxThreshold * 2 * geometric * std::tan(s.screen.fovYRadians / 2) / s.screen.heightPx /
-                       s.metresPerUnit;
+    const double aim =
+        s.pxThreshold * 2 * geometric * std::tan(s.screen.fovYRadians / 2) / s.screen.heightPx / s.metresPerUnit;
     LodLevel level;
     bool reduced = false;
     double sw = HUGE_VAL;
@@ -95,7 +96,8 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       spare.reset();
       reusedTrial = spareTrial;
       trial = chain.trials[size_t(spareTrial)];
-      reduced = double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0 && level.hausdorff > 0;
+      reduced =
+          double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0 && level.hausdorff > 0;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
     }
     // The first level is tried again once with a calibrated aim when the
@@ -123,7 +125,8 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       const double measureMs = msSince(t1);
       level.milliseconds = simplifyMs + measureMs;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
-      trial = LodTrial{k, target, level.simplifierError, level.hausdorff, level.triangles, simplifyMs, measureMs, false};
+      trial =
+          LodTrial{k, target, level.simplifierError, level.hausdorff, level.triangles, simplifyMs, measureMs, false};
       const double ratio = reduced && level.simplifierError > 0 ? level.hausdorff / level.simplifierError : 1.0;
       if (reduced) calibration = std::max(1.0, ratio);
       if (k != 1 || attempt == 1 || !(ratio > 1.5)) break;
@@ -160,8 +163,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
     const BandError band = celBandError(chain.levels[k].mesh, s.lights, s.bandThresholds);
     chain.levels[k].band = band.hasNormals ? band.displacement : -1;
   }
-  if (chain.levels.size() < 2)
-    chain.noChainReason = "no level below the error threshold within the view range";
+  if (chain.levels.size() < 2) chain.noChainReason = "no level below the error threshold within the view range";
   return chain;
 }
 

@@ -10,8 +10,8 @@
 // much the last measured error exceeded meshopt's own estimate (about 3x on
 // smooth surfaces). Each level is simplified from LOD0 (simplifier:
 // lod_simplify.h): simplifying from the previous level made levels 2-3 cost
-// milliseconds but measured 1.85x / 2.1x gltfpack's error on the benchmark torus. Its switch distance comes from the measured
-// error, not the aim:
+// milliseconds but measured 1.85x / 2.1x gltfpack's error on the benchmark torus. Its switch distance comes from the
+// measured error, not the aim:
 //   s = hausdorff_m · H / (2 · tan(fovY/2) · px) + radius_m
 // (the radius makes it hold for the nearest point of the bounding sphere,
 // since the runtime measures d to the sphere's centre). A level is kept when
@@ -33,21 +33,21 @@ namespace toonbake {
 
 // docs/design-notes.md's screen-space error: px = err · H / (2 · d · tan(fovY/2)).
 struct ScreenModel {
-  double heightPx = 1920;              // one Quest 2 eye, 1832 x 1920
-  double fovYRadians = M_PI / 2;       // 90 degrees
+  double heightPx = 1920;         // one Quest 2 eye, 1832 x 1920
+  double fovYRadians = M_PI / 2;  // 90 degrees
   double pixels(double errMetres, double distance) const;
   double distanceFor(double errMetres, double px) const;  // d where err is px pixels
 };
 
 struct LodChainSettings {
   double nearMetres = 0.3, farMetres = 50;
-  double metresPerUnit = 1;  // largest world scale among the mesh's nodes
-  double radiusMetres = 0;   // bounding-sphere radius, largest among them
+  double metresPerUnit = 1;    // largest world scale among the mesh's nodes
+  double radiusMetres = 0;     // bounding-sphere radius, largest among them
   double pxThreshold = 1;      // geometric error allowed at the switch distance
   double bandPxThreshold = 1;  // band displacement allowed for vertex cel
   int maxLevels = 3;
   ScreenModel screen;
-  std::vector<Direction> lights;  // mesh space
+  std::vector<Direction> lights;                            // mesh space
   std::vector<double> bandThresholds = {1.0 / 3, 2.0 / 3};  // N·L where bands change (cel_band_error.h)
   int threads = 1;
 };
@@ -55,12 +55,12 @@ struct LodChainSettings {
 struct LodLevel {
   Mesh mesh;  // level 0: empty (the input mesh itself)
   size_t triangles = 0, vertices = 0;
-  double targetError = 0;       // what the simplifier aimed at, mesh units
-  double simplifierError = 0;   // what it estimated, mesh units
-  double hausdorff = 0;         // measured vs LOD0, mesh units
-  double band = -1;             // band displacement, mesh units; < 0: no NORMAL
+  double targetError = 0;      // what the simplifier aimed at, mesh units
+  double simplifierError = 0;  // what it estimated, mesh units
+  double hausdorff = 0;        // measured vs LOD0, mesh units
+  double band = -1;            // band displacement, mesh units; < 0: no NORMAL
   size_t zeroAreaRemoved = 0;
-  double milliseconds = 0;      // simplify + measure
+  double milliseconds = 0;  // simplify + measure
 };
 
 // Every simplification tried, kept or not: the speed-against-error data.
@@ -75,7 +75,7 @@ struct LodTrial {
 struct LodChain {
   std::vector<LodLevel> levels;  // [0] = LOD0 figures
   std::vector<LodTrial> trials;
-  std::string noChainReason;     // set when levels.size() < 2
+  std::string noChainReason;  // set when levels.size() < 2
 };
 
 double switchDistance(double errorUnits, const LodChainSettings& s, double pxThreshold);

@@ -84,7 +84,8 @@ SimplifyInput prepareSimplify(const Primitive& p) {
   }
   in.simplifiable = true;
   std::vector<uint32_t> indices;
-  if (p.hasIndices) indices = p.indices;
+  if (p.hasIndices)
+    indices = p.indices;
   else {
     indices.resize(vertexCount);
     std::iota(indices.begin(), indices.end(), 0u);
@@ -117,7 +118,8 @@ SimplifyInput prepareSimplify(const Primitive& p) {
   return in;
 }
 
-SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTriangles, double targetError, bool lockBorder) {
+SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTriangles, double targetError,
+                                     bool lockBorder) {
   SimplifiedPrimitive r;
   if (!in.simplifiable) {
     r.primitive = in.primitive;

@@ -37,14 +37,14 @@ struct SimplifiedPrimitive {
 // lockBorder: vertices on an open edge (one triangle) never move, so a part
 // never opens a gap to the mesh or tile it adjoins (meshopt_SimplifyLockBorder).
 SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError,
-                                       bool lockBorder = true);
+                                      bool lockBorder = true);
 
 // What every simplification of one primitive shares, computed once (a chain
 // simplifies LOD0 several times): the exact-duplicate merge, the seam weld
 // and meshopt's scale. Not a triangle list (or no positions): passed through.
 struct SimplifyInput {
-  Primitive primitive;              // merged: unique vertices, indexed
-  std::vector<float> seamPositions; // positions with near-coincident ones unified
+  Primitive primitive;               // merged: unique vertices, indexed
+  std::vector<float> seamPositions;  // positions with near-coincident ones unified
   float scale = 0;
   bool simplifiable = false;
 };

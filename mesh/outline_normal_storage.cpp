@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-
 namespace toonbake {
 
 namespace {
@@ -50,8 +49,8 @@ void requireTangentFrame(const Primitive& primitive, const std::string& where) {
     throw AssetError(where, "--outline-normals tangent needs NORMAL on every outlined primitive; this one has none");
   if (!tan || tan->components != 4)
     throw AssetError(where,
-                               "--outline-normals tangent needs TANGENT (no MikkTSpace generator is available on this "
-                               "system): export tangents with the model, or use --outline-normals object");
+                     "--outline-normals tangent needs TANGENT (no MikkTSpace generator is available on this "
+                     "system): export tangents with the model, or use --outline-normals object");
 }
 
 void storeObjectSpace(Primitive& primitive, const float* normals) {

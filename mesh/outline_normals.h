@@ -35,7 +35,7 @@ struct OutlineNormalOptions {
   double weldTolerance = kDefaultWeldTolerance;
   // Auto: the storage used for meshes it selects.
   bool autoTangent = false;
-  int threads = 0;  // 0: all hardware threads; output is identical for any value
+  int threads = 0;      // 0: all hardware threads; output is identical for any value
   bool enabled = true;  // --outline-normals none turns it off
 };
 
@@ -46,11 +46,11 @@ struct OutlineNormalStats {
   size_t weldedVertices = 0;  // vertices - clusters: merged into another vertex's point
   double tolerance = 0;       // absolute weld tolerance used
   size_t degenerateTriangles = 0;
-  size_t fallbacks = 0;   // referenced vertices whose welded sum cancelled: own NORMAL or own faces used
-  size_t unresolved = 0;  // referenced vertices left at zero (no usable triangle, no NORMAL)
+  size_t fallbacks = 0;             // referenced vertices whose welded sum cancelled: own NORMAL or own faces used
+  size_t unresolved = 0;            // referenced vertices left at zero (no usable triangle, no NORMAL)
   size_t unreferencedVertices = 0;  // in no triangle: own NORMAL (or zero) copied
   size_t nonFinitePositions = 0;
-  size_t comparedNormals = 0;  // vertices with a usable original NORMAL
+  size_t comparedNormals = 0;                // vertices with a usable original NORMAL
   double maxAngleDeg = 0, meanAngleDeg = 0;  // smoothed vs original NORMAL
 };
 

@@ -11,12 +11,16 @@ namespace toonbake {
 int componentSize(int componentType) {
   switch (componentType) {
     case 5120:
-    case 5121: return 1;
+    case 5121:
+      return 1;
     case 5122:
-    case 5123: return 2;
+    case 5123:
+      return 2;
     case 5125:
-    case 5126: return 4;
-    default: return 0;
+    case 5126:
+      return 4;
+    default:
+      return 0;
   }
 }
 
@@ -49,7 +53,8 @@ float decodeComponent(const uint8_t* p, int componentType, bool normalized) {
       std::memcpy(&v, p, 1);
       return normalized ? std::max(float(v) / 127.0f, -1.0f) : float(v);
     }
-    case 5121: return normalized ? float(*p) / 255.0f : float(*p);
+    case 5121:
+      return normalized ? float(*p) / 255.0f : float(*p);
     case 5122: {
       int16_t v;
       std::memcpy(&v, p, 2);
@@ -113,7 +118,8 @@ Accessors::Accessors(const JsonContext& c, const Json& doc, const BinaryData& da
     info.count = readUnsigned(c, a, p, "count", 0, true);
     if (info.count == 0) c.fail(childPointer(p, "count"), "must be at least 1");
     if (info.count > kMaxAccessorCount)
-      c.fail(childPointer(p, "count"), "count " + std::to_string(info.count) + " is larger than toonbake accepts (2^28)");
+      c.fail(childPointer(p, "count"),
+             "count " + std::to_string(info.count) + " is larger than toonbake accepts (2^28)");
     info.bufferView = readIndex(c, a, p, "bufferView", data.views.size(), "bufferView");
     info.byteOffset = readUnsigned(c, a, p, "byteOffset", 0);
     const int cs = componentSize(info.componentType);
@@ -139,7 +145,8 @@ Accessors::Accessors(const JsonContext& c, const Json& doc, const BinaryData& da
       if (info.byteOffset % uint64_t(cs) != 0)
         c.fail(childPointer(p, "byteOffset"), "is not a multiple of the component size " + std::to_string(cs));
       if ((view.byteOffset + info.byteOffset) % uint64_t(cs) != 0)
-        c.fail(p, "data start (bufferView offset + byteOffset) is not aligned to the component size " + std::to_string(cs));
+        c.fail(p, "data start (bufferView offset + byteOffset) is not aligned to the component size " +
+                      std::to_string(cs));
       const uint64_t stride = view.byteStride ? view.byteStride : info.elementSize;
       if (view.byteStride && view.byteStride < info.elementSize)
         c.fail(p, "bufferView " + std::to_string(info.bufferView) + " byteStride " + std::to_string(view.byteStride) +
@@ -168,9 +175,11 @@ Accessors::Accessors(const JsonContext& c, const Json& doc, const BinaryData& da
       const uint64_t ioff = readUnsigned(c, *idx, ip, "byteOffset", 0);
       const int vbv = readIndex(c, *val, vp, "bufferView", data.views.size(), "bufferView", true);
       const uint64_t voff = readUnsigned(c, *val, vp, "byteOffset", 0);
-      if (ioff + sparseCount * uint64_t(componentSize(ict)) > data.views[size_t(ibv)].bytes.size() && data.views[size_t(ibv)].hasData)
+      if (ioff + sparseCount * uint64_t(componentSize(ict)) > data.views[size_t(ibv)].bytes.size() &&
+          data.views[size_t(ibv)].hasData)
         c.fail(ip, "sparse indices run past the end of bufferView " + std::to_string(ibv));
-      if (voff + sparseCount * info.elementSize > data.views[size_t(vbv)].bytes.size() && data.views[size_t(vbv)].hasData)
+      if (voff + sparseCount * info.elementSize > data.views[size_t(vbv)].bytes.size() &&
+          data.views[size_t(vbv)].hasData)
         c.fail(vp, "sparse values run past the end of bufferView " + std::to_string(vbv));
       if (!data.views[size_t(ibv)].hasData || !data.views[size_t(vbv)].hasData) {
         info.invalid = "sparse data is in a buffer that has no data (no uri)";
@@ -182,7 +191,9 @@ Accessors::Accessors(const JsonContext& c, const Json& doc, const BinaryData& da
       int64_t previous = -1;
       for (uint64_t k = 0; k < sparseCount; ++k) {
         const uint32_t v = decodeIndex(ib + k * uint64_t(componentSize(ict)), ict);
-        if (v >= info.count) c.fail(ip, "sparse index " + std::to_string(v) + " is not below the accessor count " + std::to_string(info.count));
+        if (v >= info.count)
+          c.fail(ip, "sparse index " + std::to_string(v) + " is not below the accessor count " +
+                         std::to_string(info.count));
         if (int64_t(v) <= previous) c.fail(ip, "sparse indices are not strictly increasing");
         previous = v;
       }
@@ -209,7 +220,9 @@ void Accessors::readRaw(int index, const std::function<void(size_t, const uint8_
   if (!info.invalid.empty()) c_.fail(pointer(index), info.invalid);
   if (info.bufferView >= 0) {
     const BufferViewData& view = data_.views[size_t(info.bufferView)];
-    if (!view.hasData) c_.fail(pointer(index), "reads bufferView " + std::to_string(info.bufferView) + ", whose buffer has no data (no uri)");
+    if (!view.hasData)
+      c_.fail(pointer(index),
+              "reads bufferView " + std::to_string(info.bufferView) + ", whose buffer has no data (no uri)");
     const size_t stride = view.byteStride ? view.byteStride : info.elementSize;
     const uint8_t* base = view.bytes.data() + info.byteOffset;
     for (size_t i = 0; i < info.count; ++i) element(i, base + i * stride);
@@ -228,7 +241,8 @@ void Accessors::forEachSparseValue(int index, const std::function<void(uint32_t,
                       readUnsigned(c_, s["indices"], "", "byteOffset", 0);
   const uint8_t* vb = data_.views[s["values"]["bufferView"].get<size_t>()].bytes.data() +
                       readUnsigned(c_, s["values"], "", "byteOffset", 0);
-  for (uint64_t k = 0; k < count; ++k) visit(decodeIndex(ib + k * uint64_t(componentSize(ict)), ict), vb + k * info.elementSize);
+  for (uint64_t k = 0; k < count; ++k)
+    visit(decodeIndex(ib + k * uint64_t(componentSize(ict)), ict), vb + k * info.elementSize);
 }
 
 std::vector<float> Accessors::readFloats(int index) const {
@@ -241,7 +255,9 @@ std::vector<float> Accessors::readFloats(int index) const {
   if (info.componentType == 5126 && !info.sparse && info.bufferView >= 0 && !rows) {
     // Plain floats: copy straight out of the view, without zero-filling first.
     const BufferViewData& view = data_.views[size_t(info.bufferView)];
-    if (!view.hasData) c_.fail(pointer(index), "reads bufferView " + std::to_string(info.bufferView) + ", whose buffer has no data (no uri)");
+    if (!view.hasData)
+      c_.fail(pointer(index),
+              "reads bufferView " + std::to_string(info.bufferView) + ", whose buffer has no data (no uri)");
     const size_t stride = view.byteStride ? view.byteStride : info.elementSize;
     const uint8_t* base = view.bytes.data() + info.byteOffset;
     out.reserve(size_t(info.count) * n);
@@ -267,13 +283,16 @@ std::vector<float> Accessors::readFloats(int index) const {
       const size_t column = (size_t(rows * cs) + 3u) & ~size_t(3);
       for (int col = 0; col < rows; ++col)
         for (int r = 0; r < rows; ++r)
-          dst[col * rows + r] = decodeComponent(src + size_t(col) * column + size_t(r * cs), info.componentType, info.normalized);
+          dst[col * rows + r] =
+              decodeComponent(src + size_t(col) * column + size_t(r * cs), info.componentType, info.normalized);
     } else {
-      for (size_t k = 0; k < n; ++k) dst[k] = decodeComponent(src + k * size_t(cs), info.componentType, info.normalized);
+      for (size_t k = 0; k < n; ++k)
+        dst[k] = decodeComponent(src + k * size_t(cs), info.componentType, info.normalized);
     }
   };
   readRaw(index, [&](size_t i, const uint8_t* src) { decodeElement(out.data() + i * n, src); });
-  forEachSparseValue(index, [&](uint32_t target, const uint8_t* value) { decodeElement(out.data() + size_t(target) * n, value); });
+  forEachSparseValue(
+      index, [&](uint32_t target, const uint8_t* value) { decodeElement(out.data() + size_t(target) * n, value); });
   if (info.componentType == 5126)
     for (size_t i = 0; i < out.size(); ++i)
       if (!std::isfinite(out[i]))
@@ -291,7 +310,8 @@ std::vector<uint32_t> Accessors::readIndices(int index) const {
   out.resize(size_t(info.count));
   readRaw(index, [&](size_t i, const uint8_t* src) { out[i] = decodeIndex(src, info.componentType); });
   // Substituted in 32-bit integers: indices above 2^24 must not round through float.
-  forEachSparseValue(index, [&](uint32_t target, const uint8_t* value) { out[target] = decodeIndex(value, info.componentType); });
+  forEachSparseValue(
+      index, [&](uint32_t target, const uint8_t* value) { out[target] = decodeIndex(value, info.componentType); });
   return out;
 }
 

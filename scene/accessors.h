@@ -19,7 +19,7 @@ struct AccessorInfo {
   uint64_t count = 0;
   int bufferView = -1;
   uint64_t byteOffset = 0;
-  uint32_t elementSize = 0;  // bytes per element including matrix column padding
+  uint32_t elementSize = 0;      // bytes per element including matrix column padding
   uint32_t lastElementSize = 0;  // the last element needs no trailing column padding
   bool sparse = false;
   std::string invalid;  // non-empty: unusable (unknown type); an error only when something reads it

@@ -69,8 +69,7 @@ StagedFile::StagedFile(fs::path target, std::initializer_list<std::span<const ui
     : target_(std::move(target)) {
   const std::string targetName = target_.string();
   const std::string fileName = target_.filename().string();
-  if (fileName.empty() || fileName == "." || fileName == "..")
-    throw AssetError(targetName, "", "not a file name");
+  if (fileName.empty() || fileName == "." || fileName == "..") throw AssetError(targetName, "", "not a file name");
   const fs::path dir = directoryOf(target_);
 
   // The pid in the name lets a later run tell a dead writer's leftovers
@@ -81,8 +80,7 @@ StagedFile::StagedFile(fs::path target, std::initializer_list<std::span<const ui
   int fd = ::mkstemp(buffer.data());
   if (fd < 0) {
     int err = errno;
-    throw AssetError(targetName, "",
-                     "cannot create a temporary file in " + dir.string() + ": " + errnoMessage(err));
+    throw AssetError(targetName, "", "cannot create a temporary file in " + dir.string() + ": " + errnoMessage(err));
   }
   temp_ = fs::path(buffer.data());
   pending_ = true;

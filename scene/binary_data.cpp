@@ -10,10 +10,11 @@ namespace {
 
 // EXT_meshopt_compression: the view's bytes are produced by decoding a range
 // of another buffer with meshoptimizer's decoders.
-ByteVector decodeMeshoptView(const JsonContext& c, const Json& ext, const std::string& p,
-                                       const BinaryData& data, uint64_t viewLength) {
+ByteVector decodeMeshoptView(const JsonContext& c, const Json& ext, const std::string& p, const BinaryData& data,
+                             uint64_t viewLength) {
   const int buffer = readIndex(c, ext, p, "buffer", data.buffers.size(), "buffer", true);
-  if (!data.bufferHasData[size_t(buffer)]) c.fail(childPointer(p, "buffer"), "compressed data refers to a buffer without data");
+  if (!data.bufferHasData[size_t(buffer)])
+    c.fail(childPointer(p, "buffer"), "compressed data refers to a buffer without data");
   const uint64_t offset = readUnsigned(c, ext, p, "byteOffset", 0);
   const uint64_t length = readUnsigned(c, ext, p, "byteLength", 0, true);
   const uint64_t stride = readUnsigned(c, ext, p, "byteStride", 0, true);
@@ -22,8 +23,9 @@ ByteVector decodeMeshoptView(const JsonContext& c, const Json& ext, const std::s
   const std::string filter = readString(c, ext, p, "filter", "NONE");
   const auto& src = data.buffers[size_t(buffer)];
   if (offset > src.size() || length > src.size() - offset)
-    c.fail(p, "compressed range [" + std::to_string(offset) + ", +" + std::to_string(length) + ") runs past the end of buffer " +
-                  std::to_string(buffer) + " (" + std::to_string(src.size()) + " bytes)");
+    c.fail(p, "compressed range [" + std::to_string(offset) + ", +" + std::to_string(length) +
+                  ") runs past the end of buffer " + std::to_string(buffer) + " (" + std::to_string(src.size()) +
+                  " bytes)");
   if (stride == 0 || stride > 256) c.fail(childPointer(p, "byteStride"), "must be in 1..256");
   // The decoded size is count * stride; refuse sizes no real asset has before allocating.
   // The decoded size must be the view's byteLength, checked before allocating.
@@ -31,7 +33,8 @@ ByteVector decodeMeshoptView(const JsonContext& c, const Json& ext, const std::s
     c.fail(p, "count x byteStride = " + std::to_string(count) + " x " + std::to_string(stride) +
                   " differs from the bufferView's byteLength " + std::to_string(viewLength));
   if (count * stride > (uint64_t(1) << 34))
-    c.fail(childPointer(p, "count"), "decoded size " + std::to_string(count) + " x " + std::to_string(stride) + " is too large");
+    c.fail(childPointer(p, "count"),
+           "decoded size " + std::to_string(count) + " x " + std::to_string(stride) + " is too large");
   ByteVector out(size_t(count * stride));
   const unsigned char* in = src.data() + offset;
   int rc = -1;
@@ -107,8 +110,8 @@ BinaryData loadBinaryData(const JsonContext& c, const Json& doc, const std::file
                                                   std::to_string(bytes.size()) + " bytes");
       // A GLB BIN chunk may be longer than the buffer (the validator only warns); other sources must match.
       if (uriField && bytes.size() > byteLength)
-        c.fail(childPointer(p, "byteLength"), "is " + std::to_string(byteLength) + " but the data holds " +
-                                                  std::to_string(bytes.size()) + " bytes");
+        c.fail(childPointer(p, "byteLength"),
+               "is " + std::to_string(byteLength) + " but the data holds " + std::to_string(bytes.size()) + " bytes");
       bytes = bytes.first(size_t(byteLength));
     }
     data.buffers.push_back(bytes);
@@ -133,14 +136,17 @@ BinaryData loadBinaryData(const JsonContext& c, const Json& doc, const std::file
     if (findMember(v, "byteStride") && (view.byteStride < 4 || view.byteStride > 252 || view.byteStride % 4 != 0))
       c.fail(childPointer(p, "byteStride"), "must be a multiple of 4 in 4..252");
     view.target = readEnum(c, v, p, "target", 0, {34962, 34963});
-    if (view.byteStride && view.target == 34963) c.fail(childPointer(p, "byteStride"), "an index bufferView must not have a byteStride");
+    if (view.byteStride && view.target == 34963)
+      c.fail(childPointer(p, "byteStride"), "an index bufferView must not have a byteStride");
     if (view.byteStride > length)
-      c.fail(childPointer(p, "byteStride"), "byteStride " + std::to_string(view.byteStride) + " is larger than byteLength " + std::to_string(length));
+      c.fail(childPointer(p, "byteStride"),
+             "byteStride " + std::to_string(view.byteStride) + " is larger than byteLength " + std::to_string(length));
     const auto& buf = data.buffers[size_t(buffer)];
     const uint64_t declared = readUnsigned(c, buffers[size_t(buffer)], "", "byteLength", 0);
     if (offset > declared || length > declared - offset)
-      c.fail(p, "range [" + std::to_string(offset) + ", " + std::to_string(offset + length) + ") runs past the end of buffer " +
-                    std::to_string(buffer) + " (" + std::to_string(declared) + " bytes)");
+      c.fail(p, "range [" + std::to_string(offset) + ", " + std::to_string(offset + length) +
+                    ") runs past the end of buffer " + std::to_string(buffer) + " (" + std::to_string(declared) +
+                    " bytes)");
     const Json* ext = findMember(v, "extensions");
     const Json* meshopt = ext ? findMember(*ext, "EXT_meshopt_compression") : nullptr;
     if (!meshopt && ext) meshopt = findMember(*ext, "KHR_meshopt_compression");
@@ -150,7 +156,8 @@ BinaryData loadBinaryData(const JsonContext& c, const Json& doc, const std::file
       data.owned.push_back(decodeMeshoptView(c, *meshopt, mp, data, length));
       const uint64_t decodedStride = readUnsigned(c, *meshopt, mp, "byteStride", 0);
       if (data.owned.back().size() != length)
-        c.fail(p, "byteLength " + std::to_string(length) + " differs from the decoded size " + std::to_string(data.owned.back().size()));
+        c.fail(p, "byteLength " + std::to_string(length) + " differs from the decoded size " +
+                      std::to_string(data.owned.back().size()));
       // Only vertex data carries a stride; index sequences are tightly packed.
       if (!findMember(v, "byteStride") && readString(c, *meshopt, mp, "mode", "") == "ATTRIBUTES" &&
           decodedStride % 4 == 0 && decodedStride >= 4)

@@ -26,7 +26,7 @@ struct BufferViewData {
 };
 
 struct BinaryData {
-  std::deque<ByteVector> owned;       // storage for external, data-URI and decoded bytes
+  std::deque<ByteVector> owned;                   // storage for external, data-URI and decoded bytes
   std::vector<std::span<const uint8_t>> buffers;  // one per glTF buffer
   std::vector<bool> bufferHasData;
   std::vector<BufferViewData> views;

@@ -36,8 +36,8 @@ struct DracoInputAttribute {
 
 struct DracoEncodedMesh {
   std::vector<uint8_t> bytes;
-  size_t pointCount = 0;  // decoded points: the count of every attribute accessor
-  size_t faceCount = 0;   // decoded triangles: indices accessor count is 3x this
+  size_t pointCount = 0;            // decoded points: the count of every attribute accessor
+  size_t faceCount = 0;             // decoded triangles: indices accessor count is 3x this
   std::vector<uint32_t> uniqueIds;  // per input attribute, same order
   // Bounds of the decoded (dequantized) positions when there is a POSITION.
   bool hasPositionBounds = false;

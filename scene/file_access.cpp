@@ -23,7 +23,8 @@ ByteVector readOpenFile(FILE* f, const fs::path& path, const std::string& displa
   // keep reading in case the file grew (or is not a regular file).
   struct stat st {};
   const bool stated = fstat(fileno(f), &st) == 0;
-  if (stated && S_ISDIR(st.st_mode)) throw AssetError(displayName, pointer, "is a directory, not a file: " + path.string());
+  if (stated && S_ISDIR(st.st_mode))
+    throw AssetError(displayName, pointer, "is a directory, not a file: " + path.string());
   const bool sized = stated && S_ISREG(st.st_mode);
   ByteVector bytes;
   bytes.reserve(sized ? size_t(st.st_size) : 0);
@@ -45,8 +46,7 @@ using File = std::unique_ptr<FILE, int (*)(FILE*)>;
 
 }  // namespace
 
-ByteVector readWholeFile(const fs::path& path, const std::string& displayName,
-                                   const std::string& pointer) {
+ByteVector readWholeFile(const fs::path& path, const std::string& displayName, const std::string& pointer) {
   std::error_code ec;
   if (fs::is_directory(path, ec))
     throw AssetError(displayName, pointer, "is a directory, not a file: " + path.string());
@@ -155,7 +155,8 @@ DataUri decodeDataUri(const std::string& uri, const std::string& file, const std
     }
     if (padding) throw AssetError(file, pointer, "data URI has base64 data after '=' padding");
     const int v = base64Value(c);
-    if (v < 0) throw AssetError(file, pointer, "data URI has an invalid base64 character at offset " + std::to_string(i));
+    if (v < 0)
+      throw AssetError(file, pointer, "data URI has an invalid base64 character at offset " + std::to_string(i));
     acc = (acc << 6) | uint32_t(v);
     bits += 6;
     if (bits >= 8) {

@@ -34,8 +34,7 @@ struct DefaultInitAllocator : std::allocator<T> {
 using ByteVector = std::vector<uint8_t, DefaultInitAllocator<uint8_t>>;
 
 // Reads a whole file. Throws AssetError(displayName, pointer, ...) on failure.
-ByteVector readWholeFile(const std::filesystem::path& path, const std::string& displayName,
-                                   const std::string& pointer);
+ByteVector readWholeFile(const std::filesystem::path& path, const std::string& displayName, const std::string& pointer);
 
 // Reads a file that resolveAssetUri returned (canonical, absolute), opening
 // it without following any symlink on the way (openat + O_NOFOLLOW per

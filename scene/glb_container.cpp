@@ -22,13 +22,15 @@ bool looksLikeGlb(std::span<const uint8_t> bytes) { return bytes.size() >= 4 && 
 
 GlbChunks parseGlb(std::span<const uint8_t> bytes, const std::string& file) {
   auto fail = [&](const std::string& msg) { return AssetError(file, "", "GLB: " + msg); };
-  if (bytes.size() < 12) throw fail("file too short for the 12-byte header (" + std::to_string(bytes.size()) + " bytes)");
+  if (bytes.size() < 12)
+    throw fail("file too short for the 12-byte header (" + std::to_string(bytes.size()) + " bytes)");
   if (readU32(bytes.data()) != kMagic) throw fail("bad magic");
   const uint32_t version = readU32(bytes.data() + 4);
   if (version != 2) throw fail("unsupported container version " + std::to_string(version) + " (only 2)");
   const uint32_t length = readU32(bytes.data() + 8);
   if (length > bytes.size())
-    throw fail("header length " + std::to_string(length) + " is larger than the file (" + std::to_string(bytes.size()) + " bytes)");
+    throw fail("header length " + std::to_string(length) + " is larger than the file (" + std::to_string(bytes.size()) +
+               " bytes)");
   if (length < 12) throw fail("header length " + std::to_string(length) + " is smaller than the header");
   // Bytes after the declared length are ignored (the validator only warns).
   bytes = bytes.first(length);
@@ -44,8 +46,11 @@ GlbChunks parseGlb(std::span<const uint8_t> bytes, const std::string& file) {
     const uint32_t chunkType = readU32(bytes.data() + offset + 4);
     offset += 8;
     if (chunkLength > bytes.size() - offset)
-      throw fail("chunk " + std::to_string(index) + " length " + std::to_string(chunkLength) + " runs past the end of the file");
-    if (chunkLength % 4 != 0) throw fail("chunk " + std::to_string(index) + " length " + std::to_string(chunkLength) + " is not a multiple of 4");
+      throw fail("chunk " + std::to_string(index) + " length " + std::to_string(chunkLength) +
+                 " runs past the end of the file");
+    if (chunkLength % 4 != 0)
+      throw fail("chunk " + std::to_string(index) + " length " + std::to_string(chunkLength) +
+                 " is not a multiple of 4");
     const uint8_t* data = bytes.data() + offset;
     if (index == 0) {
       if (chunkType != kChunkJson) throw fail("first chunk is not JSON");

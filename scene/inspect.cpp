@@ -21,7 +21,8 @@ InspectFigures inspectScene(const Scene& scene) {
     std::string v = std::to_string(int(p.mode == PrimitiveMode::Triangles ? 4 : int(p.mode)));
     if (p.material >= 0 && size_t(p.material) < scene.materials.size()) {
       const Material& m = scene.materials[size_t(p.material)];
-      v += "a" + std::to_string(int(m.alphaMode)) + (m.doubleSided ? "d" : "") + (m.baseColorTexture.texture >= 0 ? "t" : "");
+      v += "a" + std::to_string(int(m.alphaMode)) + (m.doubleSided ? "d" : "") +
+           (m.baseColorTexture.texture >= 0 ? "t" : "");
       if (m.extensions.is_object()) {
         if (m.extensions.contains("KHR_materials_unlit")) v += "u";
         const Json& toon = m.extensions.value("TOONBAKE_materials_toon", Json::object());
@@ -80,12 +81,11 @@ struct Row {
   size_t InspectFigures::*field;
 };
 constexpr Row kRows[] = {
-    {"nodes", &InspectFigures::nodes},         {"meshes", &InspectFigures::meshes},
+    {"nodes", &InspectFigures::nodes},           {"meshes", &InspectFigures::meshes},
     {"primitives", &InspectFigures::primitives}, {"drawCalls", &InspectFigures::drawCalls},
-    {"pipelines", &InspectFigures::pipelines},
-    {"materials", &InspectFigures::materials}, {"textures", &InspectFigures::textures},
-    {"images", &InspectFigures::images},       {"triangles", &InspectFigures::triangles},
-    {"vertices", &InspectFigures::vertices},
+    {"pipelines", &InspectFigures::pipelines},   {"materials", &InspectFigures::materials},
+    {"textures", &InspectFigures::textures},     {"images", &InspectFigures::images},
+    {"triangles", &InspectFigures::triangles},   {"vertices", &InspectFigures::vertices},
 };
 }  // namespace
 
@@ -104,7 +104,8 @@ std::string formatComparison(const InspectFigures& before, const InspectFigures&
     const std::string ratio = b ? fmt::format("{:.3f}", double(a) / double(b)) : "-";
     s += fmt::format("{:<20}{:>12}{:>12}{:>14}\n", r.label, b, a, ratio);
   }
-  s += fmt::format("{:<20}{}\n", "extensionsUsed", joinNames(before.extensionsUsed) + "  ->  " + joinNames(after.extensionsUsed));
+  s += fmt::format("{:<20}{}\n", "extensionsUsed",
+                   joinNames(before.extensionsUsed) + "  ->  " + joinNames(after.extensionsUsed));
   s += fmt::format("{:<20}{}\n", "extensionsRequired",
                    joinNames(before.extensionsRequired) + "  ->  " + joinNames(after.extensionsRequired));
   return s;

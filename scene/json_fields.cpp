@@ -7,9 +7,12 @@ namespace toonbake {
 std::string childPointer(const std::string& pointer, const std::string& key) {
   std::string escaped;
   for (char ch : key) {
-    if (ch == '~') escaped += "~0";
-    else if (ch == '/') escaped += "~1";
-    else escaped += ch;
+    if (ch == '~')
+      escaped += "~0";
+    else if (ch == '/')
+      escaped += "~1";
+    else
+      escaped += ch;
   }
   return pointer + "/" + escaped;
 }
@@ -149,7 +152,8 @@ Json readExtensions(const JsonContext& c, const Json& object, const std::string&
   if (!v) return Json();
   if (!v->is_object()) c.fail(childPointer(pointer, "extensions"), "must be a JSON object");
   for (auto it = v->begin(); it != v->end(); ++it)
-    if (!it.value().is_object()) c.fail(childPointer(childPointer(pointer, "extensions"), it.key()), "must be a JSON object");
+    if (!it.value().is_object())
+      c.fail(childPointer(childPointer(pointer, "extensions"), it.key()), "must be a JSON object");
   return *v;
 }
 

@@ -25,8 +25,8 @@ std::string childPointer(const std::string& pointer, size_t index);
 const Json* findMember(const Json& object, const char* key);
 
 // Index into an array of `limit` elements; -1 when absent and not required.
-int readIndex(const JsonContext& c, const Json& object, const std::string& pointer, const char* key,
-              size_t limit, const char* what, bool required = false);
+int readIndex(const JsonContext& c, const Json& object, const std::string& pointer, const char* key, size_t limit,
+              const char* what, bool required = false);
 // Element k of an array of indices.
 int readIndexAt(const JsonContext& c, const Json& array, const std::string& arrayPointer, size_t k, size_t limit,
                 const char* what);
@@ -42,13 +42,12 @@ std::string readString(const JsonContext& c, const Json& object, const std::stri
 bool readBool(const JsonContext& c, const Json& object, const std::string& pointer, const char* key, bool fallback);
 
 template <size_t N>
-std::array<double, N> readNumbers(const JsonContext& c, const Json& object, const std::string& pointer,
-                                  const char* key, const std::array<double, N>& fallback) {
+std::array<double, N> readNumbers(const JsonContext& c, const Json& object, const std::string& pointer, const char* key,
+                                  const std::array<double, N>& fallback) {
   const Json* v = findMember(object, key);
   if (!v) return fallback;
   const std::string p = childPointer(pointer, key);
-  if (!v->is_array() || v->size() != N)
-    c.fail(p, "must be an array of " + std::to_string(N) + " numbers");
+  if (!v->is_array() || v->size() != N) c.fail(p, "must be an array of " + std::to_string(N) + " numbers");
   std::array<double, N> out{};
   for (size_t i = 0; i < N; ++i) {
     if (!(*v)[i].is_number()) c.fail(childPointer(p, i), "must be a number");

@@ -21,14 +21,31 @@ namespace fs = std::filesystem;
 bool isSupportedRequiredExtension(const std::string& name) {
   // Decoded by the loader, or modelled in the Scene, or kept verbatim with a
   // meaning the bake does not change (materials, textures, images).
-  static const std::set<std::string> kSupported = {
-      "KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_meshopt_compression", "KHR_mesh_quantization",
-      "KHR_lights_punctual", "EXT_mesh_gpu_instancing", "KHR_texture_transform", "KHR_texture_basisu",
-      "EXT_texture_webp", "EXT_texture_avif", "KHR_materials_unlit", "KHR_materials_emissive_strength",
-      "KHR_materials_ior", "KHR_materials_specular", "KHR_materials_transmission", "KHR_materials_volume",
-      "KHR_materials_clearcoat", "KHR_materials_sheen", "KHR_materials_iridescence", "KHR_materials_anisotropy",
-      "KHR_materials_dispersion", "KHR_materials_variants", "KHR_materials_pbrSpecularGlossiness", "MSFT_lod",
-      "MSFT_texture_dds"};
+  static const std::set<std::string> kSupported = {"KHR_draco_mesh_compression",
+                                                   "EXT_meshopt_compression",
+                                                   "KHR_meshopt_compression",
+                                                   "KHR_mesh_quantization",
+                                                   "KHR_lights_punctual",
+                                                   "EXT_mesh_gpu_instancing",
+                                                   "KHR_texture_transform",
+                                                   "KHR_texture_basisu",
+                                                   "EXT_texture_webp",
+                                                   "EXT_texture_avif",
+                                                   "KHR_materials_unlit",
+                                                   "KHR_materials_emissive_strength",
+                                                   "KHR_materials_ior",
+                                                   "KHR_materials_specular",
+                                                   "KHR_materials_transmission",
+                                                   "KHR_materials_volume",
+                                                   "KHR_materials_clearcoat",
+                                                   "KHR_materials_sheen",
+                                                   "KHR_materials_iridescence",
+                                                   "KHR_materials_anisotropy",
+                                                   "KHR_materials_dispersion",
+                                                   "KHR_materials_variants",
+                                                   "KHR_materials_pbrSpecularGlossiness",
+                                                   "MSFT_lod",
+                                                   "MSFT_texture_dds"};
   return kSupported.count(name) != 0;
 }
 
@@ -63,8 +80,10 @@ void checkNesting(const JsonContext& c, std::string_view text) {
   for (size_t i = 0; i < text.size(); ++i) {
     const char ch = text[i];
     if (inString) {
-      if (ch == '\\') ++i;
-      else if (ch == '"') inString = false;
+      if (ch == '\\')
+        ++i;
+      else if (ch == '"')
+        inString = false;
     } else if (ch == '"') {
       inString = true;
     } else if (ch == '{' || ch == '[') {
@@ -119,7 +138,8 @@ class Loader {
   bool quantized_ = false;
 };
 
-Json Loader::keptExtensions(const Json& object, const std::string& pointer, std::initializer_list<const char*> modelled) {
+Json Loader::keptExtensions(const Json& object, const std::string& pointer,
+                            std::initializer_list<const char*> modelled) {
   Json ext = readExtensions(c_, object, pointer);
   if (ext.is_null()) return ext;
   Json kept = Json::object();
@@ -143,7 +163,8 @@ Json Loader::keptExtensions(const Json& object, const std::string& pointer, std:
   return kept.empty() ? Json() : kept;
 }
 
-TextureRef Loader::readTextureRef(const Json& object, const std::string& pointer, const char* key, const char* scaleKey) {
+TextureRef Loader::readTextureRef(const Json& object, const std::string& pointer, const char* key,
+                                  const char* scaleKey) {
   TextureRef ref;
   const Json* t = findMember(object, key);
   if (!t) return ref;
@@ -171,11 +192,13 @@ void Loader::readAsset(Scene& s) {
     return std::atoi(v.substr(0, dot).c_str());
   };
   if (major(s.asset.version) < 0) c_.fail("/asset/version", "'" + s.asset.version + "' is not a MAJOR.MINOR version");
-  if (major(s.asset.version) != 2) c_.fail("/asset/version", "glTF " + s.asset.version + " is not supported (only 2.x)");
+  if (major(s.asset.version) != 2)
+    c_.fail("/asset/version", "glTF " + s.asset.version + " is not supported (only 2.x)");
   s.asset.minVersion = readString(c_, *a, "/asset", "minVersion");
   if (!s.asset.minVersion.empty()) {
     if (major(s.asset.minVersion) < 0) c_.fail("/asset/minVersion", "is not a MAJOR.MINOR version");
-    if (major(s.asset.minVersion) != 2) c_.fail("/asset/minVersion", "requires glTF " + s.asset.minVersion + "; toonbake reads 2.x");
+    if (major(s.asset.minVersion) != 2)
+      c_.fail("/asset/minVersion", "requires glTF " + s.asset.minVersion + "; toonbake reads 2.x");
     if (s.asset.minVersion > s.asset.version && s.asset.minVersion.size() >= s.asset.version.size())
       c_.fail("/asset/minVersion", "minVersion " + s.asset.minVersion + " is greater than version " + s.asset.version);
   }
@@ -195,8 +218,10 @@ void Loader::readAsset(Scene& s) {
   readNames("extensionsRequired", s.extensionsRequired);
   for (size_t i = 0; i < s.extensionsRequired.size(); ++i)
     if (!isSupportedRequiredExtension(s.extensionsRequired[i]))
-      c_.fail(childPointer("/extensionsRequired", i), "required extension " + s.extensionsRequired[i] + " is not supported");
-  quantized_ = std::find(s.extensionsUsed.begin(), s.extensionsUsed.end(), "KHR_mesh_quantization") != s.extensionsUsed.end();
+      c_.fail(childPointer("/extensionsRequired", i),
+              "required extension " + s.extensionsRequired[i] + " is not supported");
+  quantized_ =
+      std::find(s.extensionsUsed.begin(), s.extensionsUsed.end(), "KHR_mesh_quantization") != s.extensionsUsed.end();
   report_.usedQuantization = quantized_;
   s.extensions = keptExtensions(doc_, "", {"KHR_lights_punctual"});
   s.extras = readExtras(doc_);
@@ -241,7 +266,8 @@ void Loader::readImages(Scene& s) {
       const std::string u = uri->get<std::string>();
       if (isDataUri(u)) {
         DataUri d = decodeDataUri(u, c_.file, childPointer(p, "uri"));
-        static const std::set<std::string> kImageTypes = {"image/png", "image/jpeg", "image/webp", "image/ktx2", "image/avif", "image/vnd-ms.dds"};
+        static const std::set<std::string> kImageTypes = {"image/png",  "image/jpeg", "image/webp",
+                                                          "image/ktx2", "image/avif", "image/vnd-ms.dds"};
         if (!kImageTypes.count(d.mimeType))
           c_.fail(childPointer(p, "uri"), "data URI media type '" + d.mimeType + "' is not an image type");
         if (img.mimeType.empty()) img.mimeType = d.mimeType;
@@ -281,7 +307,8 @@ void Loader::readTextures(Scene& s) {
     if (t.extensions.is_object())
       for (auto it = t.extensions.begin(); it != t.extensions.end(); ++it)
         if (it.value().is_object() && it.value().contains("source"))
-          readIndex(c_, it.value(), childPointer(childPointer(p, "extensions"), it.key()), "source", s.images.size(), "image");
+          readIndex(c_, it.value(), childPointer(childPointer(p, "extensions"), it.key()), "source", s.images.size(),
+                    "image");
     t.extras = readExtras(list[i]);
     s.textures.push_back(std::move(t));
   }
@@ -300,7 +327,8 @@ void Loader::readMaterials(Scene& s) {
       requireObject(c_, *pbr, pp);
       const auto f = readNumbers<4>(c_, *pbr, pp, "baseColorFactor", {1, 1, 1, 1});
       for (int k = 0; k < 4; ++k) {
-        if (f[size_t(k)] < 0 || f[size_t(k)] > 1) c_.fail(childPointer(childPointer(pp, "baseColorFactor"), size_t(k)), "must be in [0, 1]");
+        if (f[size_t(k)] < 0 || f[size_t(k)] > 1)
+          c_.fail(childPointer(childPointer(pp, "baseColorFactor"), size_t(k)), "must be in [0, 1]");
         m.baseColorFactor[size_t(k)] = float(f[size_t(k)]);
       }
       m.baseColorTexture = readTextureRef(*pbr, pp, "baseColorTexture", nullptr);
@@ -317,14 +345,19 @@ void Loader::readMaterials(Scene& s) {
     m.emissiveTexture = readTextureRef(j, p, "emissiveTexture", nullptr);
     const auto e = readNumbers<3>(c_, j, p, "emissiveFactor", {0, 0, 0});
     for (int k = 0; k < 3; ++k) {
-      if (e[size_t(k)] < 0 || e[size_t(k)] > 1) c_.fail(childPointer(childPointer(p, "emissiveFactor"), size_t(k)), "must be in [0, 1]");
+      if (e[size_t(k)] < 0 || e[size_t(k)] > 1)
+        c_.fail(childPointer(childPointer(p, "emissiveFactor"), size_t(k)), "must be in [0, 1]");
       m.emissiveFactor[size_t(k)] = float(e[size_t(k)]);
     }
     const std::string mode = readString(c_, j, p, "alphaMode", "OPAQUE");
-    if (mode == "OPAQUE") m.alphaMode = AlphaMode::Opaque;
-    else if (mode == "MASK") m.alphaMode = AlphaMode::Mask;
-    else if (mode == "BLEND") m.alphaMode = AlphaMode::Blend;
-    else c_.fail(childPointer(p, "alphaMode"), "must be OPAQUE, MASK or BLEND");
+    if (mode == "OPAQUE")
+      m.alphaMode = AlphaMode::Opaque;
+    else if (mode == "MASK")
+      m.alphaMode = AlphaMode::Mask;
+    else if (mode == "BLEND")
+      m.alphaMode = AlphaMode::Blend;
+    else
+      c_.fail(childPointer(p, "alphaMode"), "must be OPAQUE, MASK or BLEND");
     m.alphaCutoff = float(readNumber(c_, j, p, "alphaCutoff", 0.5, 0, 1e30));
     m.doubleSided = readBool(c_, j, p, "doubleSided", false);
     m.extensions = keptExtensions(j, p);
@@ -387,17 +420,18 @@ Primitive Loader::readPrimitive(const Json& pj, const std::string& p) {
     checkAttributeFormat(it.key(), a, childPointer(ap, it.key()));
     const uint64_t n = acc_.info(a).count;
     if (!first && n != vertexCount)
-      c_.fail(childPointer(ap, it.key()), "accessor count " + std::to_string(n) + " differs from the other attributes' " +
-                                              std::to_string(vertexCount));
+      c_.fail(childPointer(ap, it.key()), "accessor count " + std::to_string(n) +
+                                              " differs from the other attributes' " + std::to_string(vertexCount));
     vertexCount = n;
     first = false;
   }
   const int indices = readIndex(c_, pj, p, "indices", acc_.size(), "accessor");
   if (indices >= 0) {
     const AccessorInfo& info = acc_.info(indices);
-    if (info.type != "SCALAR" || (info.componentType != 5121 && info.componentType != 5123 && info.componentType != 5125) ||
-        info.normalized)
-      c_.fail(childPointer(p, "indices"), "indices accessor " + std::to_string(indices) + " must be SCALAR unsigned byte/short/int");
+    if (info.type != "SCALAR" ||
+        (info.componentType != 5121 && info.componentType != 5123 && info.componentType != 5125) || info.normalized)
+      c_.fail(childPointer(p, "indices"),
+              "indices accessor " + std::to_string(indices) + " must be SCALAR unsigned byte/short/int");
     if (info.bufferView >= 0 && data_.views[size_t(info.bufferView)].byteStride != 0)
       c_.fail(childPointer(p, "indices"), "the indices' bufferView must not have a byteStride");
   }
@@ -427,7 +461,8 @@ Primitive Loader::readPrimitive(const Json& pj, const std::string& p) {
                                         : 0;
   for (size_t i = 0; i < prim.indices.size(); ++i) {
     if (indices >= 0 && prim.indices[i] == restart)
-      c_.fail(childPointer(p, "indices"), "index " + std::to_string(i) + " is the primitive restart value " + std::to_string(restart));
+      c_.fail(childPointer(p, "indices"),
+              "index " + std::to_string(i) + " is the primitive restart value " + std::to_string(restart));
     if (prim.indices[i] >= vertexCount) {
       c_.fail(childPointer(p, "indices"), "index " + std::to_string(i) + " is " + std::to_string(prim.indices[i]) +
                                               ", past the " + std::to_string(vertexCount) + " vertices");
@@ -474,13 +509,15 @@ void Loader::readMeshes(Scene& s) {
     for (size_t k = 0; k < prims.size(); ++k) {
       mesh.primitives.push_back(readPrimitive(prims[k], childPointer(childPointer(p, "primitives"), k)));
       if (mesh.primitives.back().targets.size() != mesh.primitives.front().targets.size())
-        c_.fail(childPointer(childPointer(p, "primitives"), k), "all primitives of a mesh must have the same number of morph targets");
+        c_.fail(childPointer(childPointer(p, "primitives"), k),
+                "all primitives of a mesh must have the same number of morph targets");
     }
     const Json& w = readArray(c_, j, p, "weights");
     for (size_t k = 0; k < w.size(); ++k) mesh.weights.push_back(readWeight(w, childPointer(p, "weights"), k));
     if (!w.empty() && w.size() != mesh.primitives.front().targets.size())
       c_.fail(childPointer(p, "weights"), "has " + std::to_string(w.size()) + " weights for " +
-                                              std::to_string(mesh.primitives.front().targets.size()) + " morph targets");
+                                              std::to_string(mesh.primitives.front().targets.size()) +
+                                              " morph targets");
     mesh.extensions = keptExtensions(j, p);
     mesh.extras = readExtras(j);
     s.meshes.push_back(std::move(mesh));
@@ -511,8 +548,9 @@ void Loader::readSkins(Scene& s) {
       if (info.type != "MAT4" || info.componentType != 5126)
         c_.fail(childPointer(p, "inverseBindMatrices"), "accessor must be MAT4 float");
       if (info.count < joints.size())
-        c_.fail(childPointer(p, "inverseBindMatrices"), "accessor has " + std::to_string(info.count) + " matrices for " +
-                                                            std::to_string(joints.size()) + " joints");
+        c_.fail(childPointer(p, "inverseBindMatrices"), "accessor has " + std::to_string(info.count) +
+                                                            " matrices for " + std::to_string(joints.size()) +
+                                                            " joints");
       skin.inverseBindMatrices = acc_.readFloats(ibm);
       skin.inverseBindMatrices.resize(joints.size() * 16);
     }
@@ -577,7 +615,8 @@ void Loader::readLights(Scene& s) {
     // Unknown light types are kept (a later glTF revision may add some); passes ignore them.
     const auto col = readNumbers<3>(c_, j, lpp, "color", {1, 1, 1});
     for (int k = 0; k < 3; ++k) {
-      if (col[size_t(k)] < 0 || col[size_t(k)] > 1) c_.fail(childPointer(childPointer(lpp, "color"), size_t(k)), "must be in [0, 1]");
+      if (col[size_t(k)] < 0 || col[size_t(k)] > 1)
+        c_.fail(childPointer(childPointer(lpp, "color"), size_t(k)), "must be in [0, 1]");
       l.color[size_t(k)] = float(col[size_t(k)]);
     }
     l.intensity = float(readNumber(c_, j, lpp, "intensity", 1, 0, 3.4e38));
@@ -621,7 +660,8 @@ void Loader::readNodes(Scene& s) {
     n.scale = readNumbers<3>(c_, j, p, "scale", {1, 1, 1});
     const Json& w = readArray(c_, j, p, "weights");
     for (size_t k = 0; k < w.size(); ++k) n.weights.push_back(readWeight(w, childPointer(p, "weights"), k));
-    if (!n.weights.empty() && (n.mesh < 0 || n.weights.size() != s.meshes[size_t(n.mesh)].primitives.front().targets.size()))
+    if (!n.weights.empty() &&
+        (n.mesh < 0 || n.weights.size() != s.meshes[size_t(n.mesh)].primitives.front().targets.size()))
       c_.fail(childPointer(p, "weights"), "count does not match the mesh's morph targets");
     const Json& children = readArray(c_, j, p, "children");
     for (size_t k = 0; k < children.size(); ++k) {
@@ -630,7 +670,8 @@ void Loader::readNodes(Scene& s) {
       if (size_t(child) == i) c_.fail(childPointer(cp, k), "a node cannot be its own child");
       if (s.nodes[size_t(child)].parent >= 0)
         c_.fail(childPointer(cp, k), "node " + std::to_string(child) + " already has parent " +
-                                         std::to_string(s.nodes[size_t(child)].parent) + " (the node graph must be a forest)");
+                                         std::to_string(s.nodes[size_t(child)].parent) +
+                                         " (the node graph must be a forest)");
       s.nodes[size_t(child)].parent = int(i);
       n.children.push_back(child);
     }
@@ -650,7 +691,8 @@ void Loader::readNodes(Scene& s) {
         uint64_t instances = 0;
         for (auto it = attrs->begin(); it != attrs->end(); ++it) {
           const std::string ip = childPointer(childPointer(gp, "attributes"), it.key());
-          const int a = readIndex(c_, *attrs, childPointer(gp, "attributes"), it.key().c_str(), acc_.size(), "accessor", true);
+          const int a =
+              readIndex(c_, *attrs, childPointer(gp, "attributes"), it.key().c_str(), acc_.size(), "accessor", true);
           const AccessorInfo& info = acc_.info(a);
           if ((it.key() == "TRANSLATION" || it.key() == "SCALE") && info.type != "VEC3") c_.fail(ip, "must be VEC3");
           if (it.key() == "ROTATION" && info.type != "VEC4") c_.fail(ip, "must be VEC4");
@@ -688,7 +730,8 @@ void Loader::readScenes(Scene& s) {
     for (size_t k = 0; k < nodes.size(); ++k) {
       const std::string np = childPointer(p, "nodes");
       const int n = readIndexAt(c_, nodes, np, k, s.nodes.size(), "node");
-      if (s.nodes[size_t(n)].parent >= 0) c_.fail(childPointer(np, k), "node " + std::to_string(n) + " is not a root node");
+      if (s.nodes[size_t(n)].parent >= 0)
+        c_.fail(childPointer(np, k), "node " + std::to_string(n) + " is not a root node");
       if (!seen.insert(n).second) c_.fail(childPointer(np, k), "node " + std::to_string(n) + " is listed twice");
       sc.nodes.push_back(n);
     }
@@ -718,7 +761,8 @@ void Loader::readAnimations(Scene& s) {
       if (smp.interpolation != "LINEAR" && smp.interpolation != "STEP" && smp.interpolation != "CUBICSPLINE")
         c_.fail(childPointer(sp, "interpolation"), "must be LINEAR, STEP or CUBICSPLINE");
       const AccessorInfo& ii = acc_.info(in);
-      if (ii.type != "SCALAR" || ii.componentType != 5126) c_.fail(childPointer(sp, "input"), "input accessor must be SCALAR float");
+      if (ii.type != "SCALAR" || ii.componentType != 5126)
+        c_.fail(childPointer(sp, "input"), "input accessor must be SCALAR float");
       smp.input = acc_.readFloats(in);
       smp.output = acc_.readAttribute(out, "");
       const uint64_t perKey = smp.interpolation == "CUBICSPLINE" ? 3 : 1;
@@ -745,12 +789,17 @@ void Loader::readAnimations(Scene& s) {
       const AnimationSampler& smp = anim.samplers[size_t(ch.sampler)];
       const int comps = smp.output.components;
       auto expect = [&](bool ok, const char* what) {
-        if (!ok) c_.fail(childPointer(cp, "sampler"), std::string("output accessor must be ") + what + " for path " + ch.path);
+        if (!ok)
+          c_.fail(childPointer(cp, "sampler"), std::string("output accessor must be ") + what + " for path " + ch.path);
       };
-      if (ch.path == "translation" || ch.path == "scale") expect(comps == 3, "VEC3");
-      else if (ch.path == "rotation") expect(comps == 4, "VEC4");
-      else if (ch.path == "weights") expect(comps == 1, "SCALAR");
-      else if (ch.path != "pointer") c_.fail(childPointer(tp, "path"), "unknown path '" + ch.path + "'");
+      if (ch.path == "translation" || ch.path == "scale")
+        expect(comps == 3, "VEC3");
+      else if (ch.path == "rotation")
+        expect(comps == 4, "VEC4");
+      else if (ch.path == "weights")
+        expect(comps == 1, "SCALAR");
+      else if (ch.path != "pointer")
+        c_.fail(childPointer(tp, "path"), "unknown path '" + ch.path + "'");
       if (ch.node >= 0 && ch.path != "pointer" && ch.path != "weights") {
         if (s.nodes[size_t(ch.node)].hasMatrix) c_.fail(tp, "animates a node that uses 'matrix'");
         const uint64_t perKey = smp.interpolation == "CUBICSPLINE" ? 3 : 1;

@@ -32,8 +32,8 @@ Scene loadAsset(const std::filesystem::path& path, LoadReport* report = nullptr,
 
 // The same from bytes already in memory; `displayName` appears in errors and
 // external URIs resolve inside `assetDir`.
-Scene parseAsset(std::span<const uint8_t> bytes, const std::string& displayName,
-                 const std::filesystem::path& assetDir, LoadReport* report = nullptr, const LoadOptions& options = {});
+Scene parseAsset(std::span<const uint8_t> bytes, const std::string& displayName, const std::filesystem::path& assetDir,
+                 LoadReport* report = nullptr, const LoadOptions& options = {});
 
 // Extensions a document may list in extensionsRequired.
 bool isSupportedRequiredExtension(const std::string& name);

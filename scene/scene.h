@@ -36,8 +36,8 @@ enum class ComponentType : uint16_t {
 
 // One named stream of per-vertex (or per-key, per-instance) values.
 struct Attribute {
-  std::string semantic;  // "POSITION", "TEXCOORD_0", "_OUTLINE_NORMAL", ...
-  int components = 0;    // 1..4 for SCALAR..VEC4; 4/9/16 for MAT2/3/4
+  std::string semantic;     // "POSITION", "TEXCOORD_0", "_OUTLINE_NORMAL", ...
+  int components = 0;       // 1..4 for SCALAR..VEC4; 4/9/16 for MAT2/3/4
   std::vector<float> data;  // count * components values, dequantized
   ComponentType sourceType = ComponentType::Float;
   bool sourceNormalized = false;
@@ -155,7 +155,7 @@ struct Sampler {
   std::string name;
   int magFilter = -1;  // -1: absent
   int minFilter = -1;
-  int wrapS = 10497;   // REPEAT
+  int wrapS = 10497;  // REPEAT
   int wrapT = 10497;
   Json extensions;
   Json extras;

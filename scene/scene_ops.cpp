@@ -17,8 +17,7 @@ Mat4 multiply(const Mat4& a, const Mat4& b) {
 
 Mat4 localMatrix(const Node& node) {
   if (node.hasMatrix) return node.matrix;
-  const double x = node.rotation[0], y = node.rotation[1], z = node.rotation[2],
-               w = node.rotation[3];
+  const double x = node.rotation[0], y = node.rotation[1], z = node.rotation[2], w = node.rotation[3];
   const double sx = node.scale[0], sy = node.scale[1], sz = node.scale[2];
   Mat4 m{};
   m[0] = (1 - 2 * (y * y + z * z)) * sx;
@@ -38,8 +37,7 @@ Mat4 localMatrix(const Node& node) {
 }
 
 double determinant3x3(const Mat4& m) {
-  return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) +
-         m[8] * (m[1] * m[6] - m[5] * m[2]);
+  return m[0] * (m[5] * m[10] - m[9] * m[6]) - m[4] * (m[1] * m[10] - m[9] * m[2]) + m[8] * (m[1] * m[6] - m[5] * m[2]);
 }
 
 void computeWorldTransforms(Scene& scene) {

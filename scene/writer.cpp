@@ -15,8 +15,8 @@
 
 #include "scene/atomic_file.h"
 #include "scene/draco_encode.h"
-#include "scene/huge_pages.h"
 #include "scene/error.h"
+#include "scene/huge_pages.h"
 #include "scene/image_type.h"
 #include "scene/version.h"
 
@@ -71,13 +71,20 @@ Json doubles(const std::array<double, N>& values) {
 
 const char* accessorType(int components) {
   switch (components) {
-    case 1: return "SCALAR";
-    case 2: return "VEC2";
-    case 3: return "VEC3";
-    case 4: return "VEC4";
-    case 9: return "MAT3";
-    case 16: return "MAT4";
-    default: return nullptr;
+    case 1:
+      return "SCALAR";
+    case 2:
+      return "VEC2";
+    case 3:
+      return "VEC3";
+    case 4:
+      return "VEC4";
+    case 9:
+      return "MAT3";
+    case 16:
+      return "MAT4";
+    default:
+      return nullptr;
   }
 }
 
@@ -102,8 +109,8 @@ Json& objectMember(Json& parent, const char* key) {
 std::string percentEncode(const std::string& s) {
   std::string out;
   for (unsigned char c : s) {
-    const bool unreserved = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
-                            c == '-' || c == '.' || c == '_' || c == '~';
+    const bool unreserved = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' ||
+                            c == '.' || c == '_' || c == '~';
     if (unreserved) {
       out += char(c);
     } else {
@@ -239,8 +246,7 @@ ComponentType jointsComponentType(const Attribute& a, const std::string& pointer
 
 int DocumentBuilder::writeJoints(const Attribute& a, const std::string& pointer) {
   const char* type = accessorType(a.components);
-  if (!type || a.components > 4)
-    throw AssetError("", pointer, fmt::format("JOINTS with {} components", a.components));
+  if (!type || a.components > 4) throw AssetError("", pointer, fmt::format("JOINTS with {} components", a.components));
   const size_t comps = size_t(a.components);
   const size_t count = a.count();
   if (count == 0 || a.data.size() % comps != 0) throw AssetError("", pointer, "accessor has no elements");
@@ -466,8 +472,8 @@ Json DocumentBuilder::buildNode(const Node& n, const std::string& pointer) {
   if (!n.instanceAttributes.empty()) {
     Json attributes = Json::object();
     for (const Attribute& a : n.instanceAttributes)
-      attributes[a.semantic] = writeFloatAccessor(
-          a, 0, false, pointer + "/extensions/EXT_mesh_gpu_instancing/attributes/" + a.semantic);
+      attributes[a.semantic] =
+          writeFloatAccessor(a, 0, false, pointer + "/extensions/EXT_mesh_gpu_instancing/attributes/" + a.semantic);
     objectMember(extensions, "EXT_mesh_gpu_instancing")["attributes"] = std::move(attributes);
   }
   putExtensionsAndExtras(j, extensions, n.extras);
@@ -716,7 +722,8 @@ Json DocumentBuilder::build() {
                       : image.mimeType == "image/ktx2" ? "KHR_texture_basisu"
                       : image.mimeType == "image/avif" ? "EXT_texture_avif"
                                                        : nullptr;
-    if (ext && std::find(s.extensionsUsed.begin(), s.extensionsUsed.end(), ext) != s.extensionsUsed.end()) used.insert(ext);
+    if (ext && std::find(s.extensionsUsed.begin(), s.extensionsUsed.end(), ext) != s.extensionsUsed.end())
+      used.insert(ext);
   }
   std::set<std::string> required;
   for (const std::string& name : s.extensionsRequired)
@@ -773,7 +780,8 @@ EncodedParts encodeParts(const Scene& scene, OutputFormat format, const std::str
   Json root = builder.build();
   EncodedParts out;
   out.bin = std::move(builder.bin());
-  for (auto [key, list] : {std::pair{"extensionsUsed", &out.extensionsUsed}, {"extensionsRequired", &out.extensionsRequired}})
+  for (auto [key, list] :
+       {std::pair{"extensionsUsed", &out.extensionsUsed}, {"extensionsRequired", &out.extensionsRequired}})
     if (root.contains(key)) *list = root[key].get<std::vector<std::string>>();
   std::vector<uint8_t>& bin = out.bin;
 

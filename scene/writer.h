@@ -30,8 +30,8 @@ struct WriteOptions {
   bool draco = false;  // KHR_draco_mesh_compression for triangle primitives without morph targets
   int dracoPositionBits = 14, dracoNormalBits = 10, dracoTexcoordBits = 12, dracoColorBits = 8,
       dracoGenericBits = 12;  // <= 0: no quantization for that attribute type
-  int dracoSpeed = 3;  // 0 slowest/best .. 10 fastest (encoding and decoding speed)
-  std::string generator;  // asset.generator; empty → "toonbake " TOONBAKE_VERSION
+  int dracoSpeed = 3;         // 0 slowest/best .. 10 fastest (encoding and decoding speed)
+  std::string generator;      // asset.generator; empty → "toonbake " TOONBAKE_VERSION
 };
 
 struct EncodedAsset {

@@ -23,7 +23,9 @@ namespace fs = std::filesystem;
 const std::string kCli = TOONBAKE_CLI;
 
 std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
-int batch(const std::string& args, std::string* out = nullptr) { return test::runCommand(kCli + " batch " + args, out); }
+int batch(const std::string& args, std::string* out = nullptr) {
+  return test::runCommand(kCli + " batch " + args, out);
+}
 
 // Relative path → bytes of every regular file under dir.
 std::map<std::string, std::vector<uint8_t>> treeOf(const fs::path& dir) {
@@ -95,14 +97,16 @@ TEST_F(Batch, BakesTheGoodReportsTheBadAndExitsOne) {
   const std::string junit(junitBytes.begin(), junitBytes.end());
   EXPECT_NE(junit.find("<testsuites name=\"toonbake batch\" tests=\"8\" failures=\"3\""), std::string::npos) << junit;
   EXPECT_NE(junit.find("<testcase classname=\"toonbake.bake\" name=\"bad/node_loop.gltf\""), std::string::npos);
-  EXPECT_NE(junit.find("message=\"node_loop.gltf: /nodes/0: node is part of a cycle in the node graph\""), std::string::npos) << junit;
+  EXPECT_NE(junit.find("message=\"node_loop.gltf: /nodes/0: node is part of a cycle in the node graph\""),
+            std::string::npos)
+      << junit;
   EXPECT_NE(junit.find("message=\"invalid_magic.glb: GLB: bad magic\""), std::string::npos) << junit;
   // The outputs are validator-clean.
   std::string validation;
   const int rc = test::runCommand("node " + quoted(fs::path(TOONBAKE_SOURCE_DIR) / "tests/validate.mjs") + " " +
                                       quoted(o / "good/Box.gltf") + " " + quoted(o / "good/Box_Draco.glb") + " " +
-                                      quoted(o / "good/BoxTextured.glb") + " " + quoted(o / "good/2CylinderEngine.glb") +
-                                      " " + quoted(o / "good/BoxMeshopt.glb"),
+                                      quoted(o / "good/BoxTextured.glb") + " " +
+                                      quoted(o / "good/2CylinderEngine.glb") + " " + quoted(o / "good/BoxMeshopt.glb"),
                                   &validation);
   EXPECT_EQ(rc, 0) << validation;
 }
@@ -176,7 +180,9 @@ TEST_F(Batch, SymlinkedAssetsStayInsideTheOutputDirectory) {
 }
 
 TEST_F(Batch, ManifestOverridesAndUsageErrors) {
-  test::writeText(in_ / "manifest.json", R"({"assets":["good/BoxTextured.glb",{"input":"good/2CylinderEngine.glb","options":{"draco":true}}]})");
+  test::writeText(
+      in_ / "manifest.json",
+      R"({"assets":["good/BoxTextured.glb",{"input":"good/2CylinderEngine.glb","options":{"draco":true}}]})");
   std::string out;
   const fs::path o = root_ / "m";
   ASSERT_EQ(batch(quoted(in_ / "manifest.json") + " -o " + quoted(o) + " -q", &out), 0) << out;
@@ -191,10 +197,11 @@ TEST_F(Batch, ManifestOverridesAndUsageErrors) {
 
   test::writeText(in_ / "bad.json", R"({"assets":[{"input":"good/Box.gltf","options":{"drako":true}}]})");
   EXPECT_EQ(batch(quoted(in_ / "bad.json") + " -o " + quoted(o), &out), 2);
-  EXPECT_EQ(out, "toonbake: error: " + (in_ / "good/Box.gltf").string() +
-                     "/options/drako: unknown option (known: draco, toonMaterials, config, maxTextureSize, "
-                     "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, instancing, merge, "
-                     "frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl)\n");
+  EXPECT_EQ(out,
+            "toonbake: error: " + (in_ / "good/Box.gltf").string() +
+                "/options/drako: unknown option (known: draco, toonMaterials, config, maxTextureSize, "
+                "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, instancing, merge, "
+                "frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl)\n");
   EXPECT_EQ(batch(quoted(in_) + " -o " + quoted(o) + " --shard 4/3", &out), 2);
   EXPECT_EQ(out, "toonbake: error: --shard: 4/3 needs 1 <= K <= N\n");
   EXPECT_EQ(batch(quoted(in_ / "missing") + " -o " + quoted(o), &out), 2);
@@ -208,11 +215,13 @@ TEST_F(Batch, KilledRunsLeaveNothingPartialAndTheNextRunCompletes) {
   fs::create_directories(level);
   ASSERT_EQ(test::runCommand(kCli + " fixture vr-level --scale 4 -o " + quoted(level / "l0.glb")), 0);
   for (int i = 1; i < 12; ++i) fs::copy_file(level / "l0.glb", level / ("l" + std::to_string(i) + ".glb"));
-  ASSERT_EQ(test::runCommand(kCli + " bake -q " + quoted(level / "l0.glb") + " -o " + quoted(root_ / "reference.glb")), 0);
+  ASSERT_EQ(test::runCommand(kCli + " bake -q " + quoted(level / "l0.glb") + " -o " + quoted(root_ / "reference.glb")),
+            0);
   const std::vector<uint8_t> reference = test::readBytes(root_ / "reference.glb");
   for (int signal : {SIGTERM, SIGKILL}) {
     SCOPED_TRACE(signal == SIGTERM ? "SIGTERM" : "SIGKILL");
-    const fs::path out = root_ / ("killed" + std::to_string(signal)), cache = root_ / ("cache" + std::to_string(signal));
+    const fs::path out = root_ / ("killed" + std::to_string(signal)),
+                   cache = root_ / ("cache" + std::to_string(signal));
     const pid_t pid = fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
@@ -266,7 +275,8 @@ TEST_F(Batch, LiveProgressOnATerminalRespectsNoColor) {
   test::runCommand("NO_COLOR=1 script -qec \"" + cmd + "\" /dev/null", &out);
   EXPECT_NE(out.find("\r\033[K["), std::string::npos) << out;
   EXPECT_EQ(out.find("\033[31m"), std::string::npos) << out;
-  EXPECT_NE(out.find("FAILED node_loop.gltf: node_loop.gltf: /nodes/0: node is part of a cycle"), std::string::npos) << out;
+  EXPECT_NE(out.find("FAILED node_loop.gltf: node_loop.gltf: /nodes/0: node is part of a cycle"), std::string::npos)
+      << out;
 }
 
 }  // namespace

@@ -9,8 +9,8 @@
 #include <unistd.h>
 
 #include "material/image_codec.h"
-#include "tests/test_util.h"
 #include "material/toon_model.h"
+#include "tests/test_util.h"
 
 namespace fs = std::filesystem;
 using toonbake::Json;
@@ -24,7 +24,8 @@ std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
 Json compare(const fs::path& original, const fs::path& baked, const std::string& extra) {
   std::string out;
-  const int rc = test::runCommand(kCli + " compare " + q(original) + " " + q(baked) + " --json " + extra + " 2>&1", &out);
+  const int rc =
+      test::runCommand(kCli + " compare " + q(original) + " " + q(baked) + " --json " + extra + " 2>&1", &out);
   EXPECT_EQ(rc, 0) << out;
   return Json::parse(out.substr(out.find('{')));
 }
@@ -76,14 +77,12 @@ TEST_F(BatchingRender, EveryAnimationPlaysAsBefore) {
 TEST_F(BatchingRender, FarFromOriginRendersWithoutJitter) {
   ASSERT_EQ(test::runCommand(kCli + " fixture vr-level --offset 100000,0,0 -o " + q(dir_ / "far.glb")), 0);
   ASSERT_EQ(test::runCommand(kCli + " bake -q " + q(dir_ / "far.glb") + " -o " + q(dir_ / "far_baked.glb")), 0);
-  ASSERT_EQ(test::runCommand(kCli + " bake -q " + q(dir_ / "level.glb") + " -o " +
-                             q(dir_ / "near_baked.glb")),
-            0);
+  ASSERT_EQ(test::runCommand(kCli + " bake -q " + q(dir_ / "level.glb") + " -o " + q(dir_ / "near_baked.glb")), 0);
   // Pixels with a channel off by more than 8/255 between the two renders.
   auto differingPixels = [&](const std::string& flags, const std::string& name) -> size_t {
     std::string out;
-    EXPECT_EQ(test::runCommand(kCli + " render " + q(dir_ / "near_baked.glb") + " -o " + q(dir_ / (name + "_near.png")) +
-                                   " " + flags + " --camera 3,1.6,-6,3,1.2,6 2>&1",
+    EXPECT_EQ(test::runCommand(kCli + " render " + q(dir_ / "near_baked.glb") + " -o " +
+                                   q(dir_ / (name + "_near.png")) + " " + flags + " --camera 3,1.6,-6,3,1.2,6 2>&1",
                                &out),
               0)
         << out;

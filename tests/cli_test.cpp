@@ -39,12 +39,16 @@ TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
   const fs::path assets = test::assetsDir();
   if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
   std::string out;
-  ASSERT_EQ(run("inspect --json " + quoted(assets / "assimp/test/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"), &out), 0);
+  ASSERT_EQ(run("inspect --json " +
+                    quoted(assets / "assimp/test/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"),
+                &out),
+            0);
   const Json j = Json::parse(out);
   std::vector<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
-  EXPECT_EQ(keys, (std::vector<std::string>{"nodes", "meshes", "primitives", "drawCalls", "pipelines", "materials", "textures", "images",
-                                            "triangles", "vertices", "extensionsUsed", "extensionsRequired"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{"nodes", "meshes", "primitives", "drawCalls", "pipelines", "materials",
+                                            "textures", "images", "triangles", "vertices", "extensionsUsed",
+                                            "extensionsRequired"}));
   // gltfpack -v on this file: 82 nodes, 29 meshes (34 primitives), 34 materials,
   // 115 draw calls, 121496 triangles.
   EXPECT_EQ(j["nodes"], 82);
@@ -60,7 +64,9 @@ TEST(Cli, InspectJsonHasExactlyTheDocumentedKeys) {
 
 TEST(Cli, BadInputIsOneErrorLineWithFileAndPointerAndExitOne) {
   const fs::path dir = test::freshDir("cli_bad");
-  test::writeText(dir / "scene.gltf", R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"data:application/octet-stream;base64,AAAAAA=="}],
+  test::writeText(
+      dir / "scene.gltf",
+      R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"data:application/octet-stream;base64,AAAAAA=="}],
     "bufferViews":[{"buffer":0,"byteLength":4}],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}]})");
   test::writeText(dir / "out.glb", "old");
   std::string out;
@@ -79,7 +85,9 @@ TEST(Cli, BadInputIsOneErrorLineWithFileAndPointerAndExitOne) {
 // need ~500 MB of address space, is only in the image codec plugin.)
 TEST(Cli, HostileSizesAreRefusedBeforeAllocating) {
   const fs::path dir = test::freshDir("cli_hostile");
-  test::writeText(dir / "count.gltf", R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],
+  test::writeText(
+      dir / "count.gltf",
+      R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA"}],
     "bufferViews":[{"buffer":0,"byteLength":12}],"accessors":[{"bufferView":0,"componentType":5126,"count":268435455,"type":"MAT4"}]})");
   const std::string json = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":2147483640}]})";
   std::vector<uint8_t> glb = test::makeGlb(json, {1, 2, 3, 4});
@@ -105,7 +113,8 @@ TEST(Cli, MissingTextureFileIsAnErrorOrAPlaceholderWhenAllowed) {
   EXPECT_EQ(run("bake -q " + quoted(lantern) + " -o " + quoted(dir / "a.glb"), &out), 1);
   EXPECT_EQ(out.rfind("toonbake: error: Lantern.gltf: /images/0/uri: cannot open ", 0), 0u) << out;
   EXPECT_FALSE(fs::exists(dir / "a.glb"));
-  EXPECT_EQ(run("bake -q --allow-missing-textures " + quoted(lantern) + " -o " + quoted(dir / "b.glb"), &out), 0) << out;
+  EXPECT_EQ(run("bake -q --allow-missing-textures " + quoted(lantern) + " -o " + quoted(dir / "b.glb"), &out), 0)
+      << out;
   EXPECT_NE(out.find("toonbake: warning: "), std::string::npos) << out;
   EXPECT_NE(out.find("/images/0/uri: image file Lantern_baseColor.png is missing"), std::string::npos) << out;
   EXPECT_NE(out.find("replaced by a 1x1 placeholder"), std::string::npos) << out;
@@ -129,7 +138,8 @@ TEST(Cli, BakeIsDeterministicAndAtomic) {
     }
   }
   // No temporary files stay behind.
-  for (const auto& e : fs::recursive_directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   // A write that cannot happen leaves no file.
   std::string out;
   EXPECT_EQ(run("bake -q " + quoted(dir / "level.glb") + " -o " + quoted(dir / "no/such/dir/x.glb"), &out), 1);
@@ -154,8 +164,10 @@ TEST(Cli, BakeReportHoldsInputOutputFiguresAndTimings) {
   // extensions and the level nodes and meshes (not drawn, so not in
   // drawCalls/triangles/vertices).
   Json in = r["input"]["figures"], outFigures = r["output"]["figures"];
-  EXPECT_EQ(outFigures["extensionsUsed"],
-            Json::parse(R"(["KHR_lights_punctual","MSFT_lod","TOONBAKE_lod","TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
+  EXPECT_EQ(
+      outFigures["extensionsUsed"],
+      Json::parse(
+          R"(["KHR_lights_punctual","MSFT_lod","TOONBAKE_lod","TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
   EXPECT_GT(outFigures["nodes"].get<int>(), in["nodes"].get<int>());
   EXPECT_GT(outFigures["meshes"].get<int>(), in["meshes"].get<int>());
   for (const char* key : {"extensionsUsed", "nodes", "meshes", "primitives"}) in.erase(key), outFigures.erase(key);
@@ -177,12 +189,20 @@ TEST(Cli, BakeLoadsTheImageCodecOnlyForScenesWithImages) {
     "materials":[{"name":"m","pbrMetallicRoughness":{"baseColorFactor":[1,0,0,1]}}],
     "meshes":[{"primitives":[{"attributes":{"POSITION":0},"material":0}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})");
   std::string out;
-  ASSERT_EQ(test::runCommand("LD_DEBUG=files " + kCli + " bake -q " + quoted(dir / "tri.gltf") + " -o " + quoted(dir / "tri.glb"), &out), 0) << out;
+  ASSERT_EQ(
+      test::runCommand(
+          "LD_DEBUG=files " + kCli + " bake -q " + quoted(dir / "tri.gltf") + " -o " + quoted(dir / "tri.glb"), &out),
+      0)
+      << out;
   EXPECT_EQ(out.find("imagecodec"), std::string::npos) << out;
   EXPECT_EQ(out.find("OpenImageIO"), std::string::npos) << out;
   ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.glb")), 0);  // textured
-  ASSERT_EQ(test::runCommand("LD_DEBUG=files " + kCli + " bake -q " + quoted(dir / "level.glb") + " -o " + quoted(dir / "out.glb"), &out), 0);
-  EXPECT_NE(out.find("libtoonbake_imagecodec.so [0];  dynamically loaded by"), std::string::npos) << out.substr(0, 2000);
+  ASSERT_EQ(
+      test::runCommand(
+          "LD_DEBUG=files " + kCli + " bake -q " + quoted(dir / "level.glb") + " -o " + quoted(dir / "out.glb"), &out),
+      0);
+  EXPECT_NE(out.find("libtoonbake_imagecodec.so [0];  dynamically loaded by"), std::string::npos)
+      << out.substr(0, 2000);
 }
 
 }  // namespace

@@ -10,17 +10,17 @@
 #include <filesystem>
 #include <map>
 
-#include "bake/pipeline.h"
 #include "bake/batching/draw_batching.h"
 #include "bake/batching/frame_cost.h"
+#include "bake/batching/static_objects.h"
+#include "bake/pipeline.h"
+#include "fixtures/vr_level.h"
+#include "material/toon_materials.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
 #include "scene/scene_ops.h"
-#include "bake/batching/static_objects.h"
-#include "tests/test_util.h"
-#include "material/toon_materials.h"
-#include "fixtures/vr_level.h"
 #include "scene/writer.h"
+#include "tests/test_util.h"
 
 namespace fs = std::filesystem;
 using namespace toonbake;
@@ -114,27 +114,33 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
               // inverse transpose via the cofactor matrix, sign-corrected
               const float* q = &nor->data[idx[k] * 3];
               const double a = m[0], b = m[4], c = m[8], d = m[1], e = m[5], f = m[9], g = m[2], h = m[6], i = m[10];
-              const double cof[9] = {e * i - f * h, -(d * i - f * g), d * h - e * g, -(b * i - c * h), a * i - c * g,
-                                     -(a * h - b * g), b * f - c * e, -(a * f - c * d), a * e - b * d};
+              const double cof[9] = {e * i - f * h,    -(d * i - f * g), d * h - e * g,
+                                     -(b * i - c * h), a * i - c * g,    -(a * h - b * g),
+                                     b * f - c * e,    -(a * f - c * d), a * e - b * d};
               const double s = det < 0 ? -1 : 1;
-              nn = {s * (cof[0] * q[0] + cof[1] * q[1] + cof[2] * q[2]), s * (cof[3] * q[0] + cof[4] * q[1] + cof[5] * q[2]),
+              nn = {s * (cof[0] * q[0] + cof[1] * q[1] + cof[2] * q[2]),
+                    s * (cof[3] * q[0] + cof[4] * q[1] + cof[5] * q[2]),
                     s * (cof[6] * q[0] + cof[7] * q[1] + cof[8] * q[2])};
               const double len = std::sqrt(nn[0] * nn[0] + nn[1] * nn[1] + nn[2] * nn[2]);
               if (len > 0)
                 for (double& x : nn) x /= len;
             }
             tri.v[size_t(k)].n = nn;
-            tri.v[size_t(k)].uv = uv ? std::array<float, 2>{uv->data[idx[k] * 2], uv->data[idx[k] * 2 + 1]}
-                                     : std::array<float, 2>{0, 0};
+            tri.v[size_t(k)].uv =
+                uv ? std::array<float, 2>{uv->data[idx[k] * 2], uv->data[idx[k] * 2 + 1]} : std::array<float, 2>{0, 0};
           }
           std::array<float, 4> tint = {1, 1, 1, 1};
           if (col)
-            for (int c = 0; c < col->components && c < 4; ++c) tint[size_t(c)] = col->data[idx[0] * size_t(col->components) + size_t(c)];
+            for (int c = 0; c < col->components && c < 4; ++c)
+              tint[size_t(c)] = col->data[idx[0] * size_t(col->components) + size_t(c)];
           for (size_t c = 0; c < 4; ++c) tri.color[c] = base[c] * tint[c];
           for (size_t c = 0; c < 3; ++c)
-            tri.color[4 + c] = toon.contains("shadeColorFactor") ? toon["shadeColorFactor"][c].get<float>() * tint[c] : 0.0f;
+            tri.color[4 + c] =
+                toon.contains("shadeColorFactor") ? toon["shadeColorFactor"][c].get<float>() * tint[c] : 0.0f;
           std::array<float, 4> rim = toonRim(toon);
-          if (rimAttr) rim = {rimAttr->data[idx[0] * 4], rimAttr->data[idx[0] * 4 + 1], rimAttr->data[idx[0] * 4 + 2], rimAttr->data[idx[0] * 4 + 3]};
+          if (rimAttr)
+            rim = {rimAttr->data[idx[0] * 4], rimAttr->data[idx[0] * 4 + 1], rimAttr->data[idx[0] * 4 + 2],
+                   rimAttr->data[idx[0] * 4 + 3]};
           for (size_t c = 0; c < 4; ++c) tri.color[7 + c] = rim[c];
           out.push_back(tri);
         }
@@ -184,7 +190,8 @@ Deviation compare(const std::vector<WorldTriangle>& a, const std::vector<WorldTr
                   dev = std::max(dev, std::fabs(t.v[v].p[c] - b[j].v[(v + shift) % 3].p[c]));
                   dev = std::max(dev, 1e-3 * std::fabs(t.v[v].n[c] - b[j].v[(v + shift) % 3].n[c]));
                 }
-              for (size_t c = 0; c < t.color.size(); ++c) dev = std::max(dev, 1e-3 * double(std::fabs(t.color[c] - b[j].color[c])));
+              for (size_t c = 0; c < t.color.size(); ++c)
+                dev = std::max(dev, 1e-3 * double(std::fabs(t.color[c] - b[j].color[c])));
               if (t.shading != b[j].shading) dev += 1;
               if (dev < best) best = dev, bestIndex = j, bestShift = shift;
             }
@@ -202,7 +209,8 @@ Deviation compare(const std::vector<WorldTriangle>& a, const std::vector<WorldTr
         d.normal = std::max(d.normal, std::fabs(t.v[v].n[c] - m.v[(v + bestShift) % 3].n[c]));
       }
     for (size_t v = 0; v < 3; ++v)
-      for (size_t c = 0; c < 2; ++c) d.uv = std::max(d.uv, double(std::fabs(t.v[v].uv[c] - m.v[(v + bestShift) % 3].uv[c])));
+      for (size_t c = 0; c < 2; ++c)
+        d.uv = std::max(d.uv, double(std::fabs(t.v[v].uv[c] - m.v[(v + bestShift) % 3].uv[c])));
     for (size_t c = 0; c < t.color.size(); ++c) d.color = std::max(d.color, double(std::fabs(t.color[c] - m.color[c])));
     if (t.shading != m.shading) ++d.shadingDiffers;
   }
@@ -216,8 +224,10 @@ Scene toonLevel(int scale = 1, double shift = 0) {
   if (shift != 0)
     for (int root : s.scenes[0].nodes) {
       Node& n = s.nodes[size_t(root)];
-      if (n.hasMatrix) n.matrix[12] += shift;
-      else n.translation[0] += shift;
+      if (n.hasMatrix)
+        n.matrix[12] += shift;
+      else
+        n.translation[0] += shift;
     }
   convertMaterialsToToon(s, ToonOptions{});
   return s;
@@ -263,7 +273,7 @@ TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
   EXPECT_LT(d.position, 2e-5);  // metres: float rounding of local coordinates
   EXPECT_LT(d.normal, 2e-5);
   EXPECT_LT(d.color, 1e-5);  // base, shade and rim moved into COLOR_0 / _TOON_RIM
-  EXPECT_EQ(d.uv, 0.0);       // no atlas on this level: UVs are copied
+  EXPECT_EQ(d.uv, 0.0);      // no atlas on this level: UVs are copied
 }
 
 TEST(Batching, AnimatedSkinnedAndMorphingNodesAreUntouched) {
@@ -299,7 +309,8 @@ TEST(Batching, AnimatedSkinnedAndMorphingNodesAreUntouched) {
   ASSERT_EQ(scene.skins.size(), original.skins.size());
   ASSERT_EQ(scene.skins[0].joints.size(), original.skins[0].joints.size());
   for (size_t j = 0; j < scene.skins[0].joints.size(); ++j)
-    EXPECT_EQ(scene.nodes[size_t(scene.skins[0].joints[j])].name, original.nodes[size_t(original.skins[0].joints[j])].name);
+    EXPECT_EQ(scene.nodes[size_t(scene.skins[0].joints[j])].name,
+              original.nodes[size_t(original.skins[0].joints[j])].name);
   EXPECT_EQ(scene.skins[0].inverseBindMatrices, original.skins[0].inverseBindMatrices);
   // Emptied prop nodes are gone, the source's empty group nodes stay.
   EXPECT_LT(scene.nodes.size(), original.nodes.size());
@@ -380,7 +391,7 @@ TEST(Batching, FamiliesCollapseColourVariantsIntoColor0AndVertexRim) {
     EXPECT_EQ(p.material, 0);
     const Attribute* c = p.find("COLOR_0");
     ASSERT_NE(c, nullptr);
-    const std::array<float, 4> want = m == 0 ? std::array<float, 4>{1, 0, 0, 1}
+    const std::array<float, 4> want = m == 0   ? std::array<float, 4>{1, 0, 0, 1}
                                       : m == 1 ? std::array<float, 4>{0, 0, 1, 1}
                                                : std::array<float, 4>{0, 1, 0, 1};
     EXPECT_EQ(std::vector<float>(c->data.begin(), c->data.begin() + 4), std::vector<float>(want.begin(), want.end()));
@@ -459,9 +470,8 @@ TEST(Batching, BakedFixtureIsValidatorCleanAndDeterministic) {
   EXPECT_EQ(test::readBytes(dir / "a.glb"), test::readBytes(dir / "b.glb"));
   EXPECT_EQ(a.output.drawCalls, 84u);
   std::string out;
-  const int rc = test::runCommand("node " + (fs::path(TOONBAKE_SOURCE_DIR) / "tests/validate.mjs").string() + " " +
-                                      (dir / "a.glb").string(),
-                                  &out);
+  const int rc = test::runCommand(
+      "node " + (fs::path(TOONBAKE_SOURCE_DIR) / "tests/validate.mjs").string() + " " + (dir / "a.glb").string(), &out);
   EXPECT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("\"numErrors\":0,\"numWarnings\":0"), std::string::npos) << out;
   // The baked file reloads with the same figures.

@@ -8,8 +8,8 @@
 #include <set>
 #include <vector>
 
-#include "scene/scene_ops.h"
 #include "fixtures/vr_level.h"
+#include "scene/scene_ops.h"
 
 namespace toonbake {
 namespace {
@@ -41,15 +41,14 @@ size_t drawCalls(const Scene& s) {
 }
 
 bool sameRef(const TextureRef& a, const TextureRef& b) {
-  return a.texture == b.texture && a.texCoord == b.texCoord && a.scale == b.scale &&
-         a.extensions == b.extensions && a.extras == b.extras;
+  return a.texture == b.texture && a.texCoord == b.texCoord && a.scale == b.scale && a.extensions == b.extensions &&
+         a.extras == b.extras;
 }
 
 // Everything but the name and baseColorFactor.
 bool sameButBaseColour(const Material& a, const Material& b) {
   return sameRef(a.baseColorTexture, b.baseColorTexture) && a.metallicFactor == b.metallicFactor &&
-         a.roughnessFactor == b.roughnessFactor &&
-         sameRef(a.metallicRoughnessTexture, b.metallicRoughnessTexture) &&
+         a.roughnessFactor == b.roughnessFactor && sameRef(a.metallicRoughnessTexture, b.metallicRoughnessTexture) &&
          a.pbrExtensions == b.pbrExtensions && a.pbrExtras == b.pbrExtras && a.hasPbr == b.hasPbr &&
          sameRef(a.normalTexture, b.normalTexture) && sameRef(a.occlusionTexture, b.occlusionTexture) &&
          sameRef(a.emissiveTexture, b.emissiveTexture) && a.emissiveFactor == b.emissiveFactor &&
@@ -274,7 +273,8 @@ TEST(VrLevel, Hierarchy) {
   for (size_t i = 0; i < s.nodes.size(); ++i) {
     const Node& n = s.nodes[i];
     EXPECT_FALSE(n.name.empty());
-    if (n.parent < 0) roots.push_back(int(i));
+    if (n.parent < 0)
+      roots.push_back(int(i));
     else {
       const auto& siblings = s.nodes[size_t(n.parent)].children;
       EXPECT_EQ(std::count(siblings.begin(), siblings.end(), int(i)), 1) << n.name;

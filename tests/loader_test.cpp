@@ -82,8 +82,9 @@ TEST(LoaderPaths, RefusesUrisThatLeaveTheAssetDirectory) {
             "asset.gltf: /buffers/0/uri: URI leaves the asset's directory ('..'): %2E%2E/secret.bin");
   EXPECT_EQ(loadError(dir, triangleDoc((root / "secret.bin").string())),
             "asset.gltf: /buffers/0/uri: absolute URI paths are not allowed");
-  EXPECT_EQ(loadError(dir, triangleDoc("file:///etc/passwd")),
-            "asset.gltf: /buffers/0/uri: URI scheme not allowed (only relative paths and data URIs): file:///etc/passwd");
+  EXPECT_EQ(
+      loadError(dir, triangleDoc("file:///etc/passwd")),
+      "asset.gltf: /buffers/0/uri: URI scheme not allowed (only relative paths and data URIs): file:///etc/passwd");
   EXPECT_EQ(loadError(dir, triangleDoc("C:secret.bin")),
             "asset.gltf: /buffers/0/uri: URI scheme not allowed (only relative paths and data URIs): C:secret.bin");
   // A symlink inside the directory that points outside it.
@@ -129,7 +130,8 @@ TEST(LoaderHostile, HugeAccessorCountIsRefusedBeforeAllocating) {
   test::writeBytes(dir / "b.bin", trianglePositions());
   std::string doc = triangleDoc("b.bin");
   doc.replace(doc.find("\"count\":3"), 9, "\"count\":2147483648");
-  EXPECT_EQ(loadError(dir, doc), "asset.gltf: /accessors/0/count: count 2147483648 is larger than toonbake accepts (2^28)");
+  EXPECT_EQ(loadError(dir, doc),
+            "asset.gltf: /accessors/0/count: count 2147483648 is larger than toonbake accepts (2^28)");
   // Below the cap the bounds check (done in 64 bits) still catches it.
   doc = triangleDoc("b.bin");
   doc.replace(doc.find("\"count\":3"), 9, "\"count\":268435456");
@@ -144,9 +146,13 @@ TEST(LoaderHostile, NulInAttributeNamesAndHugeZeroAccessors) {
   std::string doc = triangleDoc("b.bin");
   const std::string plain = R"("attributes":{"POSITION":0})";
   doc.replace(doc.find(plain), plain.size(), R"("attributes":{"_X":0,"_X\u0000":99999999})");
-  EXPECT_EQ(loadError(dir, doc), "asset.gltf: /meshes/0/primitives/0/attributes: attribute name contains a NUL character");
-  EXPECT_EQ(loadError(dir, R"({"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":268435455,"type":"MAT4"}]})"),
-            "asset.gltf: /accessors/0/count: an accessor without a bufferView would decode to 17179869120 bytes (limit 256 MiB)");
+  EXPECT_EQ(loadError(dir, doc),
+            "asset.gltf: /meshes/0/primitives/0/attributes: attribute name contains a NUL character");
+  EXPECT_EQ(
+      loadError(dir,
+                R"({"asset":{"version":"2.0"},"accessors":[{"componentType":5126,"count":268435455,"type":"MAT4"}]})"),
+      "asset.gltf: /accessors/0/count: an accessor without a bufferView would decode to 17179869120 bytes (limit 256 "
+      "MiB)");
 }
 
 TEST(LoaderHostile, GlbChunkLengthPastTheEndOfFile) {
@@ -189,7 +195,8 @@ TEST(LoaderGeometry, IndicesPastTheVertexCountAreRefused) {
   const fs::path dir = test::freshDir("loader_indices");
   std::vector<uint8_t> b = trianglePositions();
   append<uint16_t>(b, {0, 1, 3, 0});
-  const std::string doc = R"({"asset":{"version":"2.0"},"buffers":[{"uri":"data:application/octet-stream;base64,)" + base64(b) +
+  const std::string doc = R"({"asset":{"version":"2.0"},"buffers":[{"uri":"data:application/octet-stream;base64,)" +
+                          base64(b) +
                           R"(","byteLength":44}],
     "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}],
     "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
@@ -214,14 +221,17 @@ TEST(LoaderGeometry, StripsAndFansBecomeListsWithConsistentWinding) {
     const std::string doc = R"({"asset":{"version":"2.0"},"buffers":[{"uri":"data:application/octet-stream;base64,)" +
                             base64(b) + R"(","byteLength":60}],"bufferViews":[{"buffer":0,"byteLength":60}],
       "accessors":[{"bufferView":0,"componentType":5126,"count":5,"type":"VEC3","min":[0,0,0],"max":[2,1,0]}],
-      "meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":)" + std::to_string(mode) + "}]}]}";
+      "meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":)" +
+                            std::to_string(mode) + "}]}]}";
     test::writeText(dir / "s.gltf", doc);
     const Scene s = loadAsset(dir / "s.gltf");
     const Primitive& p = s.meshes[0].primitives[0];
     EXPECT_EQ(p.mode, PrimitiveMode::Triangles);
     EXPECT_TRUE(p.hasIndices);
-    if (mode == 5) EXPECT_EQ(p.indices, (std::vector<uint32_t>{0, 1, 2, 2, 1, 3, 2, 3, 4}));
-    else EXPECT_EQ(p.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 3, 4}));
+    if (mode == 5)
+      EXPECT_EQ(p.indices, (std::vector<uint32_t>{0, 1, 2, 2, 1, 3, 2, 3, 4}));
+    else
+      EXPECT_EQ(p.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 3, 4}));
   }
 }
 
@@ -229,8 +239,8 @@ TEST(LoaderGeometry, SparseAndNormalizedAccessorsDequantizeExactly) {
   const fs::path dir = test::freshDir("loader_sparse");
   std::vector<uint8_t> b;
   append<int16_t>(b, {-32768, 0, 32767, 16384, 0, 0, 0, 0});  // 4 x VEC2 normalized short (view 0, 16 bytes)
-  append<uint8_t>(b, {2, 0, 0, 0});                            // sparse index (view 1)
-  append<int16_t>(b, {-16384, 32767});                         // sparse value (view 2)
+  append<uint8_t>(b, {2, 0, 0, 0});                           // sparse index (view 1)
+  append<int16_t>(b, {-16384, 32767});                        // sparse value (view 2)
   const std::string doc = R"({"asset":{"version":"2.0"},"buffers":[{"uri":"data:application/octet-stream;base64,)" +
                           base64(b) + R"(","byteLength":24}],
     "bufferViews":[{"buffer":0,"byteLength":16},{"buffer":0,"byteOffset":16,"byteLength":1},{"buffer":0,"byteOffset":20,"byteLength":4}],
@@ -242,7 +252,8 @@ TEST(LoaderGeometry, SparseAndNormalizedAccessorsDequantizeExactly) {
   const Scene s = loadAsset(dir / "q.gltf");
   const Attribute* uv = s.meshes[0].primitives[0].find("TEXCOORD_0");
   ASSERT_NE(uv, nullptr);
-  EXPECT_EQ(uv->data, (std::vector<float>{-1.0f, 0.0f, 1.0f, 16384.0f / 32767.0f, -16384.0f / 32767.0f, 1.0f, 0.0f, 0.0f}));
+  EXPECT_EQ(uv->data,
+            (std::vector<float>{-1.0f, 0.0f, 1.0f, 16384.0f / 32767.0f, -16384.0f / 32767.0f, 1.0f, 0.0f, 0.0f}));
   EXPECT_EQ(uv->sourceType, ComponentType::Short);
   EXPECT_TRUE(uv->sourceNormalized);
 }

@@ -11,12 +11,12 @@
 #include "mesh/cel_band_error.h"
 #include "mesh/cel_lod_pass.h"
 #include "mesh/hausdorff.h"
+#include "mesh/lod_simplify.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
-#include "mesh/lod_simplify.h"
 #include "scene/scene_ops.h"
-#include "tests/test_util.h"
 #include "scene/writer.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {
@@ -67,7 +67,10 @@ Mesh uvSphere(int seg, int rings) {
     for (int i = 0; i <= seg; ++i) {
       const double th = M_PI * j / rings, ph = 2 * M_PI * (i == seg ? 0 : i) / seg;
       const bool pole = j == 0 || j == rings;  // exactly one point (sin(pi) is not 0 in double)
-      const float x = pole ? 0.0f : float(std::sin(th) * std::cos(ph)), y = j == 0 ? 1.0f : j == rings ? -1.0f : float(std::cos(th)),
+      const float x = pole ? 0.0f : float(std::sin(th) * std::cos(ph)),
+                  y = j == 0       ? 1.0f
+                      : j == rings ? -1.0f
+                                   : float(std::cos(th)),
                   z = pole ? 0.0f : float(std::sin(th) * std::sin(ph));
       pos.data.insert(pos.data.end(), {x, y, z});
       nrm.data.insert(nrm.data.end(), {x, y, z});
@@ -111,7 +114,8 @@ size_t verticesNotInInput(const Mesh& lod0, const Mesh& level) {
   auto key = [](const Primitive& p, size_t v) {
     std::vector<float> k;
     for (const Attribute& a : p.attributes)
-      k.insert(k.end(), a.data.begin() + ptrdiff_t(v * size_t(a.components)), a.data.begin() + ptrdiff_t((v + 1) * size_t(a.components)));
+      k.insert(k.end(), a.data.begin() + ptrdiff_t(v * size_t(a.components)),
+               a.data.begin() + ptrdiff_t((v + 1) * size_t(a.components)));
     return k;
   };
   for (const Primitive& p : lod0.primitives)
@@ -156,7 +160,8 @@ void expectClaimsHold(const Scene& s, int node, double metresPerUnit) {
   double diag = 0;
   {
     float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
-    for (size_t i = 0; i < lod0.positions.size(); ++i) lo[i % 3] = std::min(lo[i % 3], lod0.positions[i]), hi[i % 3] = std::max(hi[i % 3], lod0.positions[i]);
+    for (size_t i = 0; i < lod0.positions.size(); ++i)
+      lo[i % 3] = std::min(lo[i % 3], lod0.positions[i]), hi[i % 3] = std::max(hi[i % 3], lod0.positions[i]);
     for (int k = 0; k < 3; ++k) diag += double(hi[k] - lo[k]) * double(hi[k] - lo[k]);
     diag = std::sqrt(diag);
   }
@@ -191,7 +196,8 @@ void writeForValidator(const Scene& s, const std::string& name, const std::files
   const std::filesystem::path dir = std::filesystem::path(TOONBAKE_TEST_OUT) / (input.empty() ? "lod" : "lod_assets");
   static bool fresh = false;
   if (!fresh) {
-    for (const char* d : {"lod", "lod_assets"}) std::filesystem::remove_all(std::filesystem::path(TOONBAKE_TEST_OUT) / d);
+    for (const char* d : {"lod", "lod_assets"})
+      std::filesystem::remove_all(std::filesystem::path(TOONBAKE_TEST_OUT) / d);
     fresh = true;
   }
   std::filesystem::create_directories(dir);
@@ -262,7 +268,8 @@ TEST(CelLod, UvSeamSphereKeepsItsSeamClosedAndMeetsItsClaims) {
     std::map<std::array<float, 3>, uint32_t> weld;
     std::vector<uint32_t> w(p.vertexCount());
     for (size_t v = 0; v < w.size(); ++v)
-      w[v] = weld.try_emplace({pos.data[3 * v], pos.data[3 * v + 1], pos.data[3 * v + 2]}, uint32_t(weld.size())).first->second;
+      w[v] = weld.try_emplace({pos.data[3 * v], pos.data[3 * v + 1], pos.data[3 * v + 2]}, uint32_t(weld.size()))
+                 .first->second;
     std::map<std::pair<uint32_t, uint32_t>, int> edges;
     for (size_t t = 0; t < p.indices.size(); t += 3)
       for (int e = 0; e < 3; ++e) {
@@ -353,8 +360,9 @@ TEST(CelLod, StaticKeyLightBakesCelNdotlOnVertexCelLevelsOnly) {
     ++baked;
     const Attribute& n = *p.find("NORMAL");
     for (size_t v = 0; v < p.vertexCount(); ++v) {
-      const double len = std::sqrt(double(n.data[3 * v]) * n.data[3 * v] + double(n.data[3 * v + 1]) * n.data[3 * v + 1] +
-                                   double(n.data[3 * v + 2]) * n.data[3 * v + 2]);
+      const double len =
+          std::sqrt(double(n.data[3 * v]) * n.data[3 * v] + double(n.data[3 * v + 1]) * n.data[3 * v + 1] +
+                    double(n.data[3 * v + 2]) * n.data[3 * v + 2]);
       EXPECT_NEAR(ndotl->data[v], n.data[3 * v + 1] / len, 1e-6);
     }
     EXPECT_LT(report["chains"][0]["levels"][k + 1]["celNdotl"]["maxAbsNdotlError"].get<double>(), 1e-6);
@@ -391,7 +399,8 @@ TEST(CelLod, MorphTargetMeshesAreLeftWithoutAChain) {
   const Json report = bakeCelLod(s, rangeOptions(0.3, 30));
   EXPECT_TRUE(levelIds(s, 0).empty());
   ASSERT_EQ(report["skipped"].size(), 1u);
-  EXPECT_EQ(report["skipped"][0]["reason"], "morph targets (levels would need the same simplification of every target)");
+  EXPECT_EQ(report["skipped"][0]["reason"],
+            "morph targets (levels would need the same simplification of every target)");
 }
 
 // Chains of several meshes are built in parallel (one mesh per thread,
@@ -412,11 +421,11 @@ TEST(CelLod, ChainsOfManyMeshesAreTheSameForAnyThreadCount) {
     CelLodOptions o = rangeOptions(0.3, 30);
     o.threads = threads;
     const Json report = bakeCelLod(s, o);
-    const std::filesystem::path out =
-        test::freshDir("lod_parallel_" + std::to_string(threads)) / "out.glb";
+    const std::filesystem::path out = test::freshDir("lod_parallel_" + std::to_string(threads)) / "out.glb";
     writeAsset(s, out, WriteOptions{});
     std::string skipped;
-    for (const Json& k : report["skipped"]) skipped += std::to_string(k["mesh"].get<int>()) + ": " + k["reason"].get<std::string>() + ";";
+    for (const Json& k : report["skipped"])
+      skipped += std::to_string(k["mesh"].get<int>()) + ": " + k["reason"].get<std::string>() + ";";
     return std::make_tuple(test::readBytes(out), report["totals"]["chains"].get<int>(), skipped);
   };
   const auto one = build(1), two = build(2), four = build(4);
@@ -459,7 +468,8 @@ TEST(CelLod, FileRoundTripInspectCountsOnlyLod0AndThreadsDoNotMatter) {
 
 TEST(CelLod, SkinnedCharactersKeepSkinAndNeverBlendWeights) {
   if (test::assetsDir().empty()) GTEST_SKIP() << "../shared/assets not found";
-  for (const char* rel : {"google-draco/testdata/CesiumMan/glTF/CesiumMan.gltf", "google-draco/testdata/Fox/glTF/Fox.gltf"}) {
+  for (const char* rel :
+       {"google-draco/testdata/CesiumMan/glTF/CesiumMan.gltf", "google-draco/testdata/Fox/glTF/Fox.gltf"}) {
     SCOPED_TRACE(rel);
     Scene s = loadAsset(asset(rel));
     const size_t meshes = s.meshes.size();
@@ -504,7 +514,8 @@ TEST(CelLod, HardEdgesOf2CylinderEngineSurvive) {
     if (chains <= 6) expectClaimsHold(s, int(n), std::cbrt(std::abs(determinant3x3(s.nodes[n].world))));
   }
   EXPECT_GT(chains, 10u) << report.dump(1);
-  writeForValidator(s, "2CylinderEngine", asset("assimp/test/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"));
+  writeForValidator(s, "2CylinderEngine",
+                    asset("assimp/test/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"));
 }
 
 TEST(CelLod, DenseGameMapZdm2) {
@@ -551,15 +562,27 @@ TEST(CelLod, CliNoLodAndBadViewRange) {
   const std::string in = asset("google-draco/testdata/CesiumMan/glTF/CesiumMan.gltf").string();
   std::string out;
   EXPECT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " bake '" + in + "' -o '" + (dir / "a.glb").string() +
-                             "' -q --view-range 0.3,30 --lod-report '" + (dir / "t.csv").string() + "'", &out), 0) << out;
+                                 "' -q --view-range 0.3,30 --lod-report '" + (dir / "t.csv").string() + "'",
+                             &out),
+            0)
+      << out;
   size_t withLod = 0;
-  for (const Node& n : loadAsset(dir / "a.glb").nodes) withLod += n.extensions.is_object() && n.extensions.contains("MSFT_lod");
+  for (const Node& n : loadAsset(dir / "a.glb").nodes)
+    withLod += n.extensions.is_object() && n.extensions.contains("MSFT_lod");
   EXPECT_EQ(withLod, 1u);
   const std::vector<uint8_t> csv = test::readBytes(dir / "t.csv");
   EXPECT_EQ(std::string(csv.begin(), csv.begin() + 31), "mesh,meshName,simplifier,level,");
-  EXPECT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " bake '" + in + "' -o '" + (dir / "b.glb").string() + "' -q --no-lod", &out), 0) << out;
-  for (const Node& n : loadAsset(dir / "b.glb").nodes) EXPECT_FALSE(n.extensions.is_object() && n.extensions.contains("MSFT_lod"));
-  EXPECT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " bake '" + in + "' -o '" + (dir / "c.glb").string() + "' -q --view-range 9,3", &out), 2);
+  EXPECT_EQ(
+      test::runCommand(
+          std::string(TOONBAKE_CLI) + " bake '" + in + "' -o '" + (dir / "b.glb").string() + "' -q --no-lod", &out),
+      0)
+      << out;
+  for (const Node& n : loadAsset(dir / "b.glb").nodes)
+    EXPECT_FALSE(n.extensions.is_object() && n.extensions.contains("MSFT_lod"));
+  EXPECT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " bake '" + in + "' -o '" + (dir / "c.glb").string() +
+                                 "' -q --view-range 9,3",
+                             &out),
+            2);
   EXPECT_NE(out.find("--view-range"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(dir / "c.glb"));
 }

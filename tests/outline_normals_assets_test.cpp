@@ -12,13 +12,13 @@
 #include <fstream>
 #include <numeric>
 
-#include "scene/error.h"
-#include "scene/loader.h"
 #include "mesh/outline_normal_storage.h"
 #include "mesh/outline_normals.h"
+#include "scene/error.h"
+#include "scene/loader.h"
 #include "scene/scene_ops.h"
-#include "tests/test_util.h"
 #include "scene/writer.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {
@@ -50,12 +50,15 @@ RefMesh referenceOutlineNormals(const Mesh& mesh, double relTol) {
     group.insert(group.end(), pos.count(), prim.find("JOINTS_0") ? 1 : 0);
     for (size_t e = 0; e + 2 < prim.elementCount(); e += 3) {
       std::array<size_t, 3> t;
-      for (int k = 0; k < 3; ++k) t[size_t(k)] = base[p] + (prim.hasIndices ? prim.indices[e + size_t(k)] : e + size_t(k));
+      for (int k = 0; k < 3; ++k)
+        t[size_t(k)] = base[p] + (prim.hasIndices ? prim.indices[e + size_t(k)] : e + size_t(k));
       tris.push_back(t);
     }
   }
   const size_t n = xyz.size() / 3;
-  auto finite = [&](size_t v) { return std::isfinite(xyz[3 * v]) && std::isfinite(xyz[3 * v + 1]) && std::isfinite(xyz[3 * v + 2]); };
+  auto finite = [&](size_t v) {
+    return std::isfinite(xyz[3 * v]) && std::isfinite(xyz[3 * v + 1]) && std::isfinite(xyz[3 * v + 2]);
+  };
   // Tolerance: max(rel * largest extent, 2^-22 * largest |coordinate|).
   double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY}, maxAbs = 0;
   for (size_t v = 0; v < n; ++v)
@@ -80,7 +83,8 @@ RefMesh referenceOutlineNormals(const Mesh& mesh, double relTol) {
     for (size_t j = i + 1; j < order.size() && double(xyz[3 * order[j]]) - double(xyz[3 * order[i]]) <= tol; ++j) {
       const size_t a = order[i], b = order[j];
       bool near = group[a] == group[b];
-      for (int k = 0; k < 3 && near; ++k) near = std::fabs(double(xyz[3 * a + size_t(k)]) - double(xyz[3 * b + size_t(k)])) <= tol;
+      for (int k = 0; k < 3 && near; ++k)
+        near = std::fabs(double(xyz[3 * a + size_t(k)]) - double(xyz[3 * b + size_t(k)])) <= tol;
       if (!near) continue;
       const size_t ra = find(a), rb = find(b);
       if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
@@ -101,7 +105,8 @@ RefMesh referenceOutlineNormals(const Mesh& mesh, double relTol) {
                        e[0][0] * -e[2][1] - e[0][1] * -e[2][0]};
       const LD len = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
       LD longest = 0;
-      for (int c = 0; c < 3; ++c) longest = std::max(longest, e[c][0] * e[c][0] + e[c][1] * e[c][1] + e[c][2] * e[c][2]);
+      for (int c = 0; c < 3; ++c)
+        longest = std::max(longest, e[c][0] * e[c][0] + e[c][1] * e[c][1] + e[c][2] * e[c][2]);
       bool ok = std::isfinite(double(len)) && len > 1e-12L * longest;
       for (int c = 0; c < 3; ++c) ok = ok && (e[c][0] != 0 || e[c][1] != 0 || e[c][2] != 0);
       if (!ok) continue;
@@ -154,7 +159,8 @@ RefMesh referenceOutlineNormals(const Mesh& mesh, double relTol) {
 double angleBetween(const float* a, const float* b) {
   const double c0 = double(a[1]) * b[2] - double(a[2]) * b[1], c1 = double(a[2]) * b[0] - double(a[0]) * b[2],
                c2 = double(a[0]) * b[1] - double(a[1]) * b[0];
-  return std::atan2(std::sqrt(c0 * c0 + c1 * c1 + c2 * c2), double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2]);
+  return std::atan2(std::sqrt(c0 * c0 + c1 * c1 + c2 * c2),
+                    double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2]);
 }
 
 TEST(OutlineNormalsAssets, EveryTriangleMeshMatchesTheReferenceAndWrites) {
@@ -198,7 +204,8 @@ TEST(OutlineNormalsAssets, EveryTriangleMeshMatchesTheReferenceAndWrites) {
           ++compared;
           if (a > worst) {
             worst = a;
-            worstWhere = rel + " mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " vertex " + std::to_string(i / 3);
+            worstWhere = rel + " mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " vertex " +
+                         std::to_string(i / 3);
           }
         }
       }
@@ -210,8 +217,9 @@ TEST(OutlineNormalsAssets, EveryTriangleMeshMatchesTheReferenceAndWrites) {
     manifest << path.string() << "\t" << glb.string() << "\n";
     ++documents;
   }
-  std::printf("outline normals: %zu documents, %zu meshes, %zu vertices, %zu compared; max error vs reference %.3g rad (%s)\n",
-              documents, meshes, vertices, compared, worst, worstWhere.c_str());
+  std::printf(
+      "outline normals: %zu documents, %zu meshes, %zu vertices, %zu compared; max error vs reference %.3g rad (%s)\n",
+      documents, meshes, vertices, compared, worst, worstWhere.c_str());
   EXPECT_LE(worst, 1e-5) << worstWhere;
   EXPECT_GE(documents, 195u);  // the loadable documents that have triangles
 }
@@ -267,16 +275,21 @@ void pose(Scene& s, double t) {
 }
 
 // Generalized winding number of a triangle soup at q (1 inside, 0 outside).
-double winding(const std::vector<std::array<double, 3>>& p, const std::vector<uint32_t>& tris, std::array<double, 3> q) {
+double winding(const std::vector<std::array<double, 3>>& p, const std::vector<uint32_t>& tris,
+               std::array<double, 3> q) {
   double sum = 0;
   for (size_t t = 0; t + 2 < tris.size(); t += 3) {
     double a[3], b[3], c[3];
-    for (int k = 0; k < 3; ++k) a[k] = p[tris[t]][size_t(k)] - q[size_t(k)], b[k] = p[tris[t + 1]][size_t(k)] - q[size_t(k)], c[k] = p[tris[t + 2]][size_t(k)] - q[size_t(k)];
-    const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]), lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]),
+    for (int k = 0; k < 3; ++k)
+      a[k] = p[tris[t]][size_t(k)] - q[size_t(k)], b[k] = p[tris[t + 1]][size_t(k)] - q[size_t(k)],
+      c[k] = p[tris[t + 2]][size_t(k)] - q[size_t(k)];
+    const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]),
+                 lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]),
                  lc = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-    const double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
-    const double den = la * lb * lc + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * lc + (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) * la +
-                       (c[0] * a[0] + c[1] * a[1] + c[2] * a[2]) * lb;
+    const double det =
+        a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+    const double den = la * lb * lc + (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) * lc +
+                       (b[0] * c[0] + b[1] * c[1] + b[2] * c[2]) * la + (c[0] * a[0] + c[1] * a[1] + c[2] * a[2]) * lb;
     sum += 2 * std::atan2(det, den);
   }
   return sum / (4 * M_PI);
@@ -285,7 +298,8 @@ double winding(const std::vector<std::array<double, 3>>& p, const std::vector<ui
 TEST(OutlineNormalsAssets, SkinnedOutlineNormalsPointOutAfterSkinning) {
   const fs::path assets = test::assetsDir();
   if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
-  for (const char* rel : {"google-draco/testdata/Fox/glTF/Fox.gltf", "google-draco/testdata/CesiumMan/glTF/CesiumMan.gltf"}) {
+  for (const char* rel :
+       {"google-draco/testdata/Fox/glTF/Fox.gltf", "google-draco/testdata/CesiumMan/glTF/CesiumMan.gltf"}) {
     SCOPED_TRACE(rel);
     Scene s = loadAsset(assets / rel);
     bakeOutlineNormals(s, {OutlineNormalMode::Object});
@@ -318,9 +332,11 @@ TEST(OutlineNormalsAssets, SkinnedOutlineNormalsPointOutAfterSkinning) {
           }
           const M4 inv = inverseAffine(m);
           for (int r = 0; r < 3; ++r) {
-            sp[i][size_t(r)] = m[size_t(r)] * pos.data[3 * i] + m[size_t(4 + r)] * pos.data[3 * i + 1] + m[size_t(8 + r)] * pos.data[3 * i + 2] + m[size_t(12 + r)];
+            sp[i][size_t(r)] = m[size_t(r)] * pos.data[3 * i] + m[size_t(4 + r)] * pos.data[3 * i + 1] +
+                               m[size_t(8 + r)] * pos.data[3 * i + 2] + m[size_t(12 + r)];
             // Normals by the inverse transpose: n' = inv^T n, i.e. row r of n' = column r of inv . n.
-            sn[i][size_t(r)] = inv[size_t(4 * r)] * o.data[3 * i] + inv[size_t(4 * r + 1)] * o.data[3 * i + 1] + inv[size_t(4 * r + 2)] * o.data[3 * i + 2];
+            sn[i][size_t(r)] = inv[size_t(4 * r)] * o.data[3 * i] + inv[size_t(4 * r + 1)] * o.data[3 * i + 1] +
+                               inv[size_t(4 * r + 2)] * o.data[3 * i + 2];
             stale[i][size_t(r)] = o.data[3 * i + size_t(r)];  // an unskinned object-space normal
           }
         }
@@ -335,7 +351,9 @@ TEST(OutlineNormalsAssets, SkinnedOutlineNormalsPointOutAfterSkinning) {
         auto isOut = [&](size_t i, const std::array<double, 3>& n) {
           const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
           std::array<double, 3> a, b;
-          for (int k = 0; k < 3; ++k) a[size_t(k)] = sp[i][size_t(k)] + eps * n[size_t(k)] / l, b[size_t(k)] = sp[i][size_t(k)] - eps * n[size_t(k)] / l;
+          for (int k = 0; k < 3; ++k)
+            a[size_t(k)] = sp[i][size_t(k)] + eps * n[size_t(k)] / l,
+            b[size_t(k)] = sp[i][size_t(k)] - eps * n[size_t(k)] / l;
           return winding(sp, tris, a) < winding(sp, tris, b);
         };
         for (size_t i = 0; i < pos.count(); i += 3) {  // every third vertex keeps it quick

@@ -9,15 +9,15 @@
 #include <numeric>
 
 #include "mesh/angle_weighted_normals.h"
-#include "scene/error.h"
-#include "scene/loader.h"
 #include "mesh/outline_normal_storage.h"
 #include "mesh/outline_normals.h"
 #include "mesh/outline_selection.h"
 #include "mesh/position_weld.h"
+#include "scene/error.h"
+#include "scene/loader.h"
 #include "scene/scene_ops.h"
-#include "tests/test_util.h"
 #include "scene/writer.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {
@@ -61,8 +61,10 @@ Mesh box(V3 h, V3 c, int n) {
         for (int i = 0; i < n; ++i) {
           const uint32_t a = first + uint32_t(j * (n + 1) + i), b = a + 1, d = a + uint32_t(n + 1), e = d + 1;
           // u x v = +axis: counter-clockwise seen from outside on the + side.
-          if (side > 0) p.indices.insert(p.indices.end(), {a, b, e, a, e, d});
-          else p.indices.insert(p.indices.end(), {a, e, b, a, d, e});
+          if (side > 0)
+            p.indices.insert(p.indices.end(), {a, b, e, a, e, d});
+          else
+            p.indices.insert(p.indices.end(), {a, e, b, a, d, e});
         }
     }
     p.attributes = {std::move(pos), std::move(nrm)};
@@ -82,7 +84,8 @@ double maxCornerError(const Mesh& m, const MeshOutlineNormals& r, V3 c, size_t* 
       int onFaces = 0;
       double hmax[3] = {0, 0, 0};
       for (size_t j = 0; j < pos.count(); ++j)
-        for (int k = 0; k < 3; ++k) hmax[k] = std::max(hmax[k], std::fabs(double(pos.data[3 * j + size_t(k)]) - c[size_t(k)]));
+        for (int k = 0; k < 3; ++k)
+          hmax[k] = std::max(hmax[k], std::fabs(double(pos.data[3 * j + size_t(k)]) - c[size_t(k)]));
       for (int k = 0; k < 3; ++k) {
         const double d = q[size_t(k)] - c[size_t(k)];
         s[size_t(k)] = d < 0 ? -1 : 1;
@@ -129,7 +132,8 @@ TEST(OutlineNormals, FarFromTheOriginAndOneUlpApart) {
   struct Case {
     V3 h, c;
   };
-  const Case cases[] = {{{1, 0.5, 0.25}, {0, 0, 0}}, {{1, 0.5, 0.25}, {1e5, -1e5, 1e5}}, {{32, 16, 8}, {1e7, 1e7, -1e7}}};
+  const Case cases[] = {
+      {{1, 0.5, 0.25}, {0, 0, 0}}, {{1, 0.5, 0.25}, {1e5, -1e5, 1e5}}, {{32, 16, 8}, {1e7, 1e7, -1e7}}};
   const MeshOutlineNormals origin = computeOutlineNormals(box({1, 0.5, 0.25}, {0, 0, 0}, 2), 0x1p-20);
   for (const Case& k : cases) {
     Mesh m = box(k.h, k.c, 2);
@@ -163,14 +167,16 @@ TEST(OutlineNormals, FarFromTheOriginAndOneUlpApart) {
     std::vector<std::pair<std::array<float, 3>, std::array<float, 3>>> seen;
     const WeldResult w = [&] {
       std::vector<float> all;
-      for (const Primitive& p : m.primitives) all.insert(all.end(), p.find("POSITION")->data.begin(), p.find("POSITION")->data.end());
+      for (const Primitive& p : m.primitives)
+        all.insert(all.end(), p.find("POSITION")->data.begin(), p.find("POSITION")->data.end());
       return weldPositions(all.data(), all.size() / 3, nullptr, 0x1p-20);
     }();
     std::vector<std::array<float, 3>> byCluster(w.clusterCount(), {NAN, NAN, NAN});
     size_t v = 0;
     for (size_t p = 0; p < m.primitives.size(); ++p)
       for (size_t i = 0; i < m.primitives[p].vertexCount(); ++i, ++v) {
-        const std::array<float, 3> o = {r.perPrimitive[p][3 * i], r.perPrimitive[p][3 * i + 1], r.perPrimitive[p][3 * i + 2]};
+        const std::array<float, 3> o = {r.perPrimitive[p][3 * i], r.perPrimitive[p][3 * i + 1],
+                                        r.perPrimitive[p][3 * i + 2]};
         auto& b = byCluster[w.cluster[v]];
         if (std::isnan(b[0])) b = o;
         EXPECT_EQ(std::memcmp(b.data(), o.data(), 12), 0);
@@ -259,7 +265,7 @@ TEST(OutlineNormals, FinAndThreeFaceEdge) {
     Primitive p = emptyPrimitive(true);
     quad(p, {-1, 0, -1}, {-1, 0, 1}, {0, 0, 1}, {0, 0, -1}, {0, 1, 0});
     quad(p, {0, 0, -1}, {0, 0, 1}, {1, 0, 1}, {1, 0, -1}, {0, 1, 0});
-    quad(p, {0, 0, -1}, {0, 1, -1}, {0, 1, 1}, {0, 0, 1}, {1, 0, 0});  // faces +x
+    quad(p, {0, 0, -1}, {0, 1, -1}, {0, 1, 1}, {0, 0, 1}, {1, 0, 0});            // faces +x
     if (fin) quad(p, {0, 0, -1}, {0, 0, 1}, {0, 1, 1}, {0, 1, -1}, {-1, 0, 0});  // faces -x
     m.primitives.push_back(p);
     const MeshOutlineNormals r = computeOutlineNormals(m, 0x1p-20);
@@ -267,7 +273,7 @@ TEST(OutlineNormals, FinAndThreeFaceEdge) {
     const Attribute& pos = *p.find("POSITION");
     for (size_t i = 0; i < pos.count(); ++i) {
       const V3 q = at(pos.data, i);
-      if (q[0] == 0 && q[1] == 0) {  // on the shared edge
+      if (q[0] == 0 && q[1] == 0) {                               // on the shared edge
         const V3 expected = fin ? V3{0, 1, 0} : unit({1, 2, 0});  // pi/2 per face at a quad corner
         EXPECT_LE(angle(at(o, i), expected), 1e-6) << i;
       }
@@ -284,7 +290,8 @@ TEST(OutlineNormals, ZeroAreaSliverAndNaNTrianglesNeverWriteNaN) {
   Mesh m;
   Primitive p = emptyPrimitive(false);
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) quad(p, {double(i), double(j), 0}, {i + 1.0, double(j), 0}, {i + 1.0, j + 1.0, 0}, {double(i), j + 1.0, 0}, {});
+    for (int j = 0; j < 4; ++j)
+      quad(p, {double(i), double(j), 0}, {i + 1.0, double(j), 0}, {i + 1.0, j + 1.0, 0}, {double(i), j + 1.0, 0}, {});
   Attribute& pos = *p.find("POSITION");
   auto add = [&](V3 q) {
     for (int k = 0; k < 3; ++k) pos.data.push_back(float(q[size_t(k)]));
@@ -355,7 +362,8 @@ TEST(OutlineNormals, AutoModeFollowsHullOutlineMaterials) {
   s.materials[1].extensions = Json::parse(R"({"VRMC_materials_mtoon":{"outlineWidthMode":"worldCoordinates"}})");
   s.materials[2].extensions = Json::parse(R"({"VRMC_materials_mtoon":{"outlineWidthMode":"none"}})");
   s.materials[3].name = "Body";
-  s.extensions = Json::parse(R"({"VRM":{"materialProperties":[{"name":"Body","shader":"VRM/MToon","floatProperties":{"_OutlineWidthMode":1}}]}})");
+  s.extensions = Json::parse(
+      R"({"VRM":{"materialProperties":[{"name":"Body","shader":"VRM/MToon","floatProperties":{"_OutlineWidthMode":1}}]}})");
   EXPECT_EQ(meshesWithHullOutline(s), (std::vector<bool>{true, true, false, true}));
   const Json r = bakeOutlineNormals(s, {});
   EXPECT_EQ(r["meshesBaked"], 3);
@@ -391,7 +399,8 @@ TEST(OutlineNormals, TangentModeEncodesAndRefusesWithoutTangents) {
       const V3 N = at(p.find("NORMAL")->data, i);
       const float* T4 = &p.find("TANGENT")->data[4 * i];
       const V3 T = {T4[0], T4[1], T4[2]};
-      const V3 B = {(N[1] * T[2] - N[2] * T[1]) * T4[3], (N[2] * T[0] - N[0] * T[2]) * T4[3], (N[0] * T[1] - N[1] * T[0]) * T4[3]};
+      const V3 B = {(N[1] * T[2] - N[2] * T[1]) * T4[3], (N[2] * T[0] - N[0] * T[2]) * T4[3],
+                    (N[0] * T[1] - N[1] * T[0]) * T4[3]};
       double f[3];
       octDecode(&uv.data[2 * i], f);
       const V3 o = unit({f[0] * T[0] + f[1] * B[0] + f[2] * N[0], f[0] * T[1] + f[1] * B[1] + f[2] * N[1],
@@ -415,7 +424,9 @@ TEST(OutlineNormals, AngleFromSinCosMatchesAtan2) {
   double worst = 0;
   for (int i = 0; i <= 200000; ++i) {
     const double t = M_PI * i / 200000;
-    for (double r : {1e-30, 1.0, 3e20}) worst = std::max(worst, std::fabs(angleFromSinCos(r * std::sin(t), r * std::cos(t)) - std::atan2(r * std::sin(t), r * std::cos(t))));
+    for (double r : {1e-30, 1.0, 3e20})
+      worst = std::max(worst, std::fabs(angleFromSinCos(r * std::sin(t), r * std::cos(t)) -
+                                        std::atan2(r * std::sin(t), r * std::cos(t))));
   }
   EXPECT_LT(worst, 1e-10);
 }

@@ -14,16 +14,18 @@
 #include "scene/error.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
-#include "tests/test_util.h"
 #include "scene/writer.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string compareAttributes(const std::vector<Attribute>& a, const std::vector<Attribute>& b, const std::string& where) {
-  if (a.size() != b.size()) return where + ": attribute count " + std::to_string(a.size()) + " vs " + std::to_string(b.size());
+std::string compareAttributes(const std::vector<Attribute>& a, const std::vector<Attribute>& b,
+                              const std::string& where) {
+  if (a.size() != b.size())
+    return where + ": attribute count " + std::to_string(a.size()) + " vs " + std::to_string(b.size());
   for (size_t i = 0; i < a.size(); ++i) {
     const Attribute* other = nullptr;
     for (const Attribute& x : b)
@@ -53,7 +55,9 @@ std::string compareScenes(const Scene& a, const Scene& b) {
       if (auto d = compareAttributes(pa.attributes, pb.attributes, where); !d.empty()) return d;
       if (pa.targets.size() != pb.targets.size()) return where + ": target count";
       for (size_t t = 0; t < pa.targets.size(); ++t)
-        if (auto d = compareAttributes(pa.targets[t].attributes, pb.targets[t].attributes, where + "/targets/" + std::to_string(t)); !d.empty())
+        if (auto d = compareAttributes(pa.targets[t].attributes, pb.targets[t].attributes,
+                                       where + "/targets/" + std::to_string(t));
+            !d.empty())
           return d;
     }
   }
@@ -64,8 +68,10 @@ std::string compareScenes(const Scene& a, const Scene& b) {
     if (x.children != y.children || x.mesh != y.mesh || x.skin != y.skin || x.camera != y.camera || x.light != y.light)
       return "/nodes/" + std::to_string(n) + ": references";
     for (size_t k = 0; k < 16; ++k)
-      if (std::fabs(x.world[k] - y.world[k]) > 1e-12 * (1 + std::fabs(x.world[k]))) return "/nodes/" + std::to_string(n) + ": world transform";
-    if (compareAttributes(x.instanceAttributes, y.instanceAttributes, "").size()) return "/nodes/" + std::to_string(n) + ": instances";
+      if (std::fabs(x.world[k] - y.world[k]) > 1e-12 * (1 + std::fabs(x.world[k])))
+        return "/nodes/" + std::to_string(n) + ": world transform";
+    if (compareAttributes(x.instanceAttributes, y.instanceAttributes, "").size())
+      return "/nodes/" + std::to_string(n) + ": instances";
   }
   if (a.skins.size() != b.skins.size()) return "skin count";
   for (size_t s = 0; s < a.skins.size(); ++s)
@@ -75,7 +81,8 @@ std::string compareScenes(const Scene& a, const Scene& b) {
   for (size_t i = 0; i < a.animations.size(); ++i) {
     const Animation& x = a.animations[i];
     const Animation& y = b.animations[i];
-    if (x.samplers.size() != y.samplers.size() || x.channels.size() != y.channels.size()) return "/animations/" + std::to_string(i);
+    if (x.samplers.size() != y.samplers.size() || x.channels.size() != y.channels.size())
+      return "/animations/" + std::to_string(i);
     for (size_t k = 0; k < x.samplers.size(); ++k)
       if (x.samplers[k].input != y.samplers[k].input || x.samplers[k].output.data != y.samplers[k].output.data ||
           x.samplers[k].interpolation != y.samplers[k].interpolation)
@@ -84,8 +91,9 @@ std::string compareScenes(const Scene& a, const Scene& b) {
       if (x.channels[k].node != y.channels[k].node || x.channels[k].path != y.channels[k].path)
         return "/animations/" + std::to_string(i) + "/channels/" + std::to_string(k);
   }
-  if (a.materials.size() != b.materials.size() || a.textures.size() != b.textures.size() || a.images.size() != b.images.size() ||
-      a.samplers.size() != b.samplers.size() || a.cameras.size() != b.cameras.size() || a.lights.size() != b.lights.size() ||
+  if (a.materials.size() != b.materials.size() || a.textures.size() != b.textures.size() ||
+      a.images.size() != b.images.size() || a.samplers.size() != b.samplers.size() ||
+      a.cameras.size() != b.cameras.size() || a.lights.size() != b.lights.size() ||
       a.scenes.size() != b.scenes.size() || a.defaultScene != b.defaultScene)
     return "object counts";
   for (size_t i = 0; i < a.images.size(); ++i)
@@ -117,8 +125,7 @@ std::vector<Loaded> loadableAssets(const fs::path& assets) {
     try {
       loadAsset(p);
       out.push_back({p, fs::relative(p, assets).string()});
-    } catch (const AssetError&) {
-    }
+    } catch (const AssetError&) {}
   }
   return out;
 }

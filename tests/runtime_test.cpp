@@ -13,13 +13,13 @@
 #include <unistd.h>
 
 #include "bake/pipeline.h"
+#include "fixtures/vr_level.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
+#include "scene/writer.h"
 #include "tests/test_util.h"
 #include "toonbake/baked_scene.h"
 #include "toonbake/renderer.h"
-#include "fixtures/vr_level.h"
-#include "scene/writer.h"
 
 namespace toonbake {
 namespace {
@@ -91,8 +91,9 @@ TEST(RuntimeLoader, RefusesABufferLongerThanTheBinChunk) {
 }
 
 TEST(RuntimeLoader, RefusesAnAccessorReadingPastItsView) {
-  EXPECT_EQ(loadError(writeGlb("accessor", triangleJson("44", "36", "30"), triangleBin())),
-            "accessor.glb: /accessors/0: 30 elements of 12 bytes from offset 0 read past the end of bufferView 0 (36 bytes)");
+  EXPECT_EQ(
+      loadError(writeGlb("accessor", triangleJson("44", "36", "30"), triangleBin())),
+      "accessor.glb: /accessors/0: 30 elements of 12 bytes from offset 0 read past the end of bufferView 0 (36 bytes)");
 }
 
 TEST(RuntimeLoader, RefusesAnIndexBeyondTheVertices) {
@@ -114,7 +115,8 @@ TEST(RuntimeLoader, EveryTruncationOfABakedFileIsOneErrorNeverACrash) {
   writeAsset(makeVrLevel({1, 1}), dir / "level.glb", WriteOptions{});
   const std::vector<uint8_t> full = test::readBytes(dir / "level.glb");
   int refused = 0;
-  for (size_t cut : {size_t(0), size_t(3), size_t(11), size_t(19), size_t(100), full.size() / 3, full.size() / 2, full.size() - 1}) {
+  for (size_t cut :
+       {size_t(0), size_t(3), size_t(11), size_t(19), size_t(100), full.size() / 3, full.size() / 2, full.size() - 1}) {
     std::vector<uint8_t> part(full.begin(), full.begin() + std::ptrdiff_t(cut));
     test::writeBytes(dir / "cut.glb", part);
     const std::string e = loadError(dir / "cut.glb");
@@ -129,14 +131,14 @@ TEST(RuntimeLoader, EveryTruncationOfABakedFileIsOneErrorNeverACrash) {
 // the runtime accepts a document the full bake loader refuses only where the
 // fault is in something the runtime never reads (listed, with what it is).
 const std::set<std::string> kRuntimeIgnores = {
-    "invalid_elements_float.gltf",          // a NaN in an accessor nothing drawn reads
-    "empty_objects.gltf",                   // a camera without type: cameras are not read
-    "empty_object.gltf",                    // a node's KHR_lights_punctual without light: ignored
-    "unresolved_emissive.gltf",             // PBR emissiveTexture: a material without the toon extension uses emissiveFactor only
-    "unresolved_mr.gltf",                   // metallicRoughnessTexture: not used by toon shading
-    "unresolved_normal.gltf",               // normalTexture: not used by toon shading
-    "unresolved_occlusion.gltf",            // PBR occlusionTexture: the toon material has its own slot
-    "unresolved_camera.gltf",               // node.camera: not read
+    "invalid_elements_float.gltf",  // a NaN in an accessor nothing drawn reads
+    "empty_objects.gltf",           // a camera without type: cameras are not read
+    "empty_object.gltf",            // a node's KHR_lights_punctual without light: ignored
+    "unresolved_emissive.gltf",   // PBR emissiveTexture: a material without the toon extension uses emissiveFactor only
+    "unresolved_mr.gltf",         // metallicRoughnessTexture: not used by toon shading
+    "unresolved_normal.gltf",     // normalTexture: not used by toon shading
+    "unresolved_occlusion.gltf",  // PBR occlusionTexture: the toon material has its own slot
+    "unresolved_camera.gltf",     // node.camera: not read
     "extensions_non_objects.gltf",          // unknown root extensions: not read
     "unresolved_skeleton.gltf",             // skin.skeleton: the joints' world matrices are used directly
     "unresolved_source.gltf",               // EXT_texture_webp: WebP is not decoded by the runtime
@@ -238,9 +240,9 @@ TEST(RuntimeRender, WholeLevelDrawsInspectsStaticFigure) {
   const rt::Camera camera = rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f);
   rt::FrameStats stats;
   const rt::RenderedImage image = renderer.render(camera, &stats);
-  EXPECT_EQ(stats.nodesCulled, 0u);           // the default camera frames everything
+  EXPECT_EQ(stats.nodesCulled, 0u);  // the default camera frames everything
   EXPECT_EQ(stats.geometryDraws, figures.drawCalls);
-  EXPECT_EQ(stats.screenOutlineDraws, 1u);    // the fixture's PBR materials get screen outlines
+  EXPECT_EQ(stats.screenOutlineDraws, 1u);  // the fixture's PBR materials get screen outlines
   EXPECT_EQ(stats.hullOutlineDraws, 0u);
   EXPECT_EQ(stats.drawCalls, 376u);
   EXPECT_EQ(stats.trianglesSubmitted, figures.triangles + 1);  // + the full-screen triangle
@@ -418,7 +420,8 @@ Mesh boxMesh(float half, int subdivisions) {
       }
     for (int y = 0; y < subdivisions; ++y)
       for (int x = 0; x < subdivisions; ++x) {
-        const uint32_t a = base + uint32_t(y * (subdivisions + 1) + x), b = a + 1, c = a + uint32_t(subdivisions + 1), d = c + 1;
+        const uint32_t a = base + uint32_t(y * (subdivisions + 1) + x), b = a + 1, c = a + uint32_t(subdivisions + 1),
+                       d = c + 1;
         p.indices.insert(p.indices.end(), {a, b, d, a, d, c});
       }
   }
@@ -477,7 +480,11 @@ TEST(RuntimeRender, LodLevelAndVertexCelFollowTheBakedDistances) {
   EXPECT_TRUE(scene.nodes[1].lodLevelOnly);
   EXPECT_EQ(rt::drawnNodes(scene), std::vector<int>{0});
   rt::Renderer renderer(scene, validated(64, 64));
-  struct Case { float distance; uint32_t level, vertexCel; uint64_t triangles; };
+  struct Case {
+    float distance;
+    uint32_t level, vertexCel;
+    uint64_t triangles;
+  };
   for (const Case& c : {Case{3, 0, 0, 192}, Case{8, 0, 1, 192}, Case{20, 1, 1, 12}}) {
     rt::Camera camera;
     camera.eye = {0, 0, c.distance};
@@ -600,8 +607,8 @@ TEST(RuntimeRender, RunsOnTheVulkanPathItReports) {
   rt::FrameStats stats;
   renderer.render(camera, &stats);
   const char* api = std::getenv("TOONBAKE_VULKAN_API");
-  EXPECT_EQ(stats.vulkanApi, api && std::string(api) == "1.1" ? "1.1 + extensions (device Vulkan 1.1)"
-                                                               : "1.3 core (device Vulkan 1.3)");
+  EXPECT_EQ(stats.vulkanApi,
+            api && std::string(api) == "1.1" ? "1.1 + extensions (device Vulkan 1.1)" : "1.3 core (device Vulkan 1.3)");
   EXPECT_EQ(stats.geometryDraws, 1u);
   EXPECT_EQ(stats.trianglesSubmitted, 12u);
   EXPECT_EQ(stats.validationMessages, 0u);
@@ -632,8 +639,8 @@ TEST(RuntimeRender, RefusedFileIsOneLineExitOneAndNoPng) {
   const fs::path dir = test::freshDir("runtime_cli");
   test::writeBytes(dir / "bad.glb", test::makeGlb(triangleJson("44", "4000"), triangleBin()));
   std::string out;
-  const int rc = test::runCommand(std::string(TOONBAKE_CLI) + " render " + (dir / "bad.glb").string() + " -o " +
-                                      (dir / "bad.png").string(), &out);
+  const int rc = test::runCommand(
+      std::string(TOONBAKE_CLI) + " render " + (dir / "bad.glb").string() + " -o " + (dir / "bad.png").string(), &out);
   EXPECT_EQ(rc, 1);
   EXPECT_EQ(out, "toonbake: error: bad.glb: /bufferViews/0: range [0, 4000) lies outside buffer 0 (44 bytes)\n");
   EXPECT_FALSE(fs::exists(dir / "bad.png"));
@@ -641,7 +648,10 @@ TEST(RuntimeRender, RefusedFileIsOneLineExitOneAndNoPng) {
   // A stereo frame is written side by side; the stats file has the frame's figures.
   ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " render " + unbatchedLevel().string() + " -o " +
                                  (dir / "pair.png").string() + " --stereo --width 64 --height 48 --stats " +
-                                 (dir / "pair.json").string(), &out), 0) << out;
+                                 (dir / "pair.json").string(),
+                             &out),
+            0)
+      << out;
   const rt::RenderedImage pair = rt::decodePng(test::readBytes(dir / "pair.png"), "pair.png");
   EXPECT_EQ(pair.width, 128u);
   EXPECT_EQ(pair.height, 48u);
@@ -680,7 +690,8 @@ int animationNamed(const rt::BakedScene& s, const std::string& name) {
 
 TEST(RuntimeAnimation, PosesTheFixturesChannelsAtTheChosenTime) {
   rt::BakedScene s = rt::loadBakedFile(bakedLevel());
-  const int lamp = animationNamed(s, "lamp_bob"), door = animationNamed(s, "door_swing"), flag = animationNamed(s, "flag_wave");
+  const int lamp = animationNamed(s, "lamp_bob"), door = animationNamed(s, "door_swing"),
+            flag = animationNamed(s, "flag_wave");
   ASSERT_GE(lamp, 0);
   ASSERT_GE(door, 0);
   ASSERT_GE(flag, 0);
@@ -730,7 +741,7 @@ TEST(RuntimeAnimation, SkinnedTentacleAndMorphedFlagMoveWhenPosed) {
   const int joint = s.animations[size_t(tentacle)].channels[0].node;
   const int flagNode = s.animations[size_t(flag)].channels[0].node;
   EXPECT_GT(changedShare(s, cameraOn(s, joint), tentacle, 0.75f), 0.005);  // 25 and -30 degrees at the joints
-  EXPECT_GT(changedShare(s, cameraOn(s, flagNode), flag, 3.0f), 0.001);    // morph weights (0, 1): a small flag at 2.5 m
+  EXPECT_GT(changedShare(s, cameraOn(s, flagNode), flag, 3.0f), 0.001);  // morph weights (0, 1): a small flag at 2.5 m
   // Posing at the rest time changes nothing.
   EXPECT_EQ(changedShare(s, cameraOn(s, joint), tentacle, 0.0f), 0.0);
 }
@@ -748,8 +759,8 @@ TEST(RuntimeRender, SkinnedMToonCharacter) {
   rt::FrameStats stats;
   const rt::RenderedImage image = renderer.render(camera, &stats);
   EXPECT_EQ(stats.geometryDraws, 4u);
-  EXPECT_EQ(stats.pipelines, (std::vector<std::string>{"toon:opaque+textured+skinned", "toon:blend+textured+skinned",
-                                                       "screenOutline"}));
+  EXPECT_EQ(stats.pipelines,
+            (std::vector<std::string>{"toon:opaque+textured+skinned", "toon:blend+textured+skinned", "screenOutline"}));
   EXPECT_EQ(stats.validationMessages, 0u);
   expectGolden(image, "runtime_godette_skinned");
 }

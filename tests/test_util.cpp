@@ -1,12 +1,12 @@
 #include "tests/test_util.h"
 
-#include <cstdlib>
+#include <sys/wait.h>
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <sys/wait.h>
 
 namespace toonbake::test {
 
@@ -68,7 +68,9 @@ void writeBytes(const fs::path& path, const std::vector<uint8_t>& bytes) {
   f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
 }
 
-void writeText(const fs::path& path, const std::string& text) { writeBytes(path, std::vector<uint8_t>(text.begin(), text.end())); }
+void writeText(const fs::path& path, const std::string& text) {
+  writeBytes(path, std::vector<uint8_t>(text.begin(), text.end()));
+}
 
 std::vector<uint8_t> readBytes(const fs::path& path) {
   std::ifstream f(path, std::ios::binary);

@@ -112,7 +112,8 @@ TEST(Atlas, ThreeTexturesShareOneAtlasAndEveryUvSamplesItsOldTexel) {
   ASSERT_EQ(s.textures.size(), 4u);
   ASSERT_EQ(s.images.size(), 4u);
   const Material& atlasMaterial = s.materials[0];
-  EXPECT_EQ(atlasMaterial.extensions[kToonExtension]["key"], canonicalKeyOfJson(atlasMaterial.extensions[kToonExtension]));
+  EXPECT_EQ(atlasMaterial.extensions[kToonExtension]["key"],
+            canonicalKeyOfJson(atlasMaterial.extensions[kToonExtension]));
   EXPECT_EQ(atlasMaterial.extensions[kToonExtension]["shadeTexture"]["index"], atlasMaterial.baseColorTexture.texture);
   const Texture& atlasTexture = s.textures[size_t(atlasMaterial.baseColorTexture.texture)];
   EXPECT_EQ(s.samplers[size_t(atlasTexture.sampler)].wrapS, 33071);
@@ -143,8 +144,10 @@ TEST(Atlas, ThreeTexturesShareOneAtlasAndEveryUvSamplesItsOldTexel) {
     for (int k = 1; k <= 8; ++k) EXPECT_EQ(texel(atlas, left - k, top), texel(original, 0, 0)) << k;
   }
   // The tiling material kept its own texture and UVs.
-  EXPECT_EQ(s.meshes[3].primitives[0].find("TEXCOORD_0")->data, before.meshes[3].primitives[0].find("TEXCOORD_0")->data);
-  EXPECT_EQ(s.images[size_t(s.textures[size_t(s.materials[1].baseColorTexture.texture)].source)].data, before.images[3].data);
+  EXPECT_EQ(s.meshes[3].primitives[0].find("TEXCOORD_0")->data,
+            before.meshes[3].primitives[0].find("TEXCOORD_0")->data);
+  EXPECT_EQ(s.images[size_t(s.textures[size_t(s.materials[1].baseColorTexture.texture)].source)].data,
+            before.images[3].data);
 
   // Deterministic: the same scene gives the same atlas bytes.
   Scene again = texturedScene();

@@ -27,7 +27,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool keepImageBytes(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+bool keepImageBytes(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                    void*) {
   return true;  // images are not decoded; only geometry is compared
 }
 
@@ -86,8 +87,10 @@ void crossCheck(const fs::path& manifest, bool draco) {
     ++checked;
   }
   std::printf("tinygltf read %zu files (%zu Draco primitives) the same way as toonbake\n", checked, dracoPrimitives);
-  if (draco) EXPECT_GT(dracoPrimitives, 500u);
-  else EXPECT_EQ(dracoPrimitives, 0u);
+  if (draco)
+    EXPECT_GT(dracoPrimitives, 500u);
+  else
+    EXPECT_EQ(dracoPrimitives, 0u);
 }
 
 TEST(TinygltfCrossCheck, ReadsPlainOutputsIdentically) {

@@ -7,10 +7,10 @@
 
 #include <fstream>
 
-#include "scene/loader.h"
-#include "tests/test_util.h"
 #include "material/toon_materials.h"
+#include "scene/loader.h"
 #include "scene/writer.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {

@@ -9,10 +9,10 @@
 #include <iterator>
 
 #include "material/image_codec.h"
-#include "scene/loader.h"
-#include "tests/test_util.h"
 #include "material/toon_materials.h"
+#include "scene/loader.h"
 #include "scene/writer.h"
+#include "tests/test_util.h"
 
 namespace toonbake {
 namespace {
@@ -93,7 +93,8 @@ TEST(ToonPbrRules, EmissiveUnlitOcclusionAlphaAndTextures) {
   EXPECT_EQ(j["emissiveStrength"], 7.5);
   EXPECT_EQ(j["shadeOcclusionTexture"], Json::parse(R"({"index":3,"texCoord":0,"strength":0.7})"));
   // Texture transforms are kept on every copy of the texture reference.
-  EXPECT_EQ(j["baseColorTexture"].dump(), R"({"index":1,"texCoord":1,"extensions":{"KHR_texture_transform":{"offset":[0.5,0],"scale":[2,2]}}})");
+  EXPECT_EQ(j["baseColorTexture"].dump(),
+            R"({"index":1,"texCoord":1,"extensions":{"KHR_texture_transform":{"offset":[0.5,0],"scale":[2,2]}}})");
   EXPECT_EQ(j["shadeTexture"], j["baseColorTexture"]);
   EXPECT_EQ(j["alphaMode"], "MASK");
   EXPECT_EQ(j["alphaCutoff"], 0.25);
@@ -114,7 +115,11 @@ TEST(ToonPbrRules, EmissiveUnlitOcclusionAlphaAndTextures) {
 
 TEST(ToonPbrRules, BandsMapToMToonToonyAndShift) {
   ToonMaterial t;
-  struct Case { int bands; float softness, shift; float toony, mshift; } cases[] = {
+  struct Case {
+    int bands;
+    float softness, shift;
+    float toony, mshift;
+  } cases[] = {
       {3, 0, 0, 5.0f / 6.0f, -0.5f},
       {2, 0, 0, 1.0f, -0.5f},
       {4, 0.5f, 0, 0.6875f, -0.5f},
@@ -192,7 +197,9 @@ TEST(ToonMToon, ThreeVrmCubeKeepsEveryField) {
 
 TEST(ToonMToon, UvAnimationSampleUsesReadmeDefaults) {
   REQUIRE_ASSETS();
-  Scene s = loadAsset(asset("vrm-specification/samples/VRMC_materials_mtoon_UV_Animation_Test/vrm/VRMC_materials_mtoon_UV_Animation_Test.vrm"));
+  Scene s =
+      loadAsset(asset("vrm-specification/samples/VRMC_materials_mtoon_UV_Animation_Test/vrm/"
+                      "VRMC_materials_mtoon_UV_Animation_Test.vrm"));
   std::vector<Json> sources;
   for (const Material& m : s.materials) sources.push_back(m.extensions[kMToonExtension]);
   convertMaterialsToToon(s, {});
@@ -294,16 +301,20 @@ std::string configError(const std::string& text) {
 
 TEST(ToonConfig, ErrorsNameFileKeyPathAndExpectation) {
   EXPECT_EQ(configError(R"({"defaults":{"bandz":3}})"),
-            "toon.json: /defaults/bandz: unknown key (known: bands, bandSoftness, bandShift, ambientFloor, shadeColor, shadeTint, rim, outline)");
-  EXPECT_EQ(configError(R"({"defaults":{"bands":"3"}})"), "toon.json: /defaults/bands: expected an integer in [2, 16], got a string");
-  EXPECT_EQ(configError(R"({"defaults":{"bands":40}})"), "toon.json: /defaults/bands: expected an integer in [2, 16], got 40");
+            "toon.json: /defaults/bandz: unknown key (known: bands, bandSoftness, bandShift, ambientFloor, shadeColor, "
+            "shadeTint, rim, outline)");
+  EXPECT_EQ(configError(R"({"defaults":{"bands":"3"}})"),
+            "toon.json: /defaults/bands: expected an integer in [2, 16], got a string");
+  EXPECT_EQ(configError(R"({"defaults":{"bands":40}})"),
+            "toon.json: /defaults/bands: expected an integer in [2, 16], got 40");
   EXPECT_EQ(configError(R"({"materials":[{"match":"*"},{"match":"Glass*","outline":{"mode":"thick"}}]})"),
             R"(toon.json: /materials/1/outline/mode: expected one of "none", "screen", "hull", got "thick")");
   EXPECT_EQ(configError(R"({"materials":[{"match":"A","rim":{"color":[1,1]}}]})"),
             "toon.json: /materials/0/rim/color: expected an array of 3 numbers in [0, 1], got an array of 2");
   EXPECT_EQ(configError(R"({"materials":[{"match":"A","rim":{"color":[1,2,0]}}]})"),
             "toon.json: /materials/0/rim/color/1: expected a number in [0, 1], got 2");
-  EXPECT_EQ(configError(R"({"materials":[{"bands":3}]})"), "toon.json: /materials/0: missing key \"match\" (a glob over material names)");
+  EXPECT_EQ(configError(R"({"materials":[{"bands":3}]})"),
+            "toon.json: /materials/0: missing key \"match\" (a glob over material names)");
   EXPECT_EQ(configError(R"({"materials":{}})"), "toon.json: /materials: expected an array, got an object");
   EXPECT_EQ(configError(R"({"outline":{}})"), "toon.json: /outline: unknown key (known: defaults, materials)");
   EXPECT_EQ(configError(R"([1])"), "toon.json: expected an object, got an array");
@@ -317,9 +328,10 @@ TEST(ToonConfig, DefaultsAndGlobRulesApplyInOrder) {
   EXPECT_TRUE(globMatch("[FB]*", "Body"));
   EXPECT_FALSE(globMatch("[!FB]*", "Body"));
   EXPECT_FALSE(globMatch("Glass", "GlassPlasticMat"));
-  const ToonOptions o = parseToonConfigText(R"({"defaults":{"bands":4,"ambientFloor":0.2,"outline":{"mode":"hull","width":0.01}},
+  const ToonOptions o =
+      parseToonConfigText(R"({"defaults":{"bands":4,"ambientFloor":0.2,"outline":{"mode":"hull","width":0.01}},
     "materials":[{"match":"Metal*","rim":{"strength":1,"color":[1,0.5,0]}},{"match":"*Parts*","bands":2,"shadeColor":[0.1,0.2,0.3]}]})",
-                                            "toon.json");
+                          "toon.json");
   Scene s;
   s.materials.resize(3);
   s.materials[0].name = "MetalPartsMat";
@@ -369,7 +381,8 @@ TEST(ToonDedup, EqualAfterConversionBecomesOneAndPrimitivesFollow) {
   s.meshes.resize(1);
   s.meshes[0].primitives.resize(3);
   for (int i = 0; i < 3; ++i) s.meshes[0].primitives[size_t(i)].material = i;
-  s.meshes[0].primitives[2].extensions = Json::parse(R"({"KHR_materials_variants":{"mappings":[{"material":1,"variants":[0]},{"material":2,"variants":[1]}]}})");
+  s.meshes[0].primitives[2].extensions = Json::parse(
+      R"({"KHR_materials_variants":{"mappings":[{"material":1,"variants":[0]},{"material":2,"variants":[1]}]}})");
   const Json d = convertMaterialsToToon(s, {});
   EXPECT_EQ(d["deduplicated"], 1);
   ASSERT_EQ(s.materials.size(), 2u);
@@ -403,7 +416,8 @@ Scene twoTexturesOf(const std::vector<uint8_t>& png) {
 
 TEST(ToonTextures, IdenticalImagesMergeAndResizeFitsTheBox) {
   REQUIRE_ASSETS();
-  const auto png = test::readBytes(asset("bevy/assets/models/FlightHelmet/FlightHelmet_Materials_LensesMat_BaseColor.png"));
+  const auto png =
+      test::readBytes(asset("bevy/assets/models/FlightHelmet/FlightHelmet_Materials_LensesMat_BaseColor.png"));
   Scene s = twoTexturesOf(png);
   ToonOptions o;
   o.maxTextureSize = 100;
@@ -440,7 +454,9 @@ TEST(ToonTextures, CorruptImageNamesImageAndMaterialOrBecomesPlaceholder) {
   o.allowMissingTextures = true;
   const Json d = convertMaterialsToToon(w, o);
   ASSERT_EQ(d["warnings"].size(), 2u);
-  EXPECT_EQ(d["warnings"][1].get<std::string>().rfind("/images/1: image 1 'copy' used by material 1 'normal': cannot decode image/png", 0), 0u);
+  EXPECT_EQ(d["warnings"][1].get<std::string>().rfind(
+                "/images/1: image 1 'copy' used by material 1 'normal': cannot decode image/png", 0),
+            0u);
   EXPECT_EQ(w.images[0].mimeType, "image/png");
   EXPECT_EQ(w.images[0].data.size(), w.images[0].data.size());
   EXPECT_NE(w.images[0].data, w.images[1].data);  // white vs flat normal
@@ -483,7 +499,8 @@ TEST(ImageCodec, NoReferencedDecodableImageNeverLoadsThePlugin) {
 
 TEST(ImageCodec, DecodingAnImageLoadsThePluginOnce) {
   REQUIRE_ASSETS();
-  Scene s = twoTexturesOf(test::readBytes(asset("bevy/assets/models/FlightHelmet/FlightHelmet_Materials_LensesMat_BaseColor.png")));
+  Scene s = twoTexturesOf(
+      test::readBytes(asset("bevy/assets/models/FlightHelmet/FlightHelmet_Materials_LensesMat_BaseColor.png")));
   convertMaterialsToToon(s, {});
   ASSERT_TRUE(imageCodecLoaded());
   EXPECT_TRUE(mapped(TOONBAKE_IMAGECODEC_TEST_FILE));
@@ -515,7 +532,8 @@ TEST(ImageCodec, AFailedLoadNamesEveryPathTriedAndWhy) {
   EXPECT_EQ(detail::openImageCodec({(dir / "absent.so").string(), (dir / "libnot_elf.so").string()}, &error), nullptr);
   EXPECT_NE(error.find((dir / "absent.so").string() + " (not found)"), std::string::npos) << error;
   EXPECT_NE(error.find((dir / "libnot_elf.so").string() + " ("), std::string::npos) << error;
-  EXPECT_EQ(error.find((dir / "libnot_elf.so").string() + " (not found)"), std::string::npos) << error;  // dlopen's reason
+  EXPECT_EQ(error.find((dir / "libnot_elf.so").string() + " (not found)"), std::string::npos)
+      << error;  // dlopen's reason
 }
 
 }  // namespace

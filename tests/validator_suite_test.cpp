@@ -22,16 +22,37 @@ namespace fs = std::filesystem;
 // graph, scenes and mesh primitives.
 bool isTrustCode(const std::string& code) {
   static const std::set<std::string> kCodes = {
-      "INVALID_JSON", "INVALID_URI", "IO_ERROR", "TYPE_MISMATCH", "ARRAY_TYPE_MISMATCH", "UNRESOLVED_REFERENCE",
-      "UNKNOWN_ASSET_MAJOR_VERSION", "ASSET_MIN_VERSION_GREATER_THAN_VERSION", "BUFFER_BYTE_LENGTH_MISMATCH",
-      "BUFFER_DATA_URI_MIME_TYPE_INVALID", "BUFFER_MISSING_GLB_DATA", "BUFFER_VIEW_TOO_LONG",
-      "BUFFER_VIEW_INVALID_BYTE_STRIDE", "BUFFER_VIEW_TOO_BIG_BYTE_STRIDE", "ACCESSOR_TOO_LONG",
-      "ACCESSOR_OFFSET_ALIGNMENT", "ACCESSOR_TOTAL_OFFSET_ALIGNMENT", "ACCESSOR_SMALL_BYTESTRIDE",
-      "ACCESSOR_SPARSE_COUNT_OUT_OF_RANGE", "ACCESSOR_INDEX_OOB", "ACCESSOR_INDEX_PRIMITIVE_RESTART",
-      "ACCESSOR_NORMALIZED_INVALID", "NODE_LOOP", "NODE_PARENT_OVERRIDE", "SCENE_NON_ROOT_NODE",
-      "MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT", "MESH_PRIMITIVE_INDICES_ACCESSOR_INVALID_FORMAT",
-      "MESH_PRIMITIVE_INDICES_ACCESSOR_WITH_BYTESTRIDE", "MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT",
-      "MESH_PRIMITIVE_INVALID_ATTRIBUTE", "ACCESSOR_INVALID_FLOAT",
+      "INVALID_JSON",
+      "INVALID_URI",
+      "IO_ERROR",
+      "TYPE_MISMATCH",
+      "ARRAY_TYPE_MISMATCH",
+      "UNRESOLVED_REFERENCE",
+      "UNKNOWN_ASSET_MAJOR_VERSION",
+      "ASSET_MIN_VERSION_GREATER_THAN_VERSION",
+      "BUFFER_BYTE_LENGTH_MISMATCH",
+      "BUFFER_DATA_URI_MIME_TYPE_INVALID",
+      "BUFFER_MISSING_GLB_DATA",
+      "BUFFER_VIEW_TOO_LONG",
+      "BUFFER_VIEW_INVALID_BYTE_STRIDE",
+      "BUFFER_VIEW_TOO_BIG_BYTE_STRIDE",
+      "ACCESSOR_TOO_LONG",
+      "ACCESSOR_OFFSET_ALIGNMENT",
+      "ACCESSOR_TOTAL_OFFSET_ALIGNMENT",
+      "ACCESSOR_SMALL_BYTESTRIDE",
+      "ACCESSOR_SPARSE_COUNT_OUT_OF_RANGE",
+      "ACCESSOR_INDEX_OOB",
+      "ACCESSOR_INDEX_PRIMITIVE_RESTART",
+      "ACCESSOR_NORMALIZED_INVALID",
+      "NODE_LOOP",
+      "NODE_PARENT_OVERRIDE",
+      "SCENE_NON_ROOT_NODE",
+      "MESH_PRIMITIVE_ATTRIBUTES_ACCESSOR_INVALID_FORMAT",
+      "MESH_PRIMITIVE_INDICES_ACCESSOR_INVALID_FORMAT",
+      "MESH_PRIMITIVE_INDICES_ACCESSOR_WITH_BYTESTRIDE",
+      "MESH_PRIMITIVE_UNEQUAL_ACCESSOR_COUNT",
+      "MESH_PRIMITIVE_INVALID_ATTRIBUTE",
+      "ACCESSOR_INVALID_FLOAT",
   };
   if (kCodes.count(code)) return true;
   return code.rfind("GLB_", 0) == 0;
@@ -50,7 +71,8 @@ bool isTrustError(const std::string& code, const std::string& pointer) {
   }
   if (isTrustCode(code)) return true;
   if (code != "UNDEFINED_PROPERTY" && code != "VALUE_NOT_IN_RANGE") return false;
-  for (const char* prefix : {"/buffers", "/bufferViews", "/accessors", "/nodes", "/scenes", "/scene", "/meshes", "/asset"})
+  for (const char* prefix :
+       {"/buffers", "/bufferViews", "/accessors", "/nodes", "/scenes", "/scene", "/meshes", "/asset"})
     if (pointer.rfind(prefix, 0) == 0) return true;
   return pointer.empty();
 }
@@ -101,7 +123,8 @@ TEST(ValidatorSuite, RefusesUntrustworthyDocumentsAndLoadsValidOnes) {
     } catch (const AssetError& e) {
       error = e.what();
       EXPECT_EQ(error.find('\n'), std::string::npos) << "multi-line error for " << doc;
-      EXPECT_EQ(error.rfind(doc.filename().string() + ": ", 0), 0u) << "error does not start with the file name: " << error;
+      EXPECT_EQ(error.rfind(doc.filename().string() + ": ", 0), 0u)
+          << "error does not start with the file name: " << error;
     }
     ok ? ++loaded : ++refused;
     const std::string rel = fs::relative(doc, suite).string();
@@ -111,7 +134,8 @@ TEST(ValidatorSuite, RefusesUntrustworthyDocumentsAndLoadsValidOnes) {
     } else if (expected.errors == 0) {
       ++mustLoad;
       if (!ok && !kRefusedByPolicy.count(rel)) wronglyRefused.push_back(rel + ": " + error);
-      if (ok && kRefusedByPolicy.count(rel)) wronglyLoaded.push_back(rel + " (policy: " + kRefusedByPolicy.at(rel) + ")");
+      if (ok && kRefusedByPolicy.count(rel))
+        wronglyLoaded.push_back(rel + " (policy: " + kRefusedByPolicy.at(rel) + ")");
     }
   }
   std::printf("validator suite: %d documents, %d loaded, %d refused; %d must be refused, %d must load\n", documents,

@@ -366,10 +366,9 @@ TEST_F(WriterTest, AssetAndExtensionLists) {
   // Fixed key order at the root.
   std::vector<std::string> keys;
   for (const auto& [k, v] : j.items()) keys.push_back(k);
-  EXPECT_EQ(keys, (std::vector<std::string>{"asset", "extensionsUsed", "extensionsRequired", "scene", "scenes",
-                                            "nodes", "cameras", "meshes", "materials", "textures", "images",
-                                            "samplers", "skins", "animations", "accessors", "bufferViews",
-                                            "buffers", "extensions"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{"asset", "extensionsUsed", "extensionsRequired", "scene", "scenes", "nodes",
+                                            "cameras", "meshes", "materials", "textures", "images", "samplers", "skins",
+                                            "animations", "accessors", "bufferViews", "buffers", "extensions"}));
 }
 
 TEST_F(WriterTest, GridPrimitive) {
@@ -564,9 +563,8 @@ TEST(WriterErrors, BadInputThrowsWithPointer) {
 class WriterFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir = fs::temp_directory_path() /
-          ("toonbake_writer_test_" + std::to_string(::getpid()) + "_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir = fs::temp_directory_path() / ("toonbake_writer_test_" + std::to_string(::getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir);
     fs::create_directories(dir);
   }

@@ -127,10 +127,11 @@ std::optional<Trs> decomposeTrs(const Mat4& m) {
   for (int a = 0; a < 3; ++a)
     for (int b = a + 1; b < 3; ++b)
       if (std::fabs(glm::dot(cols[a], cols[b])) > 1e-5) return std::nullopt;  // shear
-  if (determinant3x3(m) <= 0) return std::nullopt;  // mirrored
+  if (determinant3x3(m) <= 0) return std::nullopt;                            // mirrored
   // Rotation matrix R[row][col] = cols[col][row] to a quaternion (Shepperd).
   const double r00 = cols[0][0], r11 = cols[1][1], r22 = cols[2][2];
-  const double r01 = cols[1][0], r10 = cols[0][1], r02 = cols[2][0], r20 = cols[0][2], r12 = cols[2][1], r21 = cols[1][2];
+  const double r01 = cols[1][0], r10 = cols[0][1], r02 = cols[2][0], r20 = cols[0][2], r12 = cols[2][1],
+               r21 = cols[1][2];
   double x, y, z, w;
   const double trace = r00 + r11 + r22;
   if (trace > 0) {

@@ -81,10 +81,14 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
       const Primitive& prim = mesh.primitives[p];
       const char* blocked = nullptr;
-      if (prim.mode != PrimitiveMode::Triangles) blocked = "not triangles";
-      else if (prim.extensions.is_object() && !prim.extensions.empty()) blocked = "primitive extension";
-      else if (!prim.find("POSITION")) blocked = "no POSITION";
-      else if (isBlended(scene, prim)) blocked = "alpha blend";
+      if (prim.mode != PrimitiveMode::Triangles)
+        blocked = "not triangles";
+      else if (prim.extensions.is_object() && !prim.extensions.empty())
+        blocked = "primitive extension";
+      else if (!prim.find("POSITION"))
+        blocked = "no POSITION";
+      else if (isBlended(scene, prim))
+        blocked = "alpha blend";
       if (blocked) {
         ++tally.rule.blocked[blocked];
         stay.push_back(p);
@@ -98,7 +102,8 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
       auto [it, added] = groupIds.emplace(key, int(groupKeys.size()));
       if (added) groupKeys.push_back(key);
       members.push_back({int(i), int(p)});
-      items.push_back({it->second, transformBounds(positionBounds(prim), node.world), prim.elementCount() / 3, prim.vertexCount()});
+      items.push_back(
+          {it->second, transformBounds(positionBounds(prim), node.world), prim.elementCount() / 3, prim.vertexCount()});
     }
     if (!stay.empty()) {
       Mesh rest;
@@ -130,15 +135,18 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
     // when the level sits 1e5 m from the world origin.
     const std::array<double, 3> origin = floatExact(world.center());
     const Node& firstNode = scene.nodes[size_t(members[cluster.front()].node)];
-    const Primitive& first = scene.meshes[size_t(firstNode.mesh)].primitives[size_t(members[cluster.front()].primitive)];
+    const Primitive& first =
+        scene.meshes[size_t(firstNode.mesh)].primitives[size_t(members[cluster.front()].primitive)];
     Primitive out;
     out.material = material;
     for (const Attribute& a : first.attributes)
-      if (a.semantic != "COLOR_0") out.attributes.push_back({a.semantic, a.components, {}, a.sourceType, a.sourceNormalized});
+      if (a.semantic != "COLOR_0")
+        out.attributes.push_back({a.semantic, a.components, {}, a.sourceType, a.sourceNormalized});
     if (anyColor) out.attributes.push_back({"COLOR_0", 4, {}});
     size_t vertices = 0, elements = 0;
     for (size_t i : cluster) {
-      const Primitive& src = scene.meshes[size_t(scene.nodes[size_t(members[i].node)].mesh)].primitives[size_t(members[i].primitive)];
+      const Primitive& src =
+          scene.meshes[size_t(scene.nodes[size_t(members[i].node)].mesh)].primitives[size_t(members[i].primitive)];
       vertices += src.vertexCount();
       elements += src.elementCount();
     }
@@ -151,8 +159,9 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
       ++tally.primitivesIn;
     }
     optimizeForGpu(out);
-    const std::string materialName =
-        material >= 0 && size_t(material) < scene.materials.size() ? scene.materials[size_t(material)].name : "nomaterial";
+    const std::string materialName = material >= 0 && size_t(material) < scene.materials.size()
+                                         ? scene.materials[size_t(material)].name
+                                         : "nomaterial";
     Mesh mesh;
     mesh.name = "cluster_" + std::to_string(tally.clusters) + "_" + materialName;
     const Aabb local = positionBounds(out);

@@ -5,9 +5,9 @@
 #include <fmt/format.h>
 
 #include "bake/batching/frame_cost.h"
+#include "material/toon_materials.h"
 #include "scene/inspect.h"
 #include "scene/scene_ops.h"
-#include "material/toon_materials.h"
 
 namespace toonbake {
 
@@ -103,8 +103,8 @@ int removeEmptiedNodes(Scene& scene, const std::vector<bool>& hadMesh) {
     const Node& node = scene.nodes[i];
     keep[i] = !(i < hadMesh.size() && hadMesh[i] && node.mesh < 0 && node.children.empty() && node.camera < 0 &&
                 node.light < 0 && node.skin < 0 && node.weights.empty() && node.instanceAttributes.empty() &&
-                (node.extensions.is_null() || node.extensions.empty()) && (node.extras.is_null() || node.extras.empty()) &&
-                !referenced[i]);
+                (node.extensions.is_null() || node.extensions.empty()) &&
+                (node.extras.is_null() || node.extras.empty()) && !referenced[i]);
   }
   const std::vector<int> remap = keepMarked(scene.nodes, keep);
   const int removed = int(n - scene.nodes.size());
@@ -145,7 +145,8 @@ Json figures(const Scene& scene, const std::vector<CameraPose>& path) {
           {"materials", f.materials},
           {"pipelines", f.pipelines},
           {"triangles", f.triangles},
-          {"cameraPath", {{"views", cost.views}, {"meanTriangles", cost.meanTriangles}, {"meanDrawCalls", cost.meanDrawCalls}}}};
+          {"cameraPath",
+           {{"views", cost.views}, {"meanTriangles", cost.meanTriangles}, {"meanDrawCalls", cost.meanDrawCalls}}}};
 }
 
 }  // namespace
@@ -178,11 +179,13 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   double expected = 0;
   forEachDrawnNode(scene, [&](int n) {
     const Node& node = scene.nodes[size_t(n)];
-    if (node.mesh >= 0) expected += double(drawnTriangles(scene, node)) * visibility.visibleFraction(drawnNodeBounds(scene, node));
+    if (node.mesh >= 0)
+      expected += double(drawnTriangles(scene, node)) * visibility.visibleFraction(drawnNodeBounds(scene, node));
   });
   BatchingContext context{mobility, std::vector<bool>(scene.nodes.size(), false), visibility,
                           options.frameCostBudget * expected};
-  report["expectedTrianglesPerFrame"] = {{"before", expected}, {"budget", context.budgetLeft}, {"views", visibility.views()}};
+  report["expectedTrianglesPerFrame"] = {
+      {"before", expected}, {"budget", context.budgetLeft}, {"views", visibility.views()}};
   if (options.instancing) report["instancing"] = instanceRepeatedMeshes(scene, context, options).toJson();
   if (options.merge) {
     const MergeTally m = mergeStaticClusters(scene, context);

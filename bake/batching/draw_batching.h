@@ -23,10 +23,10 @@
 #include <vector>
 
 #include "bake/batching/baked_transform.h"
-#include "scene/scene.h"
-#include "material/toon_materials.h"
-#include "bake/batching/visibility_clustering.h"
 #include "bake/batching/static_objects.h"
+#include "bake/batching/visibility_clustering.h"
+#include "material/toon_materials.h"
+#include "scene/scene.h"
 
 namespace toonbake {
 

@@ -110,8 +110,10 @@ std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views) {
     c.eye = {cx + rx * std::cos(a), box.min[1] + kEyeHeight, cz + rz * std::sin(a)};
     glm::dvec3 f(-rx * std::sin(a), 0, rz * std::cos(a));
     const double len = glm::length(f);
-    if (len > 0) f /= len;
-    else f = {0, 0, -1};
+    if (len > 0)
+      f /= len;
+    else
+      f = {0, 0, -1};
     c.forward = f;
     path.push_back(c);
   }
@@ -133,7 +135,8 @@ FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& p
   forEachDrawnNode(scene, [&](int n) {
     const Node& node = scene.nodes[size_t(n)];
     if (node.mesh < 0) return;
-    drawn.push_back({drawnNodeBounds(scene, node), drawnTriangles(scene, node), scene.meshes[size_t(node.mesh)].primitives.size()});
+    drawn.push_back(
+        {drawnNodeBounds(scene, node), drawnTriangles(scene, node), scene.meshes[size_t(node.mesh)].primitives.size()});
   });
   double tris = 0, draws = 0;
   for (const CameraPose& c : path) {

@@ -93,7 +93,8 @@ RuleTally instanceRepeatedMeshes(Scene& scene, BatchingContext& context, const B
       all.add(items[g].bounds);
       alone += double(items[g].triangles) * context.visibility.visibleFraction(items[g].bounds);
     }
-    context.budgetLeft -= double(items[group.front()].triangles * group.size()) * context.visibility.visibleFraction(all) - alone;
+    context.budgetLeft -=
+        double(items[group.front()].triangles * group.size()) * context.visibility.visibleFraction(all) - alone;
     // Local origin: the centre of the instances' bounds, so the per-instance
     // translations stay small.
     Aabb spread;

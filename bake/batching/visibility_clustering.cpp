@@ -61,8 +61,8 @@ double centerDistance2(const Aabb& a, const Aabb& b) {
 }
 }  // namespace
 
-ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model,
-                                     double budget, size_t maxVertices, int neighbours) {
+ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model, double budget,
+                                     size_t maxVertices, int neighbours) {
   std::vector<Cluster> clusters(items.size());
   std::map<int, std::vector<size_t>> byGroup;
   for (size_t i = 0; i < items.size(); ++i) {
@@ -184,7 +184,8 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
       std::sort(c.items.begin(), c.items.end());
       result.clusters.push_back(std::move(c.items));
     }
-  std::sort(result.clusters.begin(), result.clusters.end(), [](const auto& x, const auto& y) { return x.front() < y.front(); });
+  std::sort(result.clusters.begin(), result.clusters.end(),
+            [](const auto& x, const auto& y) { return x.front() < y.front(); });
   return result;
 }
 

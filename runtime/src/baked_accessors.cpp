@@ -9,10 +9,17 @@ namespace {
 
 size_t componentSize(int type) {
   switch (type) {
-    case 5120: case 5121: return 1;
-    case 5122: case 5123: return 2;
-    case 5125: case 5126: return 4;
-    default: return 0;
+    case 5120:
+    case 5121:
+      return 1;
+    case 5122:
+    case 5123:
+      return 2;
+    case 5125:
+    case 5126:
+      return 4;
+    default:
+      return 0;
   }
 }
 
@@ -29,13 +36,35 @@ unsigned componentsOf(const std::string& type) {
 
 float readComponent(const uint8_t* p, int type, bool normalized) {
   switch (type) {
-    case 5126: { float f; std::memcpy(&f, p, 4); return f; }
-    case 5121: return normalized ? float(p[0]) / 255.0f : float(p[0]);
-    case 5120: { int8_t v; std::memcpy(&v, p, 1); return normalized ? std::fmax(float(v) / 127.0f, -1.0f) : float(v); }
-    case 5123: { uint16_t v; std::memcpy(&v, p, 2); return normalized ? float(v) / 65535.0f : float(v); }
-    case 5122: { int16_t v; std::memcpy(&v, p, 2); return normalized ? std::fmax(float(v) / 32767.0f, -1.0f) : float(v); }
-    case 5125: { uint32_t v; std::memcpy(&v, p, 4); return normalized ? float(double(v) / 4294967295.0) : float(v); }
-    default: return 0;
+    case 5126: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    case 5121:
+      return normalized ? float(p[0]) / 255.0f : float(p[0]);
+    case 5120: {
+      int8_t v;
+      std::memcpy(&v, p, 1);
+      return normalized ? std::fmax(float(v) / 127.0f, -1.0f) : float(v);
+    }
+    case 5123: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? float(v) / 65535.0f : float(v);
+    }
+    case 5122: {
+      int16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? std::fmax(float(v) / 32767.0f, -1.0f) : float(v);
+    }
+    case 5125: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return normalized ? float(double(v) / 4294967295.0) : float(v);
+    }
+    default:
+      return 0;
   }
 }
 
@@ -56,7 +85,8 @@ AccessorReader::AccessorReader(const JsonReader& reader, const Json& document, B
     const size_t bufferSize = scene.buffers[size_t(view.buffer)].size();
     if (view.offset > bufferSize || view.length > bufferSize - view.offset)
       reader.fail(p, "range [" + std::to_string(view.offset) + ", " + std::to_string(view.offset + view.length) +
-                         ") lies outside buffer " + std::to_string(view.buffer) + " (" + std::to_string(bufferSize) + " bytes)");
+                         ") lies outside buffer " + std::to_string(view.buffer) + " (" + std::to_string(bufferSize) +
+                         " bytes)");
     if (view.stride % 4 != 0) reader.fail(p + "/byteStride", "must be a multiple of 4");
     views_.push_back(view);
   }
@@ -65,18 +95,21 @@ AccessorReader::AccessorReader(const JsonReader& reader, const Json& document, B
     const std::string p = JsonReader::child("/accessors", i);
     const Json& j = reader.object(accessors[i], p);
     Accessor a;
-    if (reader.member(j, "sparse")) reader.fail(p + "/sparse", "sparse accessors are not read by the runtime (bake the file first)");
+    if (reader.member(j, "sparse"))
+      reader.fail(p + "/sparse", "sparse accessors are not read by the runtime (bake the file first)");
     a.view = reader.index(j, "bufferView", p, views_.size(), "bufferView");
     a.offset = size_t(reader.integer(j, "byteOffset", p, 0, 0, int64_t(1) << 32));
     a.count = size_t(reader.requiredInteger(j, "count", p, 1, int64_t(1) << 31));
     a.componentType = int(reader.requiredInteger(j, "componentType", p, 0, 1 << 16));
-    if (componentSize(a.componentType) == 0) reader.fail(p + "/componentType", "unknown component type " + std::to_string(a.componentType));
+    if (componentSize(a.componentType) == 0)
+      reader.fail(p + "/componentType", "unknown component type " + std::to_string(a.componentType));
     a.components = componentsOf(reader.string(j, "type", p, ""));
     if (a.components == 0) reader.fail(p + "/type", "missing or unknown accessor type");
     a.normalized = reader.boolean(j, "normalized", p, false);
     if (a.normalized && (a.componentType == 5126 || a.componentType == 5125))
       reader.fail(p + "/normalized", "only BYTE, UNSIGNED_BYTE, SHORT and UNSIGNED_SHORT can be normalized");
-    if (a.view < 0 && reader.member(j, "byteOffset")) reader.fail(p + "/byteOffset", "an accessor without a bufferView has no byteOffset");
+    if (a.view < 0 && reader.member(j, "byteOffset"))
+      reader.fail(p + "/byteOffset", "an accessor without a bufferView has no byteOffset");
     if (a.view < 0) {  // no bufferView: all zeros (our writer emits all-zero data this way)
       accessors_.push_back(a);
       continue;
@@ -84,19 +117,21 @@ AccessorReader::AccessorReader(const JsonReader& reader, const Json& document, B
     const View& v = views_[size_t(a.view)];
     const size_t elem = componentSize(a.componentType) * a.components;
     const size_t stride = v.stride ? v.stride : elem;
-    if (a.offset % componentSize(a.componentType) != 0) reader.fail(p + "/byteOffset", "not a multiple of the component size");
+    if (a.offset % componentSize(a.componentType) != 0)
+      reader.fail(p + "/byteOffset", "not a multiple of the component size");
     // offset + stride * (count - 1) + elem <= view length, without overflow.
     if (a.offset > v.length || elem > v.length - a.offset || (a.count - 1) > (v.length - a.offset - elem) / stride)
       reader.fail(p, std::to_string(a.count) + " elements of " + std::to_string(elem) + " bytes from offset " +
-                         std::to_string(a.offset) + " read past the end of bufferView " + std::to_string(a.view) + " (" +
-                         std::to_string(v.length) + " bytes)");
+                         std::to_string(a.offset) + " read past the end of bufferView " + std::to_string(a.view) +
+                         " (" + std::to_string(v.length) + " bytes)");
     accessors_.push_back(a);
   }
 }
 
 const AccessorReader::Accessor& AccessorReader::accessor(int index, const std::string& usePointer) const {
   if (index < 0 || size_t(index) >= accessors_.size())
-    reader_.fail(usePointer, "accessor " + std::to_string(index) + " does not exist (" + std::to_string(accessors_.size()) + " present)");
+    reader_.fail(usePointer, "accessor " + std::to_string(index) + " does not exist (" +
+                                 std::to_string(accessors_.size()) + " present)");
   return accessors_[size_t(index)];
 }
 
@@ -126,7 +161,8 @@ FloatStream AccessorReader::floats(int index, unsigned componentMask, const std:
   s.count = uint32_t(a.count);
   s.components = a.components;
   const size_t elem = a.components * 4;
-  const bool inPlace = a.componentType == 5126 && stride == elem && (reinterpret_cast<uintptr_t>(base) % 4) == 0;  // stride 0 (zeros) converts
+  const bool inPlace = a.componentType == 5126 && stride == elem &&
+                       (reinterpret_cast<uintptr_t>(base) % 4) == 0;  // stride 0 (zeros) converts
   if (inPlace) {
     s.bytes = base;
   } else {
@@ -198,7 +234,9 @@ IndexStream AccessorReader::indices(int index, const std::string& usePointer) {
     s.bytesPerIndex = uint32_t(cs);
     const uint32_t restart = cs == 2 ? 0xFFFFu : 0xFFFFFFFFu;
     for (size_t i = 0; i < a.count; ++i)
-      if (s.at(i) == restart) reader_.fail(p, "index " + std::to_string(restart) + " at element " + std::to_string(i) + " is the primitive restart value");
+      if (s.at(i) == restart)
+        reader_.fail(p, "index " + std::to_string(restart) + " at element " + std::to_string(i) +
+                            " is the primitive restart value");
   } else {
     // 8-bit or strided: widened to 16/32 bits once (Vulkan core has no 8-bit indices).
     const uint32_t width = cs == 4 ? 4 : 2;
@@ -207,9 +245,13 @@ IndexStream AccessorReader::indices(int index, const std::string& usePointer) {
       uint32_t v = 0;  // little-endian: the low cs bytes
       std::memcpy(&v, base + i * stride, cs);
       if (v == (cs == 1 ? 0xFFu : cs == 2 ? 0xFFFFu : 0xFFFFFFFFu))
-        reader_.fail(p, "index " + std::to_string(v) + " at element " + std::to_string(i) + " is the primitive restart value");
-      if (width == 2) { const uint16_t w = uint16_t(v); std::memcpy(&out[i * 2], &w, 2); }
-      else std::memcpy(&out[i * 4], &v, 4);
+        reader_.fail(
+            p, "index " + std::to_string(v) + " at element " + std::to_string(i) + " is the primitive restart value");
+      if (width == 2) {
+        const uint16_t w = uint16_t(v);
+        std::memcpy(&out[i * 2], &w, 2);
+      } else
+        std::memcpy(&out[i * 4], &v, 4);
     }
     s.bytes = out.data();
     s.bytesPerIndex = width;

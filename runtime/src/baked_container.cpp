@@ -7,7 +7,8 @@
 namespace toonbake::rt {
 namespace {
 
-std::vector<uint8_t> readBytes(const std::filesystem::path& path, const JsonReader& reader, const std::string& pointer) {
+std::vector<uint8_t> readBytes(const std::filesystem::path& path, const JsonReader& reader,
+                               const std::string& pointer) {
   std::ifstream in(path, std::ios::binary);
   if (!in) reader.fail(pointer, "cannot open " + path.string());
   in.seekg(0, std::ios::end);
@@ -16,7 +17,8 @@ std::vector<uint8_t> readBytes(const std::filesystem::path& path, const JsonRead
   if (uint64_t(size) > (uint64_t(4) << 30)) reader.fail(pointer, "file larger than 4 GiB: " + path.string());
   in.seekg(0);
   std::vector<uint8_t> bytes(static_cast<size_t>(size));
-  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) reader.fail(pointer, "cannot read " + path.string());
+  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
+    reader.fail(pointer, "cannot read " + path.string());
   return bytes;
 }
 
@@ -34,19 +36,24 @@ void checkNesting(const char* text, size_t size, const JsonReader& reader) {
   for (size_t i = 0; i < size; ++i) {
     const char c = text[i];
     if (inString) {
-      if (c == '\\') ++i;
-      else if (c == '"') inString = false;
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        inString = false;
       continue;
     }
-    if (c == '"') inString = true;
+    if (c == '"')
+      inString = true;
     else if (c == '[' || c == '{') {
       if (++depth > 64) reader.fail("", "JSON nested deeper than 64 levels");
-    } else if (c == ']' || c == '}') --depth;
+    } else if (c == ']' || c == '}')
+      --depth;
   }
 }
 
 Json parseJson(const char* text, size_t size, const JsonReader& reader) {
-  if (size >= 3 && std::memcmp(text, "\xEF\xBB\xBF", 3) == 0) reader.fail("", "JSON starts with a byte order mark (not allowed in glTF)");
+  if (size >= 3 && std::memcmp(text, "\xEF\xBB\xBF", 3) == 0)
+    reader.fail("", "JSON starts with a byte order mark (not allowed in glTF)");
   checkNesting(text, size, reader);
   Json doc = Json::parse(text, text + size, nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) reader.fail("", "the JSON does not parse");
@@ -65,7 +72,9 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
     if (bytes.size() < 20) reader.fail("", "GLB shorter than its 12-byte header and first chunk header");
     if (readU32(&bytes[4]) != 2) reader.fail("", "GLB version is not 2");
     const uint32_t length = readU32(&bytes[8]);
-    if (length > bytes.size()) reader.fail("", "GLB header claims " + std::to_string(length) + " bytes, the file has " + std::to_string(bytes.size()));
+    if (length > bytes.size())
+      reader.fail(
+          "", "GLB header claims " + std::to_string(length) + " bytes, the file has " + std::to_string(bytes.size()));
     if (length % 4 != 0) reader.fail("", "GLB length " + std::to_string(length) + " is not a multiple of 4");
     size_t at = 12;
     bool first = true;
@@ -73,7 +82,8 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
     while (at + 8 <= length) {
       const uint32_t chunkLength = readU32(&bytes[at]);
       const uint32_t type = readU32(&bytes[at + 4]);
-      if (uint64_t(chunkLength) > length - at - 8) reader.fail("", "GLB chunk at byte " + std::to_string(at) + " runs past the end of the file");
+      if (uint64_t(chunkLength) > length - at - 8)
+        reader.fail("", "GLB chunk at byte " + std::to_string(at) + " runs past the end of the file");
       const uint8_t* data = &bytes[at + 8];
       if (first) {
         if (type != 0x4E4F534Au) reader.fail("", "the first GLB chunk is not JSON");
@@ -104,9 +114,11 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
     if (const Json* uri = reader.member(b, "uri")) {
       if (!uri->is_string()) reader.fail(p + "/uri", "expected a string");
       const std::string u = uri->get<std::string>();
-      if (u.rfind("data:", 0) == 0) reader.fail(p + "/uri", "data: URIs are not read by the runtime (bake the file first)");
+      if (u.rfind("data:", 0) == 0)
+        reader.fail(p + "/uri", "data: URIs are not read by the runtime (bake the file first)");
       const std::filesystem::path rel(u);
-      if (rel.is_absolute() || u.find("..") != std::string::npos || u.find('%') != std::string::npos || u.find(':') != std::string::npos)
+      if (rel.is_absolute() || u.find("..") != std::string::npos || u.find('%') != std::string::npos ||
+          u.find(':') != std::string::npos)
         reader.fail(p + "/uri", "buffer URI must be a plain relative file name inside the asset's directory");
       data = readBytes(file.parent_path() / rel, reader, p + "/uri");
     } else {
@@ -114,7 +126,8 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
       data = std::move(glbBin);
     }
     if (uint64_t(byteLength) > data.size())
-      reader.fail(p + "/byteLength", "claims " + std::to_string(byteLength) + " bytes, only " + std::to_string(data.size()) + " are there");
+      reader.fail(p + "/byteLength", "claims " + std::to_string(byteLength) + " bytes, only " +
+                                         std::to_string(data.size()) + " are there");
     data.resize(size_t(byteLength));
     c.buffers.push_back(std::move(data));
   }

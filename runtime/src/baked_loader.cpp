@@ -45,7 +45,8 @@ void readMeshes(const JsonReader& r, const Json& doc, AccessorReader& acc, Baked
       const Json& pj = r.object(prims[pi], pp);
       Primitive prim;
       const int mode = int(r.integer(pj, "mode", pp, 4, 0, 6));
-      if (mode == 5 || mode == 6) r.fail(pp + "/mode", "triangle strips and fans are not read by the runtime (bake the file first)");
+      if (mode == 5 || mode == 6)
+        r.fail(pp + "/mode", "triangle strips and fans are not read by the runtime (bake the file first)");
       prim.triangles = mode == 4;
       prim.material = r.index(pj, "material", pp, scene.materials.size(), "material");
       const std::string ap = pp + "/attributes";
@@ -62,13 +63,15 @@ void readMeshes(const JsonReader& r, const Json& doc, AccessorReader& acc, Baked
         if (!validAttributeName(it.key())) r.fail(ap, "'" + it.key() + "' is not a glTF attribute name");
         const int a = r.indexValue(it.value(), JsonReader::child(ap, it.key()), acc.accessorCount(), "accessor");
         if (acc.elements(a) != acc.elements(pos))
-          r.fail(JsonReader::child(ap, it.key()), std::to_string(acc.elements(a)) + " elements, POSITION has " + std::to_string(acc.elements(pos)));
+          r.fail(JsonReader::child(ap, it.key()),
+                 std::to_string(acc.elements(a)) + " elements, POSITION has " + std::to_string(acc.elements(pos)));
       }
       prim.position = acc.floats(pos, 1u << 3, ap + "/POSITION");
       prim.vertexCount = prim.position.count;
       auto sameCount = [&](const FloatStream& s, const char* name) {
         if (s.present() && s.count != prim.vertexCount)
-          r.fail(JsonReader::child(ap, name), std::to_string(s.count) + " elements, POSITION has " + std::to_string(prim.vertexCount));
+          r.fail(JsonReader::child(ap, name),
+                 std::to_string(s.count) + " elements, POSITION has " + std::to_string(prim.vertexCount));
       };
       if (int a = attr("NORMAL"); a >= 0) prim.normal = acc.floats(a, 1u << 3, ap + "/NORMAL");
       if (int a = attr("TEXCOORD_0"); a >= 0) prim.texcoord0 = acc.floats(a, 1u << 2, ap + "/TEXCOORD_0");
@@ -90,23 +93,30 @@ void readMeshes(const JsonReader& r, const Json& doc, AccessorReader& acc, Baked
         prim.indices = acc.indices(idx, pp + "/indices");
         for (size_t i = 0; i < prim.indices.count; ++i)
           if (prim.indices.at(i) >= prim.vertexCount)
-            r.fail(JsonReader::child("/accessors", size_t(idx)), "index " + std::to_string(prim.indices.at(i)) + " at element " +
-                                                                   std::to_string(i) + " >= vertex count " + std::to_string(prim.vertexCount));
+            r.fail(JsonReader::child("/accessors", size_t(idx)),
+                   "index " + std::to_string(prim.indices.at(i)) + " at element " + std::to_string(i) +
+                       " >= vertex count " + std::to_string(prim.vertexCount));
       }
-      if (prim.triangles && prim.elementCount() % 3 != 0) r.fail(pp, "triangle list with " + std::to_string(prim.elementCount()) + " elements");
+      if (prim.triangles && prim.elementCount() % 3 != 0)
+        r.fail(pp, "triangle list with " + std::to_string(prim.elementCount()) + " elements");
       const Json& targets = r.optionalArray(pj, "targets", pp);
       for (size_t ti = 0; ti < targets.size(); ++ti) {
         const std::string tp = JsonReader::child(pp + "/targets", ti);
         const Json& tj = r.object(targets[ti], tp);
         for (auto it = tj.begin(); it != tj.end(); ++it)
-          if (!r.member(*attrs, it.key().c_str())) r.fail(JsonReader::child(tp, it.key()), "morphs an attribute the primitive does not have");
+          if (!r.member(*attrs, it.key().c_str()))
+            r.fail(JsonReader::child(tp, it.key()), "morphs an attribute the primitive does not have");
         MorphTargetStreams t;
         if (const Json* v = r.member(tj, "POSITION"))
-          t.position = acc.floats(r.indexValue(*v, tp + "/POSITION", acc.accessorCount(), "accessor"), 1u << 3, tp + "/POSITION");
+          t.position = acc.floats(r.indexValue(*v, tp + "/POSITION", acc.accessorCount(), "accessor"), 1u << 3,
+                                  tp + "/POSITION");
         if (const Json* v = r.member(tj, "NORMAL"))
-          t.normal = acc.floats(r.indexValue(*v, tp + "/NORMAL", acc.accessorCount(), "accessor"), 1u << 3, tp + "/NORMAL");
-        if (t.position.present() && t.position.count != prim.vertexCount) r.fail(tp + "/POSITION", "count differs from POSITION");
-        if (t.normal.present() && t.normal.count != prim.vertexCount) r.fail(tp + "/NORMAL", "count differs from POSITION");
+          t.normal =
+              acc.floats(r.indexValue(*v, tp + "/NORMAL", acc.accessorCount(), "accessor"), 1u << 3, tp + "/NORMAL");
+        if (t.position.present() && t.position.count != prim.vertexCount)
+          r.fail(tp + "/POSITION", "count differs from POSITION");
+        if (t.normal.present() && t.normal.count != prim.vertexCount)
+          r.fail(tp + "/NORMAL", "count differs from POSITION");
         prim.targets.push_back(t);
       }
       Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
@@ -121,11 +131,13 @@ void readMeshes(const JsonReader& r, const Json& doc, AccessorReader& acc, Baked
     }
     for (size_t pi = 1; pi < mesh.primitives.size(); ++pi)
       if (mesh.primitives[pi].targets.size() != mesh.primitives[0].targets.size())
-        r.fail(JsonReader::child(mp + "/primitives", pi) + "/targets", "primitives of one mesh must have the same number of morph targets");
+        r.fail(JsonReader::child(mp + "/primitives", pi) + "/targets",
+               "primitives of one mesh must have the same number of morph targets");
     if (const Json* w = r.member(mj, "weights")) {
       r.array(*w, mp + "/weights");
       mesh.weights = r.numbers(*w, mp + "/weights", w->size());
-      if (mesh.weights.size() != mesh.primitives[0].targets.size()) r.fail(mp + "/weights", "count does not match the morph targets");
+      if (mesh.weights.size() != mesh.primitives[0].targets.size())
+        r.fail(mp + "/weights", "count does not match the morph targets");
     }
     scene.meshes.push_back(std::move(mesh));
   }
@@ -231,7 +243,8 @@ void readNode(const JsonReader& r, const Json& j, const std::string& p, Accessor
     n.clusterBounds = std::array<Vec3, 2>{Vec3{lo[0], lo[1], lo[2]}, Vec3{hi[0], hi[1], hi[2]}};
   }
   if (const Json* lp = r.member(*ext, "KHR_lights_punctual")) {
-    n.light = r.index(r.object(*lp, ep + "/KHR_lights_punctual"), "light", ep + "/KHR_lights_punctual", lightCount, "light");
+    n.light =
+        r.index(r.object(*lp, ep + "/KHR_lights_punctual"), "light", ep + "/KHR_lights_punctual", lightCount, "light");
   }
   const Json* msft = r.member(*ext, "MSFT_lod");
   const Json* tlod = r.member(*ext, "TOONBAKE_lod");
@@ -255,7 +268,8 @@ void readNode(const JsonReader& r, const Json& j, const std::string& p, Accessor
       lod.radius = r.number(*tlod, "radius", tp, 0);
       const Json& levels = r.optionalArray(*tlod, "levels", tp);
       if (levels.size() != lod.levels.size())
-        r.fail(tp + "/levels", std::to_string(levels.size()) + " levels, MSFT_lod lists " + std::to_string(lod.levels.size()) + " (itself + ids)");
+        r.fail(tp + "/levels", std::to_string(levels.size()) + " levels, MSFT_lod lists " +
+                                   std::to_string(lod.levels.size()) + " (itself + ids)");
       float previous = -1;
       for (size_t k = 0; k < levels.size(); ++k) {
         const std::string lp2 = JsonReader::child(tp + "/levels", k);
@@ -285,21 +299,25 @@ void linkGraph(const JsonReader& r, BakedScene& scene) {
   for (size_t i = 0; i < scene.nodes.size(); ++i)
     for (int c : scene.nodes[i].children) {
       if (scene.nodes[size_t(c)].parent >= 0 || size_t(c) == i)
-        r.fail(JsonReader::child("/nodes", i) + "/children", "node " + std::to_string(c) + " has more than one parent or is its own child");
+        r.fail(JsonReader::child("/nodes", i) + "/children",
+               "node " + std::to_string(c) + " has more than one parent or is its own child");
       scene.nodes[size_t(c)].parent = int(i);
     }
   for (size_t i = 0; i < scene.nodes.size(); ++i) {
     size_t steps = 0;
     for (int p = scene.nodes[i].parent; p >= 0; p = scene.nodes[size_t(p)].parent)
-      if (++steps > scene.nodes.size()) r.fail(JsonReader::child("/nodes", i), "node is part of a cycle in the node graph");
+      if (++steps > scene.nodes.size())
+        r.fail(JsonReader::child("/nodes", i), "node is part of a cycle in the node graph");
   }
   for (size_t i = 0; i < scene.nodes.size(); ++i) {
     if (!scene.nodes[i].lod) continue;
     for (size_t k = 1; k < scene.nodes[i].lod->levels.size(); ++k) {
       Node& level = scene.nodes[size_t(scene.nodes[i].lod->levels[k].node)];
       if (level.parent >= 0 || !level.children.empty())
-        r.fail(JsonReader::child("/nodes", i) + "/extensions/MSFT_lod/ids", "a level node must have no parent and no children");
-      if (level.mesh < 0) r.fail(JsonReader::child("/nodes", i) + "/extensions/MSFT_lod/ids", "a level node must have a mesh");
+        r.fail(JsonReader::child("/nodes", i) + "/extensions/MSFT_lod/ids",
+               "a level node must have no parent and no children");
+      if (level.mesh < 0)
+        r.fail(JsonReader::child("/nodes", i) + "/extensions/MSFT_lod/ids", "a level node must have a mesh");
       level.lodLevelOnly = true;
     }
   }
@@ -324,12 +342,22 @@ void readAnimations(const JsonReader& r, const Json& doc, AccessorReader& acc, B
       ch.node = r.index(*target, "node", cp + "/target", scene.nodes.size(), "node");
       const std::string path = r.string(*target, "path", cp + "/target", "");
       unsigned mask = 0;
-      if (path == "translation") { ch.path = AnimationChannel::Path::Translation; mask = 1u << 3; }
-      else if (path == "rotation") { ch.path = AnimationChannel::Path::Rotation; mask = 1u << 4; }
-      else if (path == "scale") { ch.path = AnimationChannel::Path::Scale; mask = 1u << 3; }
-      else if (path == "weights") { ch.path = AnimationChannel::Path::Weights; mask = 1u << 1; }
-      else if (path == "pointer") continue;  // KHR_animation_pointer: not animated by the runtime
-      else r.fail(cp + "/target/path", "unknown animation path \"" + path + "\"");
+      if (path == "translation") {
+        ch.path = AnimationChannel::Path::Translation;
+        mask = 1u << 3;
+      } else if (path == "rotation") {
+        ch.path = AnimationChannel::Path::Rotation;
+        mask = 1u << 4;
+      } else if (path == "scale") {
+        ch.path = AnimationChannel::Path::Scale;
+        mask = 1u << 3;
+      } else if (path == "weights") {
+        ch.path = AnimationChannel::Path::Weights;
+        mask = 1u << 1;
+      } else if (path == "pointer")
+        continue;  // KHR_animation_pointer: not animated by the runtime
+      else
+        r.fail(cp + "/target/path", "unknown animation path \"" + path + "\"");
       if (ch.node < 0) continue;
       if (scene.nodes[size_t(ch.node)].hasMatrix && ch.path != AnimationChannel::Path::Weights)
         r.fail(cp + "/target/node", "animates the TRS of a node given as a matrix");
@@ -338,10 +366,14 @@ void readAnimations(const JsonReader& r, const Json& doc, AccessorReader& acc, B
       const std::string sp = JsonReader::child(p + "/samplers", size_t(si));
       const Json& sj = r.object(samplers[size_t(si)], sp);
       const std::string interp = r.string(sj, "interpolation", sp, "LINEAR");
-      if (interp == "LINEAR") ch.interpolation = AnimationChannel::Interpolation::Linear;
-      else if (interp == "STEP") ch.interpolation = AnimationChannel::Interpolation::Step;
-      else if (interp == "CUBICSPLINE") ch.interpolation = AnimationChannel::Interpolation::CubicSpline;
-      else r.fail(sp + "/interpolation", "unknown interpolation \"" + interp + "\"");
+      if (interp == "LINEAR")
+        ch.interpolation = AnimationChannel::Interpolation::Linear;
+      else if (interp == "STEP")
+        ch.interpolation = AnimationChannel::Interpolation::Step;
+      else if (interp == "CUBICSPLINE")
+        ch.interpolation = AnimationChannel::Interpolation::CubicSpline;
+      else
+        r.fail(sp + "/interpolation", "unknown interpolation \"" + interp + "\"");
       const int in = r.index(sj, "input", sp, acc.accessorCount(), "accessor");
       const int out = r.index(sj, "output", sp, acc.accessorCount(), "accessor");
       if (in < 0 || out < 0) r.fail(sp, "needs input and output");
@@ -353,14 +385,16 @@ void readAnimations(const JsonReader& r, const Json& doc, AccessorReader& acc, B
       }
       ch.components = values.components;
       ch.values.resize(size_t(values.count) * values.components);
-      for (size_t k = 0; k < ch.values.size(); ++k) ch.values[k] = values.at(k / values.components, k % values.components);
+      for (size_t k = 0; k < ch.values.size(); ++k)
+        ch.values[k] = values.at(k / values.components, k % values.components);
       const size_t perKey = ch.interpolation == AnimationChannel::Interpolation::CubicSpline ? 3 : 1;
       if (ch.path == AnimationChannel::Path::Weights) {
         const int mesh = scene.nodes[size_t(ch.node)].mesh;
         const size_t targets = mesh >= 0 ? scene.meshes[size_t(mesh)].primitives[0].targets.size() : 0;
         if (targets == 0) r.fail(cp, "animates weights of a node without morph targets");
         ch.components = uint32_t(targets);
-        if (values.count != times.count * perKey * targets) r.fail(sp + "/output", "count does not match input × targets");
+        if (values.count != times.count * perKey * targets)
+          r.fail(sp + "/output", "count does not match input × targets");
       } else if (values.count != times.count * perKey) {
         r.fail(sp + "/output", "count does not match input");
       }
@@ -393,9 +427,11 @@ void readLights(const JsonReader& r, const Json& doc, BakedScene& scene) {
 // The extensions the runtime implements (or may ignore without drawing
 // something wrong); a file that requires any other one is refused.
 bool runtimeHandles(const std::string& name) {
-  static const char* const known[] = {"KHR_lights_punctual", "EXT_mesh_gpu_instancing", "KHR_mesh_quantization",
-                                      "KHR_materials_emissive_strength", "KHR_materials_unlit", "MSFT_lod",
-                                      "TOONBAKE_materials_toon", "TOONBAKE_lod", "TOONBAKE_cluster", "VRMC_materials_mtoon"};
+  static const char* const known[] = {"KHR_lights_punctual",     "EXT_mesh_gpu_instancing",
+                                      "KHR_mesh_quantization",   "KHR_materials_emissive_strength",
+                                      "KHR_materials_unlit",     "MSFT_lod",
+                                      "TOONBAKE_materials_toon", "TOONBAKE_lod",
+                                      "TOONBAKE_cluster",        "VRMC_materials_mtoon"};
   for (const char* k : known)
     if (name == k) return true;
   return false;
@@ -407,10 +443,12 @@ void checkAsset(const JsonReader& r, const Json& doc) {
   r.object(*asset, "/asset");
   const std::string version = r.string(*asset, "version", "/asset", "");
   if (version.empty()) r.fail("/asset", "missing required property 'version'");
-  if (version.rfind("2.", 0) != 0 || version.size() < 3 || version.find_first_not_of("0123456789", 2) != std::string::npos)
+  if (version.rfind("2.", 0) != 0 || version.size() < 3 ||
+      version.find_first_not_of("0123456789", 2) != std::string::npos)
     r.fail("/asset/version", "'" + version + "' is not a glTF 2.x version");
   if (const Json* mv = r.member(*asset, "minVersion")) {
-    if (!mv->is_string() || mv->get<std::string>() != "2.0") r.fail("/asset/minVersion", "the runtime reads glTF 2.0 only");
+    if (!mv->is_string() || mv->get<std::string>() != "2.0")
+      r.fail("/asset/minVersion", "the runtime reads glTF 2.0 only");
   }
   const Json& required = r.optionalArray(doc, "extensionsRequired", "");
   for (size_t i = 0; i < required.size(); ++i) {
@@ -453,7 +491,8 @@ BakedScene loadBakedFile(const std::filesystem::path& file, const LoadOptions& o
     const Json& roots = r.optionalArray(r.object(scenes[size_t(drawn)], sp), "nodes", sp);
     for (size_t k = 0; k < roots.size(); ++k) {
       const int n = r.indexValue(roots[k], JsonReader::child(sp + "/nodes", k), scene.nodes.size(), "node");
-      if (scene.nodes[size_t(n)].parent >= 0) r.fail(JsonReader::child(sp + "/nodes", k), "a scene root must not have a parent");
+      if (scene.nodes[size_t(n)].parent >= 0)
+        r.fail(JsonReader::child(sp + "/nodes", k), "a scene root must not have a parent");
       scene.roots.push_back(n);
     }
   }

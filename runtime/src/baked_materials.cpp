@@ -16,7 +16,9 @@ TextureSlot readSlot(const JsonReader& r, const Json& parent, const char* key, c
   slot.texture = r.index(*v, "index", p, textures, "texture");
   if (slot.texture < 0) r.fail(p, "missing required 'index'");
   slot.texCoord = int(r.integer(*v, "texCoord", p, 0, 0, 255));
-  if (slot.texCoord != 0) r.fail(p + "/texCoord", "the runtime samples TEXCOORD_0 only, this texture uses TEXCOORD_" + std::to_string(slot.texCoord));
+  if (slot.texCoord != 0)
+    r.fail(p + "/texCoord",
+           "the runtime samples TEXCOORD_0 only, this texture uses TEXCOORD_" + std::to_string(slot.texCoord));
   if (strengthKey) slot.strength = r.number(*v, strengthKey, p, 1.0f);
   return slot;
 }
@@ -32,7 +34,8 @@ void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t t
   r.object(t, p);
   m.fromExtension = true;
   const std::string shading = r.string(t, "shading", p, "cel");
-  if (shading != "cel" && shading != "unlit") r.fail(p + "/shading", "expected \"cel\" or \"unlit\", got \"" + shading + "\"");
+  if (shading != "cel" && shading != "unlit")
+    r.fail(p + "/shading", "expected \"cel\" or \"unlit\", got \"" + shading + "\"");
   m.unlit = shading == "unlit";
   r.fixed(t, "baseColorFactor", p, m.baseColor);
   m.baseColorTexture = readSlot(r, t, "baseColorTexture", p, textures, nullptr);
@@ -59,10 +62,14 @@ void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t t
     const std::string op = p + "/outline";
     r.object(*o, op);
     const std::string mode = r.string(*o, "mode", op, "none");
-    if (mode == "none") m.outlineMode = OutlineMode::None;
-    else if (mode == "screen") m.outlineMode = OutlineMode::Screen;
-    else if (mode == "hull") m.outlineMode = OutlineMode::Hull;
-    else r.fail(op + "/mode", "expected one of \"none\", \"screen\", \"hull\", got \"" + mode + "\"");
+    if (mode == "none")
+      m.outlineMode = OutlineMode::None;
+    else if (mode == "screen")
+      m.outlineMode = OutlineMode::Screen;
+    else if (mode == "hull")
+      m.outlineMode = OutlineMode::Hull;
+    else
+      r.fail(op + "/mode", "expected one of \"none\", \"screen\", \"hull\", got \"" + mode + "\"");
     m.outlineWidth = r.number(*o, "width", op, 0);
     if (m.outlineWidth < 0) r.fail(op + "/width", "must not be negative");
     r.fixed(*o, "color", op, m.outlineColor);
@@ -94,7 +101,8 @@ void readMaterials(const JsonReader& r, const Json& doc, BakedScene& scene) {
       if (const Json* pbr = r.member(j, "pbrMetallicRoughness")) {
         r.object(*pbr, p + "/pbrMetallicRoughness");
         r.fixed(*pbr, "baseColorFactor", p + "/pbrMetallicRoughness", m.baseColor);
-        m.baseColorTexture = readSlot(r, *pbr, "baseColorTexture", p + "/pbrMetallicRoughness", scene.textures.size(), nullptr);
+        m.baseColorTexture =
+            readSlot(r, *pbr, "baseColorTexture", p + "/pbrMetallicRoughness", scene.textures.size(), nullptr);
         if (m.baseColorTexture.texture >= 0) m.shadeTexture = m.baseColorTexture;
       }
       m.shadeColor = {m.baseColor[0] * 0.6f, m.baseColor[1] * 0.55f, m.baseColor[2] * 0.75f};
@@ -118,7 +126,8 @@ void readSamplersTexturesImages(const JsonReader& r, const Json& doc, BakedScene
     s.wrapS = int(r.integer(j, "wrapS", p, 10497, 0, 65535));
     s.wrapT = int(r.integer(j, "wrapT", p, 10497, 0, 65535));
     for (int w : {s.wrapS, s.wrapT})
-      if (w != 10497 && w != 33071 && w != 33648) r.fail(p, "wrap mode " + std::to_string(w) + " is not a glTF wrap mode");
+      if (w != 10497 && w != 33071 && w != 33648)
+        r.fail(p, "wrap mode " + std::to_string(w) + " is not a glTF wrap mode");
     scene.samplers.push_back(s);
   }
   const Json& images = r.optionalArray(doc, "images", "");

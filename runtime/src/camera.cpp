@@ -55,7 +55,8 @@ std::vector<Camera> cameraPath(const BakedScene& scene, const std::vector<Mat4d>
     Camera c;
     c.eye = {centre.x + 0.35f * size.x * std::cos(a), centre.y, centre.z + 0.35f * size.z * std::sin(a)};
     c.target = fromGlm(centre);
-    if (std::fabs(c.eye[0] - c.target[0]) + std::fabs(c.eye[2] - c.target[2]) < 1e-4f) c.target[2] -= 1;  // a flat scene
+    if (std::fabs(c.eye[0] - c.target[0]) + std::fabs(c.eye[2] - c.target[2]) < 1e-4f)
+      c.target[2] -= 1;  // a flat scene
     c.nearZ = 0.05f;
     c.farZ = std::fmax(2.0f * glm::length(size), 10.0f);
     path.push_back(c);

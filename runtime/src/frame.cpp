@@ -40,7 +40,7 @@ struct DrawItem {
 struct LodChoice {
   float distance = 0;  // eye centre to the LOD sphere's centre; 0 without a LOD table
   size_t level = 0;
-  int drawNode = -1;   // whose geometry is drawn: the node, or its level's node
+  int drawNode = -1;  // whose geometry is drawn: the node, or its level's node
   bool vertexCel = false;
 };
 
@@ -181,7 +181,8 @@ glm::vec3 keyLightDirection(const BakedScene& scene, const std::vector<Mat4d>& w
 }
 
 // Culling: whether the node's bounds, boxed in world space, are outside every view's frustum.
-bool outsideAllViews(const BakedScene& scene, int drawNode, const glm::dmat4& world, const FrameViews& views, uint32_t layers) {
+bool outsideAllViews(const BakedScene& scene, int drawNode, const glm::dmat4& world, const FrameViews& views,
+                     uint32_t layers) {
   Vec3 lo, hi;
   if (!nodeLocalBounds(scene, drawNode, lo, hi)) return false;
   glm::vec3 wlo(INFINITY), whi(-INFINITY);
@@ -196,8 +197,10 @@ void sortDrawLists(DrawLists& lists) {
   std::stable_sort(lists.opaque.begin(), lists.opaque.end(), [](const DrawItem& a, const DrawItem& b) {
     return std::tie(a.key, a.material) < std::tie(b.key, b.material);
   });
-  std::stable_sort(lists.hull.begin(), lists.hull.end(), [](const DrawItem& a, const DrawItem& b) { return a.key < b.key; });
-  std::stable_sort(lists.blend.begin(), lists.blend.end(), [](const DrawItem& a, const DrawItem& b) { return a.distance > b.distance; });
+  std::stable_sort(lists.hull.begin(), lists.hull.end(),
+                   [](const DrawItem& a, const DrawItem& b) { return a.key < b.key; });
+  std::stable_sort(lists.blend.begin(), lists.blend.end(),
+                   [](const DrawItem& a, const DrawItem& b) { return a.distance > b.distance; });
 }
 
 // What one geometry or hull draw adds to the stats.
@@ -215,8 +218,8 @@ void countDraw(const DrawItem& item, FrameStats& stats) {
 }
 
 // One dynamic-rendering attachment.
-VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkAttachmentLoadOp load, VkAttachmentStoreOp store,
-                                     VkClearValue clear) {
+VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layout, VkAttachmentLoadOp load,
+                                     VkAttachmentStoreOp store, VkClearValue clear) {
   VkRenderingAttachmentInfo a{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
   a.imageView = view;
   a.imageLayout = layout;
@@ -235,7 +238,8 @@ VkClearValue skyClear() {
 
 // The stages the render targets' barriers wait on and for.
 constexpr VkPipelineStageFlags2 kColorStage = VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT;
-constexpr VkPipelineStageFlags2 kDepthStages = VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
+constexpr VkPipelineStageFlags2 kDepthStages =
+    VK_PIPELINE_STAGE_2_EARLY_FRAGMENT_TESTS_BIT | VK_PIPELINE_STAGE_2_LATE_FRAGMENT_TESTS_BIT;
 
 }  // namespace
 
@@ -280,7 +284,8 @@ void Renderer::Impl::writeJointMatrices(const glm::dvec3& origin) {
   for (const auto& [n, base] : jointBase) {
     const Skin& skin = scene.skins[size_t(scene.nodes[size_t(n)].skin)];
     for (size_t j = 0; j < skin.joints.size(); ++j) {
-      const glm::dmat4 joint = product(toGlm(world[size_t(skin.joints[j])]), glm::dmat4(toGlm(skin.inverseBindMatrices[j])));
+      const glm::dmat4 joint =
+          product(toGlm(world[size_t(skin.joints[j])]), glm::dmat4(toGlm(skin.inverseBindMatrices[j])));
       joints[base + j] = toGpu(cameraRelative(joint, origin));
     }
   }
@@ -290,7 +295,8 @@ void Renderer::Impl::writeJointMatrices(const glm::dvec3& origin) {
 void Renderer::Impl::writeFrameData(const Camera& camera, gpu::FrameData& frame) {
   const glm::vec3 toLight = keyLightDirection(scene, world);
   frame.lightDir = {toLight.x, toLight.y, toLight.z, 0};
-  frame.viewport = {float(options.width), float(options.height), 1.0f / float(options.width), 1.0f / float(options.height)};
+  frame.viewport = {float(options.width), float(options.height), 1.0f / float(options.width),
+                    1.0f / float(options.height)};
   frame.clip = {camera.nearZ, camera.farZ, options.depthEdge, options.normalEdge};
   std::memcpy(frameBuffer.mapped, &frame, sizeof frame);
 }
@@ -343,7 +349,8 @@ DrawLists Renderer::Impl::buildDrawLists(const FrameViews& views, FrameStats& st
 
 // Instancing: the node's world × each of its instances (level nodes carry the
 // same instances), camera-relative, with normal matrices, at the cursor.
-void Renderer::Impl::writeInstances(const Node& geometryNode, const glm::dmat4& w, const glm::dvec3& origin, uint32_t& cursor) {
+void Renderer::Impl::writeInstances(const Node& geometryNode, const glm::dmat4& w, const glm::dvec3& origin,
+                                    uint32_t& cursor) {
   auto* instanceData = static_cast<gpu::InstanceData*>(instanceBuffer.mapped);
   if (geometryNode.instances.empty()) {
     instanceData[cursor++] = {toGpu(cameraRelative(w, origin)), toGpu(normalMatrix(glm::mat4(w)))};
@@ -363,7 +370,8 @@ void Renderer::Impl::appendPrimitiveDraws(const NodeDraw& node, DrawLists& lists
   const bool skinned = scene.nodes[size_t(node.node)].skin >= 0;
   const Mesh& mesh = scene.meshes[size_t(geometryNode.mesh)];
   auto morphed = morphedFirstPrimitive.find(drawNode);
-  const size_t firstPrimitive = morphed != morphedFirstPrimitive.end() ? morphed->second : meshFirstPrimitive[size_t(geometryNode.mesh)];
+  const size_t firstPrimitive =
+      morphed != morphedFirstPrimitive.end() ? morphed->second : meshFirstPrimitive[size_t(geometryNode.mesh)];
   for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
     const GpuPrimitive& g = primitives[firstPrimitive + pi];
     if (!g.triangles || g.elementCount == 0) continue;
@@ -442,21 +450,27 @@ void Renderer::Impl::beginRendering(const VkRenderingAttachmentInfo* colors, uin
 // (depth tested, not written; the normal target keeps the opaque surface).
 // The targets come in undefined and leave ready for the outline pass to sample.
 void Renderer::Impl::recordGeometryPass(const DrawLists& lists, BindState& bound, FrameStats& stats) {
-  vk.imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                  VK_PIPELINE_STAGE_2_COPY_BIT, 0, kColorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
-  vk.imageBarrier(cmd, normal.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                  VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, 0, kColorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+  vk.imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED,
+                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, 0, kColorStage,
+                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+  vk.imageBarrier(cmd, normal.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED,
+                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, 0, kColorStage,
+                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
   vk.imageBarrier(cmd, depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, layers, VK_IMAGE_LAYOUT_UNDEFINED,
-                  VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | kDepthStages, 0, kDepthStages,
+                  VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+                  VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | kDepthStages, 0, kDepthStages,
                   VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT);
 
   VkClearValue none{}, far{};
   far.depthStencil = {1.0f, 0};
   const VkRenderingAttachmentInfo colors[2] = {
-      attachment(color.view, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_STORE, skyClear()),
-      attachment(normal.view, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_STORE, none)};
-  const VkRenderingAttachmentInfo depthAttachment = attachment(depth.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-                                                               VK_ATTACHMENT_LOAD_OP_CLEAR, VK_ATTACHMENT_STORE_OP_STORE, far);
+      attachment(color.view, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_CLEAR,
+                 VK_ATTACHMENT_STORE_OP_STORE, skyClear()),
+      attachment(normal.view, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_CLEAR,
+                 VK_ATTACHMENT_STORE_OP_STORE, none)};
+  const VkRenderingAttachmentInfo depthAttachment =
+      attachment(depth.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_CLEAR,
+                 VK_ATTACHMENT_STORE_OP_STORE, far);
   stats.lodLevelDraws.assign(1, 0);
   beginRendering(colors, 2, &depthAttachment, !instancedStereo);
   recordDraws(lists.opaque, bound, stats);
@@ -468,7 +482,8 @@ void Renderer::Impl::recordGeometryPass(const DrawLists& lists, BindState& bound
                   VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, kColorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
                   VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
   vk.imageBarrier(cmd, depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, layers, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-                  VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, kDepthStages, VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
+                  VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, kDepthStages,
+                  VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT,
                   VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT | kDepthStages,
                   VK_ACCESS_2_SHADER_SAMPLED_READ_BIT | VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_READ_BIT);
 }
@@ -489,7 +504,8 @@ void Renderer::Impl::recordDraws(const std::vector<DrawItem>& items, BindState& 
       ++stats.descriptorBinds;
     }
     if (item.key.textured && bound.materialSet != item.material) {
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, geometryLayout, 1, 1, &materialSets[size_t(item.material)], 0, nullptr);
+      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, geometryLayout, 1, 1,
+                              &materialSets[size_t(item.material)], 0, nullptr);
       bound.materialSet = item.material;
       ++stats.descriptorBinds;
     }
@@ -502,7 +518,8 @@ void Renderer::Impl::recordDraws(const std::vector<DrawItem>& items, BindState& 
       bound.front = item.front;
     }
     gpu::DrawConstants dc{{uint32_t(item.material), item.celFromAttribute, item.jointBase, 0}};
-    vkCmdPushConstants(cmd, geometryLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof dc, &dc);
+    vkCmdPushConstants(cmd, geometryLayout, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof dc,
+                       &dc);
     bindVertexStreams(*item.primitive);
     if (item.primitive->indexOffset != kAbsent) {
       vkCmdBindIndexBuffer(cmd, geometry.buffer, item.primitive->indexOffset, item.primitive->indexType);
@@ -533,10 +550,11 @@ void Renderer::Impl::bindVertexStreams(const GpuPrimitive& primitive) {
 // of two instances into the two layers (fullscreen.vert says why not multiview).
 void Renderer::Impl::recordScreenOutlinePass(BindState& bound, FrameStats& stats) {
   const VkRenderingAttachmentInfo loadColor =
-      attachment(color.view, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_LOAD, VK_ATTACHMENT_STORE_OP_STORE, skyClear());
+      attachment(color.view, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_ATTACHMENT_LOAD_OP_LOAD,
+                 VK_ATTACHMENT_STORE_OP_STORE, skyClear());
   vk.imageBarrier(cmd, color.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, kColorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, kColorStage,
-                  VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, kColorStage, VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                  kColorStage, VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
   beginRendering(&loadColor, 1, nullptr, false);
   PipelineKey k;
   k.kind = PipelineKind::ScreenOutline;
@@ -591,13 +609,16 @@ void Renderer::Impl::submitAndWait(std::chrono::steady_clock::time_point start, 
 // GPU time from the two timestamps and the pipeline statistics of the frame.
 void Renderer::Impl::readQueryResults(FrameStats& stats) {
   uint64_t ts[2] = {0, 0};
-  vkCheck(vkGetQueryPoolResults(vk.device, timestamps, 0, 2, sizeof ts, ts, 8, VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+  vkCheck(vkGetQueryPoolResults(vk.device, timestamps, 0, 2, sizeof ts, ts, 8,
+                                VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
           "vkGetQueryPoolResults");
   stats.gpuMs = double(ts[1] - ts[0]) * double(vk.properties.limits.timestampPeriod) / 1e6;
   uint64_t ps[4] = {0, 0, 0, 0};
-  vkCheck(vkGetQueryPoolResults(vk.device, statistics, 0, 1, sizeof ps, ps, sizeof ps, VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+  vkCheck(vkGetQueryPoolResults(vk.device, statistics, 0, 1, sizeof ps, ps, sizeof ps,
+                                VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
           "vkGetQueryPoolResults");
-  // Results come in bit order: input assembly primitives, vertex invocations, clipping invocations, fragment invocations.
+  // Results come in bit order: input assembly primitives, vertex invocations, clipping invocations, fragment
+  // invocations.
   stats.statistics = {ps[0], ps[1], ps[2], ps[3]};
 }
 

@@ -40,7 +40,8 @@ inline Mat4d fromGlm(const glm::dmat4& m) {
 template <typename T>
 glm::mat<4, 4, T> product(const glm::mat<4, 4, T>& a, const glm::mat<4, 4, T>& b) {
   glm::mat<4, 4, T> r;
-  for (int c = 0; c < 4; ++c) r[c] = glm::vec<4, T>(0) + a[0] * b[c][0] + a[1] * b[c][1] + a[2] * b[c][2] + a[3] * b[c][3];
+  for (int c = 0; c < 4; ++c)
+    r[c] = glm::vec<4, T>(0) + a[0] * b[c][0] + a[1] * b[c][1] + a[2] * b[c][2] + a[3] * b[c][3];
   return r;
 }
 
@@ -51,7 +52,9 @@ glm::vec<3, T> transformPoint(const glm::mat<4, 4, T>& m, const glm::vec<3, T>& 
 }
 
 // A float point placed by a double matrix: computed in double, rounded to float once.
-inline glm::vec3 transformToFloat(const glm::dmat4& m, const glm::vec3& p) { return glm::vec3(transformPoint(m, glm::dvec3(p))); }
+inline glm::vec3 transformToFloat(const glm::dmat4& m, const glm::vec3& p) {
+  return glm::vec3(transformPoint(m, glm::dvec3(p)));
+}
 
 // Corner i of the box lo..hi: bit 0 picks hi.x, bit 1 hi.y, bit 2 hi.z.
 inline glm::vec3 boxCorner(const glm::vec3& lo, const glm::vec3& hi, int i) {
@@ -78,8 +81,10 @@ inline void growBox(glm::vec3& lo, glm::vec3& hi, const glm::vec3& p) {
 // Grows lo..hi (float) by the eight corners of the box a..b transformed by m
 // (computed in T, rounded to float once): node, instance and scene bounds.
 template <typename T>
-void growByTransformedBox(const glm::mat<4, 4, T>& m, const glm::vec3& a, const glm::vec3& b, glm::vec3& lo, glm::vec3& hi) {
-  for (int corner = 0; corner < 8; ++corner) growBox(lo, hi, glm::vec3(transformPoint(m, glm::vec<3, T>(boxCorner(a, b, corner)))));
+void growByTransformedBox(const glm::mat<4, 4, T>& m, const glm::vec3& a, const glm::vec3& b, glm::vec3& lo,
+                          glm::vec3& hi) {
+  for (int corner = 0; corner < 8; ++corner)
+    growBox(lo, hi, glm::vec3(transformPoint(m, glm::vec<3, T>(boxCorner(a, b, corner)))));
 }
 
 }  // namespace toonbake::rt

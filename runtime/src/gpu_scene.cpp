@@ -31,12 +31,12 @@ const std::vector<float>& nodeWeights(const BakedScene& scene, const Node& node)
 
 }  // namespace
 
-Renderer::Renderer(const BakedScene& scene, const RenderOptions& options) : impl_(std::make_unique<Impl>(scene, options)) {}
+Renderer::Renderer(const BakedScene& scene, const RenderOptions& options)
+    : impl_(std::make_unique<Impl>(scene, options)) {}
 Renderer::~Renderer() = default;
 RenderedImage Renderer::render(const Camera& camera, FrameStats* stats) { return impl_->renderFrame(camera, stats); }
 
-Renderer::Impl::Impl(const BakedScene& source, const RenderOptions& opts)
-    : options(opts), vk(opts.validation) {
+Renderer::Impl::Impl(const BakedScene& source, const RenderOptions& opts) : options(opts), vk(opts.validation) {
   if (options.width == 0 || options.height == 0 || options.width > 8192 || options.height > 8192)
     throw RenderError("image size must be 1..8192 pixels each way");
   layers = options.stereo ? 2 : 1;
@@ -49,7 +49,8 @@ Renderer::Impl::Impl(const BakedScene& source, const RenderOptions& opts)
   scene.meshes = source.meshes;
   for (Mesh& m : scene.meshes)
     for (Primitive& p : m.primitives) {
-      for (FloatStream* f : {&p.position, &p.normal, &p.texcoord0, &p.outlineNormal, &p.celNdotL, &p.joints0, &p.weights0})
+      for (FloatStream* f :
+           {&p.position, &p.normal, &p.texcoord0, &p.outlineNormal, &p.celNdotL, &p.joints0, &p.weights0})
         f->bytes = nullptr;
       p.indices.bytes = nullptr;
       p.targets.clear();
@@ -85,7 +86,8 @@ Renderer::Impl::~Impl() {
   vk.destroy(color);
   vk.destroy(normal);
   vk.destroy(depth);
-  for (Buffer* b : {&geometry, &zeros, &frameBuffer, &materialBuffer, &instanceBuffer, &jointBuffer, &readback}) vk.destroy(*b);
+  for (Buffer* b : {&geometry, &zeros, &frameBuffer, &materialBuffer, &instanceBuffer, &jointBuffer, &readback})
+    vk.destroy(*b);
   if (timestamps) vkDestroyQueryPool(d, timestamps, nullptr);
   if (statistics) vkDestroyQueryPool(d, statistics, nullptr);
   if (fence) vkDestroyFence(d, fence, nullptr);
@@ -151,8 +153,9 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
       addPrimitive(p, ps, ns);
     }
   }
-  geometry = vk.createBuffer(st.bytes.size(), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT |
-                                                  VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  geometry = vk.createBuffer(
+      st.bytes.size(),
+      VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   Buffer staging = vk.createBuffer(st.bytes.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
   if (!st.bytes.empty()) std::memcpy(staging.mapped, st.bytes.data(), st.bytes.size());
   vk.submitNow([&](VkCommandBuffer c) {
@@ -178,7 +181,8 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
   instanceCapacity = instances;
   instanceBuffer = vk.createBuffer(VkDeviceSize(instances ? instances : 1) * sizeof(gpu::InstanceData),
                                    VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
-  jointBuffer = vk.createBuffer(VkDeviceSize(jointCount ? jointCount : 1) * sizeof(gpu::mat4), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  jointBuffer = vk.createBuffer(VkDeviceSize(jointCount ? jointCount : 1) * sizeof(gpu::mat4),
+                                VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
   auto* joints = static_cast<gpu::mat4*>(jointBuffer.mapped);
   for (const auto& [n, base] : jointBase) {
     const Skin& skin = scene.skins[size_t(scene.nodes[size_t(n)].skin)];
@@ -229,23 +233,29 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
     g.rimColor = {m.rimColor[0], m.rimColor[1], m.rimColor[2], m.rimStrength};
     g.rimParams = {m.rimPower, m.rimLift, m.rimLightingMix, m.alphaCutoff};
     g.outlineColor = {m.outlineColor[0], m.outlineColor[1], m.outlineColor[2], m.outlineWidth};
-    g.emissive = {m.emissive[0] * m.emissiveStrength, m.emissive[1] * m.emissiveStrength, m.emissive[2] * m.emissiveStrength,
-                  m.shadeOcclusionTexture.strength};
-    auto has = [&](const TextureSlot& s) { return s.texture >= 0 && scene.textures[size_t(s.texture)].image >= 0 ? 1u : 0u; };
+    g.emissive = {m.emissive[0] * m.emissiveStrength, m.emissive[1] * m.emissiveStrength,
+                  m.emissive[2] * m.emissiveStrength, m.shadeOcclusionTexture.strength};
+    auto has = [&](const TextureSlot& s) {
+      return s.texture >= 0 && scene.textures[size_t(s.texture)].image >= 0 ? 1u : 0u;
+    };
     g.textures = {has(m.baseColorTexture), has(m.shadeTexture), has(m.shadeOcclusionTexture), has(m.emissiveTexture)};
-    g.flags = {uint32_t(m.outlineMode == OutlineMode::Screen ? 1 : m.outlineMode == OutlineMode::Hull ? 2 : 0),
+    g.flags = {uint32_t(m.outlineMode == OutlineMode::Screen ? 1
+                        : m.outlineMode == OutlineMode::Hull ? 2
+                                                             : 0),
                uint32_t(m.alphaMode), m.rimFromVertex ? 1u : 0u, 0};
     materialTextured.push_back(g.textures.x || g.textures.y || g.textures.z || g.textures.w);
     materialData.push_back(g);
   }
-  materialBuffer = vk.createBuffer(materialData.size() * sizeof(gpu::MaterialData), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
+  materialBuffer =
+      vk.createBuffer(materialData.size() * sizeof(gpu::MaterialData), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, true);
   std::memcpy(materialBuffer.mapped, materialData.data(), materialData.size() * sizeof(gpu::MaterialData));
 
   // Images: sRGB for colour, UNORM for occlusion; a white 1×1 stands in for anything absent.
   std::vector<bool> asData(source.images.size(), false), asColor(source.images.size(), false);
   for (const ToonMaterial& m : scene.materials) {
     for (const TextureSlot* s : {&m.baseColorTexture, &m.shadeTexture, &m.emissiveTexture})
-      if (s->texture >= 0 && scene.textures[size_t(s->texture)].image >= 0) asColor[size_t(scene.textures[size_t(s->texture)].image)] = true;
+      if (s->texture >= 0 && scene.textures[size_t(s->texture)].image >= 0)
+        asColor[size_t(scene.textures[size_t(s->texture)].image)] = true;
     if (m.shadeOcclusionTexture.texture >= 0 && scene.textures[size_t(m.shadeOcclusionTexture.texture)].image >= 0)
       asData[size_t(scene.textures[size_t(m.shadeOcclusionTexture.texture)].image)] = true;
   }
@@ -256,15 +266,17 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
     uint32_t levels = 1;
     if (vk.canBlitMips(format))
       while ((std::max(w, h) >> levels) > 0) ++levels;
-    ImageResource img = vk.createImage(format, w, h, 1,
-                                       VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
-                                           (levels > 1 ? VkImageUsageFlags(VK_IMAGE_USAGE_TRANSFER_SRC_BIT) : VkImageUsageFlags(0)),
-                                       VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D, levels);
+    ImageResource img =
+        vk.createImage(format, w, h, 1,
+                       VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                           (levels > 1 ? VkImageUsageFlags(VK_IMAGE_USAGE_TRANSFER_SRC_BIT) : VkImageUsageFlags(0)),
+                       VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D, levels);
     Buffer staging = vk.createBuffer(VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
     std::memcpy(staging.mapped, rgba, size_t(w) * h * 4);
     vk.submitNow([&](VkCommandBuffer c) {
-      vk.imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                      VK_PIPELINE_STAGE_2_NONE, 0, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, 0, levels);
+      vk.imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_UNDEFINED,
+                      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_NONE, 0, VK_PIPELINE_STAGE_2_COPY_BIT,
+                      VK_ACCESS_2_TRANSFER_WRITE_BIT, 0, levels);
       VkBufferImageCopy region{};
       region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
       region.imageExtent = {w, h, 1};
@@ -272,15 +284,16 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
       // Level k-1 (written) becomes a blit source, level k is made from it.
       for (uint32_t k = 1; k < levels; ++k) {
         vk.imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                        VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-                        VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_READ_BIT, k - 1, 1);
+                        VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                        VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT,
+                        VK_ACCESS_2_TRANSFER_READ_BIT, k - 1, 1);
         VkImageBlit blit{};
         blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, k - 1, 0, 1};
         blit.srcOffsets[1] = {int32_t(std::max(w >> (k - 1), 1u)), int32_t(std::max(h >> (k - 1), 1u)), 1};
         blit.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, k, 0, 1};
         blit.dstOffsets[1] = {int32_t(std::max(w >> k, 1u)), int32_t(std::max(h >> k, 1u)), 1};
-        vkCmdBlitImage(c, img.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, img.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
-                       &blit, VK_FILTER_LINEAR);
+        vkCmdBlitImage(c, img.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, img.image,
+                       VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, VK_FILTER_LINEAR);
       }
       if (levels > 1)
         vk.imageBarrier(c, img.image, VK_IMAGE_ASPECT_COLOR_BIT, 1, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
@@ -299,20 +312,23 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
   for (size_t i = 0; i < source.images.size(); ++i) {
     const Image& im = source.images[i];
     const bool ok = im.width > 0 && !im.rgba.empty();
-    textureImages.push_back(ok && asColor[i] ? upload(im.width, im.height, im.rgba.data(), VK_FORMAT_R8G8B8A8_SRGB) : ImageResource{});
-    dataImages.push_back(ok && asData[i] ? upload(im.width, im.height, im.rgba.data(), VK_FORMAT_R8G8B8A8_UNORM) : ImageResource{});
+    textureImages.push_back(ok && asColor[i] ? upload(im.width, im.height, im.rgba.data(), VK_FORMAT_R8G8B8A8_SRGB)
+                                             : ImageResource{});
+    dataImages.push_back(ok && asData[i] ? upload(im.width, im.height, im.rgba.data(), VK_FORMAT_R8G8B8A8_UNORM)
+                                         : ImageResource{});
   }
   textureImages.push_back(upload(1, 1, white, VK_FORMAT_R8G8B8A8_UNORM));  // the stand-in
 
   // glTF minFilter: 9728 NEAREST, 9729 LINEAR (no mips), 9984/9985 *_MIPMAP_NEAREST,
   // 9986/9987 *_MIPMAP_LINEAR; absent: trilinear.
   for (const Sampler& s : scene.samplers) {
-    const MipUse mips = s.minFilter == 9728 || s.minFilter == 9729 ? MipUse::None
+    const MipUse mips = s.minFilter == 9728 || s.minFilter == 9729   ? MipUse::None
                         : s.minFilter == 9984 || s.minFilter == 9985 ? MipUse::Nearest
                                                                      : MipUse::Linear;
-    samplers.push_back(makeSampler(vk.device, s.magFilter == 9728 ? VK_FILTER_NEAREST : VK_FILTER_LINEAR,
-                                   (s.minFilter == 9728 || s.minFilter == 9984 || s.minFilter == 9986) ? VK_FILTER_NEAREST : VK_FILTER_LINEAR,
-                                   wrapMode(s.wrapS), wrapMode(s.wrapT), mips));
+    samplers.push_back(makeSampler(
+        vk.device, s.magFilter == 9728 ? VK_FILTER_NEAREST : VK_FILTER_LINEAR,
+        (s.minFilter == 9728 || s.minFilter == 9984 || s.minFilter == 9986) ? VK_FILTER_NEAREST : VK_FILTER_LINEAR,
+        wrapMode(s.wrapS), wrapMode(s.wrapT), mips));
   }
   samplers.push_back(makeSampler(vk.device, VK_FILTER_LINEAR, VK_FILTER_LINEAR, VK_SAMPLER_ADDRESS_MODE_REPEAT,
                                  VK_SAMPLER_ADDRESS_MODE_REPEAT, MipUse::Linear));  // glTF default
@@ -323,11 +339,14 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
 void Renderer::Impl::createTargetsAndDescriptors() {
   VkDevice d = vk.device;
   const uint32_t w = options.width, h = options.height;
-  color = vk.createImage(VK_FORMAT_R8G8B8A8_SRGB, w, h, layers, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+  color = vk.createImage(VK_FORMAT_R8G8B8A8_SRGB, w, h, layers,
+                         VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                          VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D_ARRAY);
-  normal = vk.createImage(VK_FORMAT_R16G16B16A16_SFLOAT, w, h, layers, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
-                          VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D_ARRAY);
-  depth = vk.createImage(VK_FORMAT_D32_SFLOAT, w, h, layers, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
+  normal = vk.createImage(VK_FORMAT_R16G16B16A16_SFLOAT, w, h, layers,
+                          VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, VK_IMAGE_ASPECT_COLOR_BIT,
+                          VK_IMAGE_VIEW_TYPE_2D_ARRAY);
+  depth = vk.createImage(VK_FORMAT_D32_SFLOAT, w, h, layers,
+                         VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
                          VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_VIEW_TYPE_2D_ARRAY);
   readback = vk.createBuffer(VkDeviceSize(w) * h * 4 * layers, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
   frameBuffer = vk.createBuffer(sizeof(gpu::FrameData), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
@@ -387,8 +406,9 @@ void Renderer::Impl::createTargetsAndDescriptors() {
   };
   frameSet = allocate(frameLayout);
   outlineSet = allocate(outlineLayout);
-  VkDescriptorBufferInfo frameInfo{frameBuffer.buffer, 0, VK_WHOLE_SIZE}, materialInfo{materialBuffer.buffer, 0, VK_WHOLE_SIZE},
-      instanceInfo{instanceBuffer.buffer, 0, VK_WHOLE_SIZE}, jointInfo{jointBuffer.buffer, 0, VK_WHOLE_SIZE};
+  VkDescriptorBufferInfo frameInfo{frameBuffer.buffer, 0, VK_WHOLE_SIZE},
+      materialInfo{materialBuffer.buffer, 0, VK_WHOLE_SIZE}, instanceInfo{instanceBuffer.buffer, 0, VK_WHOLE_SIZE},
+      jointInfo{jointBuffer.buffer, 0, VK_WHOLE_SIZE};
   VkDescriptorImageInfo depthInfo{samplers.back(), depth.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL};
   VkDescriptorImageInfo normalInfo{samplers.back(), normal.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   auto write = [](VkDescriptorSet set, uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* b,
@@ -423,7 +443,8 @@ void Renderer::Impl::createTargetsAndDescriptors() {
     VkDescriptorSet set = allocate(materialLayout);
     const ToonMaterial& mat = scene.materials[m];
     VkDescriptorImageInfo infos[4];
-    const TextureSlot* slots[4] = {&mat.baseColorTexture, &mat.shadeTexture, &mat.shadeOcclusionTexture, &mat.emissiveTexture};
+    const TextureSlot* slots[4] = {&mat.baseColorTexture, &mat.shadeTexture, &mat.shadeOcclusionTexture,
+                                   &mat.emissiveTexture};
     for (int k = 0; k < 4; ++k) {
       VkImageView view = textureImages.back().view;
       VkSampler sampler = samplers[defaultSampler];
@@ -435,7 +456,8 @@ void Renderer::Impl::createTargetsAndDescriptors() {
       infos[k] = {sampler, view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     }
     std::vector<VkWriteDescriptorSet> mw;
-    for (uint32_t k = 0; k < 4; ++k) mw.push_back(write(set, k, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &infos[k]));
+    for (uint32_t k = 0; k < 4; ++k)
+      mw.push_back(write(set, k, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &infos[k]));
     vkUpdateDescriptorSets(d, 4, mw.data(), 0, nullptr);
     materialSets.push_back(set);
   }

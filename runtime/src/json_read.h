@@ -78,7 +78,8 @@ struct JsonReader {
       fail(pointer, "expected an integer");
     }
     if (x < min || x > max)
-      fail(pointer, "value " + std::to_string(x) + " outside [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+      fail(pointer,
+           "value " + std::to_string(x) + " outside [" + std::to_string(min) + ", " + std::to_string(max) + "]");
     return x;
   }
   // An index into an array of `size` elements named `what`, or -1 when absent.
@@ -90,7 +91,8 @@ struct JsonReader {
   int indexValue(const Json& v, const std::string& pointer, size_t size, const char* what) const {
     const int64_t i = integerValue(v, pointer, 0, std::numeric_limits<int32_t>::max());
     if (size_t(i) >= size)
-      fail(pointer, std::string(what) + " " + std::to_string(i) + " does not exist (" + std::to_string(size) + " present)");
+      fail(pointer,
+           std::string(what) + " " + std::to_string(i) + " does not exist (" + std::to_string(size) + " present)");
     return int(i);
   }
 
@@ -112,7 +114,8 @@ struct JsonReader {
   template <typename T = float>
   std::vector<T> numbers(const Json& value, const std::string& pointer, size_t n) const {
     array(value, pointer);
-    if (value.size() != n) fail(pointer, "expected " + std::to_string(n) + " numbers, got " + std::to_string(value.size()));
+    if (value.size() != n)
+      fail(pointer, "expected " + std::to_string(n) + " numbers, got " + std::to_string(value.size()));
     std::vector<T> out(n);
     for (size_t i = 0; i < n; ++i) {
       numberValue(value[i], child(pointer, i));
@@ -128,7 +131,8 @@ struct JsonReader {
     }
   }
 
-  std::string string(const Json& object, const char* key, const std::string& pointer, const std::string& fallback) const {
+  std::string string(const Json& object, const char* key, const std::string& pointer,
+                     const std::string& fallback) const {
     const Json* v = member(object, key);
     if (!v) return fallback;
     if (!v->is_string()) fail(child(pointer, key), "expected a string");

@@ -60,10 +60,17 @@ VkShaderModule module(VkDevice d, const uint32_t* code, size_t bytes) {
 std::string PipelineKey::name() const {
   std::string n;
   switch (kind) {
-    case PipelineKind::Toon: n = "toon"; break;
-    case PipelineKind::Blend: n = "toon"; break;
-    case PipelineKind::Hull: n = "hullOutline"; break;
-    case PipelineKind::ScreenOutline: return "screenOutline";
+    case PipelineKind::Toon:
+      n = "toon";
+      break;
+    case PipelineKind::Blend:
+      n = "toon";
+      break;
+    case PipelineKind::Hull:
+      n = "hullOutline";
+      break;
+    case PipelineKind::ScreenOutline:
+      return "screenOutline";
   }
   if (kind != PipelineKind::Hull) n += alphaMode == 0 ? ":opaque" : alphaMode == 1 ? ":mask" : ":blend";
   if (textured) n += "+textured";
@@ -125,9 +132,11 @@ void Renderer::Impl::createPipelines() {
                  toonFrag = module(d, kToonFrag, sizeof kToonFrag),
                  blendFrag = module(d, kToonBlendFrag, sizeof kToonBlendFrag),
                  texturedFrag = module(d, kToonTexturedFrag, sizeof kToonTexturedFrag),
-                 blendTexturedFrag = module(d, kToonBlendTexturedFrag, sizeof kToonBlendTexturedFrag), hullVert = instancedStereo ? module(d, kHullInstancedVert, sizeof kHullInstancedVert)
+                 blendTexturedFrag = module(d, kToonBlendTexturedFrag, sizeof kToonBlendTexturedFrag),
+                 hullVert = instancedStereo ? module(d, kHullInstancedVert, sizeof kHullInstancedVert)
                                             : module(d, kHullVert, sizeof kHullVert),
-                 hullFrag = module(d, kHullFrag, sizeof kHullFrag), fsVert = module(d, kFullscreenVert, sizeof kFullscreenVert),
+                 hullFrag = module(d, kHullFrag, sizeof kHullFrag),
+                 fsVert = module(d, kFullscreenVert, sizeof kFullscreenVert),
                  outlineFrag = module(d, kScreenOutlineFrag, sizeof kScreenOutlineFrag);
   const uint32_t viewMask = layers == 2 && !instancedStereo ? 0b11u : 0u;
   const VkFormat colorFormats[2] = {color.format, normal.format};
@@ -246,7 +255,9 @@ void Renderer::Impl::createPipelines() {
     vkCheck(vkCreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &pci, nullptr, &p), "vkCreateGraphicsPipelines");
     pipelines[key] = p;
   }
-  for (VkShaderModule m : {toonVert, toonFrag, blendFrag, texturedFrag, blendTexturedFrag, hullVert, hullFrag, fsVert, outlineFrag}) vkDestroyShaderModule(d, m, nullptr);
+  for (VkShaderModule m :
+       {toonVert, toonFrag, blendFrag, texturedFrag, blendTexturedFrag, hullVert, hullFrag, fsVert, outlineFrag})
+    vkDestroyShaderModule(d, m, nullptr);
 }
 
 }  // namespace toonbake::rt

@@ -22,7 +22,16 @@ inline constexpr VkDeviceSize kAbsent = ~VkDeviceSize(0);
 
 // Vertex bindings, the same numbers in every geometry pipeline.
 enum Binding : uint32_t {
-  kPosition = 0, kNormal, kTexcoord, kCelNdotL, kJoints, kWeights, kOutlineNormal, kColor, kToonRim, kBindingCount
+  kPosition = 0,
+  kNormal,
+  kTexcoord,
+  kCelNdotL,
+  kJoints,
+  kWeights,
+  kOutlineNormal,
+  kColor,
+  kToonRim,
+  kBindingCount
 };
 // Where an absent stream reads from in the constant buffer (stride 0): zeros,
 // except COLOR_0, which reads ones (white, opaque).
@@ -77,7 +86,7 @@ struct Renderer::Impl {
   VulkanContext vk;
   uint32_t layers = 1;
   bool instancedStereo = false;  // layers == 2 and StereoMode::Instanced
-  std::vector<Mat4d> world;  // double: see Mat4d
+  std::vector<Mat4d> world;      // double: see Mat4d
   std::vector<int> drawn;
 
   // Geometry: one device-local buffer; per mesh the first GpuPrimitive index.
@@ -89,10 +98,10 @@ struct Renderer::Impl {
   // Materials (the last one is the default for primitives without a material).
   std::vector<gpu::MaterialData> materialData;
   std::vector<bool> materialTextured;
-  std::vector<ImageResource> textureImages;  // per glTF image (sRGB); [images] = white
-  std::vector<ImageResource> dataImages;     // per glTF image (UNORM) when used as occlusion
-  std::vector<VkSampler> samplers;           // per glTF sampler, then the default, then the target sampler
-  std::vector<VkDescriptorSet> materialSets; // VK_NULL_HANDLE for untextured materials
+  std::vector<ImageResource> textureImages;   // per glTF image (sRGB); [images] = white
+  std::vector<ImageResource> dataImages;      // per glTF image (UNORM) when used as occlusion
+  std::vector<VkSampler> samplers;            // per glTF sampler, then the default, then the target sampler
+  std::vector<VkDescriptorSet> materialSets;  // VK_NULL_HANDLE for untextured materials
 
   Buffer frameBuffer, materialBuffer, instanceBuffer, jointBuffer, readback;
   uint32_t instanceCapacity = 0;
@@ -129,8 +138,8 @@ struct Renderer::Impl {
   void writeInstances(const Node& geometryNode, const glm::dmat4& world, const glm::dvec3& origin, uint32_t& cursor);
   void appendPrimitiveDraws(const NodeDraw& node, DrawLists& lists) const;
   void recordFrame(const DrawLists& lists, FrameStats& stats);
-  void beginRendering(const VkRenderingAttachmentInfo* colors, uint32_t colorCount, const VkRenderingAttachmentInfo* depthAttachment,
-                      bool multiview);
+  void beginRendering(const VkRenderingAttachmentInfo* colors, uint32_t colorCount,
+                      const VkRenderingAttachmentInfo* depthAttachment, bool multiview);
   void recordGeometryPass(const DrawLists& lists, BindState& bound, FrameStats& stats);
   void recordDraws(const std::vector<DrawItem>& items, BindState& bound, FrameStats& stats);
   void bindVertexStreams(const GpuPrimitive& primitive);

@@ -41,7 +41,8 @@ std::vector<Mat4d> worldMatrices(const BakedScene& scene) {
     for (int n = int(i); n >= 0 && !done[size_t(n)]; n = scene.nodes[size_t(n)].parent) chain.push_back(n);
     for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
       const Node& node = scene.nodes[size_t(*it)];
-      world[size_t(*it)] = node.parent >= 0 ? multiply(world[size_t(node.parent)], localMatrix(node)) : localMatrix(node);
+      world[size_t(*it)] =
+          node.parent >= 0 ? multiply(world[size_t(node.parent)], localMatrix(node)) : localMatrix(node);
       done[size_t(*it)] = 1;
     }
   }
@@ -93,8 +94,16 @@ namespace {
 
 // Key interval for t: index k with times[k] <= t < times[k+1], and the fraction.
 void keyAt(const std::vector<float>& times, float t, size_t& k, float& u) {
-  if (times.size() < 2 || t <= times.front()) { k = 0; u = 0; return; }
-  if (t >= times.back()) { k = times.size() - 1; u = 0; return; }
+  if (times.size() < 2 || t <= times.front()) {
+    k = 0;
+    u = 0;
+    return;
+  }
+  if (t >= times.back()) {
+    k = times.size() - 1;
+    u = 0;
+    return;
+  }
   k = 0;
   while (k + 1 < times.size() && times[k + 1] <= t) ++k;
   const float span = times[k + 1] - times[k];
@@ -113,7 +122,9 @@ void applyAnimation(BakedScene& scene, int index, float t) {
     float u;
     keyAt(ch.times, t, k, u);
     std::vector<float> v(n);
-    auto value = [&](size_t key, size_t c) { return cubic ? ch.values[(key * 3 + 1) * n + c] : ch.values[key * n + c]; };
+    auto value = [&](size_t key, size_t c) {
+      return cubic ? ch.values[(key * 3 + 1) * n + c] : ch.values[key * n + c];
+    };
     if (ch.interpolation == AnimationChannel::Interpolation::Step || u == 0 || k + 1 >= ch.times.size()) {
       for (size_t c = 0; c < n; ++c) v[c] = value(k, c);
     } else if (cubic) {
@@ -135,10 +146,21 @@ void applyAnimation(BakedScene& scene, int index, float t) {
     }
     Node& node = scene.nodes[size_t(ch.node)];
     switch (ch.path) {
-      case AnimationChannel::Path::Translation: node.hasMatrix = false; for (size_t c = 0; c < 3; ++c) node.translation[c] = v[c]; break;
-      case AnimationChannel::Path::Rotation: node.hasMatrix = false; for (size_t c = 0; c < 4; ++c) node.rotation[c] = v[c]; break;
-      case AnimationChannel::Path::Scale: node.hasMatrix = false; for (size_t c = 0; c < 3; ++c) node.scale[c] = v[c]; break;
-      case AnimationChannel::Path::Weights: node.weights = v; break;
+      case AnimationChannel::Path::Translation:
+        node.hasMatrix = false;
+        for (size_t c = 0; c < 3; ++c) node.translation[c] = v[c];
+        break;
+      case AnimationChannel::Path::Rotation:
+        node.hasMatrix = false;
+        for (size_t c = 0; c < 4; ++c) node.rotation[c] = v[c];
+        break;
+      case AnimationChannel::Path::Scale:
+        node.hasMatrix = false;
+        for (size_t c = 0; c < 3; ++c) node.scale[c] = v[c];
+        break;
+      case AnimationChannel::Path::Weights:
+        node.weights = v;
+        break;
     }
   }
 }

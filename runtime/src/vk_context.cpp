@@ -9,12 +9,14 @@
 namespace toonbake::rt {
 
 void vkCheck(VkResult result, const char* what) {
-  if (result != VK_SUCCESS) throw RenderError(std::string("Vulkan: ") + what + " failed (VkResult " + std::to_string(int(result)) + ")");
+  if (result != VK_SUCCESS)
+    throw RenderError(std::string("Vulkan: ") + what + " failed (VkResult " + std::to_string(int(result)) + ")");
 }
 
 namespace {
 
-VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT,
+VKAPI_ATTR VkBool32 VKAPI_CALL onMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                         VkDebugUtilsMessageTypeFlagsEXT,
                                          const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
   auto* ctx = static_cast<VulkanContext*>(user);
   if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
@@ -48,8 +50,8 @@ bool hasDeviceExtension(VkPhysicalDevice device, const char* name) {
 // What a device below 1.3 (or TOONBAKE_VULKAN_API=1.1) needs enabled.
 const std::vector<const char*>& extensionPathExtensions() {
   static const std::vector<const char*> names = {
-      VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME, VK_KHR_DEPTH_STENCIL_RESOLVE_EXTENSION_NAME,
-      VK_KHR_CREATE_RENDERPASS_2_EXTENSION_NAME, VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME,
+      VK_KHR_DYNAMIC_RENDERING_EXTENSION_NAME,      VK_KHR_DEPTH_STENCIL_RESOLVE_EXTENSION_NAME,
+      VK_KHR_CREATE_RENDERPASS_2_EXTENSION_NAME,    VK_KHR_SYNCHRONIZATION_2_EXTENSION_NAME,
       VK_EXT_EXTENDED_DYNAMIC_STATE_EXTENSION_NAME, VK_EXT_SHADER_VIEWPORT_INDEX_LAYER_EXTENSION_NAME};
   return names;
 }
@@ -80,7 +82,8 @@ void createInstance(VulkanContext& ctx, uint32_t apiVersion) {
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
   }
   VkDebugUtilsMessengerCreateInfoEXT debug{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-  debug.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  debug.messageSeverity =
+      VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
   debug.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                       VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
   debug.pfnUserCallback = onMessage;
@@ -92,9 +95,11 @@ void createInstance(VulkanContext& ctx, uint32_t apiVersion) {
   ici.enabledExtensionCount = uint32_t(extensions.size());
   ici.ppEnabledExtensionNames = extensions.data();
   if (ctx.validation) ici.pNext = &debug;  // also covers vkCreateInstance itself
-  vkCheck(vkCreateInstance(&ici, nullptr, &ctx.instance), "vkCreateInstance (is a Vulkan driver installed? Debian: mesa-vulkan-drivers)");
+  vkCheck(vkCreateInstance(&ici, nullptr, &ctx.instance),
+          "vkCreateInstance (is a Vulkan driver installed? Debian: mesa-vulkan-drivers)");
   if (ctx.validation) {
-    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT"));
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT"));
     if (create) vkCheck(create(ctx.instance, &debug, nullptr, &ctx.messenger), "vkCreateDebugUtilsMessengerEXT");
   }
 }
@@ -150,9 +155,10 @@ void choosePhysicalDevice(VulkanContext& ctx, uint32_t instanceApi) {
     break;
   }
   if (!ctx.physical)
-    throw RenderError("no Vulkan 1.1+ device with a graphics queue and timestamps, and dynamic rendering, "
-                      "synchronization2 and extended dynamic state (core in 1.3, else as extensions)" +
-                      (rejected.empty() ? std::string(" (no device; lavapipe: mesa-vulkan-drivers)") : " (" + rejected + ")"));
+    throw RenderError(
+        "no Vulkan 1.1+ device with a graphics queue and timestamps, and dynamic rendering, "
+        "synchronization2 and extended dynamic state (core in 1.3, else as extensions)" +
+        (rejected.empty() ? std::string(" (no device; lavapipe: mesa-vulkan-drivers)") : " (" + rejected + ")"));
   ctx.deviceName = ctx.properties.deviceName;
   vkGetPhysicalDeviceMemoryProperties(ctx.physical, &ctx.memory);
 }
@@ -171,10 +177,13 @@ OptionalFeatures queryFeatures(const VulkanContext& ctx) {
   VkPhysicalDeviceVulkan13Features f13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
   VkPhysicalDeviceMultiviewFeatures fMultiview{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MULTIVIEW_FEATURES};
-  VkPhysicalDeviceShaderDrawParametersFeatures fDrawParameters{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_DRAW_PARAMETERS_FEATURES};
-  VkPhysicalDeviceDynamicRenderingFeaturesKHR fDynamicRendering{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES_KHR};
+  VkPhysicalDeviceShaderDrawParametersFeatures fDrawParameters{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_DRAW_PARAMETERS_FEATURES};
+  VkPhysicalDeviceDynamicRenderingFeaturesKHR fDynamicRendering{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES_KHR};
   VkPhysicalDeviceSynchronization2FeaturesKHR fSync2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES_KHR};
-  VkPhysicalDeviceExtendedDynamicStateFeaturesEXT fDynamicState{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_FEATURES_EXT};
+  VkPhysicalDeviceExtendedDynamicStateFeaturesEXT fDynamicState{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_FEATURES_EXT};
   VkPhysicalDeviceFeatures2 f2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
   fMultiview.pNext = &fDrawParameters;
   if (extensionPath) {
@@ -194,7 +203,8 @@ OptionalFeatures queryFeatures(const VulkanContext& ctx) {
   const bool outputLayer = extensionPath ? true : f12.shaderOutputLayer && f12.shaderOutputViewportIndex;
   if (!fMultiview.multiview || !dynamicRendering || !synchronization2 || !dynamicState ||
       !f2.features.pipelineStatisticsQuery || !f2.features.independentBlend || !outputLayer)
-    throw RenderError(ctx.deviceName + " lacks multiview, dynamic rendering, synchronization2, extended dynamic state, "
+    throw RenderError(ctx.deviceName +
+                      " lacks multiview, dynamic rendering, synchronization2, extended dynamic state, "
                       "pipeline statistics, independent blend or shader output layer");
   return {fDrawParameters.shaderDrawParameters, f13.maintenance4};
 }
@@ -207,13 +217,16 @@ void createDevice(VulkanContext& ctx, const OptionalFeatures& supported) {
   e2.features.independentBlend = VK_TRUE;  // blend pipelines leave the normal target alone
   VkPhysicalDeviceMultiviewFeatures eMultiview{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MULTIVIEW_FEATURES};
   eMultiview.multiview = VK_TRUE;
-  VkPhysicalDeviceShaderDrawParametersFeatures eDrawParameters{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_DRAW_PARAMETERS_FEATURES};
+  VkPhysicalDeviceShaderDrawParametersFeatures eDrawParameters{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_DRAW_PARAMETERS_FEATURES};
   eDrawParameters.shaderDrawParameters = supported.shaderDrawParameters;  // gl_BaseInstance for instanced stereo
-  VkPhysicalDeviceDynamicRenderingFeaturesKHR eDynamicRendering{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES_KHR};
+  VkPhysicalDeviceDynamicRenderingFeaturesKHR eDynamicRendering{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DYNAMIC_RENDERING_FEATURES_KHR};
   eDynamicRendering.dynamicRendering = VK_TRUE;
   VkPhysicalDeviceSynchronization2FeaturesKHR eSync2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SYNCHRONIZATION_2_FEATURES_KHR};
   eSync2.synchronization2 = VK_TRUE;
-  VkPhysicalDeviceExtendedDynamicStateFeaturesEXT eDynamicState{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_FEATURES_EXT};
+  VkPhysicalDeviceExtendedDynamicStateFeaturesEXT eDynamicState{
+      VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_EXTENDED_DYNAMIC_STATE_FEATURES_EXT};
   eDynamicState.extendedDynamicState = VK_TRUE;
   VkPhysicalDeviceVulkan13Features e13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
   e13.dynamicRendering = VK_TRUE;
@@ -266,13 +279,17 @@ void createDevice(VulkanContext& ctx, const OptionalFeatures& supported) {
 // The command table (see vk_context.h): the core entry points on 1.3, the extensions' otherwise.
 DeviceCommands loadDeviceCommands(VkDevice device, bool core) {
   DeviceCommands c;
-  c.beginRendering = deviceCommand<PFN_vkCmdBeginRendering>(device, core ? "vkCmdBeginRendering" : "vkCmdBeginRenderingKHR");
+  c.beginRendering =
+      deviceCommand<PFN_vkCmdBeginRendering>(device, core ? "vkCmdBeginRendering" : "vkCmdBeginRenderingKHR");
   c.endRendering = deviceCommand<PFN_vkCmdEndRendering>(device, core ? "vkCmdEndRendering" : "vkCmdEndRenderingKHR");
-  c.pipelineBarrier2 = deviceCommand<PFN_vkCmdPipelineBarrier2>(device, core ? "vkCmdPipelineBarrier2" : "vkCmdPipelineBarrier2KHR");
+  c.pipelineBarrier2 =
+      deviceCommand<PFN_vkCmdPipelineBarrier2>(device, core ? "vkCmdPipelineBarrier2" : "vkCmdPipelineBarrier2KHR");
   c.setCullMode = deviceCommand<PFN_vkCmdSetCullMode>(device, core ? "vkCmdSetCullMode" : "vkCmdSetCullModeEXT");
   c.setFrontFace = deviceCommand<PFN_vkCmdSetFrontFace>(device, core ? "vkCmdSetFrontFace" : "vkCmdSetFrontFaceEXT");
-  c.bindVertexBuffers2 = deviceCommand<PFN_vkCmdBindVertexBuffers2>(device, core ? "vkCmdBindVertexBuffers2" : "vkCmdBindVertexBuffers2EXT");
-  c.writeTimestamp2 = deviceCommand<PFN_vkCmdWriteTimestamp2>(device, core ? "vkCmdWriteTimestamp2" : "vkCmdWriteTimestamp2KHR");
+  c.bindVertexBuffers2 = deviceCommand<PFN_vkCmdBindVertexBuffers2>(
+      device, core ? "vkCmdBindVertexBuffers2" : "vkCmdBindVertexBuffers2EXT");
+  c.writeTimestamp2 =
+      deviceCommand<PFN_vkCmdWriteTimestamp2>(device, core ? "vkCmdWriteTimestamp2" : "vkCmdWriteTimestamp2KHR");
   return c;
 }
 
@@ -303,7 +320,8 @@ VulkanContext::~VulkanContext() {
     vkDestroyDevice(device, nullptr);
   }
   if (messenger) {
-    auto destroyFn = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT"));
+    auto destroyFn = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT"));
     if (destroyFn) destroyFn(instance, messenger, nullptr);
   }
   if (instance) vkDestroyInstance(instance, nullptr);
@@ -326,8 +344,9 @@ Buffer VulkanContext::createBuffer(VkDeviceSize size, VkBufferUsageFlags usage, 
   vkGetBufferMemoryRequirements(device, b.buffer, &req);
   VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   mai.allocationSize = req.size;
-  mai.memoryTypeIndex = memoryType(req.memoryTypeBits, hostVisible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                                                   : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+  mai.memoryTypeIndex = memoryType(
+      req.memoryTypeBits, hostVisible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                      : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
   vkCheck(vkAllocateMemory(device, &mai, nullptr, &b.memory), "vkAllocateMemory");
   vkCheck(vkBindBufferMemory(device, b.buffer, b.memory, 0), "vkBindBufferMemory");
   if (hostVisible) vkCheck(vkMapMemory(device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped), "vkMapMemory");
@@ -412,11 +431,12 @@ void VulkanContext::endOneTime(VkCommandBuffer cmd) {
 
 std::string VulkanContext::apiDescription() const {
   return std::string(extensionPath ? "1.1 + extensions" : "1.3 core") + " (device Vulkan " +
-         std::to_string(VK_API_VERSION_MAJOR(apiVersion)) + "." + std::to_string(VK_API_VERSION_MINOR(apiVersion)) + ")";
+         std::to_string(VK_API_VERSION_MAJOR(apiVersion)) + "." + std::to_string(VK_API_VERSION_MINOR(apiVersion)) +
+         ")";
 }
 
-void VulkanContext::imageBarrier(VkCommandBuffer commandBuffer, VkImage image, VkImageAspectFlags aspect, uint32_t layers,
-                                 VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage,
+void VulkanContext::imageBarrier(VkCommandBuffer commandBuffer, VkImage image, VkImageAspectFlags aspect,
+                                 uint32_t layers, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStage,
                                  VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess,
                                  uint32_t baseMip, uint32_t mipCount) const {
   VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};

@@ -25,7 +25,6 @@
 
 namespace toonbake::rt {
 
-
 void vkCheck(VkResult result, const char* what);
 
 struct Buffer {
@@ -68,7 +67,7 @@ struct VulkanContext {
   bool extensionPath = false;  // the 1.1 + extensions path (see above)
   DeviceCommands commands;
   bool validation = false;
-  uint32_t validationMessages = 0;       // warnings + errors reported by the layer
+  uint32_t validationMessages = 0;         // warnings + errors reported by the layer
   std::vector<std::string> firstMessages;  // the first few, for the report
 
   VulkanContext(bool enableValidation);

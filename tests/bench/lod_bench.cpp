@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "mesh/hausdorff.h"
-#include "scene/loader.h"
 #include "mesh/lod_simplify.h"
 #include "mesh/lod_simplify_openmesh.h"
+#include "scene/loader.h"
 #include "scene/scene_ops.h"
 
 using namespace toonbake;
@@ -70,9 +70,10 @@ int main(int argc, char** argv) {
     const TriangleSoup a = drawnSoup(ref, 0), b = drawnSoup(out, level);
     const auto t = std::chrono::steady_clock::now();
     const HausdorffResult h = sampledHausdorff(a, b, 0, 0);
-    std::printf("{\"file\":\"%s\",\"level\":%d,\"triangles\":%zu,\"hausdorff\":%.9g,\"forward\":%.9g,\"backward\":%.9g,"
-                "\"samples\":%zu,\"measureMs\":%.1f}\n",
-                argv[3], level, b.triangleCount(), h.distance, h.forward, h.backward, h.samples, msSince(t));
+    std::printf(
+        "{\"file\":\"%s\",\"level\":%d,\"triangles\":%zu,\"hausdorff\":%.9g,\"forward\":%.9g,\"backward\":%.9g,"
+        "\"samples\":%zu,\"measureMs\":%.1f}\n",
+        argv[3], level, b.triangleCount(), h.distance, h.forward, h.backward, h.samples, msSince(t));
     return 0;
   }
   if (argc >= 4 && std::string(argv[1]) == "compare") {
@@ -96,8 +97,10 @@ int main(int argc, char** argv) {
       for (size_t m = 0; m < copy.meshes.size(); ++m) copy.meshes[m].primitives = simplified[m].primitives;
       mo = drawnSoup(copy, 0);
       const double moErr = sampledHausdorff(ref, mo, 0, 0).distance;
-      std::printf("{\"input\":\"%s\",\"simplifier\":\"meshoptimizer\",\"ratio\":%g,\"triangles\":%zu,\"ms\":%.1f,\"hausdorff\":%.9g}\n",
-                  argv[2], ratio, mo.triangleCount(), moMs, moErr);
+      std::printf(
+          "{\"input\":\"%s\",\"simplifier\":\"meshoptimizer\",\"ratio\":%g,\"triangles\":%zu,\"ms\":%.1f,\"hausdorff\":"
+          "%.9g}\n",
+          argv[2], ratio, mo.triangleCount(), moMs, moErr);
       // OpenMesh: the same primitives, positions welded, decimated to the same counts.
       t = std::chrono::steady_clock::now();
       size_t refused = 0;
@@ -105,7 +108,8 @@ int main(int argc, char** argv) {
         copy.meshes[m].primitives.clear();
         for (const Primitive& p : in.meshes[m].primitives) {
           if (p.mode != PrimitiveMode::Triangles) continue;
-          const OpenMeshSimplified om = simplifyWithOpenMesh(triangleSoup(p), size_t(double(p.elementCount() / 3) * ratio));
+          const OpenMeshSimplified om =
+              simplifyWithOpenMesh(triangleSoup(p), size_t(double(p.elementCount() / 3) * ratio));
           refused += om.facesRefused;
           Primitive q;
           q.hasIndices = true;
@@ -117,9 +121,10 @@ int main(int argc, char** argv) {
       const double omMs = msSince(t);
       const TriangleSoup om = drawnSoup(copy, 0);
       const double omErr = sampledHausdorff(ref, om, 0, 0).distance;
-      std::printf("{\"input\":\"%s\",\"simplifier\":\"openmesh\",\"ratio\":%g,\"triangles\":%zu,\"ms\":%.1f,\"hausdorff\":%.9g,"
-                  "\"facesRefused\":%zu}\n",
-                  argv[2], ratio, om.triangleCount(), omMs, omErr, refused);
+      std::printf(
+          "{\"input\":\"%s\",\"simplifier\":\"openmesh\",\"ratio\":%g,\"triangles\":%zu,\"ms\":%.1f,\"hausdorff\":%.9g,"
+          "\"facesRefused\":%zu}\n",
+          argv[2], ratio, om.triangleCount(), omMs, omErr, refused);
       std::fflush(stdout);
     }
     return 0;

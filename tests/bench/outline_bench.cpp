@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "scene/loader.h"
 #include "mesh/outline_normals.h"
+#include "scene/loader.h"
 #include "scene/writer.h"
 
 using namespace toonbake;
@@ -103,7 +103,9 @@ long peakRssKiB() {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: outline_bench torus N OUT | strip IN OUT | run IN [--threads T] [--repeat R] [--tolerance X] [--load-only]\n");
+    std::fprintf(stderr,
+                 "usage: outline_bench torus N OUT | strip IN OUT | run IN [--threads T] [--repeat R] [--tolerance X] "
+                 "[--load-only]\n");
     return 2;
   }
   const std::string cmd = argv[1];
@@ -115,7 +117,8 @@ int main(int argc, char** argv) {
     Scene s = loadAsset(argv[2]);
     for (Mesh& m : s.meshes)
       for (Primitive& p : m.primitives)
-        std::erase_if(p.attributes, [](const Attribute& a) { return a.semantic == "NORMAL" || a.semantic == "TANGENT"; });
+        std::erase_if(p.attributes,
+                      [](const Attribute& a) { return a.semantic == "NORMAL" || a.semantic == "TANGENT"; });
     writeAsset(s, argv[3], WriteOptions{});
     return 0;
   }
@@ -125,11 +128,16 @@ int main(int argc, char** argv) {
   bool loadOnly = false;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc) threads = std::stoi(argv[++i]);
-    else if (a == "--repeat" && i + 1 < argc) repeat = std::stoi(argv[++i]);
-    else if (a == "--tolerance" && i + 1 < argc) tolerance = std::stod(argv[++i]);
-    else if (a == "--load-only") loadOnly = true;
-    else return 2;
+    if (a == "--threads" && i + 1 < argc)
+      threads = std::stoi(argv[++i]);
+    else if (a == "--repeat" && i + 1 < argc)
+      repeat = std::stoi(argv[++i]);
+    else if (a == "--tolerance" && i + 1 < argc)
+      tolerance = std::stod(argv[++i]);
+    else if (a == "--load-only")
+      loadOnly = true;
+    else
+      return 2;
   }
   const Scene scene = loadAsset(argv[2]);
   size_t triangles = 0, vertices = 0, clusters = 0, fallbacks = 0, degenerate = 0;

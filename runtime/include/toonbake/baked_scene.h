@@ -125,7 +125,7 @@ struct Node {
   Mat4d matrix{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   int mesh = -1, skin = -1, light = -1;
   std::vector<float> weights;
-  std::vector<Mat4f> instances;  // EXT_mesh_gpu_instancing, local to the node; empty: not instanced
+  std::vector<Mat4f> instances;                      // EXT_mesh_gpu_instancing, local to the node; empty: not instanced
   std::optional<std::array<Vec3, 2>> clusterBounds;  // TOONBAKE_cluster AABB, node-local
   std::optional<Lod> lod;
   bool lodLevelOnly = false;  // referenced as a coarser level of another node

@@ -47,13 +47,13 @@ std::vector<Camera> cameraPath(const BakedScene& scene, const std::vector<Mat4d>
 struct RenderOptions {
   uint32_t width = 256, height = 256;
   bool stereo = false;
-  float ipd = 0.064f;        // metres between the eyes
+  float ipd = 0.064f;  // metres between the eyes
   // Multiview (VK_KHR_multiview) or Instanced: each draw with twice the
   // instances, written to the two layers (one draw for both eyes either way).
   // lavapipe clips multiview triangles wrongly (README "Runtime"); instanced is right there.
   enum class StereoMode { Multiview, Instanced } stereoMode = StereoMode::Multiview;
-  bool validation = false;   // Khronos validation layer, messages counted in the stats
-  int animation = -1;        // animation index posed at `time` (-1: rest pose)
+  bool validation = false;  // Khronos validation layer, messages counted in the stats
+  int animation = -1;       // animation index posed at `time` (-1: rest pose)
   float time = 0;
   bool culling = true;
   // Screen outline thresholds on the Sobel magnitudes: depth gradient relative
@@ -69,18 +69,18 @@ struct PipelineStatistics {
 };
 
 struct FrameStats {
-  uint32_t drawCalls = 0;            // every vkCmdDraw* of the frame
+  uint32_t drawCalls = 0;  // every vkCmdDraw* of the frame
   uint32_t geometryDraws = 0, hullOutlineDraws = 0, screenOutlineDraws = 0;
   uint32_t pipelineBinds = 0, descriptorBinds = 0;
-  uint64_t trianglesSubmitted = 0;   // per draw × instances; one multiview draw counts once
+  uint64_t trianglesSubmitted = 0;  // per draw × instances; one multiview draw counts once
   uint32_t views = 1;
   uint32_t nodesDrawn = 0, nodesCulled = 0;
-  uint32_t vertexCelDraws = 0;       // geometry draws shaded per vertex
+  uint32_t vertexCelDraws = 0;          // geometry draws shaded per vertex
   std::vector<uint32_t> lodLevelDraws;  // draws per LOD level index
   std::vector<std::string> pipelines;   // variants created for this scene
-  double cpuMs = 0;                  // culling, sorting and recording the frame
-  double gpuMs = 0;                  // timestamp queries around the frame's commands
-  PipelineStatistics statistics;     // queried over the frame (multiview on lavapipe: view sum in query 0)
+  double cpuMs = 0;                     // culling, sorting and recording the frame
+  double gpuMs = 0;                     // timestamp queries around the frame's commands
+  PipelineStatistics statistics;        // queried over the frame (multiview on lavapipe: view sum in query 0)
   uint32_t validationMessages = 0;
   std::string device;
   std::string vulkanApi;  // "1.3 core" or "1.1 + extensions" (device version in brackets)
@@ -119,7 +119,7 @@ struct ImageDifference {
   double meanAbsoluteDifference = 0;  // 0..255 per channel
   double pixelsBeyondTolerance = 0;   // share (0..1) of pixels whose largest channel difference > tolerance
   uint32_t tolerance = 0;
-  double psnr = 0;                    // dB; +infinity reported as 999 when identical
+  double psnr = 0;  // dB; +infinity reported as 999 when identical
   uint64_t pixels = 0;
 };
 ImageDifference compareImages(const RenderedImage& a, const RenderedImage& b, uint32_t tolerance);
