@@ -22,12 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string sha256Of(std::span<const uint8_t> bytes) {
-  Sha256 h;
-  h.update(bytes);
-  return h.hexDigest();
-}
-
 void hashFile(Sha256& h, const std::string& label, std::span<const uint8_t> bytes) {
   h.update(label);
   h.update(std::string_view("\0", 1));
@@ -93,7 +87,7 @@ BakeCache::Lookup BakeCache::restore(const CacheKey& key, const fs::path& output
       const std::string name = file.at("name").get<std::string>();
       if (name.empty() || name.find('/') != std::string::npos || name[0] == '.') throw std::runtime_error("file name");
       ByteVector bytes = readWholeFile(entry / name, name, "");
-      if (bytes.size() != file.at("bytes").get<uint64_t>() || sha256Of(bytes) != file.at("sha256").get<std::string>())
+      if (bytes.size() != file.at("bytes").get<uint64_t>() || sha256Hex(bytes) != file.at("sha256").get<std::string>())
         throw std::runtime_error("checksum");
       contents.emplace_back(name, std::move(bytes));
     }
@@ -115,7 +109,11 @@ BakeCache::Lookup BakeCache::restore(const CacheKey& key, const fs::path& output
   return Lookup::Hit;
 }
 
-bool BakeCache::store(const CacheKey& key, const std::vector<fs::path>& outputs, const Json& report) const {
+bool BakeCache::store(const CacheKey& key, const std::vector<fs::path>& outputs, const std::vector<std::string>& sha256,
+                      const Json& report) const {
+  // Only the bytes the bake wrote: a file replaced or left over since (a
+  // stale .bin, another run writing the same output) is never stored.
+  if (sha256.size() != outputs.size()) return false;
   std::error_code ec;
   const fs::path final = entryDir(key);
   if (fs::exists(final, ec)) return true;
@@ -126,10 +124,12 @@ bool BakeCache::store(const CacheKey& key, const std::vector<fs::path>& outputs,
   try {
     fs::create_directories(temp);
     Json files = Json::array();
-    for (const fs::path& out : outputs) {
+    for (size_t i = 0; i < outputs.size(); ++i) {
+      const fs::path& out = outputs[i];
       const ByteVector bytes = readWholeFile(out, out.filename().string(), "");
+      if (sha256Hex(bytes) != sha256[i]) throw std::runtime_error("changed since the bake wrote it");
       writeFileAtomically(temp / out.filename(), bytes.data(), bytes.size());
-      files.push_back({{"name", out.filename().string()}, {"bytes", bytes.size()}, {"sha256", sha256Of(bytes)}});
+      files.push_back({{"name", out.filename().string()}, {"bytes", bytes.size()}, {"sha256", sha256Hex(bytes)}});
     }
     const std::string meta = Json{{"toonbake", TOONBAKE_VERSION}, {"files", files}, {"report", report}}.dump(1) + "\n";
     writeFileAtomically(temp / "meta.json", meta.data(), meta.size());

@@ -38,7 +38,10 @@ class BakeCache {
   Lookup restore(const CacheKey& key, const std::filesystem::path& outputDir, Json& report) const;
   // Stores the files just written at `outputs`. Failures are not errors for
   // the bake (the cache is an optimisation); returns false then.
-  bool store(const CacheKey& key, const std::vector<std::filesystem::path>& outputs, const Json& report) const;
+  // sha256: of each output as the bake wrote it (WrittenAsset::sha256); an
+  // output whose bytes differ now is not stored (false).
+  bool store(const CacheKey& key, const std::vector<std::filesystem::path>& outputs,
+             const std::vector<std::string>& sha256, const Json& report) const;
   // Removes temporaries a killed run left behind.
   void removeStaleTemporaries() const;
 

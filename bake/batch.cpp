@@ -22,14 +22,10 @@ namespace fs = std::filesystem;
 
 const char* statusName(AssetStatus s) {
   switch (s) {
-    case AssetStatus::Baked:
-      return "baked";
-    case AssetStatus::Cached:
-      return "cached";
-    case AssetStatus::Failed:
-      return "failed";
-    case AssetStatus::NotRun:
-      return "not-run";
+    case AssetStatus::Baked: return "baked";
+    case AssetStatus::Cached: return "cached";
+    case AssetStatus::Failed: return "failed";
+    case AssetStatus::NotRun: return "not-run";
   }
   return "?";
 }
@@ -173,7 +169,7 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
           throw;
         }
         r.status = AssetStatus::Baked;
-        if (key) cache->store(*key, baked.files, r.report);
+        if (key) cache->store(*key, baked.files, baked.fileSha256, r.report);
       }
     } catch (const AssetError& e) {
       r.status = AssetStatus::Failed;
@@ -219,18 +215,10 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
       r.output = options.outDir / fs::path(items[i].relative);
     }
     switch (r.status) {
-      case AssetStatus::Baked:
-        ++result.baked;
-        break;
-      case AssetStatus::Cached:
-        ++result.cached;
-        break;
-      case AssetStatus::Failed:
-        ++result.failed;
-        break;
-      case AssetStatus::NotRun:
-        ++result.notRun;
-        break;
+      case AssetStatus::Baked: ++result.baked; break;
+      case AssetStatus::Cached: ++result.cached; break;
+      case AssetStatus::Failed: ++result.failed; break;
+      case AssetStatus::NotRun: ++result.notRun; break;
     }
   }
   result.seconds = secondsSince(start);
@@ -273,26 +261,14 @@ std::string xmlEscape(const std::string& s) {
   std::string out;
   for (unsigned char ch : s) {
     switch (ch) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
       default:
-        if (ch < 0x20 && ch != '\t' && ch != '\n')
-          out += ' ';  // not allowed in XML 1.0
-        else
-          out += char(ch);
+        if (ch < 0x20 && ch != '\t' && ch != '\n') out += ' ';  // not allowed in XML 1.0
+        else out += char(ch);
     }
   }
   return out;
@@ -333,14 +309,10 @@ uint64_t parseByteSize(const std::string& text) {
   }
   const std::string unit = text.substr(used);
   uint64_t scale = 1;
-  if (unit == "K" || unit == "k" || unit == "KiB")
-    scale = uint64_t(1) << 10;
-  else if (unit == "M" || unit == "MiB")
-    scale = uint64_t(1) << 20;
-  else if (unit == "G" || unit == "GiB")
-    scale = uint64_t(1) << 30;
-  else if (!unit.empty())
-    throw BatchUsageError("--max-memory: unknown unit '" + unit + "' (K, M, G)");
+  if (unit == "K" || unit == "k" || unit == "KiB") scale = uint64_t(1) << 10;
+  else if (unit == "M" || unit == "MiB") scale = uint64_t(1) << 20;
+  else if (unit == "G" || unit == "GiB") scale = uint64_t(1) << 30;
+  else if (!unit.empty()) throw BatchUsageError("--max-memory: unknown unit '" + unit + "' (K, M, G)");
   return value * scale;
 }
 

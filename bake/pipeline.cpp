@@ -90,6 +90,7 @@ BakeReport bakeFile(const std::filesystem::path& input, const std::filesystem::p
   report.output.extensionsUsed = written.extensionsUsed;
   report.output.extensionsRequired = written.extensionsRequired;
   report.files = written.files;
+  report.fileSha256 = written.sha256;
   return report;
 }
 

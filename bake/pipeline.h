@@ -48,6 +48,7 @@ struct BakeReport {
   InspectFigures output;
   std::vector<StepReport> steps;             // load (bakeFile), each pass run, write (bakeFile)
   std::vector<std::filesystem::path> files;  // written, as writeAsset reports them (bakeFile)
+  std::vector<std::string> fileSha256;       // of each file's bytes as written (bakeFile)
   std::vector<std::string> warnings;
 };
 

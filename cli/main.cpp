@@ -39,8 +39,7 @@ int runInspect(const std::string& file, bool json, int cameraPathViews) {
     j["cameraPath"] = {
         {"views", cost.views}, {"meanTriangles", cost.meanTriangles}, {"meanDrawCalls", cost.meanDrawCalls}};
   }
-  if (json)
-    std::cout << j.dump(2) << "\n";
+  if (json) std::cout << j.dump(2) << "\n";
   else {
     std::cout << formatFigures(f);
     if (cameraPathViews > 0)

@@ -90,8 +90,7 @@ const ImageCodec& imageCodec() {
   std::call_once(gOnce, [] {
     std::string tried;
     gCodec = detail::openImageCodec(detail::imageCodecCandidates(), &tried);
-    if (gCodec)
-      gLoaded.store(true, std::memory_order_release);
+    if (gCodec) gLoaded.store(true, std::memory_order_release);
     else
       gError = "cannot load the image codec plugin " TOONBAKE_IMAGECODEC_FILE
                " (OpenImageIO), needed to decode, resize or encode textures; tried: " +

@@ -85,10 +85,8 @@ bool encodeImage(const char* format, int w, int h, int nc, SampleType sampleType
   void* proxy = &vec;
   spec.attribute("oiio:ioproxy", TypeDesc::PTR, &proxy);
   spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (std::string(format) == "png")
-    spec.attribute("png:compressionLevel", 6);
-  else
-    spec.attribute("Compression", std::string(format) + ":90");
+  if (std::string(format) == "png") spec.attribute("png:compressionLevel", 6);
+  else spec.attribute("Compression", std::string(format) + ":90");
   if (!out->open(std::string("memory.") + format, spec) || !out->write_image(TypeDesc::FLOAT, pixels) ||
       !out->close()) {
     *error = out->geterror();

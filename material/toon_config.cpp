@@ -121,14 +121,10 @@ ToonOverride values(const Ctx& c, const Json& j, const std::string& p, bool with
         const std::string expected = R"(expected one of "none", "screen", "hull", got )";
         if (!m.is_string()) c.fail(q + "/mode", expected + typeName(m));
         const std::string s = m.get<std::string>();
-        if (s == "none")
-          o.outlineMode = OutlineMode::None;
-        else if (s == "screen")
-          o.outlineMode = OutlineMode::Screen;
-        else if (s == "hull")
-          o.outlineMode = OutlineMode::Hull;
-        else
-          c.fail(q + "/mode", expected + shown(m));
+        if (s == "none") o.outlineMode = OutlineMode::None;
+        else if (s == "screen") o.outlineMode = OutlineMode::Screen;
+        else if (s == "hull") o.outlineMode = OutlineMode::Hull;
+        else c.fail(q + "/mode", expected + shown(m));
       }
       if (v.contains("width")) o.outlineWidth = number(c, v["width"], q + "/width", 0, 1);
       if (v.contains("color")) o.outlineColor = color(c, v["color"], q + "/color", 1);

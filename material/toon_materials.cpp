@@ -47,12 +47,9 @@ Json convertMaterialsToToon(Scene& scene, const ToonOptions& options) {
     const Json* mtoon =
         m.extensions.is_object() && m.extensions.contains(kMToonExtension) ? &m.extensions[kMToonExtension] : nullptr;
     const Json* vrm0 = mtoon ? nullptr : vrm0Properties(scene, i, m.name);
-    if (mtoon)
-      toon = toonFromMToon1(m, *mtoon);
-    else if (vrm0)
-      toon = toonFromVrm0(m, *vrm0);
-    else
-      toon = toonFromPbr(m, options.defaults);
+    if (mtoon) toon = toonFromMToon1(m, *mtoon);
+    else if (vrm0) toon = toonFromVrm0(m, *vrm0);
+    else toon = toonFromPbr(m, options.defaults);
     Json applied = Json::array();
     for (size_t r = 0; r < options.rules.size(); ++r)
       if (globMatch(options.rules[r].match, m.name)) {

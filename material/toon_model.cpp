@@ -10,12 +10,9 @@ namespace toonbake {
 
 const char* outlineModeName(OutlineMode mode) {
   switch (mode) {
-    case OutlineMode::None:
-      return "none";
-    case OutlineMode::Screen:
-      return "screen";
-    case OutlineMode::Hull:
-      return "hull";
+    case OutlineMode::None: return "none";
+    case OutlineMode::Screen: return "screen";
+    case OutlineMode::Hull: return "hull";
   }
   return "none";
 }

@@ -39,15 +39,11 @@ inline double angleFromSinCos(double s, double c) {
   const double a = c < 0 ? -c : c;
   double x, base, sign;
   if (s <= a) {  // [0, pi/4]
-    if (s <= kTanEighth * a)
-      x = a > 0 ? s / a : 0, base = 0, sign = 1;
-    else
-      x = (s - a) / (s + a), base = kQuarter, sign = 1;
+    if (s <= kTanEighth * a) x = a > 0 ? s / a : 0, base = 0, sign = 1;
+    else x = (s - a) / (s + a), base = kQuarter, sign = 1;
   } else {  // (pi/4, pi/2]
-    if (a <= kTanEighth * s)
-      x = a / s, base = kHalf, sign = -1;
-    else
-      x = (a - s) / (a + s), base = kQuarter, sign = -1;
+    if (a <= kTanEighth * s) x = a / s, base = kHalf, sign = -1;
+    else x = (a - s) / (a + s), base = kQuarter, sign = -1;
   }
   const double x2 = x * x;
   double p = 1.0 / 23;

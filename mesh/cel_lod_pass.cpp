@@ -318,10 +318,8 @@ void selectLevels(const LodChain& chain, const LodChainSettings& mine, const Vie
     kept.push_back(k), sw.push_back(s);
   }
   for (size_t i = 1; i + 1 < kept.size();)
-    if (sw[i + 1] <= range.nearMetres)
-      kept.erase(kept.begin() + ptrdiff_t(i)), sw.erase(sw.begin() + ptrdiff_t(i));
-    else
-      ++i;
+    if (sw[i + 1] <= range.nearMetres) kept.erase(kept.begin() + ptrdiff_t(i)), sw.erase(sw.begin() + ptrdiff_t(i));
+    else ++i;
 }
 
 // Bakes _CEL_NDOTL into a level mesh and measures it against the runtime's

@@ -21,10 +21,8 @@ CelNdotlStats bakeCelNdotl(Mesh& mesh, const Direction& L) {
       a.data[v] = len > 0 ? float((x * L[0] + y * L[1] + z * L[2]) / len) : 0.0f;
     }
     stats.vertices += a.data.size();
-    if (Attribute* old = p.find("_CEL_NDOTL"))
-      *old = std::move(a);
-    else
-      p.attributes.push_back(std::move(a));
+    if (Attribute* old = p.find("_CEL_NDOTL")) *old = std::move(a);
+    else p.attributes.push_back(std::move(a));
   }
   return stats;
 }

@@ -84,8 +84,7 @@ SimplifyInput prepareSimplify(const Primitive& p) {
   }
   in.simplifiable = true;
   std::vector<uint32_t> indices;
-  if (p.hasIndices)
-    indices = p.indices;
+  if (p.hasIndices) indices = p.indices;
   else {
     indices.resize(vertexCount);
     std::iota(indices.begin(), indices.end(), 0u);

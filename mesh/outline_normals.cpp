@@ -44,14 +44,10 @@ bool parseOutlineNormalMode(const std::string& text, OutlineNormalOptions& optio
     options.enabled = false;
     return true;
   }
-  if (text == "auto")
-    options.mode = OutlineNormalMode::Auto;
-  else if (text == "object")
-    options.mode = OutlineNormalMode::Object;
-  else if (text == "tangent")
-    options.mode = OutlineNormalMode::Tangent;
-  else
-    return false;
+  if (text == "auto") options.mode = OutlineNormalMode::Auto;
+  else if (text == "object") options.mode = OutlineNormalMode::Object;
+  else if (text == "tangent") options.mode = OutlineNormalMode::Tangent;
+  else return false;
   options.enabled = true;
   return true;
 }
@@ -59,12 +55,9 @@ bool parseOutlineNormalMode(const std::string& text, OutlineNormalOptions& optio
 const char* outlineNormalModeName(const OutlineNormalOptions& options) {
   if (!options.enabled) return "none";
   switch (options.mode) {
-    case OutlineNormalMode::Auto:
-      return "auto";
-    case OutlineNormalMode::Object:
-      return "object";
-    case OutlineNormalMode::Tangent:
-      return "tangent";
+    case OutlineNormalMode::Auto: return "auto";
+    case OutlineNormalMode::Object: return "object";
+    case OutlineNormalMode::Tangent: return "tangent";
   }
   return "?";
 }
@@ -134,10 +127,8 @@ MeshOutlineNormals computeOutlineNormals(const Mesh& mesh, double weldTolerance,
           continue;
         }
         const size_t v0 = base[p] + l0, v1 = base[p] + l1, v2 = base[p] + l2;
-        if (asClusters)
-          tris.insert(tris.end(), {weld.cluster[v0], weld.cluster[v1], weld.cluster[v2]});
-        else
-          tris.insert(tris.end(), {uint32_t(v0), uint32_t(v1), uint32_t(v2)});
+        if (asClusters) tris.insert(tris.end(), {weld.cluster[v0], weld.cluster[v1], weld.cluster[v2]});
+        else tris.insert(tris.end(), {uint32_t(v0), uint32_t(v1), uint32_t(v2)});
       }
     }
     return tris;
@@ -241,8 +232,7 @@ Json bakeOutlineNormals(Scene& scene, const OutlineNormalOptions& options) {
         sets.push_back(storeTangentSpace(mesh.primitives[p], r.perPrimitive[p].data(),
                                          "/meshes/" + std::to_string(m) + "/primitives/" + std::to_string(p),
                                          invalidFrames));
-      else
-        storeObjectSpace(mesh.primitives[p], r.perPrimitive[p].data());
+      else storeObjectSpace(mesh.primitives[p], r.perPrimitive[p].data());
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     const OutlineNormalStats& s = r.stats;

@@ -90,10 +90,8 @@ void unite(std::vector<uint32_t>& parent, uint32_t a, uint32_t b) {
   a = findRoot(parent, a);
   b = findRoot(parent, b);
   if (a == b) return;
-  if (a < b)
-    parent[b] = a;
-  else
-    parent[a] = b;
+  if (a < b) parent[b] = a;
+  else parent[a] = b;
 }
 
 }  // namespace

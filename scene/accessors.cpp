@@ -11,16 +11,12 @@ namespace toonbake {
 int componentSize(int componentType) {
   switch (componentType) {
     case 5120:
-    case 5121:
-      return 1;
+    case 5121: return 1;
     case 5122:
-    case 5123:
-      return 2;
+    case 5123: return 2;
     case 5125:
-    case 5126:
-      return 4;
-    default:
-      return 0;
+    case 5126: return 4;
+    default: return 0;
   }
 }
 
@@ -53,8 +49,7 @@ float decodeComponent(const uint8_t* p, int componentType, bool normalized) {
       std::memcpy(&v, p, 1);
       return normalized ? std::max(float(v) / 127.0f, -1.0f) : float(v);
     }
-    case 5121:
-      return normalized ? float(*p) / 255.0f : float(*p);
+    case 5121: return normalized ? float(*p) / 255.0f : float(*p);
     case 5122: {
       int16_t v;
       std::memcpy(&v, p, 2);
@@ -219,15 +214,20 @@ void Accessors::readRaw(int index, const std::function<void(size_t, const uint8_
   const AccessorInfo& info = infos_[size_t(index)];
   if (!info.invalid.empty()) c_.fail(pointer(index), info.invalid);
   if (info.bufferView >= 0) {
-    const BufferViewData& view = data_.views[size_t(info.bufferView)];
-    if (!view.hasData)
-      c_.fail(pointer(index),
-              "reads bufferView " + std::to_string(info.bufferView) + ", whose buffer has no data (no uri)");
+    const BufferViewData& view = viewWithData(index, info);
     const size_t stride = view.byteStride ? view.byteStride : info.elementSize;
     const uint8_t* base = view.bytes.data() + info.byteOffset;
     for (size_t i = 0; i < info.count; ++i) element(i, base + i * stride);
   }
   // With no bufferView the values are zeros: callers start from zero-filled output.
+}
+
+const BufferViewData& Accessors::viewWithData(int index, const AccessorInfo& info) const {
+  const BufferViewData& view = data_.views[size_t(info.bufferView)];
+  if (!view.hasData)
+    c_.fail(pointer(index),
+            "reads bufferView " + std::to_string(info.bufferView) + ", whose buffer has no data (no uri)");
+  return view;
 }
 
 void Accessors::forEachSparseValue(int index, const std::function<void(uint32_t, const uint8_t*)>& visit) const {
@@ -254,10 +254,7 @@ std::vector<float> Accessors::readFloats(int index) const {
   std::vector<float> out;
   if (info.componentType == 5126 && !info.sparse && info.bufferView >= 0 && !rows) {
     // Plain floats: copy straight out of the view, without zero-filling first.
-    const BufferViewData& view = data_.views[size_t(info.bufferView)];
-    if (!view.hasData)
-      c_.fail(pointer(index),
-              "reads bufferView " + std::to_string(info.bufferView) + ", whose buffer has no data (no uri)");
+    const BufferViewData& view = viewWithData(index, info);
     const size_t stride = view.byteStride ? view.byteStride : info.elementSize;
     const uint8_t* base = view.bytes.data() + info.byteOffset;
     out.reserve(size_t(info.count) * n);

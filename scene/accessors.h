@@ -43,6 +43,8 @@ class Accessors {
   void readRaw(int index, const std::function<void(size_t, const uint8_t*)>& element) const;
   // Calls visit(element index, value bytes) for each sparse substitution.
   void forEachSparseValue(int index, const std::function<void(uint32_t, const uint8_t*)>& visit) const;
+  // The accessor's bufferView; refuses (naming the accessor) one whose buffer has no data.
+  const BufferViewData& viewWithData(int index, const AccessorInfo& info) const;
 
   const JsonContext& c_;
   const Json& doc_;

@@ -9,16 +9,11 @@ namespace toonbake {
 namespace {
 float normalizeScale(int componentType) {
   switch (componentType) {
-    case 5120:
-      return 1.0f / 127.0f;
-    case 5121:
-      return 1.0f / 255.0f;
-    case 5122:
-      return 1.0f / 32767.0f;
-    case 5123:
-      return 1.0f / 65535.0f;
-    default:
-      return 1.0f;
+    case 5120: return 1.0f / 127.0f;
+    case 5121: return 1.0f / 255.0f;
+    case 5122: return 1.0f / 32767.0f;
+    case 5123: return 1.0f / 65535.0f;
+    default: return 1.0f;
   }
 }
 }  // namespace

@@ -24,14 +24,10 @@ bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefi
 
 draco::DataType dracoDataType(ComponentType type) {
   switch (type) {
-    case ComponentType::UnsignedByte:
-      return draco::DT_UINT8;
-    case ComponentType::UnsignedShort:
-      return draco::DT_UINT16;
-    case ComponentType::Float:
-      return draco::DT_FLOAT32;
-    default:
-      return draco::DT_INVALID;
+    case ComponentType::UnsignedByte: return draco::DT_UINT8;
+    case ComponentType::UnsignedShort: return draco::DT_UINT16;
+    case ComponentType::Float: return draco::DT_FLOAT32;
+    default: return draco::DT_INVALID;
   }
 }
 
@@ -110,12 +106,8 @@ DracoEncodedMesh encodeDracoMesh(const std::vector<DracoInputAttribute>& attribu
     if (id < 0) throw fail(a.semantic + ": cannot add the attribute");
     draco::PointAttribute& pa = *mesh.attribute(id);
     switch (input.componentType) {
-      case ComponentType::UnsignedByte:
-        setIntegerValues<uint8_t>(pa, a, vertexCount);
-        break;
-      case ComponentType::UnsignedShort:
-        setIntegerValues<uint16_t>(pa, a, vertexCount);
-        break;
+      case ComponentType::UnsignedByte: setIntegerValues<uint8_t>(pa, a, vertexCount); break;
+      case ComponentType::UnsignedShort: setIntegerValues<uint16_t>(pa, a, vertexCount); break;
       default:
         for (size_t i = 0; i < vertexCount; ++i)
           pa.SetAttributeValue(draco::AttributeValueIndex(uint32_t(i)), &a.data[i * size_t(a.components)]);

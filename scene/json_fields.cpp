@@ -7,12 +7,9 @@ namespace toonbake {
 std::string childPointer(const std::string& pointer, const std::string& key) {
   std::string escaped;
   for (char ch : key) {
-    if (ch == '~')
-      escaped += "~0";
-    else if (ch == '/')
-      escaped += "~1";
-    else
-      escaped += ch;
+    if (ch == '~') escaped += "~0";
+    else if (ch == '/') escaped += "~1";
+    else escaped += ch;
   }
   return pointer + "/" + escaped;
 }

@@ -80,10 +80,8 @@ void checkNesting(const JsonContext& c, std::string_view text) {
   for (size_t i = 0; i < text.size(); ++i) {
     const char ch = text[i];
     if (inString) {
-      if (ch == '\\')
-        ++i;
-      else if (ch == '"')
-        inString = false;
+      if (ch == '\\') ++i;
+      else if (ch == '"') inString = false;
     } else if (ch == '"') {
       inString = true;
     } else if (ch == '{' || ch == '[') {
@@ -350,14 +348,10 @@ void Loader::readMaterials(Scene& s) {
       m.emissiveFactor[size_t(k)] = float(e[size_t(k)]);
     }
     const std::string mode = readString(c_, j, p, "alphaMode", "OPAQUE");
-    if (mode == "OPAQUE")
-      m.alphaMode = AlphaMode::Opaque;
-    else if (mode == "MASK")
-      m.alphaMode = AlphaMode::Mask;
-    else if (mode == "BLEND")
-      m.alphaMode = AlphaMode::Blend;
-    else
-      c_.fail(childPointer(p, "alphaMode"), "must be OPAQUE, MASK or BLEND");
+    if (mode == "OPAQUE") m.alphaMode = AlphaMode::Opaque;
+    else if (mode == "MASK") m.alphaMode = AlphaMode::Mask;
+    else if (mode == "BLEND") m.alphaMode = AlphaMode::Blend;
+    else c_.fail(childPointer(p, "alphaMode"), "must be OPAQUE, MASK or BLEND");
     m.alphaCutoff = float(readNumber(c_, j, p, "alphaCutoff", 0.5, 0, 1e30));
     m.doubleSided = readBool(c_, j, p, "doubleSided", false);
     m.extensions = keptExtensions(j, p);
@@ -792,14 +786,10 @@ void Loader::readAnimations(Scene& s) {
         if (!ok)
           c_.fail(childPointer(cp, "sampler"), std::string("output accessor must be ") + what + " for path " + ch.path);
       };
-      if (ch.path == "translation" || ch.path == "scale")
-        expect(comps == 3, "VEC3");
-      else if (ch.path == "rotation")
-        expect(comps == 4, "VEC4");
-      else if (ch.path == "weights")
-        expect(comps == 1, "SCALAR");
-      else if (ch.path != "pointer")
-        c_.fail(childPointer(tp, "path"), "unknown path '" + ch.path + "'");
+      if (ch.path == "translation" || ch.path == "scale") expect(comps == 3, "VEC3");
+      else if (ch.path == "rotation") expect(comps == 4, "VEC4");
+      else if (ch.path == "weights") expect(comps == 1, "SCALAR");
+      else if (ch.path != "pointer") c_.fail(childPointer(tp, "path"), "unknown path '" + ch.path + "'");
       if (ch.node >= 0 && ch.path != "pointer" && ch.path != "weights") {
         if (s.nodes[size_t(ch.node)].hasMatrix) c_.fail(tp, "animates a node that uses 'matrix'");
         const uint64_t perKey = smp.interpolation == "CUBICSPLINE" ? 3 : 1;

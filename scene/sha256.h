@@ -28,4 +28,11 @@ class Sha256 {
   uint64_t length_ = 0;
 };
 
+// The lower-case hex SHA-256 of `bytes`.
+inline std::string sha256Hex(std::span<const uint8_t> bytes) {
+  Sha256 h;
+  h.update(bytes);
+  return h.hexDigest();
+}
+
 }  // namespace toonbake

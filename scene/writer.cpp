@@ -11,6 +11,8 @@
 #include <optional>
 #include <set>
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 #include "scene/atomic_file.h"
@@ -18,6 +20,7 @@
 #include "scene/error.h"
 #include "scene/huge_pages.h"
 #include "scene/image_type.h"
+#include "scene/sha256.h"
 #include "scene/version.h"
 
 namespace toonbake {
@@ -71,20 +74,13 @@ Json doubles(const std::array<double, N>& values) {
 
 const char* accessorType(int components) {
   switch (components) {
-    case 1:
-      return "SCALAR";
-    case 2:
-      return "VEC2";
-    case 3:
-      return "VEC3";
-    case 4:
-      return "VEC4";
-    case 9:
-      return "MAT3";
-    case 16:
-      return "MAT4";
-    default:
-      return nullptr;
+    case 1: return "SCALAR";
+    case 2: return "VEC2";
+    case 3: return "VEC3";
+    case 4: return "VEC4";
+    case 9: return "MAT3";
+    case 16: return "MAT4";
+    default: return nullptr;
   }
 }
 
@@ -839,6 +835,44 @@ EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::str
   return out;
 }
 
+namespace {
+// The file at `path` before a rename replaces it, kept under a hard link
+// beside it (same directory, so the link cannot fail for crossing devices)
+// until the write either completes (the link is removed) or fails and
+// restore() renames it back. Nothing to keep when there was no file.
+class PreviousFile {
+ public:
+  explicit PreviousFile(const fs::path& path) : path_(path) {
+    std::error_code ec;
+    if (!fs::exists(path_, ec)) return;
+    // Named like a StagedFile temporary, so removeStaleTemporaries() clears it after a kill.
+    keep_ = path_.parent_path() / ("." + path_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-before");
+    fs::remove(keep_, ec);
+    fs::create_hard_link(path_, keep_, ec);
+    if (ec) keep_.clear();  // no hard links here: the old file cannot be kept
+  }
+  ~PreviousFile() {
+    std::error_code ec;
+    if (!keep_.empty()) fs::remove(keep_, ec);
+  }
+  PreviousFile(const PreviousFile&) = delete;
+  PreviousFile& operator=(const PreviousFile&) = delete;
+
+  // Puts the old file back (or, when there was none, removes the new one).
+  void restore() const {
+    std::error_code ec;
+    if (keep_.empty()) {
+      fs::remove(path_, ec);
+      return;
+    }
+    fs::rename(keep_, path_, ec);
+  }
+
+ private:
+  fs::path path_, keep_;
+};
+}  // namespace
+
 WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const WriteOptions& options) {
   const std::string outName = outPath.string();
   const OutputFormat format = outputFormatForPath(outPath);
@@ -859,18 +893,24 @@ WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const Write
     if (format == OutputFormat::Glb || encoded.bin.empty()) {
       StagedFile file(outPath, {std::span<const uint8_t>(encoded.head), std::span<const uint8_t>(encoded.bin)});
       file.commit();
+      Sha256 hash;
+      hash.update(std::span<const uint8_t>(encoded.head));
+      hash.update(std::span<const uint8_t>(encoded.bin));
+      written.sha256 = {hash.hexDigest()};
       return written;
     }
     // Stage both files before renaming either, so an I/O failure (disk full,
-    // permissions) cannot leave a new .bin beside an old .gltf.
+    // permissions) cannot leave a new .bin beside an old .gltf. If the .gltf's
+    // rename still fails after the .bin's, the old .bin is put back, so the
+    // old pair stays whole (it is kept under a hard link until then).
     StagedFile bin(binPath, encoded.bin.data(), encoded.bin.size());
     StagedFile document(outPath, encoded.head.data(), encoded.head.size());
+    const PreviousFile previousBin(binPath);
     bin.commit();
     try {
       document.commit();
     } catch (...) {
-      std::error_code ignored;
-      fs::remove(binPath, ignored);
+      previousBin.restore();
       throw;
     }
   } catch (const AssetError& e) {
@@ -878,6 +918,7 @@ WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const Write
     throw AssetError(outName, "", e.file() + ": " + e.message());
   }
   written.files.push_back(binPath);
+  written.sha256 = {sha256Hex(encoded.head), sha256Hex(encoded.bin)};
   return written;
 }
 

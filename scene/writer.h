@@ -52,6 +52,7 @@ EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::str
 // extension lists it declared, so callers need not read the output back.
 struct WrittenAsset {
   std::vector<std::filesystem::path> files;
+  std::vector<std::string> sha256;  // of each file's bytes as written (hex), for whoever copies them later
   std::vector<std::string> extensionsUsed, extensionsRequired;
 };
 WrittenAsset writeAsset(const Scene& scene, const std::filesystem::path& outPath, const WriteOptions& options);

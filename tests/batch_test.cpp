@@ -12,6 +12,8 @@
 #include <map>
 #include <thread>
 
+#include "bake/bake_cache.h"
+#include "bake/pipeline.h"
 #include "scene/scene.h"
 #include "tests/test_util.h"
 
@@ -109,6 +111,34 @@ TEST_F(Batch, BakesTheGoodReportsTheBadAndExitsOne) {
                                       quoted(o / "good/2CylinderEngine.glb") + " " + quoted(o / "good/BoxMeshopt.glb"),
                                   &validation);
   EXPECT_EQ(rc, 0) << validation;
+}
+
+// The cache stores the bytes the bake wrote, never a file changed since: a
+// .bin another run replaced, or one left over beside a later .gltf.
+TEST_F(Batch, CacheStoresOnlyTheBytesTheBakeWrote) {
+  const fs::path input = fs::path(TOONBAKE_ASSETS_DIR) / "google-draco/testdata/Box/glTF/Box.gltf";
+  if (!fs::exists(input)) GTEST_SKIP() << input << " is absent";
+  const fs::path out = root_ / "out", cacheDir = root_ / "cache";
+  fs::create_directories(out);
+  BakeOptions options;
+  options.toon.enabled = false;
+  const BakeReport baked = bakeFile(input, out / "Box.gltf", options);
+  ASSERT_EQ(baked.files.size(), 2u);  // Box.gltf + Box.bin
+  ASSERT_EQ(baked.fileSha256.size(), 2u);
+  const BakeCache cache(cacheDir);
+  const CacheKey key = computeCacheKey(input, "Box.gltf", Json::object());
+
+  test::writeText(out / "Box.bin", "replaced after the bake");
+  EXPECT_FALSE(cache.store(key, baked.files, baked.fileSha256, Json::object()));
+  Json report;
+  EXPECT_EQ(cache.restore(key, root_ / "restored", report), BakeCache::Lookup::Miss);
+
+  const BakeReport again = bakeFile(input, out / "Box.gltf", options);
+  EXPECT_TRUE(cache.store(key, again.files, again.fileSha256, Json::object()));
+  fs::create_directories(root_ / "restored");
+  EXPECT_EQ(cache.restore(key, root_ / "restored", report), BakeCache::Lookup::Hit);
+  EXPECT_EQ(test::readBytes(root_ / "restored/Box.bin"), test::readBytes(out / "Box.bin"));
+  EXPECT_EQ(test::readBytes(root_ / "restored/Box.gltf"), test::readBytes(out / "Box.gltf"));
 }
 
 TEST_F(Batch, SecondRunWithTheCacheRebakesNothingAndACorruptEntryIsRebuilt) {

@@ -224,10 +224,8 @@ Scene toonLevel(int scale = 1, double shift = 0) {
   if (shift != 0)
     for (int root : s.scenes[0].nodes) {
       Node& n = s.nodes[size_t(root)];
-      if (n.hasMatrix)
-        n.matrix[12] += shift;
-      else
-        n.translation[0] += shift;
+      if (n.hasMatrix) n.matrix[12] += shift;
+      else n.translation[0] += shift;
     }
   convertMaterialsToToon(s, ToonOptions{});
   return s;

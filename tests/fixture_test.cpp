@@ -273,8 +273,7 @@ TEST(VrLevel, Hierarchy) {
   for (size_t i = 0; i < s.nodes.size(); ++i) {
     const Node& n = s.nodes[i];
     EXPECT_FALSE(n.name.empty());
-    if (n.parent < 0)
-      roots.push_back(int(i));
+    if (n.parent < 0) roots.push_back(int(i));
     else {
       const auto& siblings = s.nodes[size_t(n.parent)].children;
       EXPECT_EQ(std::count(siblings.begin(), siblings.end(), int(i)), 1) << n.name;

@@ -228,10 +228,8 @@ TEST(LoaderGeometry, StripsAndFansBecomeListsWithConsistentWinding) {
     const Primitive& p = s.meshes[0].primitives[0];
     EXPECT_EQ(p.mode, PrimitiveMode::Triangles);
     EXPECT_TRUE(p.hasIndices);
-    if (mode == 5)
-      EXPECT_EQ(p.indices, (std::vector<uint32_t>{0, 1, 2, 2, 1, 3, 2, 3, 4}));
-    else
-      EXPECT_EQ(p.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 3, 4}));
+    if (mode == 5) EXPECT_EQ(p.indices, (std::vector<uint32_t>{0, 1, 2, 2, 1, 3, 2, 3, 4}));
+    else EXPECT_EQ(p.indices, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3, 0, 3, 4}));
   }
 }
 

@@ -61,10 +61,8 @@ Mesh box(V3 h, V3 c, int n) {
         for (int i = 0; i < n; ++i) {
           const uint32_t a = first + uint32_t(j * (n + 1) + i), b = a + 1, d = a + uint32_t(n + 1), e = d + 1;
           // u x v = +axis: counter-clockwise seen from outside on the + side.
-          if (side > 0)
-            p.indices.insert(p.indices.end(), {a, b, e, a, e, d});
-          else
-            p.indices.insert(p.indices.end(), {a, e, b, a, d, e});
+          if (side > 0) p.indices.insert(p.indices.end(), {a, b, e, a, e, d});
+          else p.indices.insert(p.indices.end(), {a, e, b, a, d, e});
         }
     }
     p.attributes = {std::move(pos), std::move(nrm)};

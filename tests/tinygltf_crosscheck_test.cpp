@@ -87,10 +87,8 @@ void crossCheck(const fs::path& manifest, bool draco) {
     ++checked;
   }
   std::printf("tinygltf read %zu files (%zu Draco primitives) the same way as toonbake\n", checked, dracoPrimitives);
-  if (draco)
-    EXPECT_GT(dracoPrimitives, 500u);
-  else
-    EXPECT_EQ(dracoPrimitives, 0u);
+  if (draco) EXPECT_GT(dracoPrimitives, 500u);
+  else EXPECT_EQ(dracoPrimitives, 0u);
 }
 
 TEST(TinygltfCrossCheck, ReadsPlainOutputsIdentically) {

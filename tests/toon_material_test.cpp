@@ -156,16 +156,14 @@ void expectMToonFieldsKept(const Json& source, const Json& out) {
   for (auto it = source.begin(); it != source.end(); ++it) {
     if (it.key() == "specVersion") continue;
     ASSERT_TRUE(out.contains(it.key())) << it.key();
-    if (it.value().is_number())
-      EXPECT_NEAR(out[it.key()].get<double>(), it.value().get<double>(), 1e-6) << it.key();
+    if (it.value().is_number()) EXPECT_NEAR(out[it.key()].get<double>(), it.value().get<double>(), 1e-6) << it.key();
     else if (it.value().is_array())
       for (size_t i = 0; i < it.value().size(); ++i)
         EXPECT_NEAR(out[it.key()][i].get<double>(), it.value()[i].get<double>(), 1e-6) << it.key();
     else if (it.value().is_object() && it.value().contains("index")) {  // textureInfo: texCoord defaults to 0
       EXPECT_EQ(out[it.key()]["index"], it.value()["index"]) << it.key();
       EXPECT_EQ(out[it.key()].value("texCoord", 0), it.value().value("texCoord", 0)) << it.key();
-    } else
-      EXPECT_EQ(out[it.key()], it.value()) << it.key();
+    } else EXPECT_EQ(out[it.key()], it.value()) << it.key();
   }
 }
 

@@ -654,6 +654,32 @@ TEST_F(WriterFileTest, FailedRenameLeavesNothing) {
   EXPECT_EQ(listing(dir), std::vector<std::string>{"scene.gltf"});
 }
 
+// The .bin's rename succeeds and the .gltf's then fails: the old pair must
+// stay as it was (the old .bin put back), not an old .gltf beside a new .bin
+// nor an old .gltf whose .bin is gone.
+TEST_F(WriterFileTest, FailedGltfRenameAfterBinRenameKeepsTheOldPair) {
+  const Scene s = makeScene();
+  const fs::path gltf = dir / "scene.gltf";
+  writeAsset(s, gltf, {});
+  const std::vector<uint8_t> oldBin = readFile(dir / "scene.bin");
+  // The .gltf becomes a directory holding the old document: its rename now fails.
+  fs::remove(gltf);
+  fs::create_directory(gltf);
+  { std::ofstream(gltf / "kept") << "old"; }
+  Scene other = makeScene();
+  other.meshes[0].primitives[0].attributes[0].data[0] += 1;  // another .bin
+  ASSERT_NE(encodeAsset(other, OutputFormat::Gltf, "scene.bin", {}).bin, oldBin);
+  EXPECT_THROW(writeAsset(other, gltf, {}), AssetError);
+  EXPECT_EQ(readFile(dir / "scene.bin"), oldBin);
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"scene.bin", "scene.gltf"}));  // no temporaries, no kept link
+  EXPECT_TRUE(fs::exists(gltf / "kept"));
+
+  // Without an old .bin the new one is removed again.
+  fs::remove(dir / "scene.bin");
+  EXPECT_THROW(writeAsset(other, gltf, {}), AssetError);
+  EXPECT_EQ(listing(dir), std::vector<std::string>{"scene.gltf"});
+}
+
 // ---- Draco -----------------------------------------------------------------
 
 std::unique_ptr<draco::Mesh> decodeDraco(const Json& json, const std::vector<uint8_t>& bin, int view) {

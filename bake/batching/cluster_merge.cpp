@@ -81,14 +81,10 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
     for (size_t p = 0; p < mesh.primitives.size(); ++p) {
       const Primitive& prim = mesh.primitives[p];
       const char* blocked = nullptr;
-      if (prim.mode != PrimitiveMode::Triangles)
-        blocked = "not triangles";
-      else if (prim.extensions.is_object() && !prim.extensions.empty())
-        blocked = "primitive extension";
-      else if (!prim.find("POSITION"))
-        blocked = "no POSITION";
-      else if (isBlended(scene, prim))
-        blocked = "alpha blend";
+      if (prim.mode != PrimitiveMode::Triangles) blocked = "not triangles";
+      else if (prim.extensions.is_object() && !prim.extensions.empty()) blocked = "primitive extension";
+      else if (!prim.find("POSITION")) blocked = "no POSITION";
+      else if (isBlended(scene, prim)) blocked = "alpha blend";
       if (blocked) {
         ++tally.rule.blocked[blocked];
         stay.push_back(p);

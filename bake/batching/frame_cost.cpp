@@ -110,10 +110,8 @@ std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views) {
     c.eye = {cx + rx * std::cos(a), box.min[1] + kEyeHeight, cz + rz * std::sin(a)};
     glm::dvec3 f(-rx * std::sin(a), 0, rz * std::cos(a));
     const double len = glm::length(f);
-    if (len > 0)
-      f /= len;
-    else
-      f = {0, 0, -1};
+    if (len > 0) f /= len;
+    else f = {0, 0, -1};
     c.forward = f;
     path.push_back(c);
   }

@@ -78,36 +78,21 @@ NodeMobility classifyNodeMobility(const Scene& scene) {
       for (const Primitive& prim : scene.meshes[size_t(node.mesh)].primitives)
         if (!prim.targets.empty()) morph = true;
     const char* why = nullptr;
-    if (!drawn[i])
-      why = "not drawn";
-    else if (pointer)
-      why = "pointer animation";
-    else if (rootExtension)
-      why = "root extension";
-    else if (otherScene[i])
-      why = "in another scene";
-    else if (animated[i])
-      why = "animated";
-    else if (underAnimated)
-      why = "under animated";
-    else if (node.skin >= 0)
-      why = "skinned";
-    else if (joint[i])
-      why = "joint";
-    else if (underJoint[i])
-      why = "under joint";
-    else if (morph)
-      why = "morph targets";
-    else if (!node.instanceAttributes.empty())
-      why = "instanced";
-    else if (lod[i])
-      why = "lod";
-    else if (node.extensions.is_object() && !node.extensions.empty())
-      why = "node extension";
-    if (why)
-      m.reason[i] = why;
-    else
-      m.isStatic[i] = true;
+    if (!drawn[i]) why = "not drawn";
+    else if (pointer) why = "pointer animation";
+    else if (rootExtension) why = "root extension";
+    else if (otherScene[i]) why = "in another scene";
+    else if (animated[i]) why = "animated";
+    else if (underAnimated) why = "under animated";
+    else if (node.skin >= 0) why = "skinned";
+    else if (joint[i]) why = "joint";
+    else if (underJoint[i]) why = "under joint";
+    else if (morph) why = "morph targets";
+    else if (!node.instanceAttributes.empty()) why = "instanced";
+    else if (lod[i]) why = "lod";
+    else if (node.extensions.is_object() && !node.extensions.empty()) why = "node extension";
+    if (why) m.reason[i] = why;
+    else m.isStatic[i] = true;
   }
   return m;
 }

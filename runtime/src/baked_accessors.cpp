@@ -10,16 +10,12 @@ namespace {
 size_t componentSize(int type) {
   switch (type) {
     case 5120:
-    case 5121:
-      return 1;
+    case 5121: return 1;
     case 5122:
-    case 5123:
-      return 2;
+    case 5123: return 2;
     case 5125:
-    case 5126:
-      return 4;
-    default:
-      return 0;
+    case 5126: return 4;
+    default: return 0;
   }
 }
 
@@ -34,37 +30,35 @@ unsigned componentsOf(const std::string& type) {
   return 0;
 }
 
+// One little-endian value of type T at p (any alignment).
+template <class T>
+T loadAs(const uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
 float readComponent(const uint8_t* p, int type, bool normalized) {
   switch (type) {
-    case 5126: {
-      float f;
-      std::memcpy(&f, p, 4);
-      return f;
-    }
-    case 5121:
-      return normalized ? float(p[0]) / 255.0f : float(p[0]);
+    case 5126: return loadAs<float>(p);
+    case 5121: return normalized ? float(p[0]) / 255.0f : float(p[0]);
     case 5120: {
-      int8_t v;
-      std::memcpy(&v, p, 1);
+      const int8_t v = loadAs<int8_t>(p);
       return normalized ? std::fmax(float(v) / 127.0f, -1.0f) : float(v);
     }
     case 5123: {
-      uint16_t v;
-      std::memcpy(&v, p, 2);
+      const uint16_t v = loadAs<uint16_t>(p);
       return normalized ? float(v) / 65535.0f : float(v);
     }
     case 5122: {
-      int16_t v;
-      std::memcpy(&v, p, 2);
+      const int16_t v = loadAs<int16_t>(p);
       return normalized ? std::fmax(float(v) / 32767.0f, -1.0f) : float(v);
     }
     case 5125: {
-      uint32_t v;
-      std::memcpy(&v, p, 4);
+      const uint32_t v = loadAs<uint32_t>(p);
       return normalized ? float(double(v) / 4294967295.0) : float(v);
     }
-    default:
-      return 0;
+    default: return 0;
   }
 }
 
@@ -250,8 +244,7 @@ IndexStream AccessorReader::indices(int index, const std::string& usePointer) {
       if (width == 2) {
         const uint16_t w = uint16_t(v);
         std::memcpy(&out[i * 2], &w, 2);
-      } else
-        std::memcpy(&out[i * 4], &v, 4);
+      } else std::memcpy(&out[i * 4], &v, 4);
     }
     s.bytes = out.data();
     s.bytesPerIndex = width;

@@ -36,18 +36,14 @@ void checkNesting(const char* text, size_t size, const JsonReader& reader) {
   for (size_t i = 0; i < size; ++i) {
     const char c = text[i];
     if (inString) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        inString = false;
+      if (c == '\\') ++i;
+      else if (c == '"') inString = false;
       continue;
     }
-    if (c == '"')
-      inString = true;
+    if (c == '"') inString = true;
     else if (c == '[' || c == '{') {
       if (++depth > 64) reader.fail("", "JSON nested deeper than 64 levels");
-    } else if (c == ']' || c == '}')
-      --depth;
+    } else if (c == ']' || c == '}') --depth;
   }
 }
 

@@ -354,10 +354,8 @@ void readAnimations(const JsonReader& r, const Json& doc, AccessorReader& acc, B
       } else if (path == "weights") {
         ch.path = AnimationChannel::Path::Weights;
         mask = 1u << 1;
-      } else if (path == "pointer")
-        continue;  // KHR_animation_pointer: not animated by the runtime
-      else
-        r.fail(cp + "/target/path", "unknown animation path \"" + path + "\"");
+      } else if (path == "pointer") continue;  // KHR_animation_pointer: not animated by the runtime
+      else r.fail(cp + "/target/path", "unknown animation path \"" + path + "\"");
       if (ch.node < 0) continue;
       if (scene.nodes[size_t(ch.node)].hasMatrix && ch.path != AnimationChannel::Path::Weights)
         r.fail(cp + "/target/node", "animates the TRS of a node given as a matrix");
@@ -366,14 +364,10 @@ void readAnimations(const JsonReader& r, const Json& doc, AccessorReader& acc, B
       const std::string sp = JsonReader::child(p + "/samplers", size_t(si));
       const Json& sj = r.object(samplers[size_t(si)], sp);
       const std::string interp = r.string(sj, "interpolation", sp, "LINEAR");
-      if (interp == "LINEAR")
-        ch.interpolation = AnimationChannel::Interpolation::Linear;
-      else if (interp == "STEP")
-        ch.interpolation = AnimationChannel::Interpolation::Step;
-      else if (interp == "CUBICSPLINE")
-        ch.interpolation = AnimationChannel::Interpolation::CubicSpline;
-      else
-        r.fail(sp + "/interpolation", "unknown interpolation \"" + interp + "\"");
+      if (interp == "LINEAR") ch.interpolation = AnimationChannel::Interpolation::Linear;
+      else if (interp == "STEP") ch.interpolation = AnimationChannel::Interpolation::Step;
+      else if (interp == "CUBICSPLINE") ch.interpolation = AnimationChannel::Interpolation::CubicSpline;
+      else r.fail(sp + "/interpolation", "unknown interpolation \"" + interp + "\"");
       const int in = r.index(sj, "input", sp, acc.accessorCount(), "accessor");
       const int out = r.index(sj, "output", sp, acc.accessorCount(), "accessor");
       if (in < 0 || out < 0) r.fail(sp, "needs input and output");

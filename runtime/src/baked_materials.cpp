@@ -62,14 +62,10 @@ void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t t
     const std::string op = p + "/outline";
     r.object(*o, op);
     const std::string mode = r.string(*o, "mode", op, "none");
-    if (mode == "none")
-      m.outlineMode = OutlineMode::None;
-    else if (mode == "screen")
-      m.outlineMode = OutlineMode::Screen;
-    else if (mode == "hull")
-      m.outlineMode = OutlineMode::Hull;
-    else
-      r.fail(op + "/mode", "expected one of \"none\", \"screen\", \"hull\", got \"" + mode + "\"");
+    if (mode == "none") m.outlineMode = OutlineMode::None;
+    else if (mode == "screen") m.outlineMode = OutlineMode::Screen;
+    else if (mode == "hull") m.outlineMode = OutlineMode::Hull;
+    else r.fail(op + "/mode", "expected one of \"none\", \"screen\", \"hull\", got \"" + mode + "\"");
     m.outlineWidth = r.number(*o, "width", op, 0);
     if (m.outlineWidth < 0) r.fail(op + "/width", "must not be negative");
     r.fixed(*o, "color", op, m.outlineColor);

@@ -60,17 +60,10 @@ VkShaderModule module(VkDevice d, const uint32_t* code, size_t bytes) {
 std::string PipelineKey::name() const {
   std::string n;
   switch (kind) {
-    case PipelineKind::Toon:
-      n = "toon";
-      break;
-    case PipelineKind::Blend:
-      n = "toon";
-      break;
-    case PipelineKind::Hull:
-      n = "hullOutline";
-      break;
-    case PipelineKind::ScreenOutline:
-      return "screenOutline";
+    case PipelineKind::Toon: n = "toon"; break;
+    case PipelineKind::Blend: n = "toon"; break;
+    case PipelineKind::Hull: n = "hullOutline"; break;
+    case PipelineKind::ScreenOutline: return "screenOutline";
   }
   if (kind != PipelineKind::Hull) n += alphaMode == 0 ? ":opaque" : alphaMode == 1 ? ":mask" : ":blend";
   if (textured) n += "+textured";

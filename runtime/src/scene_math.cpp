@@ -158,9 +158,7 @@ void applyAnimation(BakedScene& scene, int index, float t) {
         node.hasMatrix = false;
         for (size_t c = 0; c < 3; ++c) node.scale[c] = v[c];
         break;
-      case AnimationChannel::Path::Weights:
-        node.weights = v;
-        break;
+      case AnimationChannel::Path::Weights: node.weights = v; break;
     }
   }
 }

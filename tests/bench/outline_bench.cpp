@@ -128,16 +128,11 @@ int main(int argc, char** argv) {
   bool loadOnly = false;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc)
-      threads = std::stoi(argv[++i]);
-    else if (a == "--repeat" && i + 1 < argc)
-      repeat = std::stoi(argv[++i]);
-    else if (a == "--tolerance" && i + 1 < argc)
-      tolerance = std::stod(argv[++i]);
-    else if (a == "--load-only")
-      loadOnly = true;
-    else
-      return 2;
+    if (a == "--threads" && i + 1 < argc) threads = std::stoi(argv[++i]);
+    else if (a == "--repeat" && i + 1 < argc) repeat = std::stoi(argv[++i]);
+    else if (a == "--tolerance" && i + 1 < argc) tolerance = std::stod(argv[++i]);
+    else if (a == "--load-only") loadOnly = true;
+    else return 2;
   }
   const Scene scene = loadAsset(argv[2]);
   size_t triangles = 0, vertices = 0, clusters = 0, fallbacks = 0, degenerate = 0;
