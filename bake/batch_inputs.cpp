@@ -102,7 +102,9 @@ void addManifest(const fs::path& manifest, std::vector<BatchItem>& out) {
     const fs::path path = canonicalOrSelf(base / input);
     if (!isInside(base, path))
       throw BatchUsageError(name + ": " + p + "/input: '" + input + "' is outside the manifest's root directory");
-    out.push_back({path, fs::relative(path, base).generic_string(), options.empty() ? Json() : options});
+    // lexically: path and base are normalised and path is inside base; fs::relative would stat the
+    // path and throw on a name too long for the file system.
+    out.push_back({path, path.lexically_relative(base).generic_string(), options.empty() ? Json() : options});
   }
 }
 

@@ -139,7 +139,7 @@ ToonOptions parseToonConfigText(const std::string& text, const std::string& disp
   Json doc;
   try {
     doc = Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, and out_of_range for a number beyond double (1e999)
     c.fail("", std::string("not valid JSON: ") + e.what());
   }
   requireObject(c, doc, "");

@@ -235,6 +235,13 @@ TEST_F(Batch, ManifestOverridesAndUsageErrors) {
   EXPECT_EQ(batch(quoted(in_) + " -o " + quoted(o) + " --shard 4/3", &out), 2);
   EXPECT_EQ(out, "toonbake: error: --shard: 4/3 needs 1 <= K <= N\n");
   EXPECT_EQ(batch(quoted(in_ / "missing") + " -o " + quoted(o), &out), 2);
+
+  // A path segment longer than the file system's NAME_MAX (found by fuzzing the manifest reader):
+  // the item is collected lexically and then fails as an unreadable input (exit 1), no exception.
+  test::writeText(in_ / "long.json", R"({"assets":[")" + std::string(300, 'x') + R"(.glb"]})");
+  EXPECT_EQ(batch(quoted(in_ / "long.json") + " -o " + quoted(root_ / "long") + " -q", &out), 1);
+  EXPECT_EQ(out.find("internal error"), std::string::npos) << out;
+  EXPECT_NE(out.find(std::string(300, 'x') + ".glb"), std::string::npos) << out;
 }
 
 // Killed with SIGTERM the batch stops after the assets in flight; with SIGKILL

@@ -316,6 +316,8 @@ TEST(ToonConfig, ErrorsNameFileKeyPathAndExpectation) {
   EXPECT_EQ(configError(R"({"materials":{}})"), "toon.json: /materials: expected an array, got an object");
   EXPECT_EQ(configError(R"({"outline":{}})"), "toon.json: /outline: unknown key (known: defaults, materials)");
   EXPECT_EQ(configError(R"([1])"), "toon.json: expected an object, got an array");
+  // A number beyond double's range is nlohmann's out_of_range, not a parse_error (found by fuzz_toon_config).
+  EXPECT_EQ(configError(R"({"defaults":{"bandShift":1e999}})").rfind("toon.json: not valid JSON: ", 0), 0u);
   EXPECT_EQ(configError(R"({"defaults":{"ambientFloor":0.5,"bandSoftness":0.25}})"), "(no error)");
 }
 

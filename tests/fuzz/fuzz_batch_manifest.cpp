@@ -34,8 +34,7 @@ const toonbake::fuzz::TempDir& harnessDir() {
   static const bool written = [&dir] {
     const std::string config = R"({"defaults": {"bands": 4, "rim": {"strength": 0.5}},
                                    "materials": [{"match": "Glass*", "outline": {"mode": "none"}}]})";
-    toonbake::fuzz::writeFile(dir.path() / "toon.json", reinterpret_cast<const uint8_t*>(config.data()),
-                              config.size());
+    toonbake::fuzz::writeFile(dir.path() / "toon.json", reinterpret_cast<const uint8_t*>(config.data()), config.size());
     return true;
   }();
   (void)written;

@@ -18,8 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   options.allowMissingImages = true;  // go on past a missing external image: more of the file is read
   try {
     toonbake::LoadReport report;
-    toonbake::Scene scene = toonbake::parseAsset(std::span<const uint8_t>(data, size), "fuzz.glb", dir.path(),
-                                                 &report, options);
+    toonbake::Scene scene =
+        toonbake::parseAsset(std::span<const uint8_t>(data, size), "fuzz.glb", dir.path(), &report, options);
     (void)scene;
   } catch (const toonbake::AssetError&) {
   } catch (const std::exception& e) {

@@ -47,7 +47,8 @@ inline bool validSideFileName(std::string_view name) {
   size_t start = 0;
   while (true) {
     const size_t slash = name.find('/', start);
-    const std::string_view seg = name.substr(start, slash == std::string_view::npos ? std::string_view::npos : slash - start);
+    const std::string_view seg =
+        name.substr(start, slash == std::string_view::npos ? std::string_view::npos : slash - start);
     if (seg.empty() || seg.size() > 128 || seg == "." || seg == "..") return false;
     for (char ch : seg)
       if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) return false;
