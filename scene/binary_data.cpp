@@ -35,6 +35,16 @@ ByteVector decodeMeshoptView(const JsonContext& c, const Json& ext, const std::s
   if (count * stride > (uint64_t(1) << 34))
     c.fail(childPointer(p, "count"),
            "decoded size " + std::to_string(count) + " x " + std::to_string(stride) + " is too large");
+  // Nor more than the compressed bytes can hold, so that a few bytes cannot make us allocate gigabytes.
+  // Version 0 of the vertex codec (header 0xA0, the one Debian's meshoptimizer 0.18 decodes) spends at
+  // least 2 header bits per 16-byte group: all zeros encode at 63.9:1 (measured). The index codecs need at
+  // least one byte per index or triangle (4:1 measured). A later vertex codec version packs all-zero lanes
+  // tighter; it gets 1024:1 so that the decoder, not this check, is what refuses it.
+  const uint8_t header = length > 0 ? src[size_t(offset)] : 0;
+  const uint64_t ratio = (mode == "ATTRIBUTES" && header != 0xA0) ? 1024 : 64;
+  if (count * stride > ratio * length + 4096)
+    c.fail(p, std::to_string(count * stride) + " decoded bytes (count x byteStride) cannot come from " +
+                  std::to_string(length) + " compressed bytes");
   ByteVector out(size_t(count * stride));
   const unsigned char* in = src.data() + offset;
   int rc = -1;

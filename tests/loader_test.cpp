@@ -155,6 +155,24 @@ TEST(LoaderHostile, NulInAttributeNamesAndHugeZeroAccessors) {
       "MiB)");
 }
 
+// A meshopt view may promise no more bytes than its compressed data can hold
+// (64:1 for the codecs Debian's meshoptimizer decodes): 16 bytes cannot make
+// the loader allocate a gigabyte.
+TEST(LoaderHostile, MeshoptViewLargerThanItsCompressedBytesCanHoldIsRefused) {
+  const fs::path dir = test::freshDir("loader_hostile_meshopt");
+  std::vector<uint8_t> compressed(16, 0);
+  compressed[0] = 0xA0;  // vertex codec, version 0
+  test::writeBytes(dir / "c.bin", compressed);
+  const std::string doc = R"({"asset":{"version":"2.0"},"extensionsUsed":["EXT_meshopt_compression"],
+    "buffers":[{"byteLength":16,"uri":"c.bin"},
+               {"byteLength":1073741824,"extensions":{"EXT_meshopt_compression":{"fallback":true}}}],
+    "bufferViews":[{"buffer":1,"byteLength":1073741824,"extensions":{"EXT_meshopt_compression":
+      {"buffer":0,"byteLength":16,"byteStride":4,"count":268435456,"mode":"ATTRIBUTES"}}}]})";
+  EXPECT_EQ(loadError(dir, doc),
+            "asset.gltf: /bufferViews/0/extensions/EXT_meshopt_compression: 1073741824 decoded bytes (count x "
+            "byteStride) cannot come from 16 compressed bytes");
+}
+
 TEST(LoaderHostile, GlbChunkLengthPastTheEndOfFile) {
   const fs::path dir = test::freshDir("loader_hostile_glb");
   std::vector<uint8_t> glb = test::makeGlb(R"({"asset":{"version":"2.0"}})", {1, 2, 3, 4});
