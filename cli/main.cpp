@@ -54,6 +54,10 @@ int runInspect(const std::string& file, bool json, int cameraPathViews) {
 
 int runBake(const std::string& in, const std::string& out, const std::string& reportPath, const BakeOptions& options,
             bool quiet, const std::string& lodReportPath) {
+  // A bake killed earlier in the output's folder left temporaries (and maybe a .gltf + .bin pair half
+  // renamed): clear them first, as batch does for its whole output tree.
+  const std::filesystem::path outDir = std::filesystem::path(out).parent_path();
+  removeStaleTemporaries(outDir.empty() ? std::filesystem::path(".") : outDir, /*recursive=*/false);
   const BakeReport result = bakeFile(in, out, options);
   if (!lodReportPath.empty()) {
     Json details;

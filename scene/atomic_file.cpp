@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -136,20 +137,70 @@ void writeFileAtomically(const fs::path& path, const void* data, size_t size) {
   staged.commit();
 }
 
-size_t removeStaleTemporaries(const fs::path& dir) {
-  size_t removed = 0;
+namespace {
+// A temporary of StagedFile or PreviousFile: ".<target>.tmp-<pid>-<6 chars>".
+struct Temporary {
+  fs::path path;
+  std::string target;  // the file name it stands for
+  long pid = 0;
+  bool previous = false;  // PreviousFile's "-before" link (the old file), not a staged new one
+};
+
+std::optional<Temporary> parseTemporary(const fs::path& path) {
+  const std::string name = path.filename().string();
+  const size_t mark = name.rfind(".tmp-");
+  if (name.empty() || name[0] != '.' || mark == std::string::npos || mark < 2) return std::nullopt;
+  const std::string rest = name.substr(mark + 5);  // "<pid>-XXXXXX"
+  const size_t dash = rest.find('-');
+  if (dash == std::string::npos || rest.size() - dash - 1 != 6) return std::nullopt;
+  const long pid = std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
+  if (pid <= 0) return std::nullopt;
+  return Temporary{path, name.substr(1, mark - 1), pid, rest.substr(dash + 1) == "before"};
+}
+
+bool processIsGone(long pid) { return ::kill(pid_t(pid), 0) != 0 && errno == ESRCH; }
+
+// A .gltf + .bin write (writer.cpp) killed between its two renames left the
+// new .bin beside the old .gltf: the old .bin is still linked as
+// ".<stem>.bin.tmp-<pid>-before" and the new .gltf, complete and fsynced, is
+// still staged. Renaming it into place completes the new pair. While the new
+// .bin is still staged too, neither rename happened and the old pair is whole.
+void completeInterruptedPairs(const std::vector<Temporary>& stale) {
+  for (const Temporary& kept : stale) {
+    if (!kept.previous || kept.target.size() < 5 || kept.target.compare(kept.target.size() - 4, 4, ".bin") != 0)
+      continue;
+    const std::string stem = kept.target.substr(0, kept.target.size() - 4);
+    const fs::path dir = kept.path.parent_path();
+    auto staged = [&](const std::string& target) -> const Temporary* {
+      for (const Temporary& t : stale)
+        if (!t.previous && t.pid == kept.pid && t.target == target && t.path.parent_path() == dir) return &t;
+      return nullptr;
+    };
+    if (staged(stem + ".bin")) continue;  // the .bin was not renamed yet: nothing to complete
+    if (const Temporary* document = staged(stem + ".gltf")) {
+      std::error_code ec;
+      fs::rename(document->path, dir / (stem + ".gltf"), ec);
+    }
+  }
+}
+}  // namespace
+
+size_t removeStaleTemporaries(const fs::path& dir, bool recursive) {
+  std::vector<Temporary> stale;
+  auto consider = [&](const fs::directory_entry& entry) {
+    if (std::optional<Temporary> t = parseTemporary(entry.path()); t && processIsGone(t->pid))
+      stale.push_back(std::move(*t));
+  };
   std::error_code ec;
-  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string name = it->path().filename().string();
-    const size_t mark = name.rfind(".tmp-");
-    if (name.empty() || name[0] != '.' || mark == std::string::npos) continue;
-    const std::string rest = name.substr(mark + 5);  // "<pid>-XXXXXX"
-    const size_t dash = rest.find('-');
-    if (dash == std::string::npos || rest.size() - dash - 1 != 6) continue;
-    const long pid = std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
-    if (pid <= 0 || (::kill(pid_t(pid), 0) == 0 || errno != ESRCH)) continue;
+  if (recursive)
+    for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) consider(*it);
+  else
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) consider(*it);
+  completeInterruptedPairs(stale);
+  size_t removed = 0;
+  for (const Temporary& t : stale) {
     std::error_code rm;
-    if (fs::remove(it->path(), rm)) ++removed;
+    if (fs::remove(t.path, rm)) ++removed;
   }
   return removed;
 }

@@ -43,9 +43,12 @@ class StagedFile {
   bool pending_ = false;
 };
 
-// Removes, below dir, temporaries of StagedFile whose writing process no
-// longer runs (a killed bake); returns how many.
-size_t removeStaleTemporaries(const std::filesystem::path& dir);
+// Removes, in dir (and below it when recursive), the temporaries of StagedFile
+// and of the writer's kept old files whose writing process no longer runs (a
+// killed bake); returns how many. A .gltf + .bin pair killed between its two
+// renames is completed first (the staged new .gltf renamed into place), so the
+// pair on disk is whole again: old and old, or new and new.
+size_t removeStaleTemporaries(const std::filesystem::path& dir, bool recursive = true);
 
 // StagedFile + commit in one call. Throws AssetError(path, "", message).
 void writeFileAtomically(const std::filesystem::path& path, const void* data, size_t size);

@@ -1,6 +1,7 @@
 // Tests for bake/writer: JSON layout, binary layout, GLB container, .gltf
 // output, determinism, atomic file output and Draco compression.
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -678,6 +679,58 @@ TEST_F(WriterFileTest, FailedGltfRenameAfterBinRenameKeepsTheOldPair) {
   fs::remove(dir / "scene.bin");
   EXPECT_THROW(writeAsset(other, gltf, {}), AssetError);
   EXPECT_EQ(listing(dir), std::vector<std::string>{"scene.gltf"});
+}
+
+// A pair write killed between its two renames (kill -9 cannot be timed that
+// finely in a test, so the files it leaves are laid out by hand, under the pid
+// of a process that has exited): the next run's removeStaleTemporaries()
+// completes the new pair. Killed before the first rename, the old pair stays.
+TEST_F(WriterFileTest, PairKilledBetweenItsRenamesIsCompletedByTheNextRun) {
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) _exit(0);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  const std::string dead = std::to_string(child);
+
+  const Scene s = makeScene();
+  Scene other = makeScene();
+  other.meshes[0].primitives[0].attributes[0].data[0] += 1;
+  const EncodedAsset oldPair = encodeAsset(s, OutputFormat::Gltf, "scene.bin", {});
+  const EncodedAsset newPair = encodeAsset(other, OutputFormat::Gltf, "scene.bin", {});
+  ASSERT_NE(oldPair.bin, newPair.bin);
+  auto put = [&](const std::string& name, const std::vector<uint8_t>& bytes) {
+    std::ofstream(dir / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  };
+
+  // Killed after the .bin's rename: new .bin, old .gltf, old .bin kept, new .gltf staged.
+  put("scene.gltf", oldPair.document);
+  put("scene.bin", newPair.bin);
+  put(".scene.bin.tmp-" + dead + "-before", oldPair.bin);
+  put(".scene.gltf.tmp-" + dead + "-Ab3dE9", newPair.document);
+  put(".other.glb.tmp-" + dead + "-zzzzzz", {1, 2, 3});  // an unrelated dead temporary
+  EXPECT_EQ(removeStaleTemporaries(dir), 2u);
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"scene.bin", "scene.gltf"}));
+  EXPECT_EQ(readFile(dir / "scene.gltf"), newPair.document);
+  EXPECT_EQ(readFile(dir / "scene.bin"), newPair.bin);
+
+  // Killed before it: both new files staged, the old pair untouched.
+  put("scene.gltf", oldPair.document);
+  put("scene.bin", oldPair.bin);
+  put(".scene.bin.tmp-" + dead + "-before", oldPair.bin);
+  put(".scene.bin.tmp-" + dead + "-Qw12er", newPair.bin);
+  put(".scene.gltf.tmp-" + dead + "-Ab3dE9", newPair.document);
+  EXPECT_EQ(removeStaleTemporaries(dir), 3u);
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"scene.bin", "scene.gltf"}));
+  EXPECT_EQ(readFile(dir / "scene.gltf"), oldPair.document);
+  EXPECT_EQ(readFile(dir / "scene.bin"), oldPair.bin);
+
+  // A live writer's temporaries (this process) are left alone.
+  const std::string live = ".scene.gltf.tmp-" + std::to_string(::getpid()) + "-Zx9yW8";
+  put(live, newPair.document);
+  EXPECT_EQ(removeStaleTemporaries(dir), 0u);
+  EXPECT_TRUE(fs::exists(dir / live));
 }
 
 // ---- Draco -----------------------------------------------------------------
