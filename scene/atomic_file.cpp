@@ -158,7 +158,16 @@ std::optional<Temporary> parseTemporary(const fs::path& path) {
   return Temporary{path, name.substr(1, mark - 1), pid, rest.substr(dash + 1) == "before"};
 }
 
-bool processIsGone(long pid) { return ::kill(pid_t(pid), 0) != 0 && errno == ESRCH; }
+// Gone, or a zombie: killed, but not yet reaped by its parent (or, when the
+// parent died too, by init, which in a container may take long or never happen).
+bool processIsGone(long pid) {
+  if (::kill(pid_t(pid), 0) != 0) return errno == ESRCH;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return false;
+  const size_t close = line.rfind(')');  // "pid (comm) state ...": comm may hold spaces and parentheses
+  return close != std::string::npos && close + 2 < line.size() && line[close + 2] == 'Z';
+}
 
 // A .gltf + .bin write (writer.cpp) killed between its two renames left the
 // new .bin beside the old .gltf: the old .bin is still linked as

@@ -733,6 +733,23 @@ TEST_F(WriterFileTest, PairKilledBetweenItsRenamesIsCompletedByTheNextRun) {
   EXPECT_TRUE(fs::exists(dir / live));
 }
 
+// A killed writer not yet reaped by its parent (a zombie) is gone too: its
+// temporary is removed. (A kill through timeout(1) leaves exactly that.)
+TEST_F(WriterFileTest, ZombieWritersTemporariesAreStale) {
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) _exit(0);
+  // Wait until it is a zombie, without reaping it.
+  siginfo_t info{};
+  ASSERT_EQ(waitid(P_PID, id_t(child), &info, WEXITED | WNOWAIT), 0);
+  const std::string name = ".out.glb.tmp-" + std::to_string(child) + "-Xy12Zw";
+  { std::ofstream(dir / name) << "partial"; }
+  EXPECT_EQ(removeStaleTemporaries(dir), 1u);
+  EXPECT_TRUE(listing(dir).empty());
+  int status = 0;
+  EXPECT_EQ(waitpid(child, &status, 0), child);
+}
+
 // ---- Draco -----------------------------------------------------------------
 
 std::unique_ptr<draco::Mesh> decodeDraco(const Json& json, const std::vector<uint8_t>& bin, int view) {
