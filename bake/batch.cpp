@@ -1,5 +1,7 @@
 #include "bake/batch.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
@@ -75,9 +77,26 @@ std::string oneLine(std::string s) {
 
 }  // namespace
 
+namespace {
+// This process's open file descriptors (the entries of /proc/self/fd, less the
+// one the listing itself holds): a leak shows as growth over a run.
+size_t openFileDescriptors() {
+  size_t n = 0;
+  std::error_code ec;
+  for (fs::directory_iterator it("/proc/self/fd", ec), end; !ec && it != end; it.increment(ec)) ++n;
+  return n > 0 ? n - 1 : 0;
+}
+
+uint64_t peakResidentBytes() {
+  rusage usage{};
+  return ::getrusage(RUSAGE_SELF, &usage) == 0 ? uint64_t(usage.ru_maxrss) * 1024 : 0;
+}
+}  // namespace
+
 BatchResult runBatch(const BatchOptions& options, const std::function<void(const BatchProgress&)>& progress,
                      const std::atomic<bool>* stop) {
   const auto start = std::chrono::steady_clock::now();
+  const size_t openFilesAtStart = openFileDescriptors();
   std::vector<fs::path> exclude = {options.outDir};
   if (options.cacheDir) exclude.push_back(*options.cacheDir);
   std::vector<BatchItem> items = collectBatchInputs(options.inputs, exclude);
@@ -222,6 +241,9 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
     }
   }
   result.seconds = secondsSince(start);
+  result.openFilesAtStart = openFilesAtStart;
+  result.openFilesAtEnd = openFileDescriptors();
+  result.peakResidentBytes = peakResidentBytes();
   return result;
 }
 
@@ -235,6 +257,9 @@ Json batchReportToJson(const BatchResult& result) {
   j["notRun"] = result.notRun;
   j["jobs"] = result.jobs;
   j["seconds"] = result.seconds;
+  j["process"] = {{"openFilesAtStart", result.openFilesAtStart},
+                  {"openFilesAtEnd", result.openFilesAtEnd},
+                  {"peakResidentBytes", result.peakResidentBytes}};
   Json list = Json::array();
   for (const BatchAssetResult& r : result.assets) {
     Json a = Json::object();

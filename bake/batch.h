@@ -52,6 +52,10 @@ struct BatchResult {
   double seconds = 0;
   int jobs = 1;
   size_t baked = 0, cached = 0, failed = 0, notRun = 0;
+  // The process, for soak tests and CI dashboards: open file descriptors when
+  // the run started and ended (equal unless something leaks), peak RSS.
+  size_t openFilesAtStart = 0, openFilesAtEnd = 0;
+  uint64_t peakResidentBytes = 0;
 };
 
 // Throws BatchUsageError for command-line or manifest problems (exit 2).

@@ -8,9 +8,24 @@ include(GoogleTest)
 set(TOONBAKE_ASSETS_DIR "${PROJECT_SOURCE_DIR}/../shared/assets" CACHE PATH "shared third-party glTF assets")
 set(TOONBAKE_TEST_OUT "${PROJECT_BINARY_DIR}/test-output")
 
+# The helpers every suite shares (tests/test_util.h), compiled once.
+add_library(toonbake_test_util STATIC test_util.cpp)
+target_link_libraries(toonbake_test_util PUBLIC toonbake_bake PRIVATE toonbake_warnings)
+target_compile_definitions(toonbake_test_util PRIVATE
+  TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
+
+# Test code is compiled at -O1: it spends its time in the libraries (built as
+# the build type says), and -O2's inlining of GoogleTest's and nlohmann's
+# templates made these the slowest files of the build (runtime_test.cpp:
+# 31 s at -O2 -g, 17 s at -O1 -g1, measured). The last -O on the line wins.
+function(toonbake_test_target name)
+  target_link_libraries(${name} PRIVATE toonbake_test_util toonbake_bake GTest::gtest_main toonbake_warnings)
+  target_compile_options(${name} PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>)
+endfunction()
+
 function(toonbake_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE toonbake_bake GTest::gtest_main toonbake_warnings)
+  toonbake_test_target(${name})
   target_compile_definitions(${name} PRIVATE
     TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}"
     TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}"
@@ -25,7 +40,7 @@ endfunction()
 # (named `test`) that sets up the ctest fixture `files` the validator requires.
 function(toonbake_writing_test name test files timeout)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE toonbake_bake GTest::gtest_main toonbake_warnings)
+  toonbake_test_target(${name})
   target_compile_definitions(${name} PRIVATE
     TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}"
     TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}"
@@ -35,8 +50,8 @@ function(toonbake_writing_test name test files timeout)
   set_tests_properties(${test} PROPERTIES FIXTURES_SETUP ${files} TIMEOUT ${timeout})
 endfunction()
 
-toonbake_test(loader_test loader_test.cpp test_util.cpp)
-toonbake_test(validator_suite_test validator_suite_test.cpp test_util.cpp)
+toonbake_test(loader_test loader_test.cpp)
+toonbake_test(validator_suite_test validator_suite_test.cpp)
 
 # Writer: JSON/GLB layout, atomic output, Draco round trip (decodes with draco::Decoder).
 toonbake_test(writer_test writer_test.cpp)
@@ -49,26 +64,27 @@ gtest_discover_tests(fixture_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The round trip writes its outputs for the validator step, so it runs as one
 # ctest test that the validator test depends on.
-toonbake_writing_test(roundtrip_test RoundTrip roundtrip_files 900 roundtrip_test.cpp test_util.cpp)
+toonbake_writing_test(roundtrip_test RoundTrip roundtrip_files 900 roundtrip_test.cpp)
 find_program(NODE node REQUIRED)
 add_test(NAME RoundTripValidator
   COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs
     ${TOONBAKE_TEST_OUT}/roundtrip/manifest.tsv ${TOONBAKE_TEST_OUT}/roundtrip_draco/manifest.tsv)
 set_tests_properties(RoundTripValidator PROPERTIES FIXTURES_REQUIRED roundtrip_files TIMEOUT 600)
 
-toonbake_test(cli_test cli_test.cpp test_util.cpp)
+toonbake_test(cli_test cli_test.cpp)
 add_dependencies(cli_test toonbake)
 
 # tinygltf as an independent reader of our output, with its Draco decoder
 # compiled in (one TU, see docs/design-notes.md); Debian's libtinygltf is not linked.
-add_executable(tinygltf_crosscheck_test tinygltf_crosscheck_test.cpp test_util.cpp)
-target_link_libraries(tinygltf_crosscheck_test PRIVATE toonbake_bake draco::draco GTest::gtest_main)
+add_executable(tinygltf_crosscheck_test tinygltf_crosscheck_test.cpp)
+target_link_libraries(tinygltf_crosscheck_test PRIVATE toonbake_test_util toonbake_bake draco::draco GTest::gtest_main)
+target_compile_options(tinygltf_crosscheck_test PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O1>)
 target_compile_definitions(tinygltf_crosscheck_test PRIVATE TOONBAKE_ASSETS_DIR="${TOONBAKE_ASSETS_DIR}" TOONBAKE_TEST_OUT="${TOONBAKE_TEST_OUT}")
 add_dependencies(tinygltf_crosscheck_test toonbake_imagecodec)
 add_test(NAME TinygltfCrossCheck COMMAND tinygltf_crosscheck_test)
 set_tests_properties(TinygltfCrossCheck PROPERTIES FIXTURES_REQUIRED roundtrip_files TIMEOUT 600)
 
-toonbake_test(batch_test batch_test.cpp test_util.cpp)
+toonbake_test(batch_test batch_test.cpp)
 add_dependencies(batch_test toonbake)
 
 # Outline-normal benchmark driver (tests/bench/outline_bench.sh runs it; not a test).
@@ -84,12 +100,12 @@ endif()
 
 # Toon materials (material/): conversion rules, MToon/VRM inputs, config errors,
 # image dedup/resize, CLI exit code for a bad config.
-toonbake_test(toon_material_test toon_material_test.cpp test_util.cpp)
+toonbake_test(toon_material_test toon_material_test.cpp)
 target_link_libraries(toon_material_test PRIVATE toonbake_material)
 target_compile_definitions(toon_material_test PRIVATE TOONBAKE_IMAGECODEC_TEST_FILE="$<TARGET_FILE_NAME:toonbake_imagecodec>")
 add_dependencies(toon_material_test toonbake)
 # The textured models baked with toon materials, then checked by gltf-validator.
-toonbake_writing_test(toon_bake_test ToonBake toon_files 900 toon_bake_test.cpp test_util.cpp)
+toonbake_writing_test(toon_bake_test ToonBake toon_files 900 toon_bake_test.cpp)
 add_test(NAME ToonValidator
   COMMAND sh -c "${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate.mjs' '${TOONBAKE_TEST_OUT}'/toon/*.glb")
 set_tests_properties(ToonValidator PROPERTIES FIXTURES_REQUIRED toon_files TIMEOUT 600)
@@ -97,10 +113,10 @@ set_tests_properties(ToonValidator PROPERTIES FIXTURES_REQUIRED toon_files TIMEO
 # Outline normals: hard cases with exact answers, skinned assets, and every
 # asset against an in-test reference; the bakes go to test-output for the
 # validator step (OutlineNormalsValidator).
-toonbake_test(outline_normals_test outline_normals_test.cpp test_util.cpp)
+toonbake_test(outline_normals_test outline_normals_test.cpp)
 target_link_libraries(outline_normals_test PRIVATE toonbake_mesh)
 toonbake_writing_test(outline_normals_assets_test OutlineNormalsAssets outline_normal_files 900
-  outline_normals_assets_test.cpp test_util.cpp)
+  outline_normals_assets_test.cpp)
 add_test(NAME OutlineNormalsValidator
   COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs ${TOONBAKE_TEST_OUT}/outline_normals/manifest.tsv)
 set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outline_normal_files TIMEOUT 600)
@@ -110,7 +126,7 @@ target_link_libraries(image_resample_test PRIVATE toonbake_material)
 
 # The batching pass (bake/batching/draw_batching.h): families, instancing, cluster merge
 # on the VR level fixture and hand-built scenes; world-space triangles compared.
-toonbake_test(draw_batching_test draw_batching_test.cpp test_util.cpp)
+toonbake_test(draw_batching_test draw_batching_test.cpp)
 target_link_libraries(draw_batching_test PRIVATE toonbake_fixtures toonbake_material)
 add_dependencies(draw_batching_test toonbake)
 toonbake_test(texture_atlas_test texture_atlas_test.cpp)
@@ -118,7 +134,7 @@ target_link_libraries(texture_atlas_test PRIVATE toonbake_material)
 # The Vulkan runtime (runtime/) on lavapipe with the validation layer on:
 # loader refusals, draw counts vs inspect, stereo, culling, LOD, outlines,
 # golden images (tests/golden/README.md), render/compare through the CLI.
-toonbake_test(runtime_test runtime_test.cpp test_util.cpp)
+toonbake_test(runtime_test runtime_test.cpp)
 target_link_libraries(runtime_test PRIVATE toonbake_runtime toonbake_fixtures)
 add_dependencies(runtime_test toonbake)
 # The renderer's Vulkan 1.1 + extensions path (runtime/src/vk_context.h), on lavapipe.
@@ -130,7 +146,7 @@ add_test(NAME RuntimeInstall COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_te
 set_tests_properties(RuntimeInstall PROPERTIES TIMEOUT 300)
 # Cel LOD (mesh/cel_lod_pass.h, mesh/lod_*.h): hard cases, claims re-measured;
 # its bakes go to test-output/lod for the validator step.
-toonbake_writing_test(lod_test CelLod lod_files 600 lod_test.cpp test_util.cpp)
+toonbake_writing_test(lod_test CelLod lod_files 600 lod_test.cpp)
 add_dependencies(lod_test toonbake)
 add_test(NAME LodValidator
   COMMAND sh -c "${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate.mjs' '${TOONBAKE_TEST_OUT}'/lod/*.glb && ${NODE} '${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs' '${TOONBAKE_TEST_OUT}/lod_assets/manifest.tsv'")
@@ -138,7 +154,7 @@ set_tests_properties(LodValidator PROPERTIES FIXTURES_REQUIRED lod_files TIMEOUT
 
 # Batching seen through the runtime: compare along a path and during every
 # animation, and the level 1e5 m from the origin (lavapipe).
-toonbake_test(batching_render_test batching_render_test.cpp test_util.cpp)
+toonbake_test(batching_render_test batching_render_test.cpp)
 target_link_libraries(batching_render_test PRIVATE toonbake_material)
 add_dependencies(batching_render_test toonbake)
 

@@ -95,6 +95,9 @@ TEST_F(Batch, BakesTheGoodReportsTheBadAndExitsOne) {
   EXPECT_EQ(r["assets"], 8);
   EXPECT_EQ(r["baked"], 5);
   EXPECT_EQ(r["failed"], 3);
+  // Eight bakes, three failing half-way, leave no descriptor open (the image codec opened on the way included).
+  EXPECT_EQ(r["process"]["openFilesAtEnd"], r["process"]["openFilesAtStart"]);
+  EXPECT_GT(r["process"]["peakResidentBytes"].get<uint64_t>(), 1u << 20);
   const std::vector<uint8_t> junitBytes = test::readBytes(root_ / "j.xml");
   const std::string junit(junitBytes.begin(), junitBytes.end());
   EXPECT_NE(junit.find("<testsuites name=\"toonbake batch\" tests=\"8\" failures=\"3\""), std::string::npos) << junit;
