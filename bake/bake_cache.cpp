@@ -13,6 +13,7 @@
 #include "scene/error.h"
 #include "scene/file_access.h"
 #include "scene/glb_container.h"
+#include "scene/referenced_files.h"
 #include "scene/sha256.h"
 #include "scene/version.h"
 
@@ -41,29 +42,13 @@ CacheKey computeCacheKey(const fs::path& input, const std::string& outputName, c
   h.update("\n" + outputName + "\n");
   hashFile(h, "input", bytes);
   CacheKey key;
-  key.inputBytes = bytes.size();
 
   std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   if (looksLikeGlb(bytes)) text = parseGlb(bytes, display).json;
   const Json doc = Json::parse(text.begin(), text.end(), nullptr, false);
-  if (doc.is_object()) {
-    fs::path dir = input.parent_path();
-    if (dir.empty()) dir = ".";
-    for (const char* array : {"buffers", "images"}) {
-      auto list = doc.find(array);
-      if (list == doc.end() || !list->is_array()) continue;
-      for (size_t i = 0; i < list->size(); ++i) {
-        const Json& item = (*list)[i];
-        if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
-        const std::string uri = item["uri"].get<std::string>();
-        if (isDataUri(uri)) continue;  // part of the document's bytes already
-        const std::string pointer = std::string("/") + array + "/" + std::to_string(i) + "/uri";
-        const ByteVector file = readResolvedAssetFile(resolveAssetUri(dir, uri, display, pointer), display, pointer);
-        hashFile(h, uri, file);
-        key.inputBytes += file.size();
-      }
-    }
-  }
+  fs::path dir = input.parent_path();
+  if (dir.empty()) dir = ".";
+  forEachReferencedFile(doc, dir, display, [&](const ReferencedFile& file) { hashFile(h, file.uri, file.bytes); });
   key.hex = h.hexDigest();
   return key;
 }

@@ -20,7 +20,6 @@ namespace toonbake {
 
 struct CacheKey {
   std::string hex;
-  uint64_t inputBytes = 0;  // the input and its referenced files, for memory budgeting
 };
 
 // Throws AssetError when the input or a referenced file cannot be read or

@@ -13,6 +13,7 @@
 
 #include "bake/bake_cache.h"
 #include "bake/bake_options_json.h"
+#include "bake/memory_estimate.h"
 #include "scene/atomic_file.h"
 #include "scene/error.h"
 #include "scene/parallel_for.h"
@@ -64,10 +65,6 @@ class MemoryBudget {
   std::mutex mutex_;
   std::condition_variable changed_;
 };
-
-// A bake holds about the input, the Scene and the output at once (docs/batch-in-ci.md,
-// Speed: peak RSS about 3x the input).
-constexpr uint64_t kMemoryPerInputByte = 4;
 
 std::string oneLine(std::string s) {
   for (char& ch : s)
@@ -174,9 +171,7 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
         r.status = AssetStatus::Cached;
       } else {
         r.cacheWasCorrupt = lookup == BakeCache::Lookup::Corrupt;
-        std::error_code sizeError;
-        const uint64_t inputBytes = key ? key->inputBytes : uint64_t(fs::file_size(r.item.input, sizeError));
-        const uint64_t reserve = kMemoryPerInputByte * inputBytes;
+        const uint64_t reserve = options.maxMemoryBytes ? estimateBakeMemory(r.item.input, perItem[i].threads) : 0;
         BakeReport baked;
         budget.acquire(reserve);
         try {

@@ -18,6 +18,7 @@ add_library(toonbake_scene STATIC
   json_fields.cpp
   loader.cpp
   primitive_topology.cpp
+  referenced_files.cpp
   scene_ops.cpp
   sha256.cpp
   writer.cpp

@@ -13,7 +13,9 @@
 #include <thread>
 
 #include "bake/bake_cache.h"
+#include "bake/memory_estimate.h"
 #include "bake/pipeline.h"
+#include "scene/image_type.h"
 #include "scene/scene.h"
 #include "tests/test_util.h"
 
@@ -197,6 +199,42 @@ TEST_F(Batch, ShardsPartitionTheRunAndJobCountsGiveIdenticalBytes) {
   EXPECT_EQ(merged, all);
 }
 
+// --max-memory holds: with 120 MiB, a DamagedHelmet (estimate 179 MB: five
+// 2048^2 JPEGs) runs alone and fixtures (34 MB each) run in pairs, so the peak
+// RSS above the process's baseline (a batch of one small textured asset, so
+// the image codec is loaded) stays under the budget. Measured (2026-12-17): baseline 130 MiB,
+// one helmet alone ~89 MiB above it; two at once, as without a budget, ~156.
+TEST_F(Batch, MaxMemoryKeepsThePeakAboveTheBaselineUnderTheBudget) {
+  const fs::path assets = test::assetsDir();
+  if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
+  const fs::path tree = root_ / "memory", tiny = root_ / "tiny";
+  fs::create_directories(tree);
+  fs::create_directories(tiny);
+  const fs::path helmet = assets / "gltf-transform/packages/view/assets/DamagedHelmet.glb";
+  fs::copy_file(helmet, tree / "h1.glb");
+  fs::copy_file(helmet, tree / "h2.glb");
+  ASSERT_EQ(test::runCommand(kCli + " fixture vr-level --scale 1 -o " + quoted(tree / "l1.glb")), 0);
+  fs::copy_file(tree / "l1.glb", tree / "l2.glb");
+  // The baseline needs the image codec loaded (OpenImageIO: ~120 MiB of the 130): a small VRM with textures.
+  fs::copy_file(assets / "vrm-specification/samples/VRMC_materials_mtoon_UV_Animation_Test/vrm/"
+                         "VRMC_materials_mtoon_UV_Animation_Test.vrm",
+                tiny / "small.vrm");
+  auto peakOf = [&](const fs::path& in, const std::string& extra) {
+    std::string out;
+    EXPECT_EQ(batch(quoted(in) + " -o " + quoted(root_ / "memory-out") + " -q -j 2 --report " +
+                        quoted(root_ / "memory.json") + extra,
+                    &out),
+              0)
+        << out;
+    const Json r = Json::parse(test::readBytes(root_ / "memory.json"));
+    fs::remove_all(root_ / "memory-out");
+    return r["process"]["peakResidentBytes"].get<uint64_t>();
+  };
+  const uint64_t baseline = peakOf(tiny, "");
+  const uint64_t budgeted = peakOf(tree, " --max-memory 120M");
+  EXPECT_LE(budgeted - baseline, uint64_t(120) << 20) << "baseline " << baseline << ", peak " << budgeted;
+}
+
 // A symlinked asset is written under its listed name inside -o, never
 // through the link's target path.
 TEST_F(Batch, SymlinkedAssetsStayInsideTheOutputDirectory) {
@@ -317,6 +355,48 @@ TEST_F(Batch, LiveProgressOnATerminalRespectsNoColor) {
   EXPECT_EQ(out.find("\033[31m"), std::string::npos) << out;
   EXPECT_NE(out.find("FAILED node_loop.gltf: node_loop.gltf: /nodes/0: node is part of a cycle"), std::string::npos)
       << out;
+}
+
+// ---- The memory estimate behind --max-memory ------------------------------------
+
+TEST(ImageSize, PngAndJpegHeadersGiveWidthAndHeight) {
+  const fs::path assets = test::assetsDir();
+  if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
+  auto sizeOf = [](const fs::path& f) {
+    const std::vector<uint8_t> b = test::readBytes(f);
+    const std::optional<ImageSize> s = sniffImageSize(b);
+    return s ? std::to_string(s->width) + "x" + std::to_string(s->height) : std::string("none");
+  };
+  // Sizes as oiiotool --info reports them.
+  EXPECT_EQ(sizeOf(assets / "google-draco/testdata/glTF/TextureTransformTestWithRequired/Error.png"), "128x128");
+  EXPECT_EQ(sizeOf(assets / "google-draco/testdata/InterpolationTest/glTF/l.jpg"), "1000x100");
+  EXPECT_EQ(sizeOf(assets / "google-draco/testdata/pbr_next/sphere/glTF/texture_Thickness.jpg"), "256x256");
+  const std::vector<uint8_t> truncated = {0xFF, 0xD8, 0xFF, 0xE0, 0x00, 0x10};
+  EXPECT_FALSE(sniffImageSize(truncated));
+  EXPECT_FALSE(sniffImageSize(std::vector<uint8_t>{}));
+}
+
+// DamagedHelmet.glb: 3,773,916 bytes with five embedded 2048 x 2048 JPEGs
+// (oiiotool). One pass thread decodes one image at a time, two threads two.
+TEST(BakeMemory, EstimateIsTheInputPlusTheImagesInFlight) {
+  const fs::path assets = test::assetsDir();
+  if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
+  const fs::path helmet = assets / "gltf-transform/packages/view/assets/DamagedHelmet.glb";
+  const uint64_t image = 2048ull * 2048ull;
+  EXPECT_EQ(estimateBakeMemory(helmet, 1), kBytesPerInputByte * 3773916 + kBytesPerPixel * image);
+  EXPECT_EQ(estimateBakeMemory(helmet, 2), kBytesPerInputByte * 3773916 + kBytesPerPixel * 2 * image);
+  EXPECT_EQ(estimateBakeMemory(helmet, 16), kBytesPerInputByte * 3773916 + kBytesPerPixel * 5 * image);
+  // A .gltf counts its .bin and its image files.
+  const fs::path box = assets / "assimp/test/models/glTF2/BoxTextured-glTF/BoxTextured.gltf";
+  {
+    const uint64_t files = fs::file_size(box) + fs::file_size(box.parent_path() / "BoxTextured0.bin") +
+                           fs::file_size(box.parent_path() / "CesiumLogoFlat.png");
+    const std::optional<ImageSize> logo = sniffImageSize(test::readBytes(box.parent_path() / "CesiumLogoFlat.png"));
+    ASSERT_TRUE(logo);
+    EXPECT_EQ(estimateBakeMemory(box, 1), kBytesPerInputByte * files + kBytesPerPixel * logo->width * logo->height);
+  }
+  // Unreadable: nothing to reserve for a bake that will fail at once.
+  EXPECT_EQ(estimateBakeMemory(assets / "no-such-file.glb", 1), 0u);
 }
 
 }  // namespace
