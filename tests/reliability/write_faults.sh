@@ -21,7 +21,7 @@ set -uo pipefail
 toonbake=$(realpath "$1") assets=$(realpath "$2") work=$3 points=${4:-12}
 rm -rf "$work" && mkdir -p "$work" && work=$(realpath "$work")
 
-failures=0 tried=0 survived=0 torn_pairs=0
+failures=0 tried=0 killed=0 survived=0 torn_pairs=0
 fail() {
   failures=$((failures + 1))
   echo "FAIL $*"
@@ -97,6 +97,7 @@ kill_bake() { # input output-name
     rm -rf "$dir" && cp -a "$old" "$dir"
     kill_after "$ms" "$toonbake" bake -q "$input" -o "$dir/$name" >/dev/null 2>"$work/err.txt"
     local rc=$? ok=1 state="" f
+    ((rc == 137)) && killed=$((killed + 1))
     if ((rc != 0 && rc != 137)); then
       fail "bake $name killed at $ms ms: exited $rc: $(head -c 300 "$work/err.txt")"
       ok=0
@@ -177,6 +178,7 @@ for ms in $(kill_times $((t1 - t0))); do
   rm -rf "$out" && cp -a "$batch_old" "$out"
   kill_after "$ms" "$toonbake" batch "$tree" -o "$out" --cache "$cache" -q -j 2 >/dev/null 2>"$work/err.txt"
   rc=$? ok=1
+  ((rc == 137)) && killed=$((killed + 1))
   if ((rc != 0 && rc != 137)); then
     fail "batch killed at $ms ms: exited $rc: $(head -c 300 "$work/err.txt")"
     ok=0
@@ -293,5 +295,5 @@ else
   [ "${WRITE_FAULTS_NO_MOUNTS:-0}" = 1 ] || fail "cannot make a read-only bind mount (not root?): the read-only case did not run"
 fi
 
-echo "write faults: $survived of $tried kill points survived ($torn_pairs left a .gltf/.bin pair half renamed, completed by the next run), $failures failures"
+echo "write faults: $survived of $tried kill points survived ($killed landed before the run ended; $torn_pairs left a .gltf/.bin pair half renamed, completed by the next run), $failures failures"
 ((failures == 0))
