@@ -19,7 +19,10 @@
 # Prints one line per failure and a summary; exits 1 when anything failed.
 set -uo pipefail
 toonbake=$(realpath "$1") assets=$(realpath "$2") work=$3 points=${4:-12}
+# A run that was stopped half-way may have left its mounts in place.
+umount "$work/mounts/full" "$work/mounts/ro" 2>/dev/null
 rm -rf "$work" && mkdir -p "$work" && work=$(realpath "$work")
+trap 'umount "$work/mounts/full" "$work/mounts/ro" 2>/dev/null' EXIT
 
 failures=0 tried=0 killed=0 survived=0 torn_pairs=0
 fail() {
@@ -277,7 +280,8 @@ if mount -t tmpfs -o size=2m tmpfs "$mounts/full" 2>/dev/null; then
   listing "$mounts/full/out" | grep -q '/\.' && fail "batch onto a full disk: temporaries left"
   umount "$mounts/full"
 else
-  [ "${WRITE_FAULTS_NO_MOUNTS:-0}" = 1 ] || fail "cannot mount a tmpfs (not root?): the full-disk case did not run"
+  if [ "${WRITE_FAULTS_NO_MOUNTS:-0}" = 1 ]; then echo "SKIPPED the full-disk case: cannot mount a tmpfs here (not root, or no CAP_SYS_ADMIN)"
+  else fail "cannot mount a tmpfs (not root?): the full-disk case did not run"; fi
 fi
 printf 'old output' >"$mounts/ro/level.glb"
 if mount --bind "$mounts/ro" "$mounts/ro" 2>/dev/null && mount -o remount,bind,ro "$mounts/ro" 2>/dev/null; then
@@ -292,7 +296,8 @@ if mount --bind "$mounts/ro" "$mounts/ro" 2>/dev/null && mount -o remount,bind,r
     fail "batch into a read-only folder: $(head -c 300 "$work/err.txt")"
   umount "$mounts/ro"
 else
-  [ "${WRITE_FAULTS_NO_MOUNTS:-0}" = 1 ] || fail "cannot make a read-only bind mount (not root?): the read-only case did not run"
+  if [ "${WRITE_FAULTS_NO_MOUNTS:-0}" = 1 ]; then echo "SKIPPED the read-only case: cannot make a read-only bind mount here"
+  else fail "cannot make a read-only bind mount (not root?): the read-only case did not run"; fi
 fi
 
 echo "write faults: $survived of $tried kill points survived ($killed landed before the run ended; $torn_pairs left a .gltf/.bin pair half renamed, completed by the next run), $failures failures"
