@@ -72,9 +72,6 @@ std::string oneLine(std::string s) {
   return s;
 }
 
-}  // namespace
-
-namespace {
 // This process's open file descriptors (the entries of /proc/self/fd, less the
 // one the listing itself holds): a leak shows as growth over a run.
 size_t openFileDescriptors() {

@@ -56,8 +56,7 @@ int runBake(const std::string& in, const std::string& out, const std::string& re
             bool quiet, const std::string& lodReportPath) {
   // A bake killed earlier in the output's folder left temporaries (and maybe a .gltf + .bin pair half
   // renamed): clear them first, as batch does for its whole output tree.
-  const std::filesystem::path outDir = std::filesystem::path(out).parent_path();
-  removeStaleTemporaries(outDir.empty() ? std::filesystem::path(".") : outDir, /*recursive=*/false);
+  removeStaleTemporaries(std::filesystem::path(out).parent_path(), /*recursive=*/false);
   const BakeReport result = bakeFile(in, out, options);
   if (!lodReportPath.empty()) {
     Json details;

@@ -201,10 +201,11 @@ size_t removeStaleTemporaries(const fs::path& dir, bool recursive) {
       stale.push_back(std::move(*t));
   };
   std::error_code ec;
+  const fs::path folder = dir.empty() ? fs::path(".") : dir;  // the parent_path() of a bare file name
   if (recursive)
-    for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) consider(*it);
+    for (fs::recursive_directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) consider(*it);
   else
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) consider(*it);
+    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) consider(*it);
   completeInterruptedPairs(stale);
   size_t removed = 0;
   for (const Temporary& t : stale) {

@@ -43,7 +43,7 @@ class StagedFile {
   bool pending_ = false;
 };
 
-// Removes, in dir (and below it when recursive), the temporaries of StagedFile
+// Removes, in dir (empty: the current folder; and below it when recursive), the temporaries of StagedFile
 // and of the writer's kept old files whose writing process no longer runs (a
 // killed bake); returns how many. A .gltf + .bin pair killed between its two
 // renames is completed first (the staged new .gltf renamed into place), so the
