@@ -7,6 +7,7 @@ add_library(toonbake_bake STATIC
   pipeline.cpp
   batch.cpp
   batch_inputs.cpp
+  drop_unread_streams.cpp
   memory_estimate.cpp
   batching/baked_transform.cpp
   batching/cluster_merge.cpp

@@ -77,6 +77,8 @@ Json bakeOptionsToJson(const BakeOptions& o) {
                         {"celNdotl", o.celLod.celNdotl},
                         {"displayHeightPx", o.celLod.screen.heightPx},
                         {"fovYRadians", o.celLod.screen.fovYRadians}});
+  j["quantize"] = {{"enabled", o.quantize.enabled}};
+  if (o.quantize.enabled) j["quantize"]["maxNormalDegrees"] = o.quantize.maxNormalDegrees;
   return j;
 }
 
@@ -100,6 +102,7 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
         {"merge", &o.batching.merge},
         {"lod", &o.celLod.enabled},
         {"celNdotl", &o.celLod.celNdotl},
+        {"quantize", &o.quantize.enabled},
     };
     bool* flag = nullptr;
     for (const auto& [name, target] : switches)
@@ -138,7 +141,8 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
           where + "/options/" + key +
           ": unknown option (known: draco, toonMaterials, config, maxTextureSize, "
           "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, "
-          "instancing, merge, frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl)");
+          "instancing, merge, frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, "
+          "quantize)");
     }
   }
   return o;

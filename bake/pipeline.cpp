@@ -49,6 +49,15 @@ BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
       outline.threads = options.threads;
       return bakeOutlineNormals(scene, outline);
     });
+  if (options.streams.enabled)
+    runPass("streams", [&] {
+      DropStreamOptions streams = options.streams;
+      streams.tangentOutlineNormals =
+          options.outlineNormals.enabled && (options.outlineNormals.mode == OutlineNormalMode::Tangent ||
+                                             (options.outlineNormals.mode == OutlineNormalMode::Auto &&
+                                              options.outlineNormals.autoTangent));
+      return dropUnreadStreams(scene, streams);
+    });
   if (options.batching.enabled)
     runPass("batching", [&] {
       // Families and atlases rewrite toon materials: without the toon pass there are none.
@@ -62,6 +71,14 @@ BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
       CelLodOptions lod = options.celLod;
       lod.threads = options.threads;
       return bakeCelLod(scene, lod);
+    });
+
+  if (options.quantize.enabled)
+    runPass("quantize", [&] {
+      QuantizeOptions quantize = options.quantize;
+      quantize.screen = options.celLod.screen;
+      if (options.celLod.viewNear >= 0) quantize.nearMetres = options.celLod.viewNear;
+      return quantizeStreams(scene, quantize);
     });
 
   report.output = inspectScene(scene);

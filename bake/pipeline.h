@@ -2,8 +2,10 @@
 //
 //   materials        material/toon_materials.h   PBR / MToon → toon materials, textures
 //   outline-normals  mesh/outline_normals.h      smoothed normals for hull outlines
+//   streams          bake/drop_unread_streams.h  vertex streams nothing reads are dropped
 //   batching         bake/batching/draw_batching.h  families, atlases, instancing, cluster merge
 //   cel-lod          mesh/cel_lod_pass.h         LOD chains, per-vertex cel levels
+//   quantize         mesh/quantize_streams.h     integer vertex streams (last: it moves node frames)
 //
 // Each pass has an options struct with `enabled` (the one way to switch it
 // off) and `threads`; bakeScene sets every pass's threads from
@@ -16,9 +18,11 @@
 #include <vector>
 
 #include "bake/batching/draw_batching.h"
+#include "bake/drop_unread_streams.h"
 #include "material/toon_materials.h"
 #include "mesh/cel_lod_pass.h"
 #include "mesh/outline_normals.h"
+#include "mesh/quantize_streams.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
 #include "scene/writer.h"
@@ -29,8 +33,10 @@ struct BakeOptions {
   int threads = 0;                      // every pass; 0: all hardware threads
   ToonOptions toon;                     // pass "materials"
   OutlineNormalOptions outlineNormals;  // pass "outline-normals"
+  DropStreamOptions streams;            // pass "streams"
   BatchingOptions batching;             // pass "batching"
   CelLodOptions celLod;                 // pass "cel-lod" (after batching: it simplifies what is drawn)
+  QuantizeOptions quantize;             // pass "quantize"
   WriteOptions write;                   // bakeFile only
 };
 

@@ -45,6 +45,8 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   cmd->add_flag("--no-lod", f.noLod, "skip the cel-lod pass (no LOD chains)");
+  cmd->add_flag("--no-quantize", f.noQuantize,
+                "keep every vertex stream FLOAT (no KHR_mesh_quantization integer streams)");
   cmd->add_option_function<std::string>(
       "--view-range",
       [&o](const std::string& v) {
@@ -78,6 +80,7 @@ BakeOptions resolveBakeFlags(const BakeFlags& f) {
   o.batching.atlases = !f.noAtlases;
   o.batching.merge = !f.noMerge;
   o.celLod.enabled = !f.noLod;
+  o.quantize.enabled = !f.noQuantize;
   return o;
 }
 

@@ -16,6 +16,7 @@ struct BakeFlags {
   bool noToonMaterials = false;
   bool noBatching = false, noMaterialFamilies = false, noInstancing = false, noMerge = false, noAtlases = false;
   bool noLod = false;
+  bool noQuantize = false;
 };
 
 void addBakeFlags(CLI::App* command, BakeFlags& flags);

@@ -220,6 +220,7 @@ int runCompareCommand(const CompareCommand& command) {
   BakeOptions toonOnly;
   toonOnly.batching.enabled = false;
   toonOnly.celLod.enabled = false;
+  toonOnly.quantize.enabled = false;  // the float original is the reference
   Scene original = loadAsset(command.original, nullptr, loadOptionsFor(toonOnly));
   try {
     bakeScene(original, toonOnly);

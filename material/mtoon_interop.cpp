@@ -217,9 +217,15 @@ Json mtoon1FromToon(const ToonMaterial& t) {
   j["rimLightingMixFactor"] = tidy(std::clamp(t.rimLightingMix, 0.0f, 1.0f));
   j["parametricRimFresnelPowerFactor"] = tidy(std::max(t.rimPower, 0.0f));
   j["parametricRimLiftFactor"] = tidy(t.rimLift);
-  j["outlineWidthMode"] = t.outlineMode == OutlineMode::Hull     ? "worldCoordinates"
-                          : t.outlineMode == OutlineMode::Screen ? "screenCoordinates"
-                                                                 : "none";
+  // MToon outlines are always an inverted hull (screenCoordinates only scales
+  // its width by distance). Our screen-space outline is a full-screen pass
+  // with no MToon equivalent: written as a hull, it would double every draw in
+  // three-vrm and need outline normals on every mesh. So a PBR source's screen
+  // outline is "none" in MToon; an MToon source keeps the hull it asked for.
+  const bool fromMToon = t.source == "mtoon1" || t.source == "vrm0";
+  j["outlineWidthMode"] = t.outlineMode == OutlineMode::Hull                  ? "worldCoordinates"
+                          : t.outlineMode == OutlineMode::Screen && fromMToon ? "screenCoordinates"
+                                                                              : "none";
   j["outlineWidthFactor"] = tidy(std::max(t.outlineWidth, 0.0f));
   if (t.outlineWidthTexture.texture >= 0) j["outlineWidthMultiplyTexture"] = texOut(t.outlineWidthTexture);
   j["outlineColorFactor"] = arr3(t.outlineColor);

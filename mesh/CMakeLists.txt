@@ -13,6 +13,7 @@ add_library(toonbake_mesh STATIC
   outline_normals.cpp
   outline_selection.cpp
   position_weld.cpp
+  quantize_streams.cpp
 )
 toonbake_layer(toonbake_mesh mesh)
 target_link_libraries(toonbake_mesh PUBLIC toonbake_scene PRIVATE toonbake_warnings meshoptimizer::meshoptimizer)

@@ -21,14 +21,6 @@ namespace {
 
 using glm::dvec3;
 
-// Largest length of the matrix's three axis columns: metres per local unit.
-double maxAxisScale(const Mat4& m) {
-  const glm::dmat4 g = toGlm(m);
-  double s = 0;
-  for (int c = 0; c < 3; ++c) s = std::max(s, glm::length(dvec3(g[c])));
-  return s;
-}
-
 // This pass's boxes start at +-infinity, not at Aabb's +-1e300: a coordinate
 // of +-inf then still bounds itself, as it always has here.
 Aabb emptyBox() { return {dvec3(HUGE_VAL), dvec3(-HUGE_VAL)}; }
@@ -494,7 +486,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
         if (i == 0) continue;
         auto [it, added] = levelMesh.try_emplace(kept[i], int(scene.meshes.size()));
         if (added) {
-          Mesh copy = chain.levels[kept[i]].mesh;
+          Mesh copy = indexLod0Streams(scene.meshes[m], chain.levels[kept[i]]);
           copy.name = meshName.empty() ? "" : fmt::format("{}_LOD{}", meshName, kept[i]);
           copy.extensions = scene.meshes[m].extensions;
           copy.extras = scene.meshes[m].extras;

@@ -35,6 +35,21 @@ size_t vertexCount(const Mesh& mesh) {
   return n;
 }
 
+Mesh indexLod0Streams(const Mesh& lod0, const LodLevel& level) {
+  Mesh out = level.mesh;
+  for (size_t i = 0; i < out.primitives.size() && i < lod0.primitives.size(); ++i) {
+    Primitive& p = out.primitives[i];
+    const std::vector<uint32_t>& source = i < level.sourceVertex.size() ? level.sourceVertex[i] : std::vector<uint32_t>{};
+    if (source.empty()) {
+      p = lod0.primitives[i];
+      continue;
+    }
+    for (uint32_t& index : p.indices) index = source[index];
+    p.attributes = lod0.primitives[i].attributes;
+  }
+  return out;
+}
+
 namespace {
 
 double msSince(std::chrono::steady_clock::time_point t) {
@@ -114,6 +129,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
         level.simplifierError = std::max(level.simplifierError, sp.simplifierError);
         level.zeroAreaRemoved += sp.zeroAreaRemoved;
         level.mesh.primitives.push_back(std::move(sp.primitive));
+        level.sourceVertex.push_back(std::move(sp.sourceVertex));
       }
       const double simplifyMs = msSince(t0) + prepareMs;
       prepareMs = 0;

@@ -61,6 +61,8 @@ struct LodLevel {
   double band = -1;            // band displacement, mesh units; < 0: no NORMAL
   size_t zeroAreaRemoved = 0;
   double milliseconds = 0;  // simplify + measure
+  // Per primitive: level vertex -> LOD0 vertex (empty: the primitive was passed through).
+  std::vector<std::vector<uint32_t>> sourceVertex;
 };
 
 // Every simplification tried, kept or not: the speed-against-error data.
@@ -81,6 +83,11 @@ struct LodChain {
 double switchDistance(double errorUnits, const LodChainSettings& s, double pxThreshold);
 
 LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& settings);
+
+// The level as index lists over LOD0's own vertex streams: every level vertex
+// is an LOD0 vertex bit for bit, so the file need not store it twice (the
+// writer shares equal streams). Primitives passed through keep LOD0's as is.
+Mesh indexLod0Streams(const Mesh& lod0, const LodLevel& level);
 
 size_t triangleCount(const Mesh& mesh);
 size_t vertexCount(const Mesh& mesh);

@@ -102,6 +102,9 @@ SimplifyInput prepareSimplify(const Primitive& p) {
   std::vector<uint32_t> merged(indices.size());
   meshopt_remapIndexBuffer(merged.data(), indices.data(), indices.size(), remap.data());
   in.primitive = withVertices(p, remap, unique, std::move(merged));
+  in.sourceOf.assign(unique, ~0u);
+  for (size_t v = 0; v < vertexCount; ++v)
+    if (remap[v] != ~0u && in.sourceOf[remap[v]] == ~0u) in.sourceOf[remap[v]] = uint32_t(v);  // ~0u: no index uses v
   const std::vector<float>& positions = in.primitive.find("POSITION")->data;
 
   // 2. Positions that are the same point up to float rounding (a seam whose
@@ -157,6 +160,9 @@ SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTrian
   std::vector<uint32_t> final(kept.size());
   meshopt_remapIndexBuffer(final.data(), kept.data(), kept.size(), fetch.data());
   r.primitive = withVertices(compact, fetch, used, std::move(final));
+  r.sourceVertex.resize(used);
+  for (size_t m = 0; m < unique; ++m)
+    if (fetch[m] != ~0u) r.sourceVertex[fetch[m]] = in.sourceOf[m];
   return r;
 }
 

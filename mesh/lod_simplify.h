@@ -30,6 +30,9 @@ struct SimplifiedPrimitive {
   Primitive primitive;
   double simplifierError = 0;  // meshopt's own estimate, absolute (mesh units)
   size_t zeroAreaRemoved = 0;  // zero-area triangles dropped from the result
+  // Output vertex -> the input vertex whose values it has (empty when the
+  // input was passed through), so a level can index its LOD0's own streams.
+  std::vector<uint32_t> sourceVertex;
 };
 
 // targetTriangles 0: stop only at the error bound. targetError: absolute, in
@@ -47,6 +50,7 @@ struct SimplifyInput {
   std::vector<float> seamPositions;  // positions with near-coincident ones unified
   float scale = 0;
   bool simplifiable = false;
+  std::vector<uint32_t> sourceOf;  // merged vertex -> first input vertex with its values
 };
 SimplifyInput prepareSimplify(const Primitive& p);
 SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTriangles, double targetError,

@@ -69,6 +69,14 @@ inline glm::dmat4 inverseAffine(const glm::dmat4& m) {
   return r;
 }
 
+// Largest length of the matrix's three axis columns: metres per local unit.
+inline double maxAxisScale(const Mat4& m) {
+  const glm::dmat4 g = toGlm(m);
+  double s = 0;
+  for (int c = 0; c < 3; ++c) s = std::max(s, glm::length(glm::dvec3(g[c])));
+  return s;
+}
+
 // Axis-aligned box. Starts empty at +-1e300 (so an empty box's centre is 0,
 // not NaN); a box may also be built from explicit corners, {min, max}.
 struct Aabb {

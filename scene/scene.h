@@ -4,7 +4,9 @@
 // gltfpack.h). The loader fills it from glTF, the writer turns it back into
 // glTF; no tinygltf type appears here. Geometry is always dequantized float so
 // passes never care how the source stored it; `sourceType`/`sourceNormalized`
-// remember the original encoding for writers that want to reproduce it.
+// remember the original encoding (informational). How the writer stores a
+// stream is `encoding`, which only the quantize pass (mesh/quantize_streams.h)
+// sets, after snapping `data` to that encoding's grid.
 //
 // Index fields use -1 for "absent". JSON values (`extensions`, `extras`) are
 // kept verbatim, in source key order; a null Json means "absent".
@@ -41,6 +43,11 @@ struct Attribute {
   std::vector<float> data;  // count * components values, dequantized
   ComponentType sourceType = ComponentType::Float;
   bool sourceNormalized = false;
+  // What the writer stores: Float, or an integer type whose values `data`
+  // already holds exactly (q / max for normalized, q otherwise), so writing
+  // loses nothing more. JOINTS_n are written as integers whatever this says.
+  ComponentType encoding = ComponentType::Float;
+  bool encodingNormalized = false;
 
   size_t count() const { return components > 0 ? data.size() / size_t(components) : 0; }
 };

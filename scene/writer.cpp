@@ -150,6 +150,10 @@ class DocumentBuilder {
   int writeJoints(const Attribute& a, const std::string& pointer);
   int writeIndices(const std::vector<uint32_t>& indices, const std::string& pointer);
   int writeVertexAttribute(const Attribute& a, const std::string& pointer);
+  int writeEncodedAttribute(const Attribute& a, const std::string& pointer);
+  // An accessor over `bytes` in a new view, or the existing one with the same
+  // bytes and description (streams shared by LOD levels, duplicated meshes).
+  int addSharedAccessor(const std::vector<uint8_t>& bytes, Json accessor, int target, size_t byteStride);
 
   Json buildPrimitive(const Primitive& p, const std::string& pointer);
   std::optional<Json> buildDracoPrimitive(const Primitive& p, const std::string& pointer);
@@ -163,6 +167,8 @@ class DocumentBuilder {
   Json bufferViews_ = Json::array();
   Json accessors_ = Json::array();
   std::map<std::vector<float>, int> animationInputs_;  // shared key-time accessors
+  std::multimap<uint64_t, int> sharedAccessors_;       // content hash -> accessor
+  bool quantizedWritten_ = false;                      // a stream KHR_mesh_quantization allows
   bool dracoWritten_ = false;
 };
 
@@ -201,7 +207,8 @@ int DocumentBuilder::writeFloatAccessor(const std::vector<float>& data, int comp
   // data that way (common for morph-target deltas), which also keeps the
   // meaning of sources that relied on it.
   const bool allZero = std::all_of(data.begin(), data.end(), [](float v) { return v == 0.0f; });
-  if (!allZero) accessor["bufferView"] = addView(data.data(), data.size() * sizeof(float), target);
+  const bool shared = target == kArrayBuffer && !allZero;
+  if (!allZero && !shared) accessor["bufferView"] = addView(data.data(), data.size() * sizeof(float), target);
   accessor["componentType"] = int(ComponentType::Float);
   accessor["count"] = count;
   accessor["type"] = type;
@@ -221,6 +228,11 @@ int DocumentBuilder::writeFloatAccessor(const std::vector<float>& data, int comp
     }
     accessor["max"] = std::move(max);
     accessor["min"] = std::move(min);
+  }
+  if (shared) {
+    const auto* bytes = reinterpret_cast<const uint8_t*>(data.data());
+    return addSharedAccessor(std::vector<uint8_t>(bytes, bytes + data.size() * sizeof(float)), std::move(accessor),
+                             target, 0);
   }
   return addAccessor(std::move(accessor));
 }
@@ -294,7 +306,120 @@ int DocumentBuilder::writeIndices(const std::vector<uint32_t>& indices, const st
 
 int DocumentBuilder::writeVertexAttribute(const Attribute& a, const std::string& pointer) {
   if (startsWith(a.semantic, "JOINTS_")) return writeJoints(a, pointer);
+  if (a.encoding != ComponentType::Float) return writeEncodedAttribute(a, pointer);
   return writeFloatAccessor(a, kArrayBuffer, a.semantic == "POSITION", pointer);
+}
+
+// FNV-1a over the bytes; collisions are settled by comparing the bytes.
+uint64_t contentHash(const std::vector<uint8_t>& bytes, const std::string& description) {
+  uint64_t h = 14695981039346656037ull;
+  auto mix = [&h](const uint8_t* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  mix(bytes.data(), bytes.size());
+  mix(reinterpret_cast<const uint8_t*>(description.data()), description.size());
+  return h;
+}
+
+int DocumentBuilder::addSharedAccessor(const std::vector<uint8_t>& bytes, Json accessor, int target,
+                                       size_t byteStride) {
+  const std::string description = accessor.dump() + fmt::format("/{}/{}", target, byteStride);
+  const uint64_t hash = contentHash(bytes, description);
+  for (auto [it, end] = sharedAccessors_.equal_range(hash); it != end; ++it) {
+    const Json& existing = accessors_[size_t(it->second)];
+    const Json& view = bufferViews_[existing["bufferView"].get<size_t>()];
+    const size_t offset = view.value("byteOffset", size_t(0));
+    Json candidate = existing;
+    candidate.erase("bufferView");
+    if (candidate == accessor && view["byteLength"].get<size_t>() == bytes.size() &&
+        view.value("byteStride", size_t(0)) == byteStride &&
+        std::equal(bytes.begin(), bytes.end(), bin_.begin() + std::ptrdiff_t(offset)))
+      return it->second;
+  }
+  Json withView;
+  withView["bufferView"] = addView(bytes.data(), bytes.size(), target, byteStride);
+  for (auto& [key, value] : accessor.items()) withView[key] = std::move(value);
+  const int index = addAccessor(std::move(withView));
+  sharedAccessors_.emplace(hash, index);
+  return index;
+}
+
+struct IntegerRange {
+  double lo, hi;  // representable values
+  size_t bytes;
+};
+
+IntegerRange integerRange(ComponentType t) {
+  switch (t) {
+    case ComponentType::Byte: return {-127, 127, 1};  // -128 is not used: normalized -1 is -127
+    case ComponentType::UnsignedByte: return {0, 255, 1};
+    case ComponentType::Short: return {-32767, 32767, 2};
+    case ComponentType::UnsignedShort: return {0, 65535, 2};
+    default: return {0, 0, 0};
+  }
+}
+
+// Whether core glTF already allows this encoding for the semantic, so only
+// other combinations need KHR_mesh_quantization (application-specific
+// "_" semantics have no type rules at all).
+bool coreAllowsEncoding(const std::string& semantic, ComponentType t, bool normalized) {
+  if (semantic.rfind('_', 0) == 0) return true;
+  const bool unsignedNormalized =
+      normalized && (t == ComponentType::UnsignedByte || t == ComponentType::UnsignedShort);
+  if (startsWith(semantic, "TEXCOORD_") || startsWith(semantic, "COLOR_") || startsWith(semantic, "WEIGHTS_"))
+    return unsignedNormalized;
+  return false;
+}
+
+int DocumentBuilder::writeEncodedAttribute(const Attribute& a, const std::string& pointer) {
+  const char* type = accessorType(a.components);
+  const IntegerRange range = integerRange(a.encoding);
+  if (!type || a.components > 4 || range.bytes == 0)
+    throw AssetError("", pointer, fmt::format("no integer encoding of {} components as type {}", a.components,
+                                              int(a.encoding)));
+  const size_t comps = size_t(a.components);
+  const size_t count = a.count();
+  if (count == 0 || a.data.size() % comps != 0) throw AssetError("", pointer, "accessor has no elements");
+  const size_t elementSize = comps * range.bytes;
+  const size_t stride = align4(elementSize);  // vertex attribute elements start on 4-byte boundaries
+  const double scale = a.encodingNormalized ? range.hi : 1.0;
+
+  std::vector<uint8_t> bytes(count * stride, 0);
+  std::vector<double> lo(comps, HUGE_VAL), hi(comps, -HUGE_VAL);
+  for (size_t i = 0; i < count; ++i) {
+    for (size_t c = 0; c < comps; ++c) {
+      const double q = std::clamp(std::round(double(a.data[i * comps + c]) * scale), range.lo, range.hi);
+      lo[c] = std::min(lo[c], q);
+      hi[c] = std::max(hi[c], q);
+      uint8_t* out = &bytes[i * stride + c * range.bytes];
+      if (range.bytes == 1) {
+        *out = uint8_t(int8_t(q));
+        if (range.lo == 0) *out = uint8_t(q);
+      } else {
+        const uint16_t v = range.lo == 0 ? uint16_t(q) : uint16_t(int16_t(q));
+        std::memcpy(out, &v, 2);
+      }
+    }
+  }
+  bytes.resize((count - 1) * stride + elementSize);
+
+  Json accessor;
+  accessor["componentType"] = int(a.encoding);
+  if (a.encodingNormalized) accessor["normalized"] = true;
+  accessor["count"] = count;
+  accessor["type"] = type;
+  if (a.semantic == "POSITION") {
+    // Bounds in the stored integers (glTF: min/max are in the component type, also when normalized).
+    Json max = Json::array(), min = Json::array();
+    for (size_t c = 0; c < comps; ++c) {
+      max.push_back(int64_t(hi[c]));
+      min.push_back(int64_t(lo[c]));
+    }
+    accessor["max"] = std::move(max);
+    accessor["min"] = std::move(min);
+  }
+  if (!coreAllowsEncoding(a.semantic, a.encoding, a.encodingNormalized)) quantizedWritten_ = true;
+  return addSharedAccessor(bytes, std::move(accessor), kArrayBuffer, stride != elementSize ? stride : 0);
 }
 
 std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, const std::string& pointer) {
@@ -725,6 +850,7 @@ Json DocumentBuilder::build() {
   for (const std::string& name : s.extensionsRequired)
     if (used.count(name)) required.insert(name);
   if (dracoWritten_) required.insert("KHR_draco_mesh_compression");
+  if (quantizedWritten_) used.insert("KHR_mesh_quantization"), required.insert("KHR_mesh_quantization");
 
   Json root;
   root["asset"] = std::move(asset);

@@ -121,6 +121,11 @@ add_test(NAME OutlineNormalsValidator
   COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/validate_pairs.mjs ${TOONBAKE_TEST_OUT}/outline_normals/manifest.tsv)
 set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outline_normal_files TIMEOUT 600)
 
+# The quantize pass (mesh/quantize_streams.h) and the writer's integer streams.
+toonbake_test(quantize_streams_test quantize_streams_test.cpp)
+target_link_libraries(quantize_streams_test PRIVATE toonbake_mesh)
+toonbake_test(drop_unread_streams_test drop_unread_streams_test.cpp)
+
 toonbake_test(image_resample_test image_resample_test.cpp)
 target_link_libraries(image_resample_test PRIVATE toonbake_material)
 

@@ -253,7 +253,8 @@ TEST_F(Batch, SymlinkedAssetsStayInsideTheOutputDirectory) {
 TEST_F(Batch, ManifestOverridesAndUsageErrors) {
   test::writeText(
       in_ / "manifest.json",
-      R"({"assets":["good/BoxTextured.glb",{"input":"good/2CylinderEngine.glb","options":{"draco":true}}]})");
+      R"({"assets":[{"input":"good/BoxTextured.glb","options":{"quantize":false}},)"
+      R"({"input":"good/2CylinderEngine.glb","options":{"draco":true}}]})");
   std::string out;
   const fs::path o = root_ / "m";
   ASSERT_EQ(batch(quoted(in_ / "manifest.json") + " -o " + quoted(o) + " -q", &out), 0) << out;
@@ -264,6 +265,7 @@ TEST_F(Batch, ManifestOverridesAndUsageErrors) {
     return Json::parse(b.begin() + 20, b.begin() + 20 + len);
   };
   EXPECT_EQ(jsonOf(o / "good/2CylinderEngine.glb")["extensionsRequired"], Json::array({"KHR_draco_mesh_compression"}));
+  // Draco replaces the integer streams; "quantize": false keeps floats (no required extension at all).
   EXPECT_FALSE(jsonOf(o / "good/BoxTextured.glb").contains("extensionsRequired"));
 
   test::writeText(in_ / "bad.json", R"({"assets":[{"input":"good/Box.gltf","options":{"drako":true}}]})");
@@ -272,7 +274,7 @@ TEST_F(Batch, ManifestOverridesAndUsageErrors) {
             "toonbake: error: " + (in_ / "good/Box.gltf").string() +
                 "/options/drako: unknown option (known: draco, toonMaterials, config, maxTextureSize, "
                 "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, instancing, merge, "
-                "frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl)\n");
+                "frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, quantize)\n");
   EXPECT_EQ(batch(quoted(in_) + " -o " + quoted(o) + " --shard 4/3", &out), 2);
   EXPECT_EQ(out, "toonbake: error: --shard: 4/3 needs 1 <= K <= N\n");
   EXPECT_EQ(batch(quoted(in_ / "missing") + " -o " + quoted(o), &out), 2);

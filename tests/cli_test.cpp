@@ -162,15 +162,17 @@ TEST(Cli, BakeReportHoldsInputOutputFiguresAndTimings) {
   // differ after toon conversion too; inspect counts only LOD0 of a chain);
   // the materials pass adds its two material extensions, cel-lod its two node
   // extensions and the level nodes and meshes (not drawn, so not in
-  // drawCalls/triangles/vertices).
+  // drawCalls/triangles/vertices), the quantize pass KHR_mesh_quantization
+  // (required: readers without it would misread the integer positions).
   Json in = r["input"]["figures"], outFigures = r["output"]["figures"];
-  EXPECT_EQ(
-      outFigures["extensionsUsed"],
-      Json::parse(
-          R"(["KHR_lights_punctual","MSFT_lod","TOONBAKE_lod","TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
+  EXPECT_EQ(outFigures["extensionsUsed"],
+            Json::parse(R"(["KHR_lights_punctual","KHR_mesh_quantization","MSFT_lod","TOONBAKE_lod",)"
+                        R"("TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
+  EXPECT_EQ(outFigures["extensionsRequired"], Json::array({"KHR_mesh_quantization"}));
   EXPECT_GT(outFigures["nodes"].get<int>(), in["nodes"].get<int>());
   EXPECT_GT(outFigures["meshes"].get<int>(), in["meshes"].get<int>());
-  for (const char* key : {"extensionsUsed", "nodes", "meshes", "primitives"}) in.erase(key), outFigures.erase(key);
+  for (const char* key : {"extensionsUsed", "extensionsRequired", "nodes", "meshes", "primitives"})
+    in.erase(key), outFigures.erase(key);
   EXPECT_EQ(in, outFigures);
   ASSERT_GE(r["timings"].size(), 3u);
   EXPECT_EQ(r["timings"][0]["step"], "load");

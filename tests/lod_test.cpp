@@ -225,9 +225,15 @@ TEST(CelLod, FlatGridFloorKeepsOnlyItsLockedBorderWithExactVertexCel) {
   // along the straight edge, zero-area, hence removed with them (no gap: the
   // edge is still straight and covered).
   EXPECT_EQ(triangleSoup(level).triangleCount(), 317u);
-  EXPECT_EQ(level.primitives[0].vertexCount(), 319u);
+  // The level is an index list over LOD0's own streams (so the file stores
+  // them once): it carries all 10,201 vertices and uses 319 of them.
+  EXPECT_EQ(level.primitives[0].vertexCount(), 10201u);
+  EXPECT_EQ(level.primitives[0].attributes[0].data, s.meshes[0].primitives[0].attributes[0].data);
+  const std::set<uint32_t> used(level.primitives[0].indices.begin(), level.primitives[0].indices.end());
+  EXPECT_EQ(used.size(), 319u);
+  EXPECT_EQ(lodOf(s, 0)["levels"][1]["vertices"], 319);
   const Attribute& pos = *level.primitives[0].find("POSITION");
-  for (size_t v = 0; v < pos.count(); ++v)
+  for (uint32_t v : used)
     EXPECT_TRUE(std::abs(pos.data[3 * v]) == 5.0f || std::abs(pos.data[3 * v + 2]) == 5.0f) << v;
   EXPECT_EQ(zeroAreaTriangles(level), 0u);
   const Json& l1 = lodOf(s, 0)["levels"][1];

@@ -139,7 +139,9 @@ TEST(ToonPbrRules, BandsMapToMToonToonyAndShift) {
   EXPECT_NEAR(mt["shadeColorFactor"][0].get<double>(), 0.64, 1e-6);
   EXPECT_NEAR(mt["shadeColorFactor"][1].get<double>(), 0.595, 1e-6);
   EXPECT_NEAR(mt["shadeColorFactor"][2].get<double>(), 0.775, 1e-6);
-  EXPECT_EQ(mt["outlineWidthMode"], "screenCoordinates");
+  // A PBR source gets our screen-space outline; MToon has no such thing (its
+  // outlines are hulls), so MToon readers get none rather than a hull on every mesh.
+  EXPECT_EQ(mt["outlineWidthMode"], "none");
   EXPECT_EQ(mt["parametricRimFresnelPowerFactor"], 2.0);  // roughness 1
 }
 

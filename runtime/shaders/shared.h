@@ -33,6 +33,7 @@ struct MaterialData {
   uvec4 textures;     // 1 where present: base, shade, shade occlusion, emissive
   uvec4 flags;        // x: outline mode (0 none, 1 screen, 2 hull), y: alpha mode (0 opaque, 1 mask, 2 blend),
                       // z: 1 = rim colour × strength and power from _TOON_RIM
+  vec4 rimVertexScale;  // multiplies _TOON_RIM (rim.vertexAttributeScale: normalized integer storage)
 };
 
 // Set 0 binding 2: one per drawn instance (gl_InstanceIndex, firstInstance = the draw's base).

@@ -76,8 +76,8 @@ void main() {
     vec3 rimColor = m.rimColor.rgb * m.rimColor.a;
     float rimPower = m.rimParams.x;
     if (m.flags.z != 0u) {  // material family: per-vertex rim
-      rimColor = inToonRim.rgb;
-      rimPower = inToonRim.w;
+      rimColor = inToonRim.rgb * m.rimVertexScale.rgb;
+      rimPower = inToonRim.w * m.rimVertexScale.w;
     }
     float rimTerm = pow(clamp(1.0 - dot(n, v) + m.rimParams.y, 0.0, 1.0), rimPower);
     vec3 rim = rimColor * rimTerm * mix(1.0, lit, m.rimParams.z);

@@ -57,6 +57,13 @@ void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t t
     const std::string va = r.string(*rim, "vertexAttribute", rp, "");
     if (!va.empty() && va != "_TOON_RIM") r.fail(rp + "/vertexAttribute", "expected \"_TOON_RIM\", got \"" + va + "\"");
     m.rimFromVertex = va == "_TOON_RIM";
+    if (r.member(*rim, "vertexAttributeScale")) {
+      const auto scale = r.numbers((*rim)["vertexAttributeScale"], rp + "/vertexAttributeScale", 4);
+      for (size_t c = 0; c < 4; ++c) {
+        if (!(scale[c] >= 0)) r.fail(rp + "/vertexAttributeScale", "must not be negative");
+        m.rimVertexScale[c] = float(scale[c]);
+      }
+    }
   }
   if (const Json* o = r.member(t, "outline")) {
     const std::string op = p + "/outline";

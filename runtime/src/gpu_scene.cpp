@@ -243,6 +243,7 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
                         : m.outlineMode == OutlineMode::Hull ? 2
                                                              : 0),
                uint32_t(m.alphaMode), m.rimFromVertex ? 1u : 0u, 0};
+    g.rimVertexScale = {m.rimVertexScale[0], m.rimVertexScale[1], m.rimVertexScale[2], m.rimVertexScale[3]};
     materialTextured.push_back(g.textures.x || g.textures.y || g.textures.z || g.textures.w);
     materialData.push_back(g);
   }

@@ -154,6 +154,7 @@ struct ToonMaterial {
   Vec3 rimColor{1, 1, 1};
   float rimPower = 8, rimStrength = 0, rimLift = 0, rimLightingMix = 0;
   bool rimFromVertex = false;  // rim.vertexAttribute == "_TOON_RIM"
+  std::array<float, 4> rimVertexScale = {1, 1, 1, 1};  // rim.vertexAttributeScale
   OutlineMode outlineMode = OutlineMode::None;
   float outlineWidth = 0;
   Vec3 outlineColor{0, 0, 0};

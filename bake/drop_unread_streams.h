@@ -1,0 +1,31 @@
+// The streams pass: vertex streams that nothing draws with are removed, so
+// they are neither merged, copied into levels, nor written.
+//
+// Drops, per primitive:
+//   TEXCOORD_n  when no texture of the primitive's material reads set n (core
+//               texture infos and every texture info in its extensions, a
+//               KHR_texture_transform texCoord override included);
+//   TANGENT     when the material has no normal, clearcoat-normal or
+//               anisotropy texture (the runtime never reads tangents, glTF
+//               readers need them only for those maps);
+//   COLOR_0     when every value is exactly 1 (it multiplies by one).
+// Keeps everything (counted under `kept`) where something outside the
+// material may read a stream: tangent-space outline normals (they live in a
+// TEXCOORD set and need TANGENT), VRM or other root extensions (VRM 0.x keeps
+// its textures there), KHR_animation_pointer, KHR_materials_variants mappings,
+// and streams that a morph target displaces.
+// Returns {"dropped": [{semantic, reason, streams, bytes}], "bytesDropped", "kept"}.
+#pragma once
+
+#include "scene/scene.h"
+
+namespace toonbake {
+
+struct DropStreamOptions {
+  bool enabled = true;
+  bool tangentOutlineNormals = false;  // outline normals stored in tangent space: keep TEXCOORD_n and TANGENT
+};
+
+Json dropUnreadStreams(Scene& scene, const DropStreamOptions& options);
+
+}  // namespace toonbake

@@ -1,0 +1,496 @@
+// See quantize_streams.h.
+#include "mesh/quantize_streams.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "scene/math.h"
+#include "scene/scene_ops.h"
+
+namespace toonbake {
+
+namespace {
+
+using glm::dvec3;
+
+bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+// What the pass measured for one kind of stream.
+struct KindFigures {
+  std::string encoding;
+  size_t streams = 0, keptFloat = 0;
+  double maxError = 0;
+  size_t bytesBefore = 0, bytesAfter = 0;
+  std::map<std::string, size_t> floatReasons;
+
+  void keptAsFloat(const std::string& reason, size_t bytes) {
+    ++keptFloat;
+    ++floatReasons[reason];
+    bytesBefore += bytes;
+    bytesAfter += bytes;
+  }
+  void encoded(size_t before, size_t after, double error) {
+    ++streams;
+    bytesBefore += before;
+    bytesAfter += after;
+    maxError = std::max(maxError, error);
+  }
+};
+
+size_t encodedBytes(size_t count, int components, size_t componentBytes) {
+  const size_t element = size_t(components) * componentBytes;
+  return count * ((element + 3) & ~size_t(3));
+}
+
+// Snaps every value to q / max (q = round(v * max)); returns the largest change.
+double snapNormalized(std::vector<float>& data, double max, double lo) {
+  double err = 0;
+  for (float& v : data) {
+    const double q = std::clamp(std::round(double(v) * max), lo, max);
+    const float snapped = float(q / max);
+    err = std::max(err, std::abs(double(snapped) - double(v)));
+    v = snapped;
+  }
+  return err;
+}
+
+// Largest angle (degrees) between the xyz of each element and its snapped
+// value at `max` steps per unit; zero vectors count as exact.
+double directionErrorDegrees(const Attribute& a, double max) {
+  double worst = 0;
+  const size_t c = size_t(a.components);
+  for (size_t i = 0; i < a.count(); ++i) {
+    const float* p = &a.data[i * c];
+    const dvec3 v(p[0], p[1], p[2]);
+    const dvec3 q(std::round(p[0] * max) / max, std::round(p[1] * max) / max, std::round(p[2] * max) / max);
+    const double lv = glm::length(v), lq = glm::length(q);
+    if (!(lv > 0)) continue;
+    if (!(lq > 0)) return 180;
+    const double cosine = std::clamp(glm::dot(v, q) / (lv * lq), -1.0, 1.0);
+    worst = std::max(worst, std::acos(cosine) * 180 / M_PI);
+  }
+  return worst;
+}
+
+bool allWithin(const std::vector<float>& data, float lo, float hi) {
+  return std::all_of(data.begin(), data.end(), [&](float v) { return v >= lo && v <= hi; });
+}
+
+// Weights as bytes that still sum to the rounded total (largest remainders
+// get the spare steps), so skinning keeps its partition of unity; no weight
+// above zero becomes zero.
+double snapWeights(Attribute& a) {
+  const size_t c = size_t(a.components);
+  double err = 0;
+  for (size_t i = 0; i < a.count(); ++i) {
+    float* w = &a.data[i * c];
+    double sum = 0;
+    for (size_t k = 0; k < c; ++k) sum += double(w[k]);
+    const int total = int(std::round(sum * 255));
+    int q[4] = {0, 0, 0, 0}, used = 0;
+    double remainder[4] = {0, 0, 0, 0};
+    for (size_t k = 0; k < c; ++k) {
+      const double scaled = double(w[k]) * 255;
+      q[k] = int(std::floor(scaled));
+      remainder[k] = scaled - q[k];
+      used += q[k];
+    }
+    std::array<size_t, 4> order = {0, 1, 2, 3};
+    std::stable_sort(order.begin(), order.begin() + ptrdiff_t(c),
+                     [&](size_t x, size_t y) { return remainder[x] > remainder[y]; });
+    for (size_t k = 0; k < c && used < total; ++k, ++used) ++q[order[k]];
+    // A joint that had weight keeps at least one step (a zero weight on a
+    // named joint is what validators warn about); the largest pays for it.
+    for (size_t k = 0; k < c; ++k)
+      if (w[k] > 0 && q[k] == 0) {
+        size_t largest = 0;
+        for (size_t j = 1; j < c; ++j)
+          if (q[j] > q[largest]) largest = j;
+        if (q[largest] > 1) --q[largest], q[k] = 1;
+      }
+    for (size_t k = 0; k < c; ++k) {
+      const float snapped = float(std::clamp(q[k], 0, 255) / 255.0);
+      err = std::max(err, std::abs(double(snapped) - double(w[k])));
+      w[k] = snapped;
+    }
+  }
+  return err;
+}
+
+// Rotation of v by the unit quaternion (x, y, z, w).
+dvec3 rotate(const std::array<double, 4>& q, const dvec3& v) {
+  const dvec3 u(q[0], q[1], q[2]);
+  const dvec3 t = 2.0 * glm::cross(u, v);
+  return v + q[3] * t + glm::cross(u, t);
+}
+
+// One mesh grid's dequantization: p = offset + scale * v.
+struct Dequantization {
+  dvec3 offset{0};
+  double scale = 1;
+};
+
+Mat4 dequantizationMatrix(const Dequantization& d, bool inverse) {
+  Mat4 m = kIdentity;
+  const double s = inverse ? 1 / d.scale : d.scale;
+  m[0] = m[5] = m[10] = s;
+  for (int k = 0; k < 3; ++k) m[12 + k] = inverse ? -d.offset[k] / d.scale : d.offset[k];
+  return m;
+}
+
+// local := local * D (the node now maps grid values to what it drew before).
+void foldIntoNode(Node& n, const Dequantization& d) {
+  if (n.hasMatrix) {
+    n.matrix = multiply(n.matrix, dequantizationMatrix(d, false));
+    return;
+  }
+  const dvec3 so(n.scale[0] * d.offset.x, n.scale[1] * d.offset.y, n.scale[2] * d.offset.z);
+  const dvec3 moved = rotate(n.rotation, so);
+  for (int k = 0; k < 3; ++k) n.translation[size_t(k)] += moved[k], n.scale[size_t(k)] *= d.scale;
+}
+
+// local := D^-1 * local (a child keeps its world transform under a folded parent).
+void compensateChild(Node& n, const Dequantization& d) {
+  if (n.hasMatrix) {
+    n.matrix = multiply(dequantizationMatrix(d, true), n.matrix);
+    return;
+  }
+  for (int k = 0; k < 3; ++k) {
+    n.translation[size_t(k)] = (n.translation[size_t(k)] - d.offset[k]) / d.scale;
+    n.scale[size_t(k)] /= d.scale;
+  }
+}
+
+// instance := instance * D for every instance (applied before the node's own transform).
+void foldIntoInstances(Node& n, const Dequantization& d) {
+  Attribute* t = nullptr;
+  Attribute* r = nullptr;
+  Attribute* s = nullptr;
+  size_t count = 0;
+  for (Attribute& a : n.instanceAttributes) {
+    if (a.semantic == "TRANSLATION") t = &a;
+    if (a.semantic == "ROTATION") r = &a;
+    if (a.semantic == "SCALE") s = &a;
+  }
+  for (Attribute* a : {t, r, s})
+    if (a) count = a->count();
+  if (!t) {
+    n.instanceAttributes.push_back({"TRANSLATION", 3, std::vector<float>(count * 3, 0.0f)});
+    t = &n.instanceAttributes.back();
+  }
+  if (!s) {
+    n.instanceAttributes.push_back({"SCALE", 3, std::vector<float>(count * 3, 1.0f)});
+    s = &n.instanceAttributes.back();
+  }
+  for (Attribute& a : n.instanceAttributes)  // pointers may have moved with push_back
+    if (a.semantic == "TRANSLATION") t = &a;
+    else if (a.semantic == "ROTATION") r = &a;
+    else if (a.semantic == "SCALE") s = &a;
+  for (size_t i = 0; i < count; ++i) {
+    std::array<double, 4> q = {0, 0, 0, 1};
+    if (r)
+      for (size_t k = 0; k < 4; ++k) q[k] = r->data[4 * i + k];
+    const dvec3 so(s->data[3 * i] * d.offset.x, s->data[3 * i + 1] * d.offset.y, s->data[3 * i + 2] * d.offset.z);
+    const dvec3 moved = rotate(q, so);
+    for (size_t k = 0; k < 3; ++k) {
+      t->data[3 * i + k] = float(double(t->data[3 * i + k]) + moved[int(k)]);
+      s->data[3 * i + k] = float(double(s->data[3 * i + k]) * d.scale);
+    }
+  }
+}
+
+// Node-local extension data the fold moves: TOONBAKE_cluster bounds, TOONBAKE_lod sphere.
+void moveNodeLocalExtensions(Node& n, const Dequantization& d) {
+  if (!n.extensions.is_object()) return;
+  auto inGrid = [&](Json& point) {
+    for (size_t k = 0; k < 3 && k < point.size(); ++k)
+      point[k] = (point[k].get<double>() - d.offset[int(k)]) / d.scale;
+  };
+  if (n.extensions.contains("TOONBAKE_cluster")) {
+    Json& bounds = n.extensions["TOONBAKE_cluster"]["bounds"];
+    inGrid(bounds["min"]);
+    inGrid(bounds["max"]);
+  }
+  if (n.extensions.contains("TOONBAKE_lod")) {
+    Json& lod = n.extensions["TOONBAKE_lod"];
+    inGrid(lod["center"]);
+    lod["radius"] = lod["radius"].get<double>() / d.scale;
+  }
+}
+
+int findRoot(std::vector<int>& parent, int x) {
+  while (parent[size_t(x)] != x) x = parent[size_t(x)] = parent[size_t(parent[size_t(x)])];
+  return x;
+}
+
+// Why positions of this node's mesh cannot be quantized; empty when they can.
+std::string nodeRefusal(const Scene& scene, const Node& n, const std::set<int>& animated, const std::set<int>& joints,
+                        int index) {
+  if (n.skin >= 0) return "skinned (the node transform does not apply to skinned vertices)";
+  if (!n.instanceAttributes.empty()) return "";
+  if (n.camera >= 0 || n.light >= 0) return "a camera or light shares the node";
+  if (animated.count(index)) return "the node is animated";
+  if (joints.count(index)) return "the node is a skin joint";
+  for (int c : n.children)
+    if (animated.count(c)) return "a child of the node is animated";
+  (void)scene;
+  return "";
+}
+
+// _TOON_RIM as normalized bytes of value / scale, the scale per material
+// (every primitive drawn with it shares it) in rim.vertexAttributeScale:
+// one for the colour (xyz) and one for the power (w).
+void quantizeToonRim(Scene& scene, KindFigures& f) {
+  f.encoding = "UNSIGNED_BYTE normalized, scaled per material";
+  const char* kSemantic = "_TOON_RIM";
+  std::map<int, std::array<double, 2>> scaleOf;  // material -> colour, power maxima
+  std::set<int> refused;
+  for (const Mesh& mesh : scene.meshes)
+    for (const Primitive& p : mesh.primitives)
+      if (const Attribute* a = p.find(kSemantic)) {
+        const Json* rim = nullptr;
+        if (p.material >= 0 && size_t(p.material) < scene.materials.size()) {
+          const Json& ext = scene.materials[size_t(p.material)].extensions;
+          if (ext.is_object() && ext.contains("TOONBAKE_materials_toon") &&
+              ext["TOONBAKE_materials_toon"].contains("rim") &&
+              ext["TOONBAKE_materials_toon"]["rim"].value("vertexAttribute", "") == kSemantic)
+            rim = &ext["TOONBAKE_materials_toon"]["rim"];
+        }
+        auto& s = scaleOf[p.material];
+        if (!rim || a->components != 4 || !allWithin(a->data, 0.0f, 1e30f)) refused.insert(p.material);
+        for (size_t i = 0; i < a->data.size(); ++i) s[i % 4 == 3] = std::max(s[i % 4 == 3], double(a->data[i]));
+      }
+  for (auto& [material, s] : scaleOf) {
+    if (refused.count(material)) continue;
+    for (double& v : s)
+      if (!(v > 0)) v = 1;  // all zero: any scale holds it exactly
+    Json& rim = scene.materials[size_t(material)].extensions["TOONBAKE_materials_toon"]["rim"];
+    rim["vertexAttributeScale"] = {float(s[0]), float(s[0]), float(s[0]), float(s[1])};
+  }
+  for (Mesh& mesh : scene.meshes)
+    for (Primitive& p : mesh.primitives)
+      if (Attribute* a = p.find(kSemantic)) {
+        const size_t before = a->data.size() * 4;
+        if (refused.count(p.material)) {
+          f.keptAsFloat("no rim.vertexAttribute on the material, or negative values", before);
+          continue;
+        }
+        const auto& s = scaleOf[p.material];
+        const double scale[2] = {double(float(s[0])), double(float(s[1]))};
+        for (size_t i = 0; i < a->data.size(); ++i) {
+          const double k = scale[i % 4 == 3];
+          const double original = a->data[i];
+          const float q = float(std::round(std::clamp(original / k, 0.0, 1.0) * 255) / 255);
+          f.maxError = std::max(f.maxError, std::abs(double(q) * k - original));
+          a->data[i] = q;
+        }
+        a->encoding = ComponentType::UnsignedByte;
+        a->encodingNormalized = true;
+        f.encoded(before, encodedBytes(a->count(), 4, 1), 0);  // its error is counted above
+      }
+}
+
+}  // namespace
+
+Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
+  computeWorldTransforms(scene);
+  std::map<std::string, KindFigures> kinds;
+  Json skipped = Json::array();
+
+  // --- Positions, per quantization group.
+  std::set<int> animated, joints;
+  for (const Animation& a : scene.animations)
+    for (const AnimationChannel& c : a.channels)
+      if (c.node >= 0 && (c.path == "translation" || c.path == "rotation" || c.path == "scale")) animated.insert(c.node);
+  for (const Skin& s : scene.skins) joints.insert(s.joints.begin(), s.joints.end());
+  const bool pointers = animatesThroughPointers(scene);
+  const bool rootExtensions = hasRootExtensions(scene);
+
+  const int meshCount = int(scene.meshes.size());
+  std::vector<int> group(static_cast<size_t>(meshCount));
+  std::iota(group.begin(), group.end(), 0);
+  for (const Node& n : scene.nodes) {
+    if (n.mesh < 0 || !n.extensions.is_object() || !n.extensions.contains("MSFT_lod")) continue;
+    for (const Json& id : n.extensions["MSFT_lod"].value("ids", Json::array())) {
+      const int level = id.get<int>();
+      if (level >= 0 && size_t(level) < scene.nodes.size() && scene.nodes[size_t(level)].mesh >= 0)
+        group[size_t(findRoot(group, scene.nodes[size_t(level)].mesh))] = findRoot(group, n.mesh);
+    }
+  }
+  std::map<int, std::vector<int>> members;  // root -> meshes
+  for (int m = 0; m < meshCount; ++m) members[findRoot(group, m)].push_back(m);
+  std::vector<std::vector<int>> users(static_cast<size_t>(meshCount));
+  for (size_t i = 0; i < scene.nodes.size(); ++i)
+    if (scene.nodes[i].mesh >= 0 && scene.nodes[i].mesh < meshCount)
+      users[size_t(scene.nodes[i].mesh)].push_back(int(i));
+
+  KindFigures& positions = kinds["POSITION"];
+  positions.encoding = "SHORT normalized";
+  double positionErrorMetres = 0;
+  std::vector<std::pair<int, Dequantization>> folds;  // node, its mesh group's grid
+  for (const auto& [root, meshes] : members) {
+    std::string reason;
+    if (pointers) reason = "KHR_animation_pointer may move any node";
+    if (rootExtensions && reason.empty()) reason = "root extensions (VRM, ...) may address node frames";
+    Aabb box;
+    size_t streams = 0, values = 0, nodes = 0;
+    double metresPerUnit = 0;
+    for (int m : meshes) {
+      const Mesh& mesh = scene.meshes[size_t(m)];
+      for (const Primitive& p : mesh.primitives) {
+        if (!p.targets.empty() && reason.empty()) reason = "morph targets";
+        const Attribute* pos = p.find("POSITION");
+        if (!pos || pos->components != 3) {
+          if (reason.empty()) reason = "a primitive without VEC3 POSITION";
+          continue;
+        }
+        ++streams;
+        values += pos->data.size();
+        for (size_t v = 0; v < pos->count(); ++v) {
+          const dvec3 q(pos->data[3 * v], pos->data[3 * v + 1], pos->data[3 * v + 2]);
+          if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) {
+            if (reason.empty()) reason = "non-finite positions";
+            continue;
+          }
+          box.add(q);
+        }
+      }
+      for (int n : users[size_t(m)]) {
+        ++nodes;
+        if (reason.empty()) reason = nodeRefusal(scene, scene.nodes[size_t(n)], animated, joints, n);
+        metresPerUnit = std::max(metresPerUnit, maxAxisScale(scene.nodes[size_t(n)].world));
+      }
+    }
+    if (streams == 0) continue;
+    if (nodes == 0 && reason.empty()) reason = "no node draws the mesh";
+    if (!reason.empty()) {
+      positions.keptFloat += streams;
+      positions.floatReasons[reason] += streams;
+      positions.bytesBefore += values * 4;  // one row for the group: a stream per primitive
+      positions.bytesAfter += values * 4;
+      skipped.push_back({{"meshes", meshes}, {"stream", "POSITION"}, {"reason", reason}});
+      continue;
+    }
+    Dequantization d;
+    d.offset = (box.min + box.max) * 0.5;
+    const dvec3 half = (box.max - box.min) * 0.5;
+    d.scale = std::max({half.x, half.y, half.z});
+    if (!(d.scale > 0)) d.scale = 1;  // one point (or none): every value is the centre
+    double err = 0;  // largest distance a point moved, mesh units
+    for (int m : meshes)
+      for (Primitive& p : scene.meshes[size_t(m)].primitives) {
+        Attribute& pos = *p.find("POSITION");
+        for (size_t v = 0; v < pos.count(); ++v) {
+          double moved2 = 0;
+          for (int k = 0; k < 3; ++k) {
+            float& x = pos.data[3 * v + size_t(k)];
+            const double q = std::clamp(std::round((double(x) - d.offset[k]) / d.scale * 32767), -32767.0, 32767.0);
+            const double original = x;
+            x = float(q / 32767);
+            const double back = d.offset[k] + d.scale * double(x);
+            moved2 += (back - original) * (back - original);
+          }
+          err = std::max(err, std::sqrt(moved2));
+        }
+        pos.encoding = ComponentType::Short;
+        pos.encodingNormalized = true;
+        positions.bytesBefore += pos.data.size() * 4;
+        positions.bytesAfter += encodedBytes(pos.count(), 3, 2);
+        ++positions.streams;
+      }
+    positions.maxError = std::max(positions.maxError, err);
+    positionErrorMetres = std::max(positionErrorMetres, err * metresPerUnit);
+    for (int m : meshes)
+      for (int n : users[size_t(m)]) folds.push_back({n, d});
+  }
+  for (const auto& [n, d] : folds) {
+    Node& node = scene.nodes[size_t(n)];
+    if (!node.instanceAttributes.empty()) {
+      foldIntoInstances(node, d);
+      continue;
+    }
+    foldIntoNode(node, d);
+    moveNodeLocalExtensions(node, d);
+    for (int c : node.children) compensateChild(scene.nodes[size_t(c)], d);
+  }
+  computeWorldTransforms(scene);
+
+  // --- Direction, texture-coordinate, colour and weight streams.
+  for (Mesh& mesh : scene.meshes)
+    for (Primitive& p : mesh.primitives)
+      for (Attribute& a : p.attributes) {
+        const std::string& s = a.semantic;
+        const size_t before = a.data.size() * 4;
+        if ((s == "NORMAL" || s == "_OUTLINE_NORMAL" || s == "TANGENT") && a.components >= 3) {
+          KindFigures& f = kinds[s];
+          const bool bytesSuffice = directionErrorDegrees(a, 127) <= options.maxNormalDegrees;
+          const double max = bytesSuffice ? 127 : 32767;
+          const double degrees = directionErrorDegrees(a, max);
+          snapNormalized(a.data, max, -max);
+          a.encoding = bytesSuffice ? ComponentType::Byte : ComponentType::Short;
+          a.encodingNormalized = true;
+          f.encoding = f.encoding.empty() || f.encoding == (bytesSuffice ? "BYTE normalized" : "SHORT normalized")
+                           ? (bytesSuffice ? "BYTE normalized" : "SHORT normalized")
+                           : "BYTE or SHORT normalized";
+          f.encoded(before, encodedBytes(a.count(), a.components, bytesSuffice ? 1 : 2), degrees);
+        } else if (startsWith(s, "TEXCOORD_") || startsWith(s, "COLOR_")) {
+          const bool uv = startsWith(s, "TEXCOORD_");
+          KindFigures& f = kinds[uv ? "TEXCOORD" : "COLOR"];
+          f.encoding = uv ? "UNSIGNED_SHORT normalized" : "UNSIGNED_BYTE normalized";
+          if (!allWithin(a.data, 0.0f, 1.0f)) {
+            f.keptAsFloat("values outside [0, 1]", before);
+            continue;
+          }
+          const double error = snapNormalized(a.data, uv ? 65535 : 255, 0);
+          a.encoding = uv ? ComponentType::UnsignedShort : ComponentType::UnsignedByte;
+          a.encodingNormalized = true;
+          f.encoded(before, encodedBytes(a.count(), a.components, uv ? 2 : 1), error);
+        } else if (startsWith(s, "WEIGHTS_") && a.components <= 4) {
+          KindFigures& f = kinds["WEIGHTS"];
+          f.encoding = "UNSIGNED_BYTE normalized";
+          if (!allWithin(a.data, 0.0f, 1.0f)) {
+            f.keptAsFloat("values outside [0, 1]", before);
+            continue;
+          }
+          const double error = snapWeights(a);
+          a.encoding = ComponentType::UnsignedByte;
+          a.encodingNormalized = true;
+          f.encoded(before, encodedBytes(a.count(), a.components, 1), error);
+        }
+      }
+
+  quantizeToonRim(scene, kinds["_TOON_RIM"]);
+
+  Json streams = Json::array();
+  size_t before = 0, after = 0;
+  for (const auto& [kind, f] : kinds) {
+    if (f.streams == 0 && f.keptFloat == 0) continue;
+    Json row = {{"kind", kind},
+                {"encoding", f.encoding},
+                {"streams", f.streams},
+                {"keptFloat", f.keptFloat},
+                {"bytesBefore", f.bytesBefore},
+                {"bytesAfter", f.bytesAfter}};
+    if (kind == "POSITION") {
+      row["maxError"] = positionErrorMetres;
+      row["maxErrorUnit"] = "metres";
+      row["maxErrorPx"] = options.screen.pixels(positionErrorMetres, options.nearMetres);
+      row["pxAtDistance"] = options.nearMetres;
+    } else {
+      row["maxError"] = f.maxError;
+      row["maxErrorUnit"] = kind == "NORMAL" || kind == "_OUTLINE_NORMAL" || kind == "TANGENT" ? "degrees" : "value";
+    }
+    if (!f.floatReasons.empty()) row["keptFloatBecause"] = f.floatReasons;
+    streams.push_back(std::move(row));
+    before += f.bytesBefore;
+    after += f.bytesAfter;
+  }
+  return {{"streams", streams}, {"bytesBefore", before}, {"bytesAfter", after}, {"skipped", skipped}};
+}
+
+}  // namespace toonbake

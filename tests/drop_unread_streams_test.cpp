@@ -1,0 +1,88 @@
+// The streams pass (bake/drop_unread_streams.h): what nothing reads goes, what
+// something may read stays, each with its reason.
+#include <gtest/gtest.h>
+
+#include "bake/drop_unread_streams.h"
+
+namespace toonbake {
+namespace {
+
+Primitive primitiveWith(std::initializer_list<const char*> semantics, int material) {
+  Primitive p;
+  p.material = material;
+  for (const char* s : semantics) {
+    const int c = std::string(s) == "TANGENT" || std::string(s) == "COLOR_0" ? 4 : std::string(s).rfind("TEXCOORD", 0) == 0 ? 2 : 3;
+    p.attributes.push_back({s, c, std::vector<float>(size_t(c) * 3, 1.0f)});
+  }
+  return p;
+}
+
+std::vector<std::string> semanticsOf(const Primitive& p) {
+  std::vector<std::string> out;
+  for (const Attribute& a : p.attributes) out.push_back(a.semantic);
+  return out;
+}
+
+Scene sceneWith(std::vector<Material> materials, std::vector<Primitive> primitives) {
+  Scene s;
+  s.materials = std::move(materials);
+  Mesh m;
+  m.primitives = std::move(primitives);
+  s.meshes.push_back(std::move(m));
+  return s;
+}
+
+TEST(DropUnreadStreams, TexcoordsTangentsAndWhiteColoursNothingReadsAreDropped) {
+  Material plain;  // no texture at all
+  Material textured;
+  textured.baseColorTexture.texture = 0;
+  textured.normalTexture.texture = 0;
+  textured.normalTexture.texCoord = 1;
+  Material toonShade;  // a texture only inside an extension, on set 2 via KHR_texture_transform
+  toonShade.extensions = Json::parse(
+      R"({"TOONBAKE_materials_toon":{"shadeTexture":{"index":0,"extensions":{"KHR_texture_transform":{"texCoord":2}}}}})");
+  Scene s = sceneWith({plain, textured, toonShade},
+                      {primitiveWith({"POSITION", "NORMAL", "TEXCOORD_0", "TANGENT", "COLOR_0"}, 0),
+                       primitiveWith({"POSITION", "TEXCOORD_0", "TEXCOORD_1", "TEXCOORD_2", "TANGENT"}, 1),
+                       primitiveWith({"POSITION", "TEXCOORD_0", "TEXCOORD_2", "TANGENT"}, 2)});
+  s.meshes[0].primitives[0].find("COLOR_0")->data[5] = 0.5f;  // not all white: kept
+  const Json report = dropUnreadStreams(s, {});
+  EXPECT_EQ(semanticsOf(s.meshes[0].primitives[0]), (std::vector<std::string>{"POSITION", "NORMAL", "COLOR_0"}));
+  EXPECT_EQ(semanticsOf(s.meshes[0].primitives[1]),
+            (std::vector<std::string>{"POSITION", "TEXCOORD_0", "TEXCOORD_1", "TANGENT"}));
+  EXPECT_EQ(semanticsOf(s.meshes[0].primitives[2]), (std::vector<std::string>{"POSITION", "TEXCOORD_2"}));
+  size_t bytes = 0;
+  for (const Json& d : report["dropped"]) bytes += d["bytes"].get<size_t>();
+  // TEXCOORD_0 x2 and TEXCOORD_2 (3 vertices x 2 floats), TANGENT x2 (3 x 4 floats).
+  EXPECT_EQ(bytes, 3u * 24 + 2u * 48);
+  EXPECT_EQ(report["bytesDropped"], bytes);
+
+  Scene white = sceneWith({plain}, {primitiveWith({"POSITION", "COLOR_0"}, 0)});
+  dropUnreadStreams(white, {});
+  EXPECT_EQ(semanticsOf(white.meshes[0].primitives[0]), (std::vector<std::string>{"POSITION"}));
+}
+
+TEST(DropUnreadStreams, KeepsWhatAReaderOutsideTheMaterialMayUse) {
+  Material plain;
+  auto run = [&](auto&& change, const DropStreamOptions& o = {}) {
+    Scene s = sceneWith({plain}, {primitiveWith({"POSITION", "TEXCOORD_0", "TANGENT"}, 0)});
+    change(s);
+    const Json report = dropUnreadStreams(s, o);
+    EXPECT_EQ(s.meshes[0].primitives[0].attributes.size(), 3u) << report.dump();
+    return report;
+  };
+  DropStreamOptions tangentOutlines;
+  tangentOutlines.tangentOutlineNormals = true;
+  EXPECT_EQ(run([](Scene&) {}, tangentOutlines)["kept"]["tangent-space outline normals"], 2);
+  run([](Scene& s) { s.extensions = Json::parse(R"({"VRM":{"materialProperties":[]}})"); });
+  run([](Scene& s) {
+    s.meshes[0].primitives[0].extensions = Json::parse(R"({"KHR_materials_variants":{"mappings":[]}})");
+  });
+  run([](Scene& s) {
+    s.meshes[0].primitives[0].targets.push_back(
+        {{{"TEXCOORD_0", 2, std::vector<float>(6, 0.0f)}, {"TANGENT", 3, std::vector<float>(9, 0.0f)}}});
+  });
+}
+
+}  // namespace
+}  // namespace toonbake

@@ -1,0 +1,303 @@
+// The quantize pass (mesh/quantize_streams.h) on hand-built hard cases, and the
+// writer storing what it chose (KHR_mesh_quantization, read back by our loader).
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "mesh/quantize_streams.h"
+#include "scene/loader.h"
+#include "scene/math.h"
+#include "scene/scene_ops.h"
+#include "scene/writer.h"
+#include "tests/test_util.h"
+
+namespace toonbake {
+namespace {
+
+using glm::dvec3;
+
+Attribute stream(const std::string& semantic, int components, std::vector<float> data) {
+  Attribute a;
+  a.semantic = semantic;
+  a.components = components;
+  a.data = std::move(data);
+  return a;
+}
+
+// One triangle primitive with the given positions (and unit +z normals).
+Mesh triangleMesh(std::vector<float> positions) {
+  Primitive p;
+  const size_t n = positions.size() / 3;
+  p.attributes.push_back(stream("POSITION", 3, std::move(positions)));
+  std::vector<float> normals;
+  for (size_t i = 0; i < n; ++i) normals.insert(normals.end(), {0, 0, 1});
+  p.attributes.push_back(stream("NORMAL", 3, normals));
+  Mesh m;
+  m.primitives.push_back(std::move(p));
+  return m;
+}
+
+Scene oneNodeScene(Mesh mesh, Node node = {}) {
+  Scene s;
+  s.meshes.push_back(std::move(mesh));
+  node.mesh = 0;
+  s.nodes.push_back(node);
+  s.scenes.push_back({"", {0}, nullptr, nullptr});
+  s.defaultScene = 0;
+  return s;
+}
+
+// World positions of every vertex of node n's mesh (first primitive).
+std::vector<dvec3> worldPositions(Scene& s, int n) {
+  computeWorldTransforms(s);
+  const Node& node = s.nodes[size_t(n)];
+  const Attribute& pos = *s.meshes[size_t(node.mesh)].primitives[0].find("POSITION");
+  std::vector<dvec3> out;
+  for (size_t v = 0; v < pos.count(); ++v)
+    out.push_back(transformPoint(node.world, dvec3(pos.data[3 * v], pos.data[3 * v + 1], pos.data[3 * v + 2])));
+  return out;
+}
+
+double largestDistance(const std::vector<dvec3>& a, const std::vector<dvec3>& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.size(); ++i) d = std::max(d, glm::length(a[i] - b[i]));
+  return d;
+}
+
+const Json& streamRow(const Json& report, const std::string& kind) {
+  for (const Json& row : report["streams"])
+    if (row["kind"] == kind) return row;
+  static const Json none;
+  return none;
+}
+
+TEST(QuantizeStreams, LevelFarFromTheOriginKeepsSubMillimetrePrecision) {
+  // A 4 m wide piece of level 1e5 m from the origin: the grid is relative to
+  // the mesh's own box, so the step is 4 m / 65534, not float's 8 mm at 1e5.
+  Scene s = oneNodeScene(triangleMesh({100000, 0, 0, 100004, 0, 0, 100000, 2, 1}));
+  const std::vector<dvec3> before = worldPositions(s, 0);
+  const Json report = quantizeStreams(s, {});
+  const Attribute& pos = *s.meshes[0].primitives[0].find("POSITION");
+  EXPECT_EQ(pos.encoding, ComponentType::Short);
+  EXPECT_TRUE(pos.encodingNormalized);
+  // The dequantization is in the node: centre (100002, 1, 0.5), scale 2 (the largest half extent).
+  EXPECT_DOUBLE_EQ(s.nodes[0].translation[0], 100002);
+  EXPECT_DOUBLE_EQ(s.nodes[0].translation[1], 1);
+  EXPECT_DOUBLE_EQ(s.nodes[0].scale[0], 2);
+  const double moved = largestDistance(before, worldPositions(s, 0));
+  EXPECT_LE(moved, std::sqrt(3.0) * 0.5 * 2.0 / 32767 + 1e-9);
+  const Json& row = streamRow(report, "POSITION");
+  EXPECT_EQ(row["streams"], 1);
+  EXPECT_NEAR(row["maxError"].get<double>(), moved, 1e-12);
+  EXPECT_LT(row["maxError"].get<double>(), 1e-4);  // 0.1 mm
+}
+
+TEST(QuantizeStreams, ZeroExtentOnOneAxisAndASinglePointStayFinite) {
+  Scene flat = oneNodeScene(triangleMesh({0, 0, 0, 1, 0, 0, 0, 0, 1}));  // y extent 0
+  const std::vector<dvec3> before = worldPositions(flat, 0);
+  quantizeStreams(flat, {});
+  for (float v : flat.meshes[0].primitives[0].find("POSITION")->data) EXPECT_TRUE(std::isfinite(v));
+  EXPECT_LE(largestDistance(before, worldPositions(flat, 0)), 1e-4);
+
+  Mesh point = triangleMesh({3, -2, 7});
+  point.primitives[0].mode = PrimitiveMode::Points;
+  Scene single = oneNodeScene(point);
+  quantizeStreams(single, {});
+  const Attribute& pos = *single.meshes[0].primitives[0].find("POSITION");
+  EXPECT_EQ(pos.data, (std::vector<float>{0, 0, 0}));  // the box centre
+  EXPECT_DOUBLE_EQ(single.nodes[0].scale[0], 1);     // no extent: scale 1, not 0
+  EXPECT_EQ(worldPositions(single, 0)[0], dvec3(3, -2, 7));
+}
+
+TEST(QuantizeStreams, MirroredRotatedNodeAndItsChildKeepTheirWorldTransforms) {
+  Node parent;
+  parent.rotation = {0, 0.7071067811865476, 0, 0.7071067811865476};
+  parent.scale = {-1, 2, 1};  // mirrored
+  parent.translation = {5, 0, -3};
+  parent.children = {1};
+  Scene s = oneNodeScene(triangleMesh({1, 1, 1, 3, 1, 1, 1, 4, 2}), parent);
+  Node child;  // a light holder under the mesh node: it must not move
+  child.parent = 0;
+  child.translation = {0.5, 0.25, 0};
+  child.rotation = {0.6, 0, 0, 0.8};
+  s.nodes.push_back(child);
+  computeWorldTransforms(s);
+  const Mat4 childWorld = s.nodes[1].world;
+  const double det = determinant3x3(s.nodes[0].world);
+  const std::vector<dvec3> before = worldPositions(s, 0);
+  quantizeStreams(s, {});
+  EXPECT_LE(largestDistance(before, worldPositions(s, 0)), 2.5e-4);
+  computeWorldTransforms(s);
+  EXPECT_GT(determinant3x3(s.nodes[0].world) * det, 0);  // handedness kept
+  for (size_t k = 0; k < 16; ++k) EXPECT_NEAR(s.nodes[1].world[k], childWorld[k], 1e-12) << k;
+}
+
+TEST(QuantizeStreams, InstancedNodeTakesTheGridInEveryInstance) {
+  Node node;
+  node.translation = {10, 0, 0};
+  Scene s = oneNodeScene(triangleMesh({-1, 0, 0, 1, 0, 0, 0, 3, 0}), node);
+  s.nodes[0].instanceAttributes = {stream("TRANSLATION", 3, {0, 0, 0, 5, 0, 0}),
+                                   stream("ROTATION", 4, {0, 0, 0, 1, 0, 0, 0.7071068f, 0.7071068f})};
+  auto instanceWorld = [&](size_t i) {
+    const Attribute& pos = *s.meshes[0].primitives[0].find("POSITION");
+    const Node& n = s.nodes[0];
+    const float* t = nullptr;
+    const float* r = nullptr;
+    const float* sc = nullptr;
+    for (const Attribute& a : n.instanceAttributes) {
+      if (a.semantic == "TRANSLATION") t = &a.data[3 * i];
+      if (a.semantic == "ROTATION") r = &a.data[4 * i];
+      if (a.semantic == "SCALE") sc = &a.data[3 * i];
+    }
+    Node inst;
+    if (t) inst.translation = {t[0], t[1], t[2]};
+    if (r) inst.rotation = {r[0], r[1], r[2], r[3]};
+    if (sc) inst.scale = {sc[0], sc[1], sc[2]};
+    const Mat4 m = multiply(n.world, localMatrix(inst));
+    std::vector<dvec3> out;
+    for (size_t v = 0; v < pos.count(); ++v)
+      out.push_back(transformPoint(m, dvec3(pos.data[3 * v], pos.data[3 * v + 1], pos.data[3 * v + 2])));
+    return out;
+  };
+  computeWorldTransforms(s);
+  const auto before0 = instanceWorld(0), before1 = instanceWorld(1);
+  quantizeStreams(s, {});
+  computeWorldTransforms(s);
+  EXPECT_EQ(s.nodes[0].translation[0], 10);  // the node itself is not moved
+  EXPECT_LE(largestDistance(before0, instanceWorld(0)), 1e-4);
+  EXPECT_LE(largestDistance(before1, instanceWorld(1)), 1e-4);
+}
+
+TEST(QuantizeStreams, SkinnedAndAnimatedPositionsStayFloatWithTheReason) {
+  Scene s = oneNodeScene(triangleMesh({0, 0, 0, 1, 0, 0, 0, 1, 0}));
+  s.nodes[0].skin = 0;
+  s.skins.push_back({});
+  s.skins[0].joints = {0};
+  Primitive& p = s.meshes[0].primitives[0];
+  p.attributes.push_back(stream("JOINTS_0", 4, std::vector<float>(12, 0)));
+  p.attributes.push_back(stream("WEIGHTS_0", 4, {0.5f, 0.3f, 0.2f, 0, 1.0f / 3, 1.0f / 3, 1.0f / 3, 0, 1, 0, 0, 0}));
+  const Json report = quantizeStreams(s, {});
+  EXPECT_EQ(p.find("POSITION")->encoding, ComponentType::Float);
+  EXPECT_EQ(streamRow(report, "POSITION")["keptFloat"], 1);
+  EXPECT_EQ(report["skipped"][0]["reason"], "skinned (the node transform does not apply to skinned vertices)");
+  // Weights: bytes whose sum is exactly 255 per vertex (1/3 three times rounds to 85 + 85 + 85).
+  const Attribute& w = *p.find("WEIGHTS_0");
+  EXPECT_EQ(w.encoding, ComponentType::UnsignedByte);
+  for (size_t v = 0; v < 3; ++v) {
+    int sum = 0;
+    for (size_t k = 0; k < 4; ++k) sum += int(std::lround(w.data[4 * v + k] * 255));
+    EXPECT_EQ(sum, 255) << v;
+  }
+  EXPECT_NEAR(w.data[0], 0.5, 1.0 / 255);
+  EXPECT_EQ(w.data[3], 0.0f);  // a zero weight stays zero
+
+  Scene animated = oneNodeScene(triangleMesh({0, 0, 0, 1, 0, 0, 0, 1, 0}));
+  Animation a;
+  a.channels.push_back({0, 0, "translation", nullptr, nullptr, nullptr, nullptr});
+  animated.animations.push_back(a);
+  const Json r2 = quantizeStreams(animated, {});
+  EXPECT_EQ(r2["skipped"][0]["reason"], "the node is animated");
+}
+
+TEST(QuantizeStreams, NormalsTakeBytesWithinTheAngleBudgetAndUvsOutsideTheUnitSquareStayFloat) {
+  Mesh m = triangleMesh({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  Primitive& p = m.primitives[0];
+  const float c = float(1 / std::sqrt(3.0));
+  p.find("NORMAL")->data = {c, c, c, 0.6f, 0.8f, 0, 0, 0, 0};  // a zero normal stays zero
+  p.attributes.push_back(stream("TEXCOORD_0", 2, {0, 0, 1, 0, 0.5f, 1}));
+  p.attributes.push_back(stream("TEXCOORD_1", 2, {0, 0, 4, 0, 0, 4}));
+  p.attributes.push_back(stream("COLOR_0", 4, std::vector<float>(12, 0.25f)));
+  Scene s = oneNodeScene(m);
+  QuantizeOptions strict;
+  strict.maxNormalDegrees = 0.01;  // bytes cannot do this: shorts
+  Scene s2 = s;
+  const Json report = quantizeStreams(s, {});
+  const Primitive& q = s.meshes[0].primitives[0];
+  EXPECT_EQ(q.find("NORMAL")->encoding, ComponentType::Byte);
+  EXPECT_LT(streamRow(report, "NORMAL")["maxError"].get<double>(), 0.5);
+  EXPECT_EQ(q.find("NORMAL")->data[6], 0.0f);
+  EXPECT_EQ(q.find("TEXCOORD_0")->encoding, ComponentType::UnsignedShort);
+  EXPECT_EQ(q.find("TEXCOORD_1")->encoding, ComponentType::Float);
+  EXPECT_EQ(streamRow(report, "TEXCOORD")["keptFloatBecause"]["values outside [0, 1]"], 1);
+  EXPECT_EQ(q.find("COLOR_0")->encoding, ComponentType::UnsignedByte);
+  EXPECT_FLOAT_EQ(q.find("COLOR_0")->data[0], 64.0f / 255);
+
+  quantizeStreams(s2, strict);
+  EXPECT_EQ(s2.meshes[0].primitives[0].find("NORMAL")->encoding, ComponentType::Short);
+}
+
+TEST(QuantizeStreams, WriterStoresTheChosenIntegersAndOurLoaderReadsTheSameValues) {
+  Mesh m = triangleMesh({100000, 0, 0, 100004, 0, 0, 100000, 2, 1});
+  m.primitives[0].attributes.push_back(stream("TEXCOORD_0", 2, {0, 0, 1, 0, 0.5f, 1}));
+  Scene s = oneNodeScene(m);
+  quantizeStreams(s, {});
+  const std::filesystem::path out = test::freshDir("quantize_writer") / "q.glb";
+  const WrittenAsset written = writeAsset(s, out, {});
+  EXPECT_EQ(written.extensionsRequired, std::vector<std::string>{"KHR_mesh_quantization"});
+  const Scene back = loadAsset(out);
+  const Primitive& p = back.meshes[0].primitives[0];
+  EXPECT_EQ(p.find("POSITION")->sourceType, ComponentType::Short);
+  EXPECT_EQ(p.find("NORMAL")->sourceType, ComponentType::Byte);
+  EXPECT_EQ(p.find("TEXCOORD_0")->sourceType, ComponentType::UnsignedShort);
+  // Bit-identical to what the pass left in memory: the pass snapped, the writer lost nothing.
+  for (const char* semantic : {"POSITION", "NORMAL", "TEXCOORD_0"})
+    EXPECT_EQ(p.find(semantic)->data, s.meshes[0].primitives[0].find(semantic)->data) << semantic;
+  EXPECT_EQ(back.nodes[0].translation, s.nodes[0].translation);
+  // POSITION bytes: 3 shorts padded to 8 per vertex (the last one unpadded) instead of 12.
+  const EncodedAsset encoded = encodeAsset(s, OutputFormat::Gltf, "q.bin", {});
+  const Json doc = Json::parse(encoded.document.begin(), encoded.document.end());
+  const Json& accessor = doc["accessors"][doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<size_t>()];
+  EXPECT_EQ(accessor["componentType"], 5122);
+  EXPECT_EQ(accessor["normalized"], true);
+  EXPECT_EQ(accessor["max"], Json::array({32767, 16384, 8192}));  // integers, as glTF wants for min/max
+  const Json& view = doc["bufferViews"][accessor["bufferView"].get<size_t>()];
+  EXPECT_EQ(view["byteStride"], 8);
+  EXPECT_EQ(view["byteLength"], 2 * 8 + 6);
+}
+
+TEST(QuantizeStreams, WriterSharesEqualStreamsAcrossPrimitives) {
+  Mesh m = triangleMesh({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  Primitive copy = m.primitives[0];
+  copy.indices = {0, 2, 1};
+  copy.hasIndices = true;
+  m.primitives.push_back(copy);
+  Scene s = oneNodeScene(m);
+  quantizeStreams(s, {});
+  const EncodedAsset encoded = encodeAsset(s, OutputFormat::Gltf, "x.bin", {});
+  const Json doc = Json::parse(encoded.document.begin(), encoded.document.end());
+  const Json& prims = doc["meshes"][0]["primitives"];
+  EXPECT_EQ(prims[0]["attributes"]["POSITION"], prims[1]["attributes"]["POSITION"]);
+  EXPECT_EQ(prims[0]["attributes"]["NORMAL"], prims[1]["attributes"]["NORMAL"]);
+  EXPECT_EQ(doc["accessors"].size(), 3u);  // POSITION, NORMAL, the one index list
+}
+
+}  // namespace
+}  // namespace toonbake
+
+namespace toonbake {
+namespace {
+
+TEST(QuantizeStreams, ToonRimTakesBytesWithItsScaleOnTheMaterial) {
+  Mesh m = triangleMesh({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  m.primitives[0].material = 0;
+  m.primitives[0].attributes.push_back(stream("_TOON_RIM", 4, {0.1f, 0.2f, 0.4f, 2, 0, 0, 0, 8, 0.4f, 0.4f, 0.4f, 5}));
+  Scene s = oneNodeScene(m);
+  Material family;
+  family.extensions = Json::parse(R"({"TOONBAKE_materials_toon":{"rim":{"vertexAttribute":"_TOON_RIM"}}})");
+  s.materials.push_back(family);
+  const std::vector<float> original = s.meshes[0].primitives[0].find("_TOON_RIM")->data;
+  const Json report = quantizeStreams(s, {});
+  const Attribute& rim = *s.meshes[0].primitives[0].find("_TOON_RIM");
+  EXPECT_EQ(rim.encoding, ComponentType::UnsignedByte);
+  EXPECT_EQ(s.materials[0].extensions["TOONBAKE_materials_toon"]["rim"]["vertexAttributeScale"],
+            Json::parse("[0.4000000059604645, 0.4000000059604645, 0.4000000059604645, 8.0]"));
+  // Read back as a reader does: value x scale, within half a step of the original.
+  for (size_t i = 0; i < rim.data.size(); ++i) {
+    const double scale = i % 4 == 3 ? 8.0 : double(0.4f);
+    EXPECT_NEAR(rim.data[i] * scale, original[i], scale / 255 / 2 + 1e-7) << i;
+  }
+  EXPECT_LE(streamRow(report, "_TOON_RIM")["maxError"].get<double>(), 8.0 / 255 / 2 + 1e-7);
+}
+
+}  // namespace
+}  // namespace toonbake
