@@ -34,6 +34,7 @@ Json overrideToJson(const ToonOverride& o) {
 Json bakeOptionsToJson(const BakeOptions& o) {
   Json j = Json::object();
   j["draco"] = o.write.draco;
+  j["compress"] = o.write.meshoptCompression;
   if (o.write.draco) {
     j["dracoBits"] = {o.write.dracoPositionBits, o.write.dracoNormalBits, o.write.dracoTexcoordBits,
                       o.write.dracoColorBits, o.write.dracoGenericBits};
@@ -94,6 +95,7 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
     // The on/off options: every pass's `enabled` and the passes' boolean switches.
     const std::pair<const char*, bool*> switches[] = {
         {"draco", &o.write.draco},
+        {"compress", &o.write.meshoptCompression},
         {"toonMaterials", &o.toon.enabled},
         {"allowMissingTextures", &o.toon.allowMissingTextures},
         {"batching", &o.batching.enabled},
@@ -139,7 +141,7 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
     } else {
       throw BatchUsageError(
           where + "/options/" + key +
-          ": unknown option (known: draco, toonMaterials, config, maxTextureSize, "
+          ": unknown option (known: draco, compress, toonMaterials, config, maxTextureSize, "
           "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, "
           "instancing, merge, frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, "
           "quantize)");

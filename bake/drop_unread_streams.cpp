@@ -19,12 +19,13 @@ bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefi
 void collectTextureSets(const Json& j, std::set<int>& sets, bool& normalLike, const std::string& key = "") {
   if (j.is_object()) {
     if (j.contains("index") && j["index"].is_number_integer()) {
-      int set = j.value("texCoord", 0);
+      // Both the set a KHR_texture_transform override names and the base set a
+      // reader without the extension uses.
+      sets.insert(j.value("texCoord", 0));
       if (j.contains("extensions") && j["extensions"].is_object() &&
           j["extensions"].contains("KHR_texture_transform") &&
           j["extensions"]["KHR_texture_transform"].contains("texCoord"))
-        set = j["extensions"]["KHR_texture_transform"].value("texCoord", set);
-      sets.insert(set);
+        sets.insert(j["extensions"]["KHR_texture_transform"].value("texCoord", 0));
       if (key.find("ormalTexture") != std::string::npos || key.find("anisotropyTexture") != std::string::npos)
         normalLike = true;
     }
@@ -50,7 +51,9 @@ MaterialReads readsOf(const Scene& scene, int material) {
     if (t->extensions.is_object()) info["extensions"] = t->extensions;
     collectTextureSets(info, r.texCoordSets, r.tangents);
   }
-  r.tangents = r.tangents || m.normalTexture.texture >= 0;
+  // KHR_materials_anisotropy measures its direction from the tangent, texture or not.
+  r.tangents = r.tangents || m.normalTexture.texture >= 0 ||
+               (m.extensions.is_object() && m.extensions.contains("KHR_materials_anisotropy"));
   collectTextureSets(m.extensions, r.texCoordSets, r.tangents);
   collectTextureSets(m.pbrExtensions, r.texCoordSets, r.tangents);
   return r;

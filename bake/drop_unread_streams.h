@@ -6,7 +6,7 @@
 //               texture infos and every texture info in its extensions, a
 //               KHR_texture_transform texCoord override included);
 //   TANGENT     when the material has no normal, clearcoat-normal or
-//               anisotropy texture (the runtime never reads tangents, glTF
+//               anisotropy texture and no KHR_materials_anisotropy (the runtime never reads tangents, glTF
 //               readers need them only for those maps);
 //   COLOR_0     when every value is exactly 1 (it multiplies by one).
 // Keeps everything (counted under `kept`) where something outside the

@@ -10,6 +10,8 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
   cmd->add_flag("--draco", o.write.draco, "compress triangle geometry with KHR_draco_mesh_compression");
+  cmd->add_flag("--compress", o.write.meshoptCompression,
+                "compress vertex and index data with EXT_meshopt_compression (lossless over the quantized streams)");
   cmd->add_option("--config", f.toonConfig,
                   "toon material config (JSON): defaults and per-material overrides by name glob");
   cmd->add_option("--max-texture-size", o.toon.maxTextureSize,

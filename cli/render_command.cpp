@@ -97,6 +97,9 @@ OJson statsJson(const rt::FrameStats& s, const std::vector<double>& cpu, const s
   j["pipelines"] = s.pipelines;
   j["trianglesSubmitted"] = s.trianglesSubmitted;
   j["views"] = s.views;
+  j["gpuMemory"] = {{"vertexAndIndexBytes", s.gpuVertexIndexBytes},
+                    {"textureBytes", s.gpuTextureBytes},
+                    {"totalBytes", s.gpuVertexIndexBytes + s.gpuTextureBytes}};
   j["nodesDrawn"] = s.nodesDrawn;
   j["nodesCulled"] = s.nodesCulled;
   j["vertexCelDraws"] = s.vertexCelDraws;

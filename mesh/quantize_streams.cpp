@@ -67,7 +67,8 @@ double directionErrorDegrees(const Attribute& a, double max) {
   for (size_t i = 0; i < a.count(); ++i) {
     const float* p = &a.data[i * c];
     const dvec3 v(p[0], p[1], p[2]);
-    const dvec3 q(std::round(p[0] * max) / max, std::round(p[1] * max) / max, std::round(p[2] * max) / max);
+    auto stored = [max](float x) { return std::clamp(std::round(double(x) * max), -max, max) / max; };
+    const dvec3 q(stored(p[0]), stored(p[1]), stored(p[2]));
     const double lv = glm::length(v), lq = glm::length(q);
     if (!(lv > 0)) continue;
     if (!(lq > 0)) return 180;
@@ -79,6 +80,20 @@ double directionErrorDegrees(const Attribute& a, double max) {
 
 bool allWithin(const std::vector<float>& data, float lo, float hi) {
   return std::all_of(data.begin(), data.end(), [&](float v) { return v >= lo && v <= hi; });
+}
+
+double linearToSrgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
+
+// Whether bytes keep every colour channel within one sRGB step (1/255) of
+// its value once displayed (alpha, the fourth component, is linear anyway).
+bool bytesKeepSrgb(const Attribute& a) {
+  const size_t c = size_t(a.components);
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    if (i % c == 3) continue;
+    const double v = a.data[i], q = std::round(v * 255) / 255;
+    if (std::abs(linearToSrgb(q) - linearToSrgb(v)) > 1.0 / 255) return false;
+  }
+  return true;
 }
 
 // Weights as bytes that still sum to the rounded total (largest remainders
@@ -177,8 +192,7 @@ void foldIntoInstances(Node& n, const Dequantization& d) {
     if (a.semantic == "ROTATION") r = &a;
     if (a.semantic == "SCALE") s = &a;
   }
-  for (Attribute* a : {t, r, s})
-    if (a) count = a->count();
+  if (!n.instanceAttributes.empty()) count = n.instanceAttributes.front().count();  // the loader checks they agree
   if (!t) {
     n.instanceAttributes.push_back({"TRANSLATION", 3, std::vector<float>(count * 3, 0.0f)});
     t = &n.instanceAttributes.back();
@@ -261,10 +275,32 @@ void quantizeToonRim(Scene& scene, KindFigures& f) {
               ext["TOONBAKE_materials_toon"]["rim"].value("vertexAttribute", "") == kSemantic)
             rim = &ext["TOONBAKE_materials_toon"]["rim"];
         }
-        auto& s = scaleOf[p.material];
+        scaleOf[p.material] = {0, 0};
         if (!rim || a->components != 4 || !allWithin(a->data, 0.0f, 1e30f)) refused.insert(p.material);
-        for (size_t i = 0; i < a->data.size(); ++i) s[i % 4 == 3] = std::max(s[i % 4 == 3], double(a->data[i]));
+        if (rim && rim->contains("vertexAttributeScale")) {
+          const Json& old = (*rim)["vertexAttributeScale"];
+          if (!old.is_array() || old.size() != 4 ||
+              !std::all_of(old.begin(), old.end(), [](const Json& v) { return v.is_number() && v.get<double>() >= 0; }))
+            refused.insert(p.material);
+        }
       }
+  // A scale already there (a baked file baked again) is applied first: the
+  // values then are what the rim really is.
+  for (Mesh& mesh : scene.meshes)
+    for (Primitive& p : mesh.primitives)
+      if (Attribute* a = p.find(kSemantic); a && !refused.count(p.material)) {
+        const Json& rim = scene.materials[size_t(p.material)].extensions["TOONBAKE_materials_toon"]["rim"];
+        if (!rim.contains("vertexAttributeScale")) continue;
+        for (size_t i = 0; i < a->data.size(); ++i)
+          a->data[i] = float(double(a->data[i]) * rim["vertexAttributeScale"][i % 4].get<double>());
+      }
+  for (const Mesh& mesh : scene.meshes)
+    for (const Primitive& p : mesh.primitives)
+      if (const Attribute* a = p.find(kSemantic); a && !refused.count(p.material))
+        for (size_t i = 0; i < a->data.size(); ++i) {
+          auto& s = scaleOf[p.material];
+          s[i % 4 == 3] = std::max(s[i % 4 == 3], double(a->data[i]));
+        }
   for (auto& [material, s] : scaleOf) {
     if (refused.count(material)) continue;
     for (double& v : s)
@@ -428,9 +464,17 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
         const size_t before = a.data.size() * 4;
         if ((s == "NORMAL" || s == "_OUTLINE_NORMAL" || s == "TANGENT") && a.components >= 3) {
           KindFigures& f = kinds[s];
+          if (!allWithin(a.data, -1e30f, 1e30f)) {
+            f.keptAsFloat("non-finite values", before);
+            continue;
+          }
           const bool bytesSuffice = directionErrorDegrees(a, 127) <= options.maxNormalDegrees;
           const double max = bytesSuffice ? 127 : 32767;
           const double degrees = directionErrorDegrees(a, max);
+          if (degrees > options.maxNormalDegrees) {  // e.g. vectors longer than 1 or too short for 16 bits
+            f.keptAsFloat(fmt::format("more than {} degrees off in 16 bits", options.maxNormalDegrees), before);
+            continue;
+          }
           snapNormalized(a.data, max, -max);
           a.encoding = bytesSuffice ? ComponentType::Byte : ComponentType::Short;
           a.encodingNormalized = true;
@@ -446,13 +490,21 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
             f.keptAsFloat("values outside [0, 1]", before);
             continue;
           }
-          const double error = snapNormalized(a.data, uv ? 65535 : 255, 0);
-          a.encoding = uv ? ComponentType::UnsignedShort : ComponentType::UnsignedByte;
+          // Colours are linear: a byte step near black is several sRGB steps,
+          // so a stream whose dark values would show it takes shorts.
+          const bool shorts = uv || !bytesKeepSrgb(a);
+          const double error = snapNormalized(a.data, shorts ? 65535 : 255, 0);
+          a.encoding = shorts ? ComponentType::UnsignedShort : ComponentType::UnsignedByte;
           a.encodingNormalized = true;
-          f.encoded(before, encodedBytes(a.count(), a.components, uv ? 2 : 1), error);
+          if (!uv && shorts) f.encoding = "UNSIGNED_BYTE or UNSIGNED_SHORT normalized";
+          f.encoded(before, encodedBytes(a.count(), a.components, shorts ? 2 : 1), error);
         } else if (startsWith(s, "WEIGHTS_") && a.components <= 4) {
           KindFigures& f = kinds["WEIGHTS"];
           f.encoding = "UNSIGNED_BYTE normalized";
+          if (p.find("WEIGHTS_1")) {  // sets rounded apart would not sum to 255 together
+            f.keptAsFloat("more than one WEIGHTS set", before);
+            continue;
+          }
           if (!allWithin(a.data, 0.0f, 1.0f)) {
             f.keptAsFloat("values outside [0, 1]", before);
             continue;

@@ -5,6 +5,7 @@
 # toonbake::runtime.
 find_package(Vulkan REQUIRED COMPONENTS glslc)
 find_package(glm CONFIG REQUIRED)
+find_package(meshoptimizer CONFIG REQUIRED)
 
 # Shaders: compiled at build time with glslc into SPIR-V words (-mfmt=num),
 # included into pipelines.cpp. shared.h is the one struct header for C++ and GLSL.
@@ -56,6 +57,7 @@ target_include_directories(toonbake_runtime
 # types: build-interface only, so the installed package neither exports nor
 # needs it (toonbakeConfig.cmake has no find_dependency(glm)).
 target_link_libraries(toonbake_runtime PRIVATE Vulkan::Vulkan nlohmann_json::nlohmann_json PkgConfig::STB
+  meshoptimizer::meshoptimizer
   $<BUILD_INTERFACE:glm::glm> $<BUILD_INTERFACE:toonbake_warnings>)
 # Vulkan structs are initialised as {VK_STRUCTURE_TYPE_...} with the rest
 # zeroed on purpose; -Wextra would flag every one of them.

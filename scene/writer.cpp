@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <meshoptimizer.h>
 
 #include "scene/atomic_file.h"
 #include "scene/draco_encode.h"
@@ -138,6 +139,7 @@ class DocumentBuilder {
   Json build();
   std::vector<uint8_t>& bin() { return bin_; }
   bool dracoWritten() const { return dracoWritten_; }
+  size_t fallbackBytes() const { return fallbackBytes_; }
 
  private:
   // Appends a 4-byte aligned bufferView. target 0: none.
@@ -148,7 +150,10 @@ class DocumentBuilder {
   int writeFloatAccessor(const std::vector<float>& data, int components, int target, bool bounds,
                          const std::string& pointer);
   int writeJoints(const Attribute& a, const std::string& pointer);
-  int writeIndices(const std::vector<uint32_t>& indices, const std::string& pointer);
+  int writeIndices(const std::vector<uint32_t>& indices, bool triangles, const std::string& pointer);
+  // EXT_meshopt_compression: every view recorded in codecs_ is encoded into
+  // a new binary chunk; the views then decode into the fallback buffer.
+  void compressViews();
   int writeVertexAttribute(const Attribute& a, const std::string& pointer);
   int writeEncodedAttribute(const Attribute& a, const std::string& pointer);
   // An accessor over `bytes` in a new view, or the existing one with the same
@@ -169,6 +174,12 @@ class DocumentBuilder {
   std::map<std::vector<float>, int> animationInputs_;  // shared key-time accessors
   std::multimap<uint64_t, int> sharedAccessors_;       // content hash -> accessor
   bool quantizedWritten_ = false;                      // a stream KHR_mesh_quantization allows
+  struct ViewCodec {
+    const char* mode = nullptr;  // "ATTRIBUTES", "TRIANGLES", "INDICES"; nullptr: stored as is
+    size_t count = 0, stride = 0;
+  };
+  std::vector<ViewCodec> codecs_;  // per bufferView
+  size_t fallbackBytes_ = 0;       // length of the fallback buffer the compressed views decode into
   bool dracoWritten_ = false;
 };
 
@@ -184,6 +195,7 @@ int DocumentBuilder::addView(const void* data, size_t size, int target, size_t b
   if (byteStride != 0) view["byteStride"] = byteStride;
   if (target != 0) view["target"] = target;
   bufferViews_.push_back(std::move(view));
+  codecs_.emplace_back();
   return int(bufferViews_.size() - 1);
 }
 
@@ -287,7 +299,7 @@ int DocumentBuilder::writeJoints(const Attribute& a, const std::string& pointer)
   return addAccessor(std::move(accessor));
 }
 
-int DocumentBuilder::writeIndices(const std::vector<uint32_t>& indices, const std::string& pointer) {
+int DocumentBuilder::writeIndices(const std::vector<uint32_t>& indices, bool triangles, const std::string& pointer) {
   if (indices.empty()) throw AssetError("", pointer, "primitive has an empty index list");
   const uint32_t maxIndex = *std::max_element(indices.begin(), indices.end());
   Json accessor;
@@ -301,6 +313,9 @@ int DocumentBuilder::writeIndices(const std::vector<uint32_t>& indices, const st
   }
   accessor["count"] = indices.size();
   accessor["type"] = "SCALAR";
+  const size_t view = accessor["bufferView"].get<size_t>();
+  codecs_[view] = {triangles && indices.size() % 3 == 0 ? "TRIANGLES" : "INDICES", indices.size(),
+                   maxIndex < 65535 ? size_t(2) : size_t(4)};
   return addAccessor(std::move(accessor));
 }
 
@@ -338,6 +353,11 @@ int DocumentBuilder::addSharedAccessor(const std::vector<uint8_t>& bytes, Json a
   }
   Json withView;
   withView["bufferView"] = addView(bytes.data(), bytes.size(), target, byteStride);
+  const size_t count = accessor["count"].get<size_t>();
+  const size_t stride = byteStride != 0 ? byteStride : bytes.size() / count;
+  // meshopt's attribute codec takes elements of 4..256 bytes, a multiple of 4.
+  if (target == kArrayBuffer && stride % 4 == 0 && stride <= 256)
+    codecs_.back() = {"ATTRIBUTES", count, stride};
   for (auto& [key, value] : accessor.items()) withView[key] = std::move(value);
   const int index = addAccessor(std::move(withView));
   sharedAccessors_.emplace(hash, index);
@@ -393,8 +413,7 @@ int DocumentBuilder::writeEncodedAttribute(const Attribute& a, const std::string
       hi[c] = std::max(hi[c], q);
       uint8_t* out = &bytes[i * stride + c * range.bytes];
       if (range.bytes == 1) {
-        *out = uint8_t(int8_t(q));
-        if (range.lo == 0) *out = uint8_t(q);
+        *out = range.lo == 0 ? uint8_t(q) : uint8_t(int8_t(q));  // (no signed cast of 128..255)
       } else {
         const uint16_t v = range.lo == 0 ? uint16_t(q) : uint16_t(int16_t(q));
         std::memcpy(out, &v, 2);
@@ -515,7 +534,8 @@ Json DocumentBuilder::buildPrimitive(const Primitive& p, const std::string& poin
   for (const Attribute& a : p.attributes)
     attributes[a.semantic] = writeVertexAttribute(a, pointer + "/attributes/" + a.semantic);
   prim["attributes"] = std::move(attributes);
-  if (p.hasIndices) prim["indices"] = writeIndices(p.indices, pointer + "/indices");
+  if (p.hasIndices)
+    prim["indices"] = writeIndices(p.indices, p.mode == PrimitiveMode::Triangles, pointer + "/indices");
   if (p.material >= 0) prim["material"] = p.material;
   if (p.mode != PrimitiveMode::Triangles) prim["mode"] = int(p.mode);
   if (!p.targets.empty()) {
@@ -700,6 +720,76 @@ size_t estimateBinarySize(const Scene& s) {
   return bytes;
 }
 
+void DocumentBuilder::compressViews() {
+  std::vector<uint8_t> out;
+  out.reserve(bin_.size() / 2);
+  std::vector<unsigned char> encoded;
+  std::vector<uint32_t> indices;
+  for (size_t v = 0; v < bufferViews_.size(); ++v) {
+    Json& view = bufferViews_[v];
+    const size_t offset = view.value("byteOffset", size_t(0));
+    const size_t length = view["byteLength"].get<size_t>();
+    const uint8_t* bytes = bin_.data() + offset;
+    const ViewCodec& codec = codecs_[v];
+    out.resize(align4(out.size()), 0);
+    if (!codec.mode) {
+      if (out.size() != 0) view["byteOffset"] = out.size();
+      else view.erase("byteOffset");
+      out.insert(out.end(), bytes, bytes + length);
+      continue;
+    }
+    const std::string mode = codec.mode;
+    const size_t decodedLength = codec.count * codec.stride;  // the last padded element included
+    if (mode == "ATTRIBUTES") {
+      std::vector<uint8_t> padded(bytes, bytes + length);
+      padded.resize(decodedLength, 0);
+      encoded.resize(meshopt_encodeVertexBufferBound(codec.count, codec.stride));
+      encoded.resize(meshopt_encodeVertexBuffer(encoded.data(), encoded.size(), padded.data(), codec.count,
+                                                codec.stride));
+    } else {
+      indices.resize(codec.count);
+      for (size_t i = 0; i < codec.count; ++i) {
+        uint16_t shortIndex = 0;
+        if (codec.stride == 2) std::memcpy(&shortIndex, bytes + 2 * i, 2);
+        else std::memcpy(&indices[i], bytes + 4 * i, 4);
+        if (codec.stride == 2) indices[i] = shortIndex;
+      }
+      const size_t vertexBound = indices.empty() ? 0 : *std::max_element(indices.begin(), indices.end()) + 1;
+      if (mode == "TRIANGLES") {
+        encoded.resize(meshopt_encodeIndexBufferBound(codec.count, vertexBound));
+        encoded.resize(meshopt_encodeIndexBuffer(encoded.data(), encoded.size(), indices.data(), codec.count));
+      } else {
+        encoded.resize(meshopt_encodeIndexSequenceBound(codec.count, vertexBound));
+        encoded.resize(meshopt_encodeIndexSequence(encoded.data(), encoded.size(), indices.data(), codec.count));
+      }
+    }
+    Json ext;
+    ext["buffer"] = 0;
+    if (out.size() != 0) ext["byteOffset"] = out.size();
+    ext["byteLength"] = encoded.size();
+    ext["byteStride"] = codec.stride;
+    ext["mode"] = mode;
+    ext["count"] = codec.count;
+    out.insert(out.end(), encoded.begin(), encoded.end());
+    // The view itself now describes the decoded bytes, in the fallback buffer.
+    fallbackBytes_ = align4(fallbackBytes_);
+    view["buffer"] = 1;
+    if (fallbackBytes_ != 0) view["byteOffset"] = fallbackBytes_;
+    else view.erase("byteOffset");
+    view["byteLength"] = decodedLength;
+    objectMember(view, "extensions")["EXT_meshopt_compression"] = std::move(ext);
+    fallbackBytes_ += decodedLength;
+  }
+  // Key order as everywhere: buffer, byteOffset, byteLength, byteStride, target, extensions.
+  for (Json& view : bufferViews_) {
+    Json ordered;
+    for (const char* key : {"buffer", "byteOffset", "byteLength", "byteStride", "target", "extensions"})
+      if (view.contains(key)) ordered[key] = std::move(view[key]);
+    view = std::move(ordered);
+  }
+  bin_ = std::move(out);
+}
+
 Json DocumentBuilder::build() {
   const Scene& s = scene_;
   bin_.reserve(estimateBinarySize(s));
@@ -828,6 +918,7 @@ Json DocumentBuilder::build() {
   putArray("samplers", samplers);
   putArray("skins", skins);
   putArray("animations", animations);
+  if (options_.meshoptCompression) compressViews();
   putArray("accessors", accessors_);
   putArray("bufferViews", bufferViews_);
   // "buffers" is added by the caller, which knows the container format.
@@ -851,6 +942,7 @@ Json DocumentBuilder::build() {
     if (used.count(name)) required.insert(name);
   if (dracoWritten_) required.insert("KHR_draco_mesh_compression");
   if (quantizedWritten_) used.insert("KHR_mesh_quantization"), required.insert("KHR_mesh_quantization");
+  if (fallbackBytes_ > 0) required.insert("EXT_meshopt_compression");
 
   Json root;
   root["asset"] = std::move(asset);
@@ -862,12 +954,12 @@ Json DocumentBuilder::build() {
 
 // Inserts "buffers" before the root extensions/extras so the key order stays
 // the documented one.
-void putBuffers(Json& root, Json buffer) {
+void putBuffers(Json& root, Json buffers) {
   Json extensions = root.contains("extensions") ? std::move(root["extensions"]) : Json();
   Json extras = root.contains("extras") ? std::move(root["extras"]) : Json();
   root.erase("extensions");
   root.erase("extras");
-  root["buffers"] = Json::array({std::move(buffer)});
+  root["buffers"] = std::move(buffers);
   if (!extensions.is_null()) root["extensions"] = std::move(extensions);
   if (!extras.is_null()) root["extras"] = std::move(extras);
 }
@@ -911,7 +1003,15 @@ EncodedParts encodeParts(const Scene& scene, OutputFormat format, const std::str
     Json buffer;
     if (format == OutputFormat::Gltf) buffer["uri"] = percentEncode(binFileName);
     buffer["byteLength"] = bin.size();
-    putBuffers(root, std::move(buffer));
+    Json buffers = Json::array({std::move(buffer)});
+    if (builder.fallbackBytes() > 0) {
+      // EXT_meshopt_compression's fallback: no data, the views decode into it.
+      Json fallback;
+      fallback["byteLength"] = builder.fallbackBytes();
+      fallback["extensions"]["EXT_meshopt_compression"]["fallback"] = true;
+      buffers.push_back(std::move(fallback));
+    }
+    putBuffers(root, std::move(buffers));
   }
 
   if (format == OutputFormat::Gltf) {

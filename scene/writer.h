@@ -32,6 +32,11 @@ struct WriteOptions {
       dracoGenericBits = 12;  // <= 0: no quantization for that attribute type
   int dracoSpeed = 3;         // 0 slowest/best .. 10 fastest (encoding and decoding speed)
   std::string generator;      // asset.generator; empty → "toonbake " TOONBAKE_VERSION
+  // EXT_meshopt_compression (required when written): vertex-attribute views
+  // with meshopt's attribute codec, index views with its triangle (or index
+  // sequence) codec; the decoded bytes are exactly what would be written
+  // without it. No filters (they would change the values).
+  bool meshoptCompression = false;
 };
 
 struct EncodedAsset {

@@ -272,7 +272,7 @@ TEST_F(Batch, ManifestOverridesAndUsageErrors) {
   EXPECT_EQ(batch(quoted(in_ / "bad.json") + " -o " + quoted(o), &out), 2);
   EXPECT_EQ(out,
             "toonbake: error: " + (in_ / "good/Box.gltf").string() +
-                "/options/drako: unknown option (known: draco, toonMaterials, config, maxTextureSize, "
+                "/options/drako: unknown option (known: draco, compress, toonMaterials, config, maxTextureSize, "
                 "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, instancing, merge, "
                 "frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, quantize)\n");
   EXPECT_EQ(batch(quoted(in_) + " -o " + quoted(o) + " --shard 4/3", &out), 2);

@@ -50,12 +50,27 @@ TEST(DropUnreadStreams, TexcoordsTangentsAndWhiteColoursNothingReadsAreDropped) 
   EXPECT_EQ(semanticsOf(s.meshes[0].primitives[0]), (std::vector<std::string>{"POSITION", "NORMAL", "COLOR_0"}));
   EXPECT_EQ(semanticsOf(s.meshes[0].primitives[1]),
             (std::vector<std::string>{"POSITION", "TEXCOORD_0", "TEXCOORD_1", "TANGENT"}));
-  EXPECT_EQ(semanticsOf(s.meshes[0].primitives[2]), (std::vector<std::string>{"POSITION", "TEXCOORD_2"}));
+  // Set 2 through the override, set 0 for readers without KHR_texture_transform.
+  EXPECT_EQ(semanticsOf(s.meshes[0].primitives[2]),
+            (std::vector<std::string>{"POSITION", "TEXCOORD_0", "TEXCOORD_2"}));
   size_t bytes = 0;
   for (const Json& d : report["dropped"]) bytes += d["bytes"].get<size_t>();
-  // TEXCOORD_0 x2 and TEXCOORD_2 (3 vertices x 2 floats), TANGENT x2 (3 x 4 floats).
-  EXPECT_EQ(bytes, 3u * 24 + 2u * 48);
+  // TEXCOORD_0 and TEXCOORD_2 (3 vertices x 2 floats), TANGENT x2 (3 x 4 floats).
+  EXPECT_EQ(bytes, 2u * 24 + 2u * 48);
   EXPECT_EQ(report["bytesDropped"], bytes);
+
+  // Anisotropy reads the tangent without any texture; a texture-transform
+  // override keeps its base set too (readers without the extension use it).
+  Material anisotropic;
+  anisotropic.extensions = Json::parse(R"({"KHR_materials_anisotropy":{"anisotropyStrength":0.5}})");
+  Material overridden;
+  overridden.baseColorTexture.texture = 0;
+  overridden.baseColorTexture.extensions = Json::parse(R"({"KHR_texture_transform":{"texCoord":1}})");
+  Scene kept = sceneWith({anisotropic, overridden}, {primitiveWith({"POSITION", "TANGENT"}, 0),
+                                                     primitiveWith({"POSITION", "TEXCOORD_0", "TEXCOORD_1"}, 1)});
+  dropUnreadStreams(kept, {});
+  EXPECT_EQ(kept.meshes[0].primitives[0].attributes.size(), 2u);
+  EXPECT_EQ(kept.meshes[0].primitives[1].attributes.size(), 3u);
 
   Scene white = sceneWith({plain}, {primitiveWith({"POSITION", "COLOR_0"}, 0)});
   dropUnreadStreams(white, {});

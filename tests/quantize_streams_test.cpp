@@ -301,3 +301,97 @@ TEST(QuantizeStreams, ToonRimTakesBytesWithItsScaleOnTheMaterial) {
 
 }  // namespace
 }  // namespace toonbake
+
+namespace toonbake {
+namespace {
+
+// Triangles as sets of rotations: meshopt's triangle codec may start a
+// triangle at another corner (same winding, same triangle).
+std::vector<std::array<uint32_t, 3>> canonicalTriangles(const std::vector<uint32_t>& indices) {
+  std::vector<std::array<uint32_t, 3>> out;
+  for (size_t t = 0; t + 2 < indices.size(); t += 3) {
+    std::array<uint32_t, 3> tri = {indices[t], indices[t + 1], indices[t + 2]};
+    while (tri[0] != std::min({tri[0], tri[1], tri[2]})) tri = {tri[1], tri[2], tri[0]};
+    out.push_back(tri);
+  }
+  return out;
+}
+
+// --compress: EXT_meshopt_compression over the quantized streams decodes to
+// exactly the vertex bytes of the uncompressed file and the same triangles,
+// in the same order and winding (the VR level fixture, baked).
+TEST(MeshoptCompression, DecodesToExactlyTheQuantizedStreams) {
+  const std::filesystem::path dir = test::freshDir("meshopt_roundtrip");
+  const std::filesystem::path level = dir / "level.glb";
+  ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " fixture vr-level -o " + level.string()), 0);
+  ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " bake " + level.string() + " -o " + (dir / "q.glb").string()), 0);
+  ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " bake " + level.string() + " --compress -o " +
+                             (dir / "c.glb").string()),
+            0);
+  const Scene plain = loadAsset(dir / "q.glb");
+  const Scene compressed = loadAsset(dir / "c.glb");
+  ASSERT_EQ(plain.meshes.size(), compressed.meshes.size());
+  size_t streams = 0;
+  for (size_t m = 0; m < plain.meshes.size(); ++m)
+    for (size_t p = 0; p < plain.meshes[m].primitives.size(); ++p) {
+      const Primitive& a = plain.meshes[m].primitives[p];
+      const Primitive& b = compressed.meshes[m].primitives[p];
+      EXPECT_EQ(canonicalTriangles(a.indices), canonicalTriangles(b.indices)) << m << "/" << p;
+      ASSERT_EQ(a.attributes.size(), b.attributes.size());
+      for (size_t k = 0; k < a.attributes.size(); ++k) {
+        EXPECT_EQ(a.attributes[k].semantic, b.attributes[k].semantic);
+        EXPECT_EQ(a.attributes[k].sourceType, b.attributes[k].sourceType);
+        EXPECT_EQ(a.attributes[k].data, b.attributes[k].data) << m << "/" << p << " " << a.attributes[k].semantic;
+        ++streams;
+      }
+    }
+  EXPECT_GT(streams, 300u);
+  const size_t plainBytes = test::readBytes(dir / "q.glb").size();
+  const size_t compressedBytes = test::readBytes(dir / "c.glb").size();
+  EXPECT_LT(compressedBytes * 2, plainBytes) << compressedBytes << " vs " << plainBytes;
+}
+
+}  // namespace
+}  // namespace toonbake
+
+namespace toonbake {
+namespace {
+
+// The hard cases a review found: each once.
+TEST(QuantizeStreams, ReviewedEdgeCases) {
+  // A rim scale already on the material (a baked file baked again) is kept in the values.
+  Mesh m = triangleMesh({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  m.primitives[0].material = 0;
+  m.primitives[0].attributes.push_back(stream("_TOON_RIM", 4, std::vector<float>(12, 0.5f)));
+  Scene s = oneNodeScene(m);
+  Material family;
+  family.extensions = Json::parse(
+      R"({"TOONBAKE_materials_toon":{"rim":{"vertexAttribute":"_TOON_RIM","vertexAttributeScale":[0.4,0.4,0.4,8]}}})");
+  s.materials.push_back(family);
+  quantizeStreams(s, {});
+  const Json& scale = s.materials[0].extensions["TOONBAKE_materials_toon"]["rim"]["vertexAttributeScale"];
+  EXPECT_NEAR(scale[0].get<double>() * s.meshes[0].primitives[0].find("_TOON_RIM")->data[0], 0.2, 1e-6);
+  EXPECT_NEAR(scale[3].get<double>() * s.meshes[0].primitives[0].find("_TOON_RIM")->data[3], 4.0, 1e-6);
+
+  // An instanced node with only a custom instance attribute gets TRANSLATION and SCALE of its count.
+  Scene inst = oneNodeScene(triangleMesh({0, 0, 0, 2, 0, 0, 0, 2, 0}));
+  inst.nodes[0].instanceAttributes = {stream("_ID", 1, {0, 1, 2})};
+  quantizeStreams(inst, {});
+  for (const Attribute& a : inst.nodes[0].instanceAttributes) EXPECT_EQ(a.count(), 3u) << a.semantic;
+
+  // A normal longer than 1 is not clamped into another direction: it stays float.
+  Scene longNormal = oneNodeScene(triangleMesh({0, 0, 0, 1, 0, 0, 0, 1, 0}));
+  longNormal.meshes[0].primitives[0].find("NORMAL")->data = {3, 4, 0, 0, 0, 1, 0, 0, 1};
+  const Json r = quantizeStreams(longNormal, {});
+  EXPECT_EQ(longNormal.meshes[0].primitives[0].find("NORMAL")->encoding, ComponentType::Float);
+  EXPECT_EQ(streamRow(r, "NORMAL")["keptFloat"], 1);
+
+  // A near-black linear colour would move by several sRGB steps in a byte: shorts.
+  Scene dark = oneNodeScene(triangleMesh({0, 0, 0, 1, 0, 0, 0, 1, 0}));
+  dark.meshes[0].primitives[0].attributes.push_back(stream("COLOR_0", 3, {0.002f, 0.5f, 1, 1, 1, 1, 1, 1, 1}));
+  quantizeStreams(dark, {});
+  EXPECT_EQ(dark.meshes[0].primitives[0].find("COLOR_0")->encoding, ComponentType::UnsignedShort);
+}
+
+}  // namespace
+}  // namespace toonbake

@@ -333,6 +333,33 @@ TEST(RuntimeRender, BatchedLevelDrawsInspectsStaticFigure) {
   EXPECT_EQ(lodStats.validationMessages, 0u);
 }
 
+// --compress: the runtime decodes EXT_meshopt_compression to the same streams,
+// so the frame is the same (triangles may start at another corner: 1/255 at
+// most), and both occupy the same GPU memory (compression is for the file and
+// the download; resident streams are the decoded ones).
+TEST(RuntimeRender, MeshoptCompressedBakeDrawsTheSameFrameFromTheSameGpuMemory) {
+  BakeOptions compress;
+  compress.write.meshoptCompression = true;
+  const fs::path compressedPath = levelDir() / ("level_compressed_" + std::to_string(getpid()) + ".glb");
+  bakeFile(levelDir() / "level.glb", compressedPath, compress);
+  const rt::BakedScene plain = rt::loadBakedFile(bakedLevel());
+  const rt::BakedScene compressed = rt::loadBakedFile(compressedPath);
+  rt::FrameStats a, b;
+  const rt::RenderedImage ia =
+      rt::Renderer(plain, validated()).render(rt::defaultCamera(plain, rt::worldMatrices(plain), 1.0f), &a);
+  const rt::RenderedImage ib = rt::Renderer(compressed, validated())
+                                   .render(rt::defaultCamera(compressed, rt::worldMatrices(compressed), 1.0f), &b);
+  EXPECT_EQ(a.geometryDraws, b.geometryDraws);
+  EXPECT_EQ(a.trianglesSubmitted, b.trianglesSubmitted);
+  EXPECT_EQ(b.validationMessages, 0u);
+  const rt::ImageDifference d = rt::compareImages(ia, ib, 1);
+  EXPECT_EQ(d.pixelsBeyondTolerance, 0.0);
+  EXPECT_EQ(a.gpuVertexIndexBytes, b.gpuVertexIndexBytes);
+  EXPECT_GT(a.gpuTextureBytes, 0u);
+  EXPECT_EQ(a.gpuTextureBytes, b.gpuTextureBytes);
+  EXPECT_LT(test::readBytes(compressedPath).size() * 2, test::readBytes(bakedLevel()).size());
+}
+
 // Inside the level lavapipe clips multiview triangles wrongly; the instanced
 // stereo path (two instances a draw, layered) gives both eyes right there:
 // at ipd 0 the layers are the mono frame, and from the default camera it

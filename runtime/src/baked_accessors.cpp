@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <meshoptimizer.h>
+
 namespace toonbake::rt {
 namespace {
 
@@ -64,6 +66,39 @@ float readComponent(const uint8_t* p, int type, bool normalized) {
 
 }  // namespace
 
+// EXT_meshopt_compression: decodes the compressed range into the view's own
+// bytes (in the fallback buffer), so every reader below sees plain data.
+void AccessorReader::decodeMeshopt(const Json& m, const std::string& p, const View& view) {
+  reader_.object(m, p);
+  const int source = reader_.index(m, "buffer", p, scene_.buffers.size(), "buffer");
+  if (source < 0) reader_.fail(p, "missing required 'buffer'");
+  if (source == view.buffer) reader_.fail(p + "/buffer", "decodes into the buffer it reads from");
+  const size_t offset = size_t(reader_.integer(m, "byteOffset", p, 0, 0, int64_t(1) << 32));
+  const size_t length = size_t(reader_.requiredInteger(m, "byteLength", p, 1, int64_t(1) << 32));
+  const size_t stride = size_t(reader_.requiredInteger(m, "byteStride", p, 1, 256));
+  const size_t count = size_t(reader_.requiredInteger(m, "count", p, 1, int64_t(1) << 31));
+  const std::string mode = reader_.string(m, "mode", p, "");
+  const std::string filter = reader_.string(m, "filter", p, "NONE");
+  if (filter != "NONE") reader_.fail(p + "/filter", "meshopt filter " + filter + " is not read by the runtime");
+  const std::vector<uint8_t>& in = scene_.buffers[size_t(source)];
+  if (offset > in.size() || length > in.size() - offset) reader_.fail(p, "compressed range lies outside its buffer");
+  if (count * stride > view.length) reader_.fail(p, "decodes to more bytes than the bufferView holds");
+  uint8_t* out = scene_.buffers[size_t(view.buffer)].data() + view.offset;
+  int rc = -1;
+  if (mode == "ATTRIBUTES") {
+    if (stride % 4 != 0) reader_.fail(p + "/byteStride", "must be a multiple of 4 for ATTRIBUTES");
+    rc = meshopt_decodeVertexBuffer(out, count, stride, in.data() + offset, length);
+  } else if (mode == "TRIANGLES" || mode == "INDICES") {
+    if (stride != 2 && stride != 4) reader_.fail(p + "/byteStride", "must be 2 or 4 for indices");
+    if (mode == "TRIANGLES" && count % 3 != 0) reader_.fail(p + "/count", "TRIANGLES needs a multiple of 3");
+    rc = mode == "TRIANGLES" ? meshopt_decodeIndexBuffer(out, count, stride, in.data() + offset, length)
+                             : meshopt_decodeIndexSequence(out, count, stride, in.data() + offset, length);
+  } else {
+    reader_.fail(p + "/mode", "expected ATTRIBUTES, TRIANGLES or INDICES, got \"" + mode + "\"");
+  }
+  if (rc != 0) reader_.fail(p, "meshopt data does not decode (code " + std::to_string(rc) + ")");
+}
+
 AccessorReader::AccessorReader(const JsonReader& reader, const Json& document, BakedScene& scene)
     : reader_(reader), scene_(scene) {
   const Json& views = reader.optionalArray(document, "bufferViews", "");
@@ -82,6 +117,9 @@ AccessorReader::AccessorReader(const JsonReader& reader, const Json& document, B
                          ") lies outside buffer " + std::to_string(view.buffer) + " (" + std::to_string(bufferSize) +
                          " bytes)");
     if (view.stride % 4 != 0) reader.fail(p + "/byteStride", "must be a multiple of 4");
+    if (const Json* ext = reader.member(v, "extensions"))
+      if (const Json* m = reader.member(reader.object(*ext, p + "/extensions"), "EXT_meshopt_compression"))
+        decodeMeshopt(*m, p + "/extensions/EXT_meshopt_compression", view);
     views_.push_back(view);
   }
   const Json& accessors = reader.optionalArray(document, "accessors", "");
@@ -151,6 +189,7 @@ FloatStream AccessorReader::floats(int index, unsigned componentMask, const std:
     reader_.fail(p + "/componentType", "must be FLOAT or normalized for " + usePointer);
   size_t stride = 0;
   const uint8_t* base = elementBase(a, stride);
+  if (auto cached = floatsOf_.find(index); cached != floatsOf_.end()) return cached->second;
   FloatStream s;
   s.count = uint32_t(a.count);
   s.components = a.components;
@@ -174,6 +213,7 @@ FloatStream AccessorReader::floats(int index, unsigned componentMask, const std:
     std::memcpy(&f, s.bytes + i * 4, 4);
     if (!std::isfinite(f)) reader_.fail(p, "element " + std::to_string(i / s.components) + " is not finite");
   }
+  floatsOf_[index] = s;  // the same accessor used again is the same bytes (uploaded once)
   return s;
 }
 

@@ -6,6 +6,8 @@
 // Sparse accessors are refused: the toonbake writer never emits them.
 #pragma once
 
+#include <map>
+
 #include "json_read.h"
 
 namespace toonbake::rt {
@@ -30,6 +32,8 @@ class AccessorReader {
     int buffer = -1;
     size_t offset = 0, length = 0, stride = 0;
   };
+  void decodeMeshopt(const Json& extension, const std::string& pointer, const View& view);
+
   struct Accessor {
     int view = -1;
     size_t offset = 0, count = 0;
@@ -44,6 +48,7 @@ class AccessorReader {
   BakedScene& scene_;
   std::vector<View> views_;
   std::vector<Accessor> accessors_;
+  std::map<int, FloatStream> floatsOf_;  // accessor -> what floats() handed out
 };
 
 }  // namespace toonbake::rt

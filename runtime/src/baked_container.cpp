@@ -57,6 +57,13 @@ Json parseJson(const char* text, size_t size, const JsonReader& reader) {
   return doc;
 }
 
+bool isMeshoptFallback(const Json& buffer) {
+  const auto ext = buffer.find("extensions");
+  if (ext == buffer.end() || !ext->is_object()) return false;
+  const auto m = ext->find("EXT_meshopt_compression");
+  return m != ext->end() && m->is_object() && m->value("fallback", false) == true;
+}
+
 }  // namespace
 
 Container readContainer(const std::filesystem::path& file, const JsonReader& reader) {
@@ -101,6 +108,7 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
     c.document = parseJson(reinterpret_cast<const char*>(bytes.data()), bytes.size(), reader);
   }
 
+  size_t stored = bytes.size();  // bytes really on disk, for the fallback buffers' bound
   const Json& buffers = reader.optionalArray(c.document, "buffers", "");
   for (size_t i = 0; i < buffers.size(); ++i) {
     const std::string p = JsonReader::child("/buffers", i);
@@ -117,6 +125,15 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
           u.find(':') != std::string::npos)
         reader.fail(p + "/uri", "buffer URI must be a plain relative file name inside the asset's directory");
       data = readBytes(file.parent_path() / rel, reader, p + "/uri");
+      stored += data.size();
+    } else if (isMeshoptFallback(b)) {
+      // EXT_meshopt_compression's fallback buffer: its views are decoded into
+      // it (baked_accessors.cpp). A claim beyond 64 decoded bytes per stored
+      // byte (meshopt's codecs stay far below) is refused before allocating.
+      if (uint64_t(byteLength) > 64 * uint64_t(stored) + (1u << 20))
+        reader.fail(p + "/byteLength", "fallback of " + std::to_string(byteLength) + " bytes for " +
+                                           std::to_string(stored) + " stored bytes");
+      data.assign(size_t(byteLength), 0);
     } else {
       if (i != 0 || !hasGlbBin) reader.fail(p, "buffer has no uri and there is no GLB BIN chunk for it");
       data = std::move(glbBin);

@@ -273,6 +273,8 @@ FrameStats Renderer::Impl::setupStats() const {
   FrameStats stats;
   stats.views = layers;
   stats.device = vk.deviceName;
+  stats.gpuVertexIndexBytes = geometry.size;
+  stats.gpuTextureBytes = textureBytes;
   stats.vulkanApi = vk.apiDescription();
   for (const auto& [key, p] : pipelines) stats.pipelines.push_back(key.name());
   return stats;

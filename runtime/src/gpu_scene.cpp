@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <map>
 
 #include "renderer_impl.h"
 
@@ -16,8 +17,16 @@ VkDeviceSize align16(VkDeviceSize v) { return (v + 15) & ~VkDeviceSize(15); }
 
 struct Staging {
   std::vector<uint8_t> bytes;
+  // A stream handed out twice (an accessor several primitives share) is
+  // uploaded once: the loader gives the same bytes the same address.
+  std::map<std::pair<const void*, size_t>, VkDeviceSize> placed;
   VkDeviceSize add(const void* data, size_t size) {
+    // (The bytes are compared too: a freed temporary's address may come back.)
+    if (auto it = placed.find({data, size});
+        it != placed.end() && std::memcmp(bytes.data() + it->second, data, size) == 0)
+      return it->second;
     const VkDeviceSize at = align16(bytes.size());
+    placed[{data, size}] = at;
     bytes.resize(size_t(at) + size);
     std::memcpy(bytes.data() + at, data, size);
     return at;
@@ -272,6 +281,7 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
                        VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
                            (levels > 1 ? VkImageUsageFlags(VK_IMAGE_USAGE_TRANSFER_SRC_BIT) : VkImageUsageFlags(0)),
                        VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_VIEW_TYPE_2D, levels);
+    for (uint32_t k = 0; k < levels; ++k) textureBytes += uint64_t(std::max(w >> k, 1u)) * std::max(h >> k, 1u) * 4;
     Buffer staging = vk.createBuffer(VkDeviceSize(w) * h * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
     std::memcpy(staging.mapped, rgba, size_t(w) * h * 4);
     vk.submitNow([&](VkCommandBuffer c) {

@@ -91,6 +91,7 @@ struct Renderer::Impl {
 
   // Geometry: one device-local buffer; per mesh the first GpuPrimitive index.
   Buffer geometry, zeros;
+  uint64_t textureBytes = 0;  // every uploaded texture level (FrameStats::gpuTextureBytes)
   std::vector<GpuPrimitive> primitives;
   std::vector<size_t> meshFirstPrimitive;
   std::map<int, size_t> morphedFirstPrimitive;  // node → its own morphed copies of its mesh's primitives

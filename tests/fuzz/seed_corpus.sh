@@ -100,7 +100,12 @@ else
       i=$((i + 1))
       if [ -f "$ASSETS/$rel" ]; then bake "asset$i" "$ASSETS/$rel"; fi
     done
-    # (The vr-level fixture bakes to ~11 MB: too big for a seed.)
+    # The runtime's EXT_meshopt_compression decoder (--compress): two small ones.
+    for rel in google-draco/testdata/Box/glTF/Box.gltf bevy/assets/models/AlienCake/alien.glb; do
+      i=$((i + 1))
+      if [ -f "$ASSETS/$rel" ]; then bake "asset$i" "$ASSETS/$rel" --compress; fi
+    done
+    # (The vr-level fixture bakes to ~3.5 MB: too big for a seed.)
   else
     echo "seed_corpus: fuzz_baked: no toonbake CLI at $cli (set TOONBAKE=...): no baked seeds" >&2
   fi

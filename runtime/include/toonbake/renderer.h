@@ -84,6 +84,10 @@ struct FrameStats {
   uint32_t validationMessages = 0;
   std::string device;
   std::string vulkanApi;  // "1.3 core" or "1.1 + extensions" (device version in brackets)
+  // Resident GPU memory of the scene (render targets not counted): the one
+  // vertex + index buffer (a stream shared by several primitives, e.g. LOD
+  // levels, is uploaded once) and every texture with its mip chain.
+  uint64_t gpuVertexIndexBytes = 0, gpuTextureBytes = 0;
 };
 
 // RGBA8, sRGB-encoded; a stereo frame is `layers` = 2 images stacked (left eye first).
