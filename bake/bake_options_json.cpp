@@ -68,7 +68,8 @@ Json bakeOptionsToJson(const BakeOptions& o) {
                    {"merge", b.merge},
                    {"frameCostBudget", b.frameCostBudget},
                    {"instanceMinUses", b.instanceMinUses},
-                   {"instanceMinVertices", b.instanceMinVertices}};
+                   {"instanceMinVertices", b.instanceMinVertices},
+                   {"mergeCopyBudgetBytes", b.mergeCopyBudgetBytes}};
   j["celLod"] = {{"enabled", o.celLod.enabled}};
   if (o.celLod.enabled)
     j["celLod"].update({{"viewRange", {o.celLod.viewNear, o.celLod.viewFar}},
@@ -126,6 +127,9 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
     } else if (key == "weldTolerance") {
       if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 0.01) fail("a number in 0..0.01");
       o.outlineNormals.weldTolerance = v.get<double>();
+    } else if (key == "mergeCopyBudget") {
+      if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 1e15) fail("a number of bytes in 0..1e15");
+      o.batching.mergeCopyBudgetBytes = v.get<double>();
     } else if (key == "frameCostBudget") {
       if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 100) fail("a number in 0..100");
       o.batching.frameCostBudget = v.get<double>();
@@ -143,7 +147,7 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
           where + "/options/" + key +
           ": unknown option (known: draco, compress, toonMaterials, config, maxTextureSize, "
           "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, "
-          "instancing, merge, frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, "
+          "instancing, merge, frameCostBudget, mergeCopyBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, "
           "quantize)");
     }
   }

@@ -42,6 +42,9 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
                 "batching: do not pack base-colour textures of otherwise equal materials into atlases");
   cmd->add_flag("--no-instancing", f.noInstancing, "batching: do not create EXT_mesh_gpu_instancing nodes");
   cmd->add_flag("--no-merge", f.noMerge, "batching: do not merge static primitives per spatial cluster");
+  cmd->add_option("--merge-copy-budget", o.batching.mergeCopyBudgetBytes,
+                  "batching: bytes the cluster merge may add by copying meshes several nodes draw (default: no limit)")
+      ->check(CLI::Range(0.0, 1e15));
   cmd->add_option("--frame-cost-budget", o.batching.frameCostBudget,
                   "batching: merge (cheapest first) until the expected triangles drawn per frame grew by this fraction")
       ->check(CLI::Range(0.0, 100.0))

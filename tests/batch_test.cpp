@@ -274,7 +274,7 @@ TEST_F(Batch, ManifestOverridesAndUsageErrors) {
             "toonbake: error: " + (in_ / "good/Box.gltf").string() +
                 "/options/drako: unknown option (known: draco, compress, toonMaterials, config, maxTextureSize, "
                 "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, instancing, merge, "
-                "frameCostBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, quantize)\n");
+                "frameCostBudget, mergeCopyBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, quantize)\n");
   EXPECT_EQ(batch(quoted(in_) + " -o " + quoted(o) + " --shard 4/3", &out), 2);
   EXPECT_EQ(out, "toonbake: error: --shard: 4/3 needs 1 <= K <= N\n");
   EXPECT_EQ(batch(quoted(in_ / "missing") + " -o " + quoted(o), &out), 2);

@@ -274,6 +274,33 @@ TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
   EXPECT_EQ(d.uv, 0.0);      // no atlas on this level: UVs are copied
 }
 
+// Copies of shared meshes are what merging costs in bytes: reported, and
+// bounded by mergeCopyBudgetBytes (cheapest copies first), with the world
+// triangles unchanged whatever the budget.
+TEST(Batching, MergeCopyBudgetTradesBytesForDraws) {
+  Scene unlimited = toonLevel();
+  const Json full = batchDrawCalls(unlimited, BatchingOptions{});
+  const size_t copied = full["merge"]["copiedVertices"].get<size_t>();
+  const size_t added = full["merge"]["bytesAddedByCopies"].get<size_t>();
+  EXPECT_GT(copied, 40000u);  // 49,418 measured: most of the level is repeated props
+  EXPECT_GT(added, copied * 12);
+  EXPECT_EQ(full["merge"]["primitivesKeptForBytes"], 0);
+
+  for (double budget : {0.0, 1e6}) {
+    Scene s = toonLevel();
+    const auto before = worldTriangles(s);
+    BatchingOptions o;
+    o.mergeCopyBudgetBytes = budget;
+    const Json r = batchDrawCalls(s, o);
+    EXPECT_LE(r["merge"]["bytesAddedByCopies"].get<double>(), budget) << budget;
+    EXPECT_GT(r["merge"]["primitivesKeptForBytes"].get<int>(), 0) << budget;
+    EXPECT_GT(r["after"]["drawCalls"].get<int>(), full["after"]["drawCalls"].get<int>()) << budget;
+    if (budget == 0) EXPECT_EQ(r["merge"]["copiedVertices"], 0);
+    const Deviation d = compare(before, worldTriangles(s));
+    EXPECT_LT(d.position, 2e-5);
+  }
+}
+
 TEST(Batching, AnimatedSkinnedAndMorphingNodesAreUntouched) {
   Scene scene = toonLevel();
   const Scene original = scene;

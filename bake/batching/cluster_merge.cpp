@@ -13,10 +13,13 @@
 // Refuses, per primitive: non-static nodes (static_objects.h), modes other
 // than triangles, primitives with extensions (e.g. KHR_materials_variants),
 // alpha-blended materials (their per-object back-to-front order would be
-// lost); those stay with their node in a mesh of their own, while the node's
-// other primitives merge.
+// lost), and, with a copy budget, the extra uses of shared meshes it does not
+// pay for; those stay with their node in a mesh of their own, while the
+// node's other primitives merge. Reports the vertices and bytes the copies of
+// shared meshes add (each merged use beyond a mesh's first).
 #include <algorithm>
 #include <map>
+#include <set>
 
 #include <meshoptimizer.h>
 
@@ -56,9 +59,41 @@ void optimizeForGpu(Primitive& p) {
   }
 }
 
+// What one more copy of a primitive costs in the file, before quantization.
+size_t copyBytes(const Primitive& p) {
+  size_t floats = 0;
+  for (const Attribute& a : p.attributes) floats += a.data.size();
+  return floats * 4 + p.elementCount() * 4;
+}
+
+// (mesh, primitive) pairs whose extra uses the copy budget does not pay for:
+// the pairs are admitted cheapest copy first (small props repeated many
+// times save the most draws per byte) until the budget is spent.
+std::set<std::pair<int, int>> overCopyBudget(const Scene& scene, const BatchingContext& context, double budget) {
+  std::set<std::pair<int, int>> refused;
+  if (budget < 0) return refused;
+  std::map<std::pair<int, int>, size_t> uses;
+  for (size_t i = 0; i < context.mobility.isStatic.size(); ++i) {
+    const Node& node = scene.nodes[i];
+    if (node.mesh < 0 || !context.mobility.isStatic[i] || context.claimed[i]) continue;
+    for (size_t p = 0; p < scene.meshes[size_t(node.mesh)].primitives.size(); ++p) ++uses[{node.mesh, int(p)}];
+  }
+  std::vector<std::pair<size_t, std::pair<int, int>>> byCost;  // bytes per copy, pair
+  for (const auto& [key, n] : uses)
+    if (n > 1) byCost.push_back({copyBytes(scene.meshes[size_t(key.first)].primitives[size_t(key.second)]), key});
+  std::stable_sort(byCost.begin(), byCost.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  double spent = 0;
+  for (const auto& [bytes, key] : byCost) {
+    const double cost = double(bytes) * double(uses[key] - 1);
+    if (spent + cost <= budget) spent += cost;
+    else refused.insert(key);
+  }
+  return refused;
+}
+
 }  // namespace
 
-MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
+MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context, double copyBudgetBytes) {
   MergeTally tally;
   const size_t nodeCount = context.mobility.isStatic.size();
   struct Member {
@@ -71,6 +106,8 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
   std::vector<ClusterItem> items;
   std::vector<int> mergedNodes;
   std::vector<std::pair<int, Mesh>> partial;  // nodes that keep some primitives
+  const std::set<std::pair<int, int>> overBudget = overCopyBudget(scene, context, copyBudgetBytes);
+  std::set<std::pair<int, int>> mergedOnce;   // (mesh, primitive) already in a cluster
   for (size_t i = 0; i < nodeCount; ++i) {
     const Node& node = scene.nodes[i];
     if (node.mesh < 0 || !context.mobility.isStatic[i] || context.claimed[i]) continue;
@@ -85,8 +122,10 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
       else if (prim.extensions.is_object() && !prim.extensions.empty()) blocked = "primitive extension";
       else if (!prim.find("POSITION")) blocked = "no POSITION";
       else if (isBlended(scene, prim)) blocked = "alpha blend";
+      else if (overBudget.count({node.mesh, int(p)})) blocked = "copies over the byte budget";
       if (blocked) {
         ++tally.rule.blocked[blocked];
+        if (std::string(blocked) == "copies over the byte budget") ++tally.primitivesKeptForBytes;
         stay.push_back(p);
       }
     }
@@ -98,6 +137,10 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context) {
       auto [it, added] = groupIds.emplace(key, int(groupKeys.size()));
       if (added) groupKeys.push_back(key);
       members.push_back({int(i), int(p)});
+      if (!mergedOnce.insert({node.mesh, int(p)}).second) {
+        tally.copiedVertices += prim.vertexCount();
+        tally.bytesAdded += copyBytes(prim);
+      }
       items.push_back(
           {it->second, transformBounds(positionBounds(prim), node.world), prim.elementCount() / 3, prim.vertexCount()});
     }

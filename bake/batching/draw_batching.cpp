@@ -188,12 +188,15 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
       {"before", expected}, {"budget", context.budgetLeft}, {"views", visibility.views()}};
   if (options.instancing) report["instancing"] = instanceRepeatedMeshes(scene, context, options).toJson();
   if (options.merge) {
-    const MergeTally m = mergeStaticClusters(scene, context);
+    const MergeTally m = mergeStaticClusters(scene, context, options.mergeCopyBudgetBytes);
     Json j = m.rule.toJson();
     j["clusters"] = m.clusters;
     j["primitivesIn"] = m.primitivesIn;
     j["primitivesOut"] = m.primitivesOut;
     j["costUsed"] = m.costUsed;
+    j["copiedVertices"] = m.copiedVertices;
+    j["bytesAddedByCopies"] = m.bytesAdded;
+    j["primitivesKeptForBytes"] = m.primitivesKeptForBytes;
     report["merge"] = j;
   }
   report["meshesRemoved"] = removeUnusedMeshes(scene, meshUsedBefore);

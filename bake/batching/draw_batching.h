@@ -47,6 +47,13 @@ struct BatchingOptions {
   // clustered like merged primitives (one instanced node per cluster).
   int instanceMinUses = 4;
   int instanceMinVertices = 4096;
+  // Bytes the cluster merge may add by copying a mesh that several merged
+  // nodes draw (each use beyond the first is a copy of its vertices and
+  // indices, counted as FLOAT streams and 32-bit indices). < 0: no limit
+  // (the default: it keeps the per-frame draw counts). When the copies would
+  // exceed it, the meshes whose copies save the fewest draws per byte stay
+  // on their nodes instead (largest meshes first).
+  double mergeCopyBudgetBytes = -1;
 };
 
 // Per rule: how many objects it took and, per reason, how many it left.
@@ -93,8 +100,10 @@ struct MergeTally {
   int primitivesIn = 0;
   int primitivesOut = 0;
   double costUsed = 0;  // growth in expected triangles per frame
+  size_t copiedVertices = 0, bytesAdded = 0;  // by copies of meshes several merged nodes draw
+  int primitivesKeptForBytes = 0;             // left on their nodes by mergeCopyBudgetBytes
 };
-MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context);
+MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context, double copyBudgetBytes = -1);
 
 // The pass. Returns its report: before/after figures and per-rule tallies.
 Json batchDrawCalls(Scene& scene, const BatchingOptions& options);
