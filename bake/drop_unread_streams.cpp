@@ -38,6 +38,7 @@ void collectTextureSets(const Json& j, std::set<int>& sets, bool& normalLike, co
 struct MaterialReads {
   std::set<int> texCoordSets;
   bool tangents = false;
+  bool mtoonWithNormalMap = false;  // the three-vrm defect below
 };
 
 MaterialReads readsOf(const Scene& scene, int material) {
@@ -56,6 +57,8 @@ MaterialReads readsOf(const Scene& scene, int material) {
                (m.extensions.is_object() && m.extensions.contains("KHR_materials_anisotropy"));
   collectTextureSets(m.extensions, r.texCoordSets, r.tangents);
   collectTextureSets(m.pbrExtensions, r.texCoordSets, r.tangents);
+  r.mtoonWithNormalMap = m.normalTexture.texture >= 0 && m.extensions.is_object() &&
+                         m.extensions.contains("VRMC_materials_mtoon");
   return r;
 }
 
@@ -91,7 +94,10 @@ Json dropUnreadStreams(Scene& scene, const DropStreamOptions& options) {
       for (Attribute& a : p.attributes) {
         std::string reason;
         const bool texcoord = startsWith(a.semantic, "TEXCOORD_");
-        if (texcoord || a.semantic == "TANGENT") {
+        if (a.semantic == "TANGENT" && r.mtoonWithNormalMap && options.readerWorkarounds &&
+            !options.tangentOutlineNormals && !displacedByTarget(p, a.semantic)) {
+          reason = kMToonTangentDefect;
+        } else if (texcoord || a.semantic == "TANGENT") {
           if (r.texCoordSets.count(texcoord ? std::atoi(a.semantic.c_str() + 9) : -1) == 0 &&
               !(a.semantic == "TANGENT" && r.tangents)) {
             const char* why = texcoord ? "no texture of the material reads this set"

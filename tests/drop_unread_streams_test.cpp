@@ -77,6 +77,29 @@ TEST(DropUnreadStreams, TexcoordsTangentsAndWhiteColoursNothingReadsAreDropped) 
   EXPECT_EQ(semanticsOf(white.meshes[0].primitives[0]), (std::vector<std::string>{"POSITION"}));
 }
 
+// Known reader defect (docs/readers.md): three-vrm's MToon with a normal map
+// does not link when TANGENT is there. The workaround drops it for MToon
+// materials only; a PBR material with the same normal map keeps it.
+TEST(DropUnreadStreams, TangentGoesWhereMToonHasANormalMapAsAReaderWorkaround) {
+  Material mtoon;
+  mtoon.normalTexture.texture = 0;
+  mtoon.extensions = Json::parse(R"({"VRMC_materials_mtoon":{"specVersion":"1.0"}})");
+  Material pbr;
+  pbr.normalTexture.texture = 0;
+  Scene s = sceneWith({mtoon, pbr}, {primitiveWith({"POSITION", "NORMAL", "TEXCOORD_0", "TANGENT"}, 0),
+                                     primitiveWith({"POSITION", "NORMAL", "TEXCOORD_0", "TANGENT"}, 1)});
+  Scene off = s;
+  const Json report = dropUnreadStreams(s, {});
+  EXPECT_EQ(semanticsOf(s.meshes[0].primitives[0]), (std::vector<std::string>{"POSITION", "NORMAL", "TEXCOORD_0"}));
+  EXPECT_EQ(semanticsOf(s.meshes[0].primitives[1]),
+            (std::vector<std::string>{"POSITION", "NORMAL", "TEXCOORD_0", "TANGENT"}));
+  EXPECT_EQ(report["dropped"][0]["reason"], kMToonTangentDefect);
+  DropStreamOptions noWorkarounds;
+  noWorkarounds.readerWorkarounds = false;
+  dropUnreadStreams(off, noWorkarounds);
+  EXPECT_EQ(off.meshes[0].primitives[0].attributes.size(), 4u);
+}
+
 TEST(DropUnreadStreams, KeepsWhatAReaderOutsideTheMaterialMayUse) {
   Material plain;
   auto run = [&](auto&& change, const DropStreamOptions& o = {}) {
