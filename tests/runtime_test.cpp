@@ -333,6 +333,32 @@ TEST(RuntimeRender, BatchedLevelDrawsInspectsStaticFigure) {
   EXPECT_EQ(lodStats.validationMessages, 0u);
 }
 
+// Quantized streams stay quantized on the GPU: where every stream of a
+// binding stores the same normalized type, the vertex fetch reads the file's
+// integers (R16G16B16A16_SNORM positions, R8G8B8A8_SNORM normals, ...), not a
+// float copy. Same frame as the float bake of the same level, far less memory.
+TEST(RuntimeRender, QuantizedStreamsAreReadNativelyFromLessGpuMemory) {
+  BakeOptions floats;
+  floats.quantize.enabled = false;
+  const fs::path floatPath = levelDir() / ("level_float_" + std::to_string(getpid()) + ".glb");
+  bakeFile(levelDir() / "level.glb", floatPath, floats);
+  const rt::BakedScene quantized = rt::loadBakedFile(bakedLevel());
+  const rt::BakedScene asFloat = rt::loadBakedFile(floatPath);
+  rt::FrameStats q, f;
+  const rt::RenderedImage iq =
+      rt::Renderer(quantized, validated()).render(rt::defaultCamera(quantized, rt::worldMatrices(quantized), 1.0f), &q);
+  const rt::RenderedImage fl =
+      rt::Renderer(asFloat, validated()).render(rt::defaultCamera(asFloat, rt::worldMatrices(asFloat), 1.0f), &f);
+  EXPECT_EQ(q.validationMessages, 0u);
+  EXPECT_EQ(q.geometryDraws, f.geometryDraws);
+  // About half (3.75 MB against 7.16 MB for the fixture when measured with
+  // `render --stats`); positions of the skinned and animated meshes stay
+  // float, so the position binding does too.
+  EXPECT_LT(double(q.gpuVertexIndexBytes), 0.6 * double(f.gpuVertexIndexBytes));
+  const rt::ImageDifference d = rt::compareImages(iq, fl, 8);
+  EXPECT_LE(d.pixelsBeyondTolerance, 0.005);
+}
+
 // --compress: the runtime decodes EXT_meshopt_compression to the same streams,
 // so the frame is the same (triangles may start at another corner: 1/255 at
 // most), and both occupy the same GPU memory (compression is for the file and

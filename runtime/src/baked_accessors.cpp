@@ -207,6 +207,11 @@ FloatStream AccessorReader::floats(int index, unsigned componentMask, const std:
         std::memcpy(&out[(i * a.components + c) * 4], &f, 4);
       }
     s.bytes = out.data();
+    if (a.normalized && stride != 0) {
+      s.stored = base;
+      s.storedStride = uint32_t(stride);
+      s.storedType = uint16_t(a.componentType);
+    }
   }
   for (size_t i = 0; i < size_t(s.count) * s.components; ++i) {
     float f;

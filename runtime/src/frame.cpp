@@ -536,14 +536,14 @@ void Renderer::Impl::recordDraws(const std::vector<DrawItem>& items, BindState& 
 // Every vertex binding: the primitive's stream, or the constant buffer with
 // stride 0 where it has none (zeros; ones for COLOR_0).
 void Renderer::Impl::bindVertexStreams(const GpuPrimitive& primitive) {
-  static const VkDeviceSize strides[kBindingCount] = {12, 12, 8, 4, 16, 16, 12, 16, 16};
   VkBuffer buffers[kBindingCount];
   VkDeviceSize offsets[kBindingCount], stride[kBindingCount];
   for (uint32_t b = 0; b < kBindingCount; ++b) {
     const bool present = primitive.offsets[b] != kAbsent;
     buffers[b] = present ? geometry.buffer : zeros.buffer;
-    offsets[b] = present ? primitive.offsets[b] : b == kColor ? kOnesOffset : 0;
-    stride[b] = present ? strides[b] : 0;
+    const bool nativeBytes = streamFormats[b].storedType == 5121;
+    offsets[b] = present ? primitive.offsets[b] : b == kColor ? (nativeBytes ? kOnesBytesOffset : kOnesOffset) : 0;
+    stride[b] = present ? streamFormats[b].stride : 0;
   }
   vk.commands.bindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);
 }

@@ -102,29 +102,49 @@ Renderer::Impl::~Impl() {
   if (fence) vkDestroyFence(d, fence, nullptr);
 }
 
+// The Vulkan format that reads a glTF normalized integer stream of `components`
+// as it is stored (elements padded to 4 bytes); UNDEFINED when there is none.
+StreamFormat nativeFormat(uint16_t type, uint32_t components) {
+  switch (type) {
+    case 5120: return components >= 3 ? StreamFormat{VK_FORMAT_R8G8B8A8_SNORM, 4, type}
+                                      : StreamFormat{components == 2 ? VK_FORMAT_R8G8_SNORM : VK_FORMAT_R8_SNORM, 4, type};
+    case 5121: return components >= 3 ? StreamFormat{VK_FORMAT_R8G8B8A8_UNORM, 4, type}
+                                      : StreamFormat{components == 2 ? VK_FORMAT_R8G8_UNORM : VK_FORMAT_R8_UNORM, 4, type};
+    case 5122: return components >= 3 ? StreamFormat{VK_FORMAT_R16G16B16A16_SNORM, 8, type}
+                                      : StreamFormat{components == 2 ? VK_FORMAT_R16G16_SNORM : VK_FORMAT_R16_SNORM, 4, type};
+    case 5123: return components >= 3 ? StreamFormat{VK_FORMAT_R16G16B16A16_UNORM, 8, type}
+                                      : StreamFormat{components == 2 ? VK_FORMAT_R16G16_UNORM : VK_FORMAT_R16_UNORM, 4, type};
+    default: return {VK_FORMAT_UNDEFINED, 0, 0};
+  }
+}
+
+size_t storedComponentSize(uint16_t type) { return type == 5120 || type == 5121 ? 1 : 2; }
+
 void Renderer::Impl::uploadGeometry(const BakedScene& source) {
   Staging st;
+  // Every primitive to upload (each mesh's, then the posed morph copies), its
+  // streams per binding; formats are chosen over all of them first.
+  struct Pending {
+    const Primitive* primitive;
+    FloatStream streams[kBindingCount];
+  };
+  std::vector<Pending> pending;
+  std::deque<std::vector<uint8_t>> morphed;  // alive until the staging copy below
   auto addPrimitive = [&](const Primitive& p, const FloatStream& position, const FloatStream& normalStream) {
-    GpuPrimitive g;
-    g.triangles = p.triangles;
-    g.offsets[kPosition] = st.add(position);
-    g.offsets[kNormal] = st.add(normalStream);
-    g.offsets[kTexcoord] = st.add(p.texcoord0);
-    g.offsets[kCelNdotL] = st.add(p.celNdotL);
-    g.offsets[kJoints] = st.add(p.joints0);
-    g.offsets[kWeights] = st.add(p.weights0);
-    g.offsets[kOutlineNormal] = st.add(p.outlineNormal);
-    g.offsets[kColor] = st.add(p.color0);
-    g.offsets[kToonRim] = st.add(p.toonRim);
-    g.elementCount = p.elementCount();
-    if (p.indices.present()) {
-      g.indexOffset = st.add(p.indices.bytes, p.indices.byteSize());
-      g.indexType = p.indices.bytesPerIndex == 2 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32;
-    }
-    primitives.push_back(g);
+    Pending q{&p, {}};
+    q.streams[kPosition] = position;
+    q.streams[kNormal] = normalStream;
+    q.streams[kTexcoord] = p.texcoord0;
+    q.streams[kCelNdotL] = p.celNdotL;
+    q.streams[kJoints] = p.joints0;
+    q.streams[kWeights] = p.weights0;
+    q.streams[kOutlineNormal] = p.outlineNormal;
+    q.streams[kColor] = p.color0;
+    q.streams[kToonRim] = p.toonRim;
+    pending.push_back(q);
   };
   for (const Mesh& m : source.meshes) {
-    meshFirstPrimitive.push_back(primitives.size());
+    meshFirstPrimitive.push_back(pending.size());
     for (const Primitive& p : m.primitives) addPrimitive(p, p.position, p.normal);
   }
   // Morph targets at the posed weights: a node's own copy of its mesh.
@@ -138,8 +158,7 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
     bool hasTargets = false;
     for (const Primitive& p : source.meshes[size_t(node.mesh)].primitives) hasTargets |= !p.targets.empty();
     if (!any || !hasTargets) continue;
-    morphedFirstPrimitive[int(n)] = primitives.size();
-    std::deque<std::vector<uint8_t>> morphed;  // alive until the staging copy below
+    morphedFirstPrimitive[int(n)] = pending.size();  // primitives are made from `pending` in order
     for (const Primitive& p : source.meshes[size_t(node.mesh)].primitives) {
       std::vector<float> pos(size_t(p.vertexCount) * 3), nor(p.normal.present() ? size_t(p.vertexCount) * 3 : 0);
       for (size_t i = 0; i < pos.size(); ++i) pos[i] = p.position.at(i / 3, i % 3);
@@ -162,6 +181,51 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
       addPrimitive(p, ps, ns);
     }
   }
+  // One format per binding for the whole scene: the stored integers where
+  // every stream of the binding has the same normalized type and component
+  // count (joints are integers read as floats; _CEL_NDOTL is one float).
+  for (uint32_t b = 0; b < kBindingCount; ++b) {
+    if (b == kJoints || b == kCelNdotL) continue;
+    uint16_t type = 0;
+    uint32_t components = 0;
+    bool uniform = true, any = false;
+    for (const Pending& q : pending) {
+      const FloatStream& f = q.streams[b];
+      if (!f.present()) continue;
+      if (!f.stored || (any && (f.storedType != type || f.components != components))) uniform = false;
+      any = true;
+      type = f.storedType;
+      components = f.components;
+    }
+    const StreamFormat native = nativeFormat(type, components);
+    // A VEC3 colour stored as bytes has no alpha byte to read: floats.
+    if (any && uniform && native.format != VK_FORMAT_UNDEFINED && !(b == kColor && components != 4))
+      streamFormats[b] = native;
+  }
+  std::map<const uint8_t*, VkDeviceSize> placedNative;  // stored bytes -> offset (shared streams once)
+  auto addStream = [&](const FloatStream& f, uint32_t b) -> VkDeviceSize {
+    if (!f.present()) return kAbsent;
+    const StreamFormat& format = streamFormats[b];
+    if (format.storedType == 0) return st.add(f);
+    if (auto it = placedNative.find(f.stored); it != placedNative.end()) return it->second;
+    const size_t element = storedComponentSize(format.storedType) * f.components;
+    std::vector<uint8_t> packed(size_t(f.count) * format.stride, 0);
+    for (size_t i = 0; i < f.count; ++i)
+      std::memcpy(&packed[i * format.stride], f.stored + i * f.storedStride, std::min<size_t>(element, format.stride));
+    return placedNative[f.stored] = st.add(packed.data(), packed.size());
+  };
+  for (const Pending& q : pending) {
+    const Primitive& p = *q.primitive;
+    GpuPrimitive g;
+    g.triangles = p.triangles;
+    for (uint32_t b = 0; b < kBindingCount; ++b) g.offsets[b] = addStream(q.streams[b], b);
+    g.elementCount = p.elementCount();
+    if (p.indices.present()) {
+      g.indexOffset = st.add(p.indices.bytes, p.indices.byteSize());
+      g.indexType = p.indices.bytesPerIndex == 2 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32;
+    }
+    primitives.push_back(g);
+  }
   geometry = vk.createBuffer(
       st.bytes.size(),
       VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
@@ -175,7 +239,8 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
   zeros = vk.createBuffer(64, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   vk.submitNow([&](VkCommandBuffer c) {
     vkCmdFillBuffer(c, zeros.buffer, 0, VK_WHOLE_SIZE, 0);
-    vkCmdFillBuffer(c, zeros.buffer, kOnesOffset, 16, 0x3F800000u);  // 1.0f × 4
+    vkCmdFillBuffer(c, zeros.buffer, kOnesOffset, 16, 0x3F800000u);       // 1.0f × 4
+    vkCmdFillBuffer(c, zeros.buffer, kOnesBytesOffset, 16, 0xFFFFFFFFu);  // 255 × 16
   });
   // Instances and joints: capacity for every drawn node at once.
   uint32_t instances = 0, jointCount = 0;

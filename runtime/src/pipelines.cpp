@@ -148,9 +148,9 @@ void Renderer::Impl::createPipelines() {
     stages[0].pSpecializationInfo = stages[1].pSpecializationInfo = &si;
     std::vector<VkVertexInputBindingDescription> bindings;
     std::vector<VkVertexInputAttributeDescription> attributes;
-    auto add = [&](uint32_t binding, uint32_t location, VkFormat format, uint32_t stride) {
-      bindings.push_back({binding, stride, VK_VERTEX_INPUT_RATE_VERTEX});
-      attributes.push_back({location, binding, format, 0});
+    auto add = [&](uint32_t binding, uint32_t location) {  // the scene's format for the binding
+      bindings.push_back({binding, streamFormats[binding].stride, VK_VERTEX_INPUT_RATE_VERTEX});
+      attributes.push_back({location, binding, streamFormats[binding].format, 0});
     };
     switch (key.kind) {
       case PipelineKind::Toon:
@@ -158,22 +158,22 @@ void Renderer::Impl::createPipelines() {
         stages[0].module = toonVert;
         stages[1].module = key.kind == PipelineKind::Blend ? (key.textured ? blendTexturedFrag : blendFrag)
                                                            : (key.textured ? texturedFrag : toonFrag);
-        add(kPosition, 0, VK_FORMAT_R32G32B32_SFLOAT, 12);
-        add(kNormal, 1, VK_FORMAT_R32G32B32_SFLOAT, 12);
-        add(kTexcoord, 2, VK_FORMAT_R32G32_SFLOAT, 8);
-        add(kCelNdotL, 3, VK_FORMAT_R32_SFLOAT, 4);
-        add(kJoints, 4, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
-        add(kWeights, 5, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
-        add(kColor, 6, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
-        add(kToonRim, 7, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
+        add(kPosition, 0);
+        add(kNormal, 1);
+        add(kTexcoord, 2);
+        add(kCelNdotL, 3);
+        add(kJoints, 4);
+        add(kWeights, 5);
+        add(kColor, 6);
+        add(kToonRim, 7);
         break;
       case PipelineKind::Hull:
         stages[0].module = hullVert;
         stages[1].module = hullFrag;
-        add(kPosition, 0, VK_FORMAT_R32G32B32_SFLOAT, 12);
-        add(kJoints, 4, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
-        add(kWeights, 5, VK_FORMAT_R32G32B32A32_SFLOAT, 16);
-        add(kOutlineNormal, 6, VK_FORMAT_R32G32B32_SFLOAT, 12);
+        add(kPosition, 0);
+        add(kJoints, 4);
+        add(kWeights, 5);
+        add(kOutlineNormal, 6);
         break;
       case PipelineKind::ScreenOutline:
         stages[0].module = fsVert;

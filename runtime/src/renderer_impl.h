@@ -34,8 +34,24 @@ enum Binding : uint32_t {
   kBindingCount
 };
 // Where an absent stream reads from in the constant buffer (stride 0): zeros,
-// except COLOR_0, which reads ones (white, opaque).
+// except COLOR_0, which reads ones (white, opaque): 1.0f x 4 for a float
+// binding, 0xFF x 4 for a normalized-byte one.
 inline constexpr VkDeviceSize kOnesOffset = 32;
+inline constexpr VkDeviceSize kOnesBytesOffset = 48;
+
+// How one vertex binding is fed, the same for the whole scene: FLOAT, or the
+// file's own normalized integers when every stream of that binding stores the
+// same type (then the GPU holds the quantized bytes, not a float copy).
+struct StreamFormat {
+  VkFormat format;
+  uint32_t stride;
+  uint16_t storedType = 0;  // glTF componentType read natively; 0: float
+};
+// Float formats per binding (in Binding order).
+inline constexpr StreamFormat kFloatFormats[] = {
+    {VK_FORMAT_R32G32B32_SFLOAT, 12},    {VK_FORMAT_R32G32B32_SFLOAT, 12},    {VK_FORMAT_R32G32_SFLOAT, 8},
+    {VK_FORMAT_R32_SFLOAT, 4},           {VK_FORMAT_R32G32B32A32_SFLOAT, 16}, {VK_FORMAT_R32G32B32A32_SFLOAT, 16},
+    {VK_FORMAT_R32G32B32_SFLOAT, 12},    {VK_FORMAT_R32G32B32A32_SFLOAT, 16}, {VK_FORMAT_R32G32B32A32_SFLOAT, 16}};
 
 struct GpuPrimitive {
   VkDeviceSize offsets[kBindingCount];  // into the geometry buffer; kAbsent: bind zeros
@@ -91,6 +107,9 @@ struct Renderer::Impl {
 
   // Geometry: one device-local buffer; per mesh the first GpuPrimitive index.
   Buffer geometry, zeros;
+  StreamFormat streamFormats[kBindingCount] = {kFloatFormats[0], kFloatFormats[1], kFloatFormats[2],
+                                               kFloatFormats[3], kFloatFormats[4], kFloatFormats[5],
+                                               kFloatFormats[6], kFloatFormats[7], kFloatFormats[8]};
   uint64_t textureBytes = 0;  // every uploaded texture level (FrameStats::gpuTextureBytes)
   std::vector<GpuPrimitive> primitives;
   std::vector<size_t> meshFirstPrimitive;

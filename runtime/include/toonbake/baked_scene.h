@@ -45,6 +45,12 @@ struct FloatStream {
   const uint8_t* bytes = nullptr;  // nullptr: absent
   uint32_t count = 0;
   uint32_t components = 0;
+  // The stream as the file stores it when that is a normalized integer type
+  // (KHR_mesh_quantization): the renderer may upload these bytes instead of
+  // the floats and let the vertex fetch normalize them. storedType 0: float.
+  const uint8_t* stored = nullptr;
+  uint32_t storedStride = 0;
+  uint16_t storedType = 0;  // glTF componentType
 
   bool present() const { return bytes != nullptr; }
   size_t byteSize() const { return size_t(count) * components * 4; }
