@@ -90,16 +90,22 @@ Json dropUnreadStreams(Scene& scene, const DropStreamOptions& options) {
       const bool variants = p.extensions.is_object() && p.extensions.contains("KHR_materials_variants");
       const MaterialReads r =
           p.material >= 0 && size_t(p.material) < reads.size() ? reads[size_t(p.material)] : MaterialReads{};
+      // Sets stay numbered 0..n-1 (glTF): a set below one that is kept is kept.
+      int highestReadSet = -1;
+      for (int set : r.texCoordSets) highestReadSet = std::max(highestReadSet, set);
+      const bool secondColor = p.find("COLOR_1") != nullptr;
       std::vector<Attribute> keep;
       for (Attribute& a : p.attributes) {
         std::string reason;
         const bool texcoord = startsWith(a.semantic, "TEXCOORD_");
+        const int set = texcoord ? std::atoi(a.semantic.c_str() + 9) : -1;
         if (a.semantic == "TANGENT" && r.mtoonWithNormalMap && options.readerWorkarounds &&
             !options.tangentOutlineNormals && !displacedByTarget(p, a.semantic)) {
           reason = kMToonTangentDefect;
         } else if (texcoord || a.semantic == "TANGENT") {
-          if (r.texCoordSets.count(texcoord ? std::atoi(a.semantic.c_str() + 9) : -1) == 0 &&
-              !(a.semantic == "TANGENT" && r.tangents)) {
+          if (texcoord && set < highestReadSet) {
+            kept["a higher set is read (sets stay continuous)"]++;
+          } else if (r.texCoordSets.count(set) == 0 && !(a.semantic == "TANGENT" && r.tangents)) {
             const char* why = texcoord ? "no texture of the material reads this set"
                                        : "no normal or anisotropy texture in the material";
             if (options.tangentOutlineNormals) kept["tangent-space outline normals"]++;
@@ -108,7 +114,7 @@ Json dropUnreadStreams(Scene& scene, const DropStreamOptions& options) {
             else if (displacedByTarget(p, a.semantic)) kept["a morph target displaces it"]++;
             else reason = why;
           }
-        } else if (a.semantic == "COLOR_0" && allOnes(a) && !displacedByTarget(p, a.semantic)) {
+        } else if (a.semantic == "COLOR_0" && allOnes(a) && !displacedByTarget(p, a.semantic) && !secondColor) {
           reason = "every value is 1";
         }
         if (reason.empty()) {

@@ -15,6 +15,8 @@
 // ("varying vTangent does not match"), so the mesh draws nothing; without it
 // three.js derives tangents in the shader, and glTF asks every reader to
 // compute MikkTSpace tangents when a file has none.
+// Sets stay continuous, as glTF requires: a TEXCOORD_n below a set that is
+// read is kept, and COLOR_0 stays when there is a COLOR_1.
 // Keeps everything (counted under `kept`) where something outside the
 // material may read a stream: tangent-space outline normals (they live in a
 // TEXCOORD set and need TANGENT), VRM or other root extensions (VRM 0.x keeps

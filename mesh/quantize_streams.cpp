@@ -78,6 +78,11 @@ double directionErrorDegrees(const Attribute& a, double max) {
   return worst;
 }
 
+// glTF's zeros: the writer stores an all-zero FLOAT stream as no bytes at all.
+bool allZero(const std::vector<float>& data) {
+  return std::all_of(data.begin(), data.end(), [](float v) { return v == 0.0f; });
+}
+
 bool allWithin(const std::vector<float>& data, float lo, float hi) {
   return std::all_of(data.begin(), data.end(), [&](float v) { return v >= lo && v <= hi; });
 }
@@ -403,6 +408,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
       }
     }
     if (streams == 0) continue;
+    if (reason.empty() && box.min == dvec3(0) && box.max == dvec3(0)) reason = "all zero (stored as no bytes)";
     if (nodes == 0 && reason.empty()) reason = "no node draws the mesh";
     if (!reason.empty()) {
       positions.keptFloat += streams;
@@ -462,6 +468,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
       for (Attribute& a : p.attributes) {
         const std::string& s = a.semantic;
         const size_t before = a.data.size() * 4;
+        if (allZero(a.data)) continue;  // stored as no bytes at all (glTF's zeros); smaller than any integer
         if ((s == "NORMAL" || s == "_OUTLINE_NORMAL" || s == "TANGENT") && a.components >= 3) {
           KindFigures& f = kinds[s];
           if (!allWithin(a.data, -1e30f, 1e30f)) {

@@ -125,6 +125,18 @@ set_tests_properties(OutlineNormalsValidator PROPERTIES FIXTURES_REQUIRED outlin
 toonbake_test(quantize_streams_test quantize_streams_test.cpp)
 target_link_libraries(quantize_streams_test PRIVATE toonbake_mesh)
 toonbake_test(drop_unread_streams_test drop_unread_streams_test.cpp)
+# Every loadable third-party asset through the default bake (quantized), and with --compress:
+# validator-clean inputs must give validator-clean outputs.
+foreach(variant default compress)
+  set(extra)
+  if(variant STREQUAL compress)
+    set(extra --compress)
+  endif()
+  add_test(NAME BakeAllValidator.${variant}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bake_all_validate.sh $<TARGET_FILE:toonbake> ${TOONBAKE_ASSETS_DIR}
+      ${TOONBAKE_TEST_OUT}/bake_all_${variant} ${extra})
+  set_tests_properties(BakeAllValidator.${variant} PROPERTIES TIMEOUT 900)
+endforeach()
 
 toonbake_test(image_resample_test image_resample_test.cpp)
 target_link_libraries(image_resample_test PRIVATE toonbake_material)
