@@ -78,7 +78,13 @@ BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
       QuantizeOptions quantize = options.quantize;
       quantize.screen = options.celLod.screen;
       if (options.celLod.viewNear >= 0) quantize.nearMetres = options.celLod.viewNear;
-      return quantizeStreams(scene, quantize);
+      Json details = quantizeStreams(scene, quantize);
+      // It may add rim scales and texture transforms to toon materials: their
+      // identity (key) is of what they now say.
+      for (Material& m : scene.materials)
+        if (m.extensions.is_object() && m.extensions.contains(kToonExtension))
+          m.extensions[kToonExtension]["key"] = canonicalKeyOfJson(m.extensions[kToonExtension]);
+      return details;
     });
 
   report.output = inspectScene(scene);

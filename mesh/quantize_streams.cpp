@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "scene/image_type.h"
 #include "scene/math.h"
 #include "scene/scene_ops.h"
 
@@ -261,6 +262,164 @@ std::string nodeRefusal(const Scene& scene, const Node& n, const std::set<int>& 
   return "";
 }
 
+// Every texture info (an object with an integer "index") under `j` reading
+// TEXCOORD_set, as pointers into the JSON.
+void textureInfosOfSet(Json& j, int set, std::vector<Json*>& out) {
+  if (j.is_object()) {
+    if (j.contains("index") && j["index"].is_number_integer() && j.value("texCoord", 0) == set) out.push_back(&j);
+    for (auto& [key, value] : j.items()) textureInfosOfSet(value, set, out);
+  } else if (j.is_array()) {
+    for (Json& v : j) textureInfosOfSet(v, set, out);
+  }
+}
+
+bool hasTextureTransform(const Json& info) {
+  return info.contains("extensions") && info["extensions"].is_object() &&
+         info["extensions"].contains("KHR_texture_transform");
+}
+
+// TEXCOORD_n as normalized UNSIGNED_SHORT. In [0, 1] as they are; outside
+// (tiling UVs) on the range of every primitive drawn with the material,
+// uv = offset + scale * q, the offset and scale added as KHR_texture_transform
+// to every texture info of the material reading that set (then listed as
+// required: a reader without it would sample the wrong place). Kept FLOAT:
+// sets no texture reads (tangent-space outline normals live there), materials
+// whose texture infos already carry a transform, files where something else
+// may pick the material (KHR_materials_variants, KHR_animation_pointer).
+// The largest side (texels) of the textures under `infos` and `refs`; 0 when unknown.
+uint32_t largestTextureSide(const Scene& scene, const std::vector<int>& textures) {
+  uint32_t side = 0;
+  for (int t : textures) {
+    if (t < 0 || size_t(t) >= scene.textures.size()) continue;
+    const int source = scene.textures[size_t(t)].source;
+    if (source < 0 || size_t(source) >= scene.images.size()) continue;
+    if (const auto size = sniffImageSize(scene.images[size_t(source)].data))
+      side = std::max({side, size->width, size->height});
+  }
+  return side;
+}
+
+void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
+  f.encoding = "UNSIGNED_SHORT normalized (KHR_texture_transform where outside [0, 1])";
+  struct Range {
+    std::array<double, 2> lo{HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL};
+    std::string refused;
+  };
+  std::map<std::pair<int, int>, Range> ranges;  // (material, set)
+  const bool pointers = animatesThroughPointers(scene);
+  for (const Mesh& mesh : scene.meshes)
+    for (const Primitive& p : mesh.primitives)
+      for (const Attribute& a : p.attributes) {
+        // (All-zero sets count too: the transform a material gets applies to them as well.)
+        if (!startsWith(a.semantic, "TEXCOORD_") || a.components != 2) continue;
+        Range& r = ranges[{p.material, std::atoi(a.semantic.c_str() + 9)}];
+        if (!allWithin(a.data, -1e30f, 1e30f)) r.refused = "non-finite values";
+        if (p.extensions.is_object() && p.extensions.contains("KHR_materials_variants"))
+          r.refused = "KHR_materials_variants may pick another material";
+        for (size_t i = 0; i < a.data.size(); ++i) {
+          r.lo[i % 2] = std::min(r.lo[i % 2], double(a.data[i]));
+          r.hi[i % 2] = std::max(r.hi[i % 2], double(a.data[i]));
+        }
+      }
+  std::map<std::pair<int, int>, std::array<double, 4>> grid;  // offset.xy, scale.xy; absent: as is
+  for (auto& [key, r] : ranges) {
+    const auto [material, set] = key;
+    const bool unit = r.lo[0] >= 0 && r.lo[1] >= 0 && r.hi[0] <= 1 && r.hi[1] <= 1;
+    if (!r.refused.empty() || unit) continue;
+    std::vector<Json*> infos;
+    Material* m = material >= 0 && size_t(material) < scene.materials.size() ? &scene.materials[size_t(material)]
+                                                                           : nullptr;
+    if (!m) {
+      r.refused = "values outside [0, 1] and no material to carry a transform";
+      continue;
+    }
+    if (pointers) {
+      r.refused = "values outside [0, 1] and KHR_animation_pointer";
+      continue;
+    }
+    for (TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
+                          &m->occlusionTexture, &m->emissiveTexture})
+      if (t->texture >= 0 && t->texCoord == set && t->extensions.is_object() &&
+          t->extensions.contains("KHR_texture_transform"))
+        r.refused = "values outside [0, 1] and a texture transform already there";
+    textureInfosOfSet(m->extensions, set, infos);
+    textureInfosOfSet(m->pbrExtensions, set, infos);
+    bool sampled = false;
+    for (const TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
+                                &m->occlusionTexture, &m->emissiveTexture})
+      sampled = sampled || (t->texture >= 0 && t->texCoord == set);
+    sampled = sampled || !infos.empty();
+    for (const Json* info : infos)
+      if (hasTextureTransform(*info)) r.refused = "values outside [0, 1] and a texture transform already there";
+    if (!sampled && r.refused.empty()) r.refused = "values outside [0, 1] and no texture to carry a transform";
+    if (!r.refused.empty()) continue;
+    // 16 bits over the whole range: half a step, in texels of the largest
+    // texture read through it, must stay invisible (a sub-texel shift of a
+    // nearest-filtered or high-frequency texture shows at close range).
+    std::vector<int> textures;
+    for (const TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
+                                &m->occlusionTexture, &m->emissiveTexture})
+      if (t->texture >= 0 && t->texCoord == set) textures.push_back(t->texture);
+    for (const Json* info : infos) textures.push_back((*info)["index"].get<int>());
+    const uint32_t side = largestTextureSide(scene, textures);
+    const double halfStep = std::max(r.hi[0] - r.lo[0], r.hi[1] - r.lo[1]) / 65535 / 2;
+    if (side == 0 || halfStep * side > maxTexelError) {
+      r.refused = fmt::format("values outside [0, 1] over a range 16 bits hold to more than {} texel",
+                              maxTexelError);
+      continue;
+    }
+    std::array<double, 4> g;
+    for (int k = 0; k < 2; ++k) {
+      g[size_t(k)] = double(float(r.lo[size_t(k)]));
+      const double extent = r.hi[size_t(k)] - g[size_t(k)];
+      // Float-exact, and a hair wide so the largest value maps to at most 1.
+      g[size_t(2 + k)] = extent > 0 ? double(std::nextafter(float(extent), HUGE_VALF)) : 1.0;
+    }
+    grid[key] = g;
+    const Json transform = {{"offset", {float(g[0]), float(g[1])}}, {"scale", {float(g[2]), float(g[3])}}};
+    for (TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
+                          &m->occlusionTexture, &m->emissiveTexture})
+      if (t->texture >= 0 && t->texCoord == set) {
+        if (!t->extensions.is_object()) t->extensions = Json::object();
+        t->extensions["KHR_texture_transform"] = transform;
+      }
+    for (Json* info : infos) (*info)["extensions"]["KHR_texture_transform"] = transform;
+  }
+  if (!grid.empty())
+    for (auto* list : {&scene.extensionsUsed, &scene.extensionsRequired})
+      if (std::find(list->begin(), list->end(), "KHR_texture_transform") == list->end())
+        list->push_back("KHR_texture_transform");
+
+  for (Mesh& mesh : scene.meshes)
+    for (Primitive& p : mesh.primitives)
+      for (Attribute& a : p.attributes) {
+        if (!startsWith(a.semantic, "TEXCOORD_")) continue;
+        const size_t before = a.data.size() * 4;
+        const auto key = std::pair{p.material, std::atoi(a.semantic.c_str() + 9)};
+        const Range& r = ranges[key];
+        if (a.components != 2 || !r.refused.empty()) {
+          f.keptAsFloat(r.refused.empty() ? "not VEC2" : r.refused, before);
+          continue;
+        }
+        double error = 0;
+        if (const auto it = grid.find(key); it != grid.end()) {
+          const std::array<double, 4>& g = it->second;
+          for (size_t i = 0; i < a.data.size(); ++i) {
+            const double k = i % 2, o = g[size_t(k)], s = g[size_t(2 + k)];
+            const double original = a.data[i];
+            const float q = float(std::round(std::clamp((original - o) / s, 0.0, 1.0) * 65535) / 65535);
+            error = std::max(error, std::abs(o + s * double(q) - original));  // in UV units, as sampled
+            a.data[i] = q;
+          }
+        } else {
+          error = snapNormalized(a.data, 65535, 0);
+        }
+        a.encoding = ComponentType::UnsignedShort;
+        a.encodingNormalized = true;
+        f.encoded(before, encodedBytes(a.count(), 2, 2), error);
+      }
+}
+
 // _TOON_RIM as normalized bytes of value / scale, the scale per material
 // (every primitive drawn with it shares it) in rim.vertexAttributeScale:
 // one for the colour (xyz) and one for the power (w).
@@ -489,21 +648,20 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
                            ? (bytesSuffice ? "BYTE normalized" : "SHORT normalized")
                            : "BYTE or SHORT normalized";
           f.encoded(before, encodedBytes(a.count(), a.components, bytesSuffice ? 1 : 2), degrees);
-        } else if (startsWith(s, "TEXCOORD_") || startsWith(s, "COLOR_")) {
-          const bool uv = startsWith(s, "TEXCOORD_");
-          KindFigures& f = kinds[uv ? "TEXCOORD" : "COLOR"];
-          f.encoding = uv ? "UNSIGNED_SHORT normalized" : "UNSIGNED_BYTE normalized";
+        } else if (startsWith(s, "COLOR_")) {
+          KindFigures& f = kinds["COLOR"];
+          f.encoding = "UNSIGNED_BYTE normalized";
           if (!allWithin(a.data, 0.0f, 1.0f)) {
             f.keptAsFloat("values outside [0, 1]", before);
             continue;
           }
           // Colours are linear: a byte step near black is several sRGB steps,
           // so a stream whose dark values would show it takes shorts.
-          const bool shorts = uv || !bytesKeepSrgb(a);
+          const bool shorts = !bytesKeepSrgb(a);
           const double error = snapNormalized(a.data, shorts ? 65535 : 255, 0);
           a.encoding = shorts ? ComponentType::UnsignedShort : ComponentType::UnsignedByte;
           a.encodingNormalized = true;
-          if (!uv && shorts) f.encoding = "UNSIGNED_BYTE or UNSIGNED_SHORT normalized";
+          if (shorts) f.encoding = "UNSIGNED_BYTE or UNSIGNED_SHORT normalized";
           f.encoded(before, encodedBytes(a.count(), a.components, shorts ? 2 : 1), error);
         } else if (startsWith(s, "WEIGHTS_") && a.components <= 4) {
           KindFigures& f = kinds["WEIGHTS"];
@@ -524,6 +682,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
       }
 
   quantizeToonRim(scene, kinds["_TOON_RIM"]);
+  quantizeTexcoords(scene, kinds["TEXCOORD"], options.maxUvTexelError);
 
   Json streams = Json::array();
   size_t before = 0, after = 0;

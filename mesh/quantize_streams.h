@@ -17,7 +17,11 @@
 //                     normalized BYTE, or SHORT where a byte would turn some
 //                     vector by more than `maxNormalDegrees`; TANGENT.w (+-1)
 //                     stays exact.
-//   TEXCOORD_n        normalized UNSIGNED_SHORT when every value is in [0, 1].
+//   TEXCOORD_n        normalized UNSIGNED_SHORT when every value is in [0, 1];
+//                     outside it, on the range of every primitive drawn with
+//                     the material, with KHR_texture_transform (offset, scale)
+//                     on each of its texture infos reading the set (required
+//                     then), while 16 bits hold that range to maxUvTexelError.
 //   COLOR_n           normalized UNSIGNED_BYTE when every value is in [0, 1].
 //   WEIGHTS_n         normalized UNSIGNED_BYTE, rounded so each vertex's
 //                     weights still sum to exactly 255.
@@ -44,6 +48,13 @@ namespace toonbake {
 struct QuantizeOptions {
   bool enabled = true;            // --no-quantize turns it off
   double maxNormalDegrees = 1.0;  // a byte per component must stay within this
+  // Texture coordinates outside [0, 1] take a KHR_texture_transform grid only
+  // while half a 16-bit step is at most this many texels of the largest
+  // texture they sample. On the fixture 1/64 (the wood and fabric floors
+  // transformed) put 0.45 % of the camera path's pixels beyond 8/255 in
+  // lavapipe, mostly its mip choice from computed coordinates; 1/128 (fabric
+  // only) 0.026 %, as without transforms.
+  double maxUvTexelError = 1.0 / 128;
   double nearMetres = 0.3;        // where a position error is turned into pixels
   ScreenModel screen;             // default display: one Quest 2 eye
 };

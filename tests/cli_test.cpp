@@ -163,12 +163,14 @@ TEST(Cli, BakeReportHoldsInputOutputFiguresAndTimings) {
   // the materials pass adds its two material extensions, cel-lod its two node
   // extensions and the level nodes and meshes (not drawn, so not in
   // drawCalls/triangles/vertices), the quantize pass KHR_mesh_quantization
-  // (required: readers without it would misread the integer positions).
+  // (required: readers without it would misread the integer positions) and,
+  // for the unmerged objects' small tiling UV ranges, KHR_texture_transform
+  // (required too: the UVs are on its grid).
   Json in = r["input"]["figures"], outFigures = r["output"]["figures"];
   EXPECT_EQ(outFigures["extensionsUsed"],
-            Json::parse(R"(["KHR_lights_punctual","KHR_mesh_quantization","MSFT_lod","TOONBAKE_lod",)"
-                        R"("TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
-  EXPECT_EQ(outFigures["extensionsRequired"], Json::array({"KHR_mesh_quantization"}));
+            Json::parse(R"(["KHR_lights_punctual","KHR_mesh_quantization","KHR_texture_transform","MSFT_lod",)"
+                        R"("TOONBAKE_lod","TOONBAKE_materials_toon","VRMC_materials_mtoon"])"));
+  EXPECT_EQ(outFigures["extensionsRequired"], Json::array({"KHR_mesh_quantization", "KHR_texture_transform"}));
   EXPECT_GT(outFigures["nodes"].get<int>(), in["nodes"].get<int>());
   EXPECT_GT(outFigures["meshes"].get<int>(), in["meshes"].get<int>());
   for (const char* key : {"extensionsUsed", "extensionsRequired", "nodes", "meshes", "primitives"})

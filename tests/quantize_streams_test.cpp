@@ -218,7 +218,7 @@ TEST(QuantizeStreams, NormalsTakeBytesWithinTheAngleBudgetAndUvsOutsideTheUnitSq
   EXPECT_EQ(q.find("NORMAL")->data[6], 0.0f);
   EXPECT_EQ(q.find("TEXCOORD_0")->encoding, ComponentType::UnsignedShort);
   EXPECT_EQ(q.find("TEXCOORD_1")->encoding, ComponentType::Float);
-  EXPECT_EQ(streamRow(report, "TEXCOORD")["keptFloatBecause"]["values outside [0, 1]"], 1);
+  EXPECT_EQ(streamRow(report, "TEXCOORD")["keptFloatBecause"]["values outside [0, 1] and no material to carry a transform"], 1);
   EXPECT_EQ(q.find("COLOR_0")->encoding, ComponentType::UnsignedByte);
   EXPECT_FLOAT_EQ(q.find("COLOR_0")->data[0], 64.0f / 255);
 
@@ -391,6 +391,63 @@ TEST(QuantizeStreams, ReviewedEdgeCases) {
   dark.meshes[0].primitives[0].attributes.push_back(stream("COLOR_0", 3, {0.002f, 0.5f, 1, 1, 1, 1, 1, 1, 1}));
   quantizeStreams(dark, {});
   EXPECT_EQ(dark.meshes[0].primitives[0].find("COLOR_0")->encoding, ComponentType::UnsignedShort);
+}
+
+}  // namespace
+}  // namespace toonbake
+
+namespace toonbake {
+namespace {
+
+// A 64 x 64 PNG's first bytes: signature and IHDR, enough for sniffImageSize.
+std::vector<uint8_t> pngHeader(uint32_t side) {
+  std::vector<uint8_t> b = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R'};
+  for (int shift : {24, 16, 8, 0}) b.push_back(uint8_t(side >> shift));
+  for (int shift : {24, 16, 8, 0}) b.push_back(uint8_t(side >> shift));
+  b.insert(b.end(), {8, 6, 0, 0, 0, 0, 0, 0, 0});
+  return b;
+}
+
+// Tiling UVs (outside [0, 1]) take a per-material KHR_texture_transform grid
+// while 16 bits hold them to the texel budget; the transform goes on every
+// texture info of the material reading the set, and is required.
+TEST(QuantizeStreams, TilingUvsTakeATextureTransformWithinTheTexelBudget) {
+  auto sceneWithTiling = [](uint32_t side, float extent) {
+    Mesh m = triangleMesh({0, 0, 0, 1, 0, 0, 0, 1, 0});
+    m.primitives[0].material = 0;
+    m.primitives[0].attributes.push_back(stream("TEXCOORD_0", 2, {-2, -1, extent - 2, -1, -2, extent - 1}));
+    Scene s = oneNodeScene(m);
+    Material mat;
+    mat.baseColorTexture.texture = 0;
+    mat.extensions = Json::parse(R"({"TOONBAKE_materials_toon":{"shadeTexture":{"index":0}}})");
+    s.materials.push_back(mat);
+    s.textures.push_back({});
+    s.textures[0].source = 0;
+    s.images.push_back({});
+    s.images[0].data = pngHeader(side);
+    return s;
+  };
+  Scene s = sceneWithTiling(64, 6);
+  const std::vector<float> original = s.meshes[0].primitives[0].find("TEXCOORD_0")->data;
+  quantizeStreams(s, {});
+  const Attribute& uv = *s.meshes[0].primitives[0].find("TEXCOORD_0");
+  EXPECT_EQ(uv.encoding, ComponentType::UnsignedShort);
+  const Json& t = s.materials[0].baseColorTexture.extensions["KHR_texture_transform"];
+  EXPECT_EQ(t["offset"], Json::parse("[-2.0, -1.0]"));
+  EXPECT_EQ(s.materials[0].extensions["TOONBAKE_materials_toon"]["shadeTexture"]["extensions"]["KHR_texture_transform"], t);
+  for (size_t i = 0; i < uv.data.size(); ++i) {
+    const double back = t["offset"][i % 2].get<double>() + t["scale"][i % 2].get<double>() * uv.data[i];
+    EXPECT_NEAR(back, original[i], 6.0 / 65535) << i;
+  }
+  EXPECT_NE(std::find(s.extensionsRequired.begin(), s.extensionsRequired.end(), "KHR_texture_transform"),
+            s.extensionsRequired.end());
+
+  // The same range on a 4096-texel texture: half a step is 0.19 texel, over the budget: FLOAT.
+  Scene big = sceneWithTiling(4096, 6);
+  quantizeStreams(big, {});
+  EXPECT_EQ(big.meshes[0].primitives[0].find("TEXCOORD_0")->encoding, ComponentType::Float);
+  EXPECT_TRUE(big.materials[0].baseColorTexture.extensions.is_null());
+  EXPECT_TRUE(big.extensionsRequired.empty());
 }
 
 }  // namespace

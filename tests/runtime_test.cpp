@@ -359,6 +359,31 @@ TEST(RuntimeRender, QuantizedStreamsAreReadNativelyFromLessGpuMemory) {
   EXPECT_LE(d.pixelsBeyondTolerance, 0.005);
 }
 
+// KHR_texture_transform: with every tiling material on a 16-bit grid (the
+// texel budget lifted) the runtime samples through the transforms and draws
+// what the float bake draws.
+TEST(RuntimeRender, TextureTransformsOfQuantizedUvsDrawTheFloatFrame) {
+  BakeOptions transformed;
+  transformed.quantize.maxUvTexelError = 1;
+  const fs::path path = levelDir() / ("level_uvgrid_" + std::to_string(getpid()) + ".glb");
+  bakeFile(levelDir() / "level.glb", path, transformed);
+  BakeOptions floats;
+  floats.quantize.enabled = false;
+  const fs::path floatPath = levelDir() / ("level_uvfloat_" + std::to_string(getpid()) + ".glb");
+  bakeFile(levelDir() / "level.glb", floatPath, floats);
+  const rt::BakedScene a = rt::loadBakedFile(path);
+  const rt::BakedScene b = rt::loadBakedFile(floatPath);
+  size_t transforms = 0;
+  for (const rt::ToonMaterial& m : a.materials)
+    transforms += m.baseColorTexture.uvTransform != std::array<float, 6>{1, 0, 0, 0, 1, 0};
+  EXPECT_EQ(transforms, 4u);  // brick, wood, stone, fabric
+  rt::FrameStats sa;
+  const rt::RenderedImage ia = rt::Renderer(a, validated()).render(rt::defaultCamera(a, rt::worldMatrices(a), 1.0f), &sa);
+  const rt::RenderedImage ib = rt::Renderer(b, validated()).render(rt::defaultCamera(b, rt::worldMatrices(b), 1.0f));
+  EXPECT_EQ(sa.validationMessages, 0u);
+  EXPECT_LE(rt::compareImages(ia, ib, 8).pixelsBeyondTolerance, 0.005);
+}
+
 // --compress: the runtime decodes EXT_meshopt_compression to the same streams,
 // so the frame is the same (triangles may start at another corner: 1/255 at
 // most), and both occupy the same GPU memory (compression is for the file and

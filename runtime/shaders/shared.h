@@ -32,8 +32,10 @@ struct MaterialData {
   vec4 emissive;      // rgb: factor × strength, a: shade occlusion strength
   uvec4 textures;     // 1 where present: base, shade, shade occlusion, emissive
   uvec4 flags;        // x: outline mode (0 none, 1 screen, 2 hull), y: alpha mode (0 opaque, 1 mask, 2 blend),
-                      // z: 1 = rim colour × strength and power from _TOON_RIM
+                      // z: 1 = rim colour × strength and power from _TOON_RIM,
+                      // w: bit k = texture k has a KHR_texture_transform (uvTransform)
   vec4 rimVertexScale;  // multiplies _TOON_RIM (rim.vertexAttributeScale: normalized integer storage)
+  vec4 uvTransform[8];  // per texture (base, shade, shade occlusion, emissive): two rows of KHR_texture_transform
 };
 
 // Set 0 binding 2: one per drawn instance (gl_InstanceIndex, firstInstance = the draw's base).

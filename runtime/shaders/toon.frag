@@ -35,6 +35,12 @@ layout(location = 0) out vec4 outColor;
 layout(location = 1) out vec4 outNormal;  // xyz: world normal, w: screen-outline material + 1 (0: none)
 #endif
 
+// TEXCOORD_0 through texture k's KHR_texture_transform (identity when it has none).
+vec2 slotUv(MaterialData m, int k) {
+  vec3 uv = vec3(inUv, 1.0);
+  return vec2(dot(m.uvTransform[2 * k].xyz, uv), dot(m.uvTransform[2 * k + 1].xyz, uv));
+}
+
 float celSteps(float x, float bands, float softness) {
   float t = x * bands;
   float s = floor(t);
@@ -51,10 +57,18 @@ void main() {
   vec3 shade = m.shadeColor.rgb;
   vec3 emissive = m.emissive.rgb;
 #if TEXTURED
-  if (m.textures.x != 0u) base *= texture(baseTexture, inUv);
-  if (m.textures.y != 0u) shade *= texture(shadeTexture, inUv).rgb;
-  if (m.textures.z != 0u) shade *= mix(1.0, texture(occlusionTexture, inUv).r, m.emissive.a);
-  if (m.textures.w != 0u) emissive *= texture(emissiveTexture, inUv).rgb;
+  // A texture without a transform samples TEXCOORD_0 itself: lavapipe takes
+  // exact derivatives of an interpolated input but quad differences of a
+  // computed one, so even an identity transform would move its mip choice.
+  if (m.textures.x != 0u) base *= (m.flags.w & 1u) != 0u ? texture(baseTexture, slotUv(m, 0)) : texture(baseTexture, inUv);
+  if (m.textures.y != 0u)
+    shade *= ((m.flags.w & 2u) != 0u ? texture(shadeTexture, slotUv(m, 1)) : texture(shadeTexture, inUv)).rgb;
+  if (m.textures.z != 0u)
+    shade *= mix(1.0,
+                 ((m.flags.w & 4u) != 0u ? texture(occlusionTexture, slotUv(m, 2)) : texture(occlusionTexture, inUv)).r,
+                 m.emissive.a);
+  if (m.textures.w != 0u)
+    emissive *= ((m.flags.w & 8u) != 0u ? texture(emissiveTexture, slotUv(m, 3)) : texture(emissiveTexture, inUv)).rgb;
 #endif
   base *= inColor;
   shade *= inColor.rgb;

@@ -423,7 +423,7 @@ void readLights(const JsonReader& r, const Json& doc, BakedScene& scene) {
 bool runtimeHandles(const std::string& name) {
   static const char* const known[] = {"KHR_lights_punctual",     "EXT_mesh_gpu_instancing",
                                       "KHR_mesh_quantization",   "KHR_materials_emissive_strength",
-                                      "EXT_meshopt_compression",
+                                      "EXT_meshopt_compression", "KHR_texture_transform",
                                       "KHR_materials_unlit",     "MSFT_lod",
                                       "TOONBAKE_materials_toon", "TOONBAKE_lod",
                                       "TOONBAKE_cluster",        "VRMC_materials_mtoon"};

@@ -1,6 +1,8 @@
 // See baked_materials.h.
 #include "baked_materials.h"
 
+#include <cmath>
+
 #include <stb_image.h>
 
 namespace toonbake::rt {
@@ -20,6 +22,21 @@ TextureSlot readSlot(const JsonReader& r, const Json& parent, const char* key, c
     r.fail(p + "/texCoord",
            "the runtime samples TEXCOORD_0 only, this texture uses TEXCOORD_" + std::to_string(slot.texCoord));
   if (strengthKey) slot.strength = r.number(*v, strengthKey, p, 1.0f);
+  if (const Json* ext = r.member(*v, "extensions"))
+    if (const Json* t = r.member(r.object(*ext, p + "/extensions"), "KHR_texture_transform")) {
+      const std::string tp = p + "/extensions/KHR_texture_transform";
+      r.object(*t, tp);
+      std::vector<float> offset = {0, 0}, scale = {1, 1};
+      if (r.member(*t, "offset")) offset = r.numbers((*t)["offset"], tp + "/offset", 2);
+      if (r.member(*t, "scale")) scale = r.numbers((*t)["scale"], tp + "/scale", 2);
+      const double rotation = r.number(*t, "rotation", tp, 0.0f);
+      if (r.integer(*t, "texCoord", tp, 0, 0, 255) != 0)
+        r.fail(tp + "/texCoord", "the runtime samples TEXCOORD_0 only");
+      // glTF's matrix, row by row: translation * rotation * scale.
+      const double c = std::cos(rotation), s = std::sin(rotation);
+      slot.uvTransform = {float(c * scale[0]), float(s * scale[1]), float(offset[0]),
+                          float(-s * scale[0]), float(c * scale[1]), float(offset[1])};
+    }
   return slot;
 }
 

@@ -318,6 +318,13 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
                                                              : 0),
                uint32_t(m.alphaMode), m.rimFromVertex ? 1u : 0u, 0};
     g.rimVertexScale = {m.rimVertexScale[0], m.rimVertexScale[1], m.rimVertexScale[2], m.rimVertexScale[3]};
+    const TextureSlot* slots[4] = {&m.baseColorTexture, &m.shadeTexture, &m.shadeOcclusionTexture, &m.emissiveTexture};
+    for (size_t k = 0; k < 4; ++k) {
+      const std::array<float, 6>& t = slots[k]->uvTransform;
+      g.uvTransform[2 * k] = {t[0], t[1], t[2], 0};
+      g.uvTransform[2 * k + 1] = {t[3], t[4], t[5], 0};
+      if (t != std::array<float, 6>{1, 0, 0, 0, 1, 0}) g.flags.w |= 1u << k;
+    }
     materialTextured.push_back(g.textures.x || g.textures.y || g.textures.z || g.textures.w);
     materialData.push_back(g);
   }

@@ -141,6 +141,8 @@ struct TextureSlot {
   int texture = -1;  // -1: none
   int texCoord = 0;
   float strength = 1;
+  // KHR_texture_transform as two rows of the 2x3 matrix T * R * S (identity when absent).
+  std::array<float, 6> uvTransform = {1, 0, 0, 0, 1, 0};
 };
 
 enum class AlphaMode : uint8_t { Opaque, Mask, Blend };
