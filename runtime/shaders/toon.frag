@@ -36,9 +36,12 @@ layout(location = 1) out vec4 outNormal;  // xyz: world normal, w: screen-outlin
 #endif
 
 // TEXCOORD_0 through texture k's KHR_texture_transform (identity when it has none).
-vec2 slotUv(MaterialData m, int k) {
+// (Read from the buffer, not from a copy of the material: llvmpipe copies
+// whole structs, and this one is 25 vec4s.)
+vec2 slotUv(int k) {
   vec3 uv = vec3(inUv, 1.0);
-  return vec2(dot(m.uvTransform[2 * k].xyz, uv), dot(m.uvTransform[2 * k + 1].xyz, uv));
+  return vec2(dot(materials[draw.ids.x].uvTransform[2 * k].xyz, uv),
+              dot(materials[draw.ids.x].uvTransform[2 * k + 1].xyz, uv));
 }
 
 float celSteps(float x, float bands, float softness) {
@@ -60,15 +63,15 @@ void main() {
   // A texture without a transform samples TEXCOORD_0 itself: lavapipe takes
   // exact derivatives of an interpolated input but quad differences of a
   // computed one, so even an identity transform would move its mip choice.
-  if (m.textures.x != 0u) base *= (m.flags.w & 1u) != 0u ? texture(baseTexture, slotUv(m, 0)) : texture(baseTexture, inUv);
+  if (m.textures.x != 0u) base *= (m.flags.w & 1u) != 0u ? texture(baseTexture, slotUv(0)) : texture(baseTexture, inUv);
   if (m.textures.y != 0u)
-    shade *= ((m.flags.w & 2u) != 0u ? texture(shadeTexture, slotUv(m, 1)) : texture(shadeTexture, inUv)).rgb;
+    shade *= ((m.flags.w & 2u) != 0u ? texture(shadeTexture, slotUv(1)) : texture(shadeTexture, inUv)).rgb;
   if (m.textures.z != 0u)
     shade *= mix(1.0,
-                 ((m.flags.w & 4u) != 0u ? texture(occlusionTexture, slotUv(m, 2)) : texture(occlusionTexture, inUv)).r,
+                 ((m.flags.w & 4u) != 0u ? texture(occlusionTexture, slotUv(2)) : texture(occlusionTexture, inUv)).r,
                  m.emissive.a);
   if (m.textures.w != 0u)
-    emissive *= ((m.flags.w & 8u) != 0u ? texture(emissiveTexture, slotUv(m, 3)) : texture(emissiveTexture, inUv)).rgb;
+    emissive *= ((m.flags.w & 8u) != 0u ? texture(emissiveTexture, slotUv(3)) : texture(emissiveTexture, inUv)).rgb;
 #endif
   base *= inColor;
   shade *= inColor.rgb;
