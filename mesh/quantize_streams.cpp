@@ -314,8 +314,15 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
         if (!startsWith(a.semantic, "TEXCOORD_") || a.components != 2) continue;
         Range& r = ranges[{p.material, std::atoi(a.semantic.c_str() + 9)}];
         if (!allWithin(a.data, -1e30f, 1e30f)) r.refused = "non-finite values";
-        if (p.extensions.is_object() && p.extensions.contains("KHR_materials_variants"))
+        if (p.extensions.is_object() && p.extensions.contains("KHR_materials_variants")) {
           r.refused = "KHR_materials_variants may pick another material";
+          // The materials a variant picks would apply their grid to these UVs too.
+          const Json& mappings = p.extensions["KHR_materials_variants"].value("mappings", Json::array());
+          for (const Json& mapping : mappings)
+            if (mapping.is_object() && mapping.contains("material") && mapping["material"].is_number_integer())
+              ranges[{mapping["material"].get<int>(), std::atoi(a.semantic.c_str() + 9)}].refused =
+                  "KHR_materials_variants may pick another material";
+        }
         for (size_t i = 0; i < a.data.size(); ++i) {
           r.lo[i % 2] = std::min(r.lo[i % 2], double(a.data[i]));
           r.hi[i % 2] = std::max(r.hi[i % 2], double(a.data[i]));
@@ -351,6 +358,21 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
     sampled = sampled || !infos.empty();
     for (const Json* info : infos)
       if (hasTextureTransform(*info)) r.refused = "values outside [0, 1] and a texture transform already there";
+    // A texture info elsewhere in the material whose transform reads this set
+    // through its own texCoord would not get the grid.
+    std::vector<Json*> everyInfo;
+    for (int other = 0; other < 8; ++other) {
+      textureInfosOfSet(m->extensions, other, everyInfo);
+      textureInfosOfSet(m->pbrExtensions, other, everyInfo);
+    }
+    for (const Json* info : everyInfo)
+      if (hasTextureTransform(*info) && (*info)["extensions"]["KHR_texture_transform"].value("texCoord", -1) == set)
+        r.refused = "values outside [0, 1] and a texture transform already there";
+    for (const TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
+                                &m->occlusionTexture, &m->emissiveTexture})
+      if (t->texture >= 0 && t->extensions.is_object() && t->extensions.contains("KHR_texture_transform") &&
+          t->extensions["KHR_texture_transform"].value("texCoord", -1) == set)
+        r.refused = "values outside [0, 1] and a texture transform already there";
     if (!sampled && r.refused.empty()) r.refused = "values outside [0, 1] and no texture to carry a transform";
     if (!r.refused.empty()) continue;
     // 16 bits over the whole range: half a step, in texels of the largest

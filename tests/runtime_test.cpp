@@ -101,6 +101,19 @@ TEST(RuntimeLoader, RefusesAnIndexBeyondTheVertices) {
             "index.glb: /accessors/1: index 7 at element 2 >= vertex count 3");
 }
 
+// EXT_meshopt_compression fallback buffers are zero-filled before decoding:
+// together they may claim at most 64 bytes per stored byte (+1 MiB), so a
+// small file listing many of them is refused before the memory is taken.
+TEST(RuntimeLoader, RefusesFallbackBuffersClaimingMoreThanTheFileCanDecodeTo) {
+  std::string buffers;
+  for (int i = 0; i < 64; ++i) buffers += R"(,{"byteLength":1000000,"extensions":{"EXT_meshopt_compression":{"fallback":true}}})";
+  std::string json = triangleJson();
+  json.replace(json.find(R"(}],"bufferViews")"), 2, "}" + buffers + "]");
+  const std::string error = loadError(writeGlb("fallback_total", json, triangleBin()));
+  EXPECT_NE(error.find("fallback buffers of "), std::string::npos) << error;
+  EXPECT_NE(error.find("/buffers/"), std::string::npos) << error;
+}
+
 TEST(RuntimeLoader, RefusesNonFiniteTransformsAndCycles) {
   EXPECT_EQ(loadError(writeGlb("inf", triangleJson("44", "36", "3", R"(,"translation":[1e39,0,0])"), triangleBin())),
             "inf.glb: /nodes/0/translation/0: number is not finite as a 32-bit float");

@@ -109,6 +109,7 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
   }
 
   size_t stored = bytes.size();  // bytes really on disk, for the fallback buffers' bound
+  uint64_t fallbackTotal = 0;   // every fallback buffer together
   const Json& buffers = reader.optionalArray(c.document, "buffers", "");
   for (size_t i = 0; i < buffers.size(); ++i) {
     const std::string p = JsonReader::child("/buffers", i);
@@ -130,8 +131,9 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
       // EXT_meshopt_compression's fallback buffer: its views are decoded into
       // it (baked_accessors.cpp). A claim beyond 64 decoded bytes per stored
       // byte (meshopt's codecs stay far below) is refused before allocating.
-      if (uint64_t(byteLength) > 64 * uint64_t(stored) + (1u << 20))
-        reader.fail(p + "/byteLength", "fallback of " + std::to_string(byteLength) + " bytes for " +
+      fallbackTotal += uint64_t(byteLength);
+      if (fallbackTotal > 64 * uint64_t(stored) + (1u << 20))
+        reader.fail(p + "/byteLength", "fallback buffers of " + std::to_string(fallbackTotal) + " bytes for " +
                                            std::to_string(stored) + " stored bytes");
       data.assign(size_t(byteLength), 0);
     } else {

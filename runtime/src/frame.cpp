@@ -541,7 +541,8 @@ void Renderer::Impl::bindVertexStreams(const GpuPrimitive& primitive) {
   for (uint32_t b = 0; b < kBindingCount; ++b) {
     const bool present = primitive.offsets[b] != kAbsent;
     buffers[b] = present ? geometry.buffer : zeros.buffer;
-    const bool nativeBytes = streamFormats[b].storedType == 5121;
+    // 0xFF... reads as 1.0 through an UNORM8 or UNORM16 format alike.
+    const bool nativeBytes = streamFormats[b].storedType == 5121 || streamFormats[b].storedType == 5123;
     offsets[b] = present ? primitive.offsets[b] : b == kColor ? (nativeBytes ? kOnesBytesOffset : kOnesOffset) : 0;
     stride[b] = present ? streamFormats[b].stride : 0;
   }

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <deque>
 #include <map>
+#include <tuple>
 
 #include "renderer_impl.h"
 
@@ -202,17 +203,20 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
     if (any && uniform && native.format != VK_FORMAT_UNDEFINED && !(b == kColor && components != 4))
       streamFormats[b] = native;
   }
-  std::map<const uint8_t*, VkDeviceSize> placedNative;  // stored bytes -> offset (shared streams once)
+  // Stored stream -> offset, so a stream shared by several primitives is uploaded once (two
+  // accessors may start at the same byte with other counts or types: all of it is the key).
+  std::map<std::tuple<const uint8_t*, uint32_t, uint32_t, uint16_t>, VkDeviceSize> placedNative;
   auto addStream = [&](const FloatStream& f, uint32_t b) -> VkDeviceSize {
     if (!f.present()) return kAbsent;
     const StreamFormat& format = streamFormats[b];
     if (format.storedType == 0) return st.add(f);
-    if (auto it = placedNative.find(f.stored); it != placedNative.end()) return it->second;
+    const auto key = std::tuple{f.stored, f.count, f.components, f.storedType};
+    if (auto it = placedNative.find(key); it != placedNative.end()) return it->second;
     const size_t element = storedComponentSize(format.storedType) * f.components;
     std::vector<uint8_t> packed(size_t(f.count) * format.stride, 0);
     for (size_t i = 0; i < f.count; ++i)
       std::memcpy(&packed[i * format.stride], f.stored + i * f.storedStride, std::min<size_t>(element, format.stride));
-    return placedNative[f.stored] = st.add(packed.data(), packed.size());
+    return placedNative[key] = st.add(packed.data(), packed.size());
   };
   for (const Pending& q : pending) {
     const Primitive& p = *q.primitive;

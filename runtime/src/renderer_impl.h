@@ -35,7 +35,7 @@ enum Binding : uint32_t {
 };
 // Where an absent stream reads from in the constant buffer (stride 0): zeros,
 // except COLOR_0, which reads ones (white, opaque): 1.0f x 4 for a float
-// binding, 0xFF x 4 for a normalized-byte one.
+// binding, 0xFF bytes for a normalized unsigned (byte or short) one.
 inline constexpr VkDeviceSize kOnesOffset = 32;
 inline constexpr VkDeviceSize kOnesBytesOffset = 48;
 
