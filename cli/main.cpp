@@ -17,7 +17,9 @@
 #include "scene/atomic_file.h"
 #include "scene/error.h"
 #include "scene/inspect.h"
+#include "scene/file_access.h"
 #include "scene/loader.h"
+#include "scene/referenced_files.h"
 #include "scene/scene_ops.h"
 #include "scene/version.h"
 #include "scene/writer.h"
@@ -52,6 +54,24 @@ int runInspect(const std::string& file, bool json, int cameraPathViews) {
   return 0;
 }
 
+// The input's bytes on disk: the file, and for a .gltf the buffers and images
+// it names (read again, after the bake read them); 0 when that fails.
+size_t inputBytes(const std::filesystem::path& in) {
+  try {
+    size_t n = std::filesystem::file_size(in);
+    if (outputFormatForPath(in) == OutputFormat::Gltf) {
+      const ByteVector text = readWholeFile(in, in.filename().string(), "");
+      const Json doc = Json::parse(text.begin(), text.end(), nullptr, false);
+      if (doc.is_discarded()) return 0;
+      forEachReferencedFile(doc, in.parent_path(), in.filename().string(),
+                            [&n](const ReferencedFile& f) { n += f.bytes.size(); });
+    }
+    return n;
+  } catch (const std::exception&) {
+    return 0;
+  }
+}
+
 int runBake(const std::string& in, const std::string& out, const std::string& reportPath, const BakeOptions& options,
             bool quiet, const std::string& lodReportPath) {
   // A bake killed earlier in the output's folder left temporaries (and maybe a .gltf + .bin pair half
@@ -71,7 +91,14 @@ int runBake(const std::string& in, const std::string& out, const std::string& re
     const std::string text = bakeReportToJson(result, in, out).dump(2) + "\n";
     writeFileAtomically(reportPath, text.data(), text.size());
   }
-  if (!quiet) std::cout << formatComparison(result.input, result.output);
+  if (!quiet) {
+    std::cout << formatComparison(result.input, result.output);
+    size_t written = 0;
+    for (const std::filesystem::path& f : result.files) written += std::filesystem::file_size(f);
+    if (const size_t read = inputBytes(in))
+      std::cout << fmt::format("{:<20}{:>12}{:>12}{:>14.3f}\n", "file bytes", read, written,
+                               double(written) / double(read));
+  }
   return 0;
 }
 

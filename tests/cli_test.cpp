@@ -7,6 +7,8 @@
 
 #include <cstring>
 
+#include <fmt/format.h>
+
 #include "scene/scene.h"
 #include "tests/test_util.h"
 
@@ -207,6 +209,24 @@ TEST(Cli, BakeLoadsTheImageCodecOnlyForScenesWithImages) {
       0);
   EXPECT_NE(out.find("libtoonbake_imagecodec.so [0];  dynamically loaded by"), std::string::npos)
       << out.substr(0, 2000);
+}
+
+}  // namespace
+}  // namespace toonbake
+
+namespace toonbake {
+namespace {
+
+// The bake's table ends with the bytes read and written: for a .gltf the
+// document and the buffers and images it names, against the files written.
+TEST(Cli, BakeTablePrintsTheFileBytesReadAndWritten) {
+  const fs::path dir = test::freshDir("cli_bytes");
+  ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.gltf")), 0);
+  std::string table;
+  ASSERT_EQ(run("bake " + quoted(dir / "level.gltf") + " -o " + quoted(dir / "out.glb"), &table), 0);
+  const size_t read = fs::file_size(dir / "level.gltf") + fs::file_size(dir / "level.bin");
+  const size_t written = fs::file_size(dir / "out.glb");
+  EXPECT_NE(table.find(fmt::format("{:<20}{:>12}{:>12}", "file bytes", read, written)), std::string::npos) << table;
 }
 
 }  // namespace
