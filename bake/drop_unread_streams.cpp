@@ -11,8 +11,6 @@ namespace toonbake {
 
 namespace {
 
-bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
-
 // Every texture info inside a material's extension JSON: an object with an
 // integer "index" (glTF's textureInfo shape), its set from "texCoord" or a
 // KHR_texture_transform override.
@@ -45,8 +43,7 @@ MaterialReads readsOf(const Scene& scene, int material) {
   MaterialReads r;
   if (material < 0 || size_t(material) >= scene.materials.size()) return r;  // the default material: no textures
   const Material& m = scene.materials[size_t(material)];
-  for (const TextureRef* t : {&m.baseColorTexture, &m.metallicRoughnessTexture, &m.normalTexture,
-                              &m.occlusionTexture, &m.emissiveTexture}) {
+  for (const TextureRef* t : m.textureRefs()) {
     if (t->texture < 0) continue;
     Json info = {{"index", t->texture}, {"texCoord", t->texCoord}};
     if (t->extensions.is_object()) info["extensions"] = t->extensions;
@@ -97,7 +94,7 @@ Json dropUnreadStreams(Scene& scene, const DropStreamOptions& options) {
       std::vector<Attribute> keep;
       for (Attribute& a : p.attributes) {
         std::string reason;
-        const bool texcoord = startsWith(a.semantic, "TEXCOORD_");
+        const bool texcoord = a.semantic.starts_with("TEXCOORD_");
         const int set = texcoord ? std::atoi(a.semantic.c_str() + 9) : -1;
         if (a.semantic == "TANGENT" && r.mtoonWithNormalMap && options.readerWorkarounds &&
             !options.tangentOutlineNormals && !displacedByTarget(p, a.semantic)) {

@@ -19,8 +19,6 @@ namespace {
 
 using glm::dvec3;
 
-bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
-
 // What the pass measured for one kind of stream.
 struct KindFigures {
   std::string encoding;
@@ -82,6 +80,10 @@ double directionErrorDegrees(const Attribute& a, double max) {
 // glTF's zeros: the writer stores an all-zero FLOAT stream as no bytes at all.
 bool allZero(const std::vector<float>& data) {
   return std::all_of(data.begin(), data.end(), [](float v) { return v == 0.0f; });
+}
+
+bool allFinite(const std::vector<float>& data) {
+  return std::all_of(data.begin(), data.end(), [](float v) { return std::isfinite(v); });
 }
 
 bool allWithin(const std::vector<float>& data, float lo, float hi) {
@@ -249,8 +251,7 @@ int findRoot(std::vector<int>& parent, int x) {
 }
 
 // Why positions of this node's mesh cannot be quantized; empty when they can.
-std::string nodeRefusal(const Scene& scene, const Node& n, const std::set<int>& animated, const std::set<int>& joints,
-                        int index) {
+std::string nodeRefusal(const Node& n, const std::set<int>& animated, const std::set<int>& joints, int index) {
   if (n.skin >= 0) return "skinned (the node transform does not apply to skinned vertices)";
   if (!n.instanceAttributes.empty()) return "";
   if (n.camera >= 0 || n.light >= 0) return "a camera or light shares the node";
@@ -258,18 +259,17 @@ std::string nodeRefusal(const Scene& scene, const Node& n, const std::set<int>& 
   if (joints.count(index)) return "the node is a skin joint";
   for (int c : n.children)
     if (animated.count(c)) return "a child of the node is animated";
-  (void)scene;
   return "";
 }
 
-// Every texture info (an object with an integer "index") under `j` reading
-// TEXCOORD_set, as pointers into the JSON.
-void textureInfosOfSet(Json& j, int set, std::vector<Json*>& out) {
+// Every texture info (an object with an integer "index") under `j`, as
+// pointers into the JSON.
+void collectTextureInfos(Json& j, std::vector<Json*>& out) {
   if (j.is_object()) {
-    if (j.contains("index") && j["index"].is_number_integer() && j.value("texCoord", 0) == set) out.push_back(&j);
-    for (auto& [key, value] : j.items()) textureInfosOfSet(value, set, out);
+    if (j.contains("index") && j["index"].is_number_integer()) out.push_back(&j);
+    for (auto& [key, value] : j.items()) collectTextureInfos(value, out);
   } else if (j.is_array()) {
-    for (Json& v : j) textureInfosOfSet(v, set, out);
+    for (Json& v : j) collectTextureInfos(v, out);
   }
 }
 
@@ -311,9 +311,9 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
     for (const Primitive& p : mesh.primitives)
       for (const Attribute& a : p.attributes) {
         // (All-zero sets count too: the transform a material gets applies to them as well.)
-        if (!startsWith(a.semantic, "TEXCOORD_") || a.components != 2) continue;
+        if (!a.semantic.starts_with("TEXCOORD_") || a.components != 2) continue;
         Range& r = ranges[{p.material, std::atoi(a.semantic.c_str() + 9)}];
-        if (!allWithin(a.data, -1e30f, 1e30f)) r.refused = "non-finite values";
+        if (!allFinite(a.data)) r.refused = "non-finite values";
         if (p.extensions.is_object() && p.extensions.contains("KHR_materials_variants")) {
           r.refused = "KHR_materials_variants may pick another material";
           // The materials a variant picks would apply their grid to these UVs too.
@@ -344,44 +344,35 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
       r.refused = "values outside [0, 1] and KHR_animation_pointer";
       continue;
     }
-    for (TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
-                          &m->occlusionTexture, &m->emissiveTexture})
-      if (t->texture >= 0 && t->texCoord == set && t->extensions.is_object() &&
-          t->extensions.contains("KHR_texture_transform"))
-        r.refused = "values outside [0, 1] and a texture transform already there";
-    textureInfosOfSet(m->extensions, set, infos);
-    textureInfosOfSet(m->pbrExtensions, set, infos);
-    bool sampled = false;
-    for (const TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
-                                &m->occlusionTexture, &m->emissiveTexture})
-      sampled = sampled || (t->texture >= 0 && t->texCoord == set);
-    sampled = sampled || !infos.empty();
-    for (const Json* info : infos)
-      if (hasTextureTransform(*info)) r.refused = "values outside [0, 1] and a texture transform already there";
-    // A texture info elsewhere in the material whose transform reads this set
-    // through its own texCoord would not get the grid.
-    std::vector<Json*> everyInfo;
-    for (int other = 0; other < 8; ++other) {
-      textureInfosOfSet(m->extensions, other, everyInfo);
-      textureInfosOfSet(m->pbrExtensions, other, everyInfo);
+    // The textures reading the set (core refs and extension texture infos), and
+    // whether a transform already reads it or names it through its own texCoord.
+    std::vector<TextureRef*> refs;
+    bool transformed = false;
+    for (TextureRef* t : m->textureRefs()) {
+      if (t->texture < 0) continue;
+      if (t->texCoord == set) refs.push_back(t);
+      if (t->extensions.is_object() && t->extensions.contains("KHR_texture_transform") &&
+          (t->texCoord == set || t->extensions["KHR_texture_transform"].value("texCoord", -1) == set))
+        transformed = true;
     }
-    for (const Json* info : everyInfo)
-      if (hasTextureTransform(*info) && (*info)["extensions"]["KHR_texture_transform"].value("texCoord", -1) == set)
-        r.refused = "values outside [0, 1] and a texture transform already there";
-    for (const TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
-                                &m->occlusionTexture, &m->emissiveTexture})
-      if (t->texture >= 0 && t->extensions.is_object() && t->extensions.contains("KHR_texture_transform") &&
-          t->extensions["KHR_texture_transform"].value("texCoord", -1) == set)
-        r.refused = "values outside [0, 1] and a texture transform already there";
-    if (!sampled && r.refused.empty()) r.refused = "values outside [0, 1] and no texture to carry a transform";
+    std::vector<Json*> allInfos;
+    collectTextureInfos(m->extensions, allInfos);
+    collectTextureInfos(m->pbrExtensions, allInfos);
+    for (Json* info : allInfos) {
+      const bool reads = info->value("texCoord", 0) == set;
+      if (reads) infos.push_back(info);
+      if (hasTextureTransform(*info) &&
+          (reads || (*info)["extensions"]["KHR_texture_transform"].value("texCoord", -1) == set))
+        transformed = true;
+    }
+    if (transformed) r.refused = "values outside [0, 1] and a texture transform already there";
+    else if (refs.empty() && infos.empty()) r.refused = "values outside [0, 1] and no texture to carry a transform";
     if (!r.refused.empty()) continue;
     // 16 bits over the whole range: half a step, in texels of the largest
     // texture read through it, must stay invisible (a sub-texel shift of a
     // nearest-filtered or high-frequency texture shows at close range).
     std::vector<int> textures;
-    for (const TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
-                                &m->occlusionTexture, &m->emissiveTexture})
-      if (t->texture >= 0 && t->texCoord == set) textures.push_back(t->texture);
+    for (const TextureRef* t : refs) textures.push_back(t->texture);
     for (const Json* info : infos) textures.push_back((*info)["index"].get<int>());
     const uint32_t side = largestTextureSide(scene, textures);
     const double halfStep = std::max(r.hi[0] - r.lo[0], r.hi[1] - r.lo[1]) / 65535 / 2;
@@ -399,12 +390,10 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
     }
     grid[key] = g;
     const Json transform = {{"offset", {float(g[0]), float(g[1])}}, {"scale", {float(g[2]), float(g[3])}}};
-    for (TextureRef* t : {&m->baseColorTexture, &m->metallicRoughnessTexture, &m->normalTexture,
-                          &m->occlusionTexture, &m->emissiveTexture})
-      if (t->texture >= 0 && t->texCoord == set) {
-        if (!t->extensions.is_object()) t->extensions = Json::object();
-        t->extensions["KHR_texture_transform"] = transform;
-      }
+    for (TextureRef* t : refs) {
+      if (!t->extensions.is_object()) t->extensions = Json::object();
+      t->extensions["KHR_texture_transform"] = transform;
+    }
     for (Json* info : infos) (*info)["extensions"]["KHR_texture_transform"] = transform;
   }
   if (!grid.empty())
@@ -415,7 +404,7 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
   for (Mesh& mesh : scene.meshes)
     for (Primitive& p : mesh.primitives)
       for (Attribute& a : p.attributes) {
-        if (!startsWith(a.semantic, "TEXCOORD_")) continue;
+        if (!a.semantic.starts_with("TEXCOORD_")) continue;
         const size_t before = a.data.size() * 4;
         const auto key = std::pair{p.material, std::atoi(a.semantic.c_str() + 9)};
         const Range& r = ranges[key];
@@ -584,7 +573,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
       }
       for (int n : users[size_t(m)]) {
         ++nodes;
-        if (reason.empty()) reason = nodeRefusal(scene, scene.nodes[size_t(n)], animated, joints, n);
+        if (reason.empty()) reason = nodeRefusal(scene.nodes[size_t(n)], animated, joints, n);
         metresPerUnit = std::max(metresPerUnit, maxAxisScale(scene.nodes[size_t(n)].world));
       }
     }
@@ -652,7 +641,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
         if (allZero(a.data)) continue;  // stored as no bytes at all (glTF's zeros); smaller than any integer
         if ((s == "NORMAL" || s == "_OUTLINE_NORMAL" || s == "TANGENT") && a.components >= 3) {
           KindFigures& f = kinds[s];
-          if (!allWithin(a.data, -1e30f, 1e30f)) {
+          if (!allFinite(a.data)) {
             f.keptAsFloat("non-finite values", before);
             continue;
           }
@@ -670,7 +659,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
                            ? (bytesSuffice ? "BYTE normalized" : "SHORT normalized")
                            : "BYTE or SHORT normalized";
           f.encoded(before, encodedBytes(a.count(), a.components, bytesSuffice ? 1 : 2), degrees);
-        } else if (startsWith(s, "COLOR_")) {
+        } else if (s.starts_with("COLOR_")) {
           KindFigures& f = kinds["COLOR"];
           f.encoding = "UNSIGNED_BYTE normalized";
           if (!allWithin(a.data, 0.0f, 1.0f)) {
@@ -685,7 +674,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
           a.encodingNormalized = true;
           if (shorts) f.encoding = "UNSIGNED_BYTE or UNSIGNED_SHORT normalized";
           f.encoded(before, encodedBytes(a.count(), a.components, shorts ? 2 : 1), error);
-        } else if (startsWith(s, "WEIGHTS_") && a.components <= 4) {
+        } else if (s.starts_with("WEIGHTS_") && a.components <= 4) {
           KindFigures& f = kinds["WEIGHTS"];
           f.encoding = "UNSIGNED_BYTE normalized";
           if (p.find("WEIGHTS_1")) {  // sets rounded apart would not sum to 255 together

@@ -156,6 +156,14 @@ struct Material {
   bool doubleSided = false;
   Json extensions;  // KHR_materials_*, VRMC_materials_mtoon, ... verbatim
   Json extras;
+
+  // The five core texture slots, for code that treats them alike.
+  std::array<TextureRef*, 5> textureRefs() {
+    return {&baseColorTexture, &metallicRoughnessTexture, &normalTexture, &occlusionTexture, &emissiveTexture};
+  }
+  std::array<const TextureRef*, 5> textureRefs() const {
+    return {&baseColorTexture, &metallicRoughnessTexture, &normalTexture, &occlusionTexture, &emissiveTexture};
+  }
 };
 
 struct Sampler {
