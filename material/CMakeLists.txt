@@ -38,7 +38,7 @@ add_library(toonbake_material STATIC
   toon_materials.cpp
 )
 toonbake_layer(toonbake_material material)
-target_link_libraries(toonbake_material PUBLIC toonbake_scene PRIVATE ${CMAKE_DL_LIBS} toonbake_warnings)
+target_link_libraries(toonbake_material PUBLIC toonbake_scene PRIVATE ${CMAKE_DL_LIBS} toonbake_warnings PkgConfig::STB)
 # Where image_codec.cpp looks for the plugin (after $TOONBAKE_PLUGIN_DIR, before
 # <exe>/../lib/toonbake). Executables that can reach texture code also
 # add_dependencies() on toonbake_imagecodec (cli/, tests/); this one makes any

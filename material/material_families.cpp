@@ -1,29 +1,39 @@
-// Material families: toon materials that differ only in their colour factors
-// become one material, and each object's factors move into COLOR_0.
+// Material families: untextured toon materials that differ only in their
+// colour factors become one material; each member's factors move into a
+// small palette texture that every reader samples.
 //
-// Two toon materials are one family when everything they write (textures and
-// their transforms, every extension, extras, alpha mode, ...) is equal except
+// Two toon materials are one family when everything they write (every
+// extension, extras, alpha mode, ...) is equal except
 //   - the base colour factor (RGBA; glTF's and TOONBAKE_materials_toon's);
 //   - the shade colour factor, which must be the base colour times one tint
 //     shared by the whole family (per channel; a zero base channel needs a
 //     zero shade channel). VRMC_materials_mtoon's shade is checked the same way;
 //   - the rim colour, strength and power (derived from metallic/roughness by
 //     the PBR rules, so colour variants of one surface often differ there),
-//     and with them the PBR fallback's metallic and roughness factors.
-// The emissive factor is not a per-object factor here: it must be equal,
-// because COLOR_0 multiplies lit and shade only (toon_model.h).
+//     and with them the PBR metallic and roughness factors.
+// The emissive factor must be equal. Members reference no texture: a
+// textured member's tint could only be a vertex colour, which MToon 1.0
+// readers ignore (its specification says so; three-vrm does), so textured
+// materials stay apart (docs/readers.md).
+//
+// Why a palette and not COLOR_0: glTF PBR viewers multiply COLOR_0 into the
+// base colour but MToon does not, and no vertex stream carries metallic and
+// roughness. A texture is read alike by our runtime, PBR viewers and MToon.
 //
 // Changes: the family's primitives point at one new material whose base
-// colour is white and whose shade colour is the tint; each primitive gets
-// COLOR_0 = its old base colour (multiplied into an existing COLOR_0, and
-// into COLOR_0 morph displacements). When the members' rims differ, each
-// primitive also gets `_TOON_RIM` (VEC4: rim colour x strength, power) and
-// the material's rim says so (rim.vertexAttribute). What cannot be per vertex
-// is the first member's: the PBR fallback's metallic/roughness and
-// VRMC_materials_mtoon's rim, for viewers that ignore the toon extension;
-// the report counts the members whose fallback was approximated that way.
-// Materials left unused are removed. Textured materials form families too:
-// the texture is then tinted per vertex.
+// colour factor is white and whose base colour texture is the palette: one
+// texel per member (sRGB RGBA8 PNG, NEAREST filtering without mipmaps, so no
+// texel bleeds into another), also the toon shade texture and MToon's
+// shadeMultiplyTexture (shade = the shared tint x the member's base colour).
+// Where members' metallic or roughness differ, a second palette in linear
+// values (G roughness, B metallic) is the metallicRoughnessTexture with
+// factors 1. Each primitive's TEXCOORD_0 becomes its member's texel centre;
+// other texture coordinate sets (no texture read them) are removed. When the
+// members' rims differ, each primitive also gets `_TOON_RIM` (VEC4: rim
+// colour x strength, power) and the material's rim says so
+// (rim.vertexAttribute); VRMC_materials_mtoon's one parametric rim is the
+// first member's, and the report counts the members approximated that way.
+// Materials left unused are removed.
 //
 // Refuses (returns the reason, changes nothing) where something else indexes
 // materials: a VRM root extension or a KHR_animation_pointer channel. A
@@ -35,6 +45,8 @@
 #include <limits>
 #include <map>
 #include <optional>
+
+#include <stb_image_write.h>
 
 #include "material/toon_materials.h"
 #include "scene/scene_ops.h"
@@ -91,8 +103,20 @@ bool tintsAgree(const std::array<float, 6>& a, const std::array<float, 6>& b) {
   return true;
 }
 
+// Whether j holds a textureInfo-shaped member ("...Texture": {...}) anywhere.
+bool namesTexture(const Json& j) {
+  if (j.is_array()) return std::any_of(j.begin(), j.end(), namesTexture);
+  if (!j.is_object()) return false;
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if ((it.key().ends_with("Texture") && it.value().is_object()) || namesTexture(it.value())) return true;
+  return false;
+}
+
 std::optional<Candidate> familyCandidate(const Material& m) {
   if (!m.extensions.is_object() || !m.extensions.contains(kToonExtension)) return std::nullopt;
+  for (const TextureRef* r : m.textureRefs())
+    if (r->texture >= 0) return std::nullopt;
+  if (namesTexture(m.extensions) || namesTexture(m.pbrExtensions)) return std::nullopt;
   const Json& toon = m.extensions[kToonExtension];
   float base[4], shade[3];
   if (!readVec(toon, "baseColorFactor", 4, base) || !readVec(toon, "shadeColorFactor", 3, shade)) return std::nullopt;
@@ -135,43 +159,75 @@ std::optional<Candidate> familyCandidate(const Material& m) {
   return c;
 }
 
-// Multiplies (or creates) COLOR_0 by the factor; morph displacements of COLOR_0
-// scale with it so the blended colour is tinted the same way.
-void tintVertexColors(Primitive& p, const std::array<float, 4>& f) {
-  const size_t n = p.vertexCount();
-  Attribute* color = p.find("COLOR_0");
-  if (!color) {
-    Attribute a;
-    a.semantic = "COLOR_0";
-    a.components = 4;
-    a.data.resize(n * 4);
-    for (size_t v = 0; v < n; ++v)
-      for (size_t c = 0; c < 4; ++c) a.data[v * 4 + c] = f[c];
-    p.attributes.push_back(std::move(a));
-    return;
+// A palette: one texel per member, row by row, on the smallest power-of-two
+// rectangle that holds them (width >= height).
+struct PaletteSize {
+  int width = 1, height = 1;
+};
+
+PaletteSize paletteSize(size_t members) {
+  PaletteSize p;
+  while (size_t(p.width) * size_t(p.height) < members) {
+    if (p.width == p.height)
+      p.width *= 2;
+    else
+      p.height *= 2;
   }
-  auto widen = [&](Attribute& a, float alphaFill) {
-    if (a.components == 4) return;
-    std::vector<float> rgba(a.count() * 4);
-    for (size_t v = 0; v < a.count(); ++v) {
-      for (size_t c = 0; c < 3; ++c) rgba[v * 4 + c] = a.data[v * 3 + c];
-      rgba[v * 4 + 3] = alphaFill;
-    }
-    a.data = std::move(rgba);
-    a.components = 4;
-  };
-  widen(*color, 1.0f);
-  color->sourceType = ComponentType::Float;
-  color->sourceNormalized = false;
-  for (size_t v = 0; v < color->count(); ++v)
-    for (size_t c = 0; c < 4; ++c) color->data[v * 4 + c] *= f[c];
-  for (MorphTarget& t : p.targets)
-    for (Attribute& a : t.attributes)
-      if (a.semantic == "COLOR_0") {
-        widen(a, 0.0f);
-        for (size_t v = 0; v < a.count(); ++v)
-          for (size_t c = 0; c < 4; ++c) a.data[v * 4 + c] *= f[c];
-      }
+  return p;
+}
+
+std::array<float, 2> texelCentre(const PaletteSize& p, size_t slot) {
+  return {float((double(slot % size_t(p.width)) + 0.5) / p.width),
+          float((double(slot / size_t(p.width)) + 0.5) / p.height)};
+}
+
+void appendBytes(void* context, void* data, int size) {
+  auto* out = static_cast<std::vector<uint8_t>*>(context);
+  const auto* bytes = static_cast<const uint8_t*>(data);
+  out->insert(out->end(), bytes, bytes + size);
+}
+
+// Adds a PNG image, its texture and (once per scene) the nearest sampler;
+// returns the texture index.
+int addPaletteTexture(Scene& scene, const std::string& name, const PaletteSize& size, const std::vector<uint8_t>& rgba,
+                      int& sampler) {
+  Image image;
+  image.name = name;
+  image.mimeType = "image/png";
+  if (!stbi_write_png_to_func(appendBytes, &image.data, size.width, size.height, 4, rgba.data(), size.width * 4))
+    throw AssetError("/images", "cannot encode the palette " + name);
+  if (sampler < 0) {
+    Sampler s;
+    s.name = "palette";
+    s.magFilter = s.minFilter = 9728;  // NEAREST, no mipmaps: a texel is one member
+    s.wrapS = s.wrapT = 33071;         // CLAMP_TO_EDGE
+    sampler = int(scene.samplers.size());
+    scene.samplers.push_back(s);
+  }
+  Texture texture;
+  texture.name = name;
+  texture.sampler = sampler;
+  texture.source = int(scene.images.size());
+  scene.images.push_back(std::move(image));
+  scene.textures.push_back(texture);
+  return int(scene.textures.size()) - 1;
+}
+
+uint8_t unorm8(float v) { return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
+
+// TEXCOORD_0 = the member's texel centre, everywhere on the primitive; other
+// sets and texture-coordinate morph displacements go (no texture reads them).
+void setPaletteUv(Primitive& p, const std::array<float, 2>& uv) {
+  const size_t n = p.vertexCount();
+  auto isUv = [](const Attribute& a) { return a.semantic.starts_with("TEXCOORD_"); };
+  std::erase_if(p.attributes, isUv);
+  for (MorphTarget& t : p.targets) std::erase_if(t.attributes, isUv);
+  Attribute a;
+  a.semantic = "TEXCOORD_0";
+  a.components = 2;
+  a.data.resize(n * 2);
+  for (size_t v = 0; v < n; ++v) a.data[v * 2] = uv[0], a.data[v * 2 + 1] = uv[1];
+  p.attributes.push_back(std::move(a));
 }
 
 void setVertexRim(Primitive& p, const std::array<float, 4>& rim) {
@@ -189,8 +245,10 @@ void setVertexRim(Primitive& p, const std::array<float, 4>& rim) {
   p.attributes.push_back(std::move(a));
 }
 
+// baseTexture: the base colour palette; mrTexture: the metallic/roughness
+// palette, or -1 when every member has the first one's factors.
 Material familyMaterial(const Material& first, const Candidate& c, const std::array<float, 6>& tint, size_t members,
-                        bool rimPerVertex) {
+                        bool rimPerVertex, int baseTexture, int mrTexture) {
   float toonTint[3], mtoonTint[3];
   for (size_t i = 0; i < 3; ++i) {
     toonTint[i] = std::isnan(tint[i]) ? 0.0f : tint[i];
@@ -199,10 +257,20 @@ Material familyMaterial(const Material& first, const Candidate& c, const std::ar
   Material m = first;
   m.name = first.name + "_family";
   m.baseColorFactor = {1, 1, 1, 1};
+  m.baseColorTexture = TextureRef{};
+  m.baseColorTexture.texture = baseTexture;
+  if (mrTexture >= 0) {
+    m.metallicFactor = m.roughnessFactor = 1;
+    m.metallicRoughnessTexture = TextureRef{};
+    m.metallicRoughnessTexture.texture = mrTexture;
+  }
+  const Json palette = textureRefToJson(m.baseColorTexture, nullptr);
   Json& toon = m.extensions[kToonExtension];
   const float white[4] = {1, 1, 1, 1};
   toon["baseColorFactor"] = jsonArray(white, 4);
+  toon["baseColorTexture"] = palette;
   toon["shadeColorFactor"] = jsonArray(toonTint, 3);
+  toon["shadeTexture"] = palette;
   if (rimPerVertex) {
     Json& rim = toon["rim"];
     rim["color"] = jsonArray(white, 3);
@@ -210,7 +278,10 @@ Material familyMaterial(const Material& first, const Candidate& c, const std::ar
     rim["vertexAttribute"] = kToonRimSemantic;
   }
   toon["key"] = canonicalKeyOfJson(toon);
-  if (c.hasMToon) m.extensions[kMToonExtension]["shadeColorFactor"] = jsonArray(mtoonTint, 3);
+  if (c.hasMToon) {
+    m.extensions[kMToonExtension]["shadeColorFactor"] = jsonArray(mtoonTint, 3);
+    m.extensions[kMToonExtension]["shadeMultiplyTexture"] = palette;
+  }
   if (!m.extras.is_object()) m.extras = Json::object();
   m.extras["toonbakeFamilyMembers"] = members;
   return m;
@@ -289,8 +360,10 @@ Json mergeMaterialFamilies(Scene& scene) {
   std::vector<Material> kept;
   std::vector<bool> tinted(scene.materials.size(), false);
   std::vector<std::optional<std::array<float, 4>>> rimOf(scene.materials.size());
-  int fallbackApproximated = 0;
+  int rimApproximated = 0;  // members given the first member's MToon rim
   int families = 0, merged = 0;
+  std::vector<std::array<float, 2>> paletteUv(scene.materials.size());
+  int paletteSampler = -1;
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     if (remap[i] >= 0) continue;
     if (familyOf[i] < 0) {
@@ -299,19 +372,34 @@ Json mergeMaterialFamilies(Scene& scene) {
       continue;
     }
     const std::vector<size_t>& members = familyMembers[size_t(familyOf[i])];
+    const Material& first = scene.materials[i];
+    const PaletteSize size = paletteSize(members.size());
+    std::vector<uint8_t> base(size_t(size.width) * size_t(size.height) * 4, 255), mr(base.size(), 255);
+    bool rimPerVertex = false, mrPerMember = false;
+    for (size_t slot = 0; slot < members.size(); ++slot) {
+      const size_t m = members[slot];
+      const Material& mm = scene.materials[m];
+      rimPerVertex = rimPerVertex || candidates[m]->rim != candidates[i]->rim;
+      mrPerMember = mrPerMember || mm.metallicFactor != first.metallicFactor || mm.roughnessFactor != first.roughnessFactor;
+      for (size_t c = 0; c < 3; ++c) base[slot * 4 + c] = unorm8(linearToSrgb(mm.baseColorFactor[c]));
+      base[slot * 4 + 3] = unorm8(mm.baseColorFactor[3]);
+      mr[slot * 4 + 0] = 0;
+      mr[slot * 4 + 1] = unorm8(mm.roughnessFactor);
+      mr[slot * 4 + 2] = unorm8(mm.metallicFactor);
+      paletteUv[m] = texelCentre(size, slot);
+    }
+    const int baseTexture = addPaletteTexture(scene, first.name + "_family_palette", size, base, paletteSampler);
+    const int mrTexture = mrPerMember ? addPaletteTexture(scene, first.name + "_family_metallic_roughness", size, mr,
+                                                          paletteSampler)
+                                      : -1;
     const int index = int(kept.size());
-    bool rimPerVertex = false;
-    for (size_t m : members) rimPerVertex = rimPerVertex || candidates[m]->rim != candidates[i]->rim;
-    kept.push_back(familyMaterial(scene.materials[i], *candidates[i], familyTint[size_t(familyOf[i])], members.size(),
-                                  rimPerVertex));
+    kept.push_back(familyMaterial(first, *candidates[i], familyTint[size_t(familyOf[i])], members.size(),
+                                  rimPerVertex, baseTexture, mrTexture));
     for (size_t m : members) {
       remap[m] = index;
       tinted[m] = true;
       rimOf[m] = rimPerVertex ? std::optional<std::array<float, 4>>(candidates[m]->rim) : std::nullopt;
-      const Material& mm = scene.materials[m];
-      if (mm.metallicFactor != scene.materials[i].metallicFactor ||
-          mm.roughnessFactor != scene.materials[i].roughnessFactor || candidates[m]->rim != candidates[i]->rim)
-        ++fallbackApproximated;
+      if (candidates[m]->rim != candidates[i]->rim) ++rimApproximated;
     }
     ++families;
     merged += int(members.size());
@@ -321,8 +409,7 @@ Json mergeMaterialFamilies(Scene& scene) {
   for (Mesh& mesh : scene.meshes)
     for (Primitive& p : mesh.primitives) {
       if (p.material < 0 || size_t(p.material) >= tinted.size() || !tinted[size_t(p.material)]) continue;
-      const std::array<float, 4> f = scene.materials[size_t(p.material)].baseColorFactor;
-      if (f != std::array<float, 4>{1, 1, 1, 1} || p.find("COLOR_0")) tintVertexColors(p, f);
+      setPaletteUv(p, paletteUv[size_t(p.material)]);
       if (const auto& rim = rimOf[size_t(p.material)]) setVertexRim(p, *rim);
       ++primitivesTinted;
     }
@@ -331,7 +418,7 @@ Json mergeMaterialFamilies(Scene& scene) {
   report["families"] = families;
   report["materialsMerged"] = merged;
   report["primitivesTinted"] = primitivesTinted;
-  report["fallbackApproximated"] = fallbackApproximated;
+  report["mtoonRimApproximated"] = rimApproximated;
   report["materialsAfter"] = scene.materials.size();
   return report;
 }

@@ -51,9 +51,10 @@ Json materialIdentityJson(const Material& material);
 void remapMaterialIndices(Scene& scene, const std::vector<int>& remap);
 
 // --- material_families.cpp
-// Toon materials differing only in base/shade colour factors become one
-// material; the factors move into COLOR_0. Returns {materialsBefore,
-// materialsAfter, families, materialsMerged, primitivesTinted, blocked, skipped?}.
+// Untextured toon materials differing only in colour factors become one
+// material; the factors move into a palette texture. Returns {materialsBefore,
+// materialsAfter, families, materialsMerged, primitivesTinted,
+// mtoonRimApproximated, blocked, skipped?}.
 Json mergeMaterialFamilies(Scene& scene);
 
 // --- texture_atlas.cpp

@@ -13,7 +13,8 @@
 // A COLOR_0 vertex colour multiplies both lit and shade (and alpha), as glTF's
 // vertex colour multiplies the base colour; when rim.vertexAttribute is
 // "_TOON_RIM", rimColor * rimStrength and rimPower come from that VEC4 vertex
-// attribute. Material families rely on both to carry each object's factors.
+// attribute. Material families carry each member's rim that way (and its
+// colours in a palette texture).
 //
 // An unlit toon material (KHR_materials_unlit) is `lit` only. shadingShift /
 // shadingToony are the VRMC_materials_mtoon 1.0 equivalents: kept as given by

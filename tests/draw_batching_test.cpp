@@ -15,6 +15,7 @@
 #include "bake/batching/static_objects.h"
 #include "bake/pipeline.h"
 #include "fixtures/vr_level.h"
+#include "material/image_codec.h"
 #include "material/toon_materials.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
@@ -48,10 +49,14 @@ std::array<float, 4> toonRim(const Json& toon) {
           rim["color"][2].get<float>() * strength, rim["power"].get<float>()};
 }
 
-std::string shadingIdentity(const Json& toon) {
+// palette: the material is a family's, whose base and shade textures are its
+// palette (compared as colours instead).
+std::string shadingIdentity(const Json& toon, bool palette) {
   if (!toon.contains("rim")) return "";
   Json j = toon;
   for (const char* k : {"key", "baseColorFactor", "shadeColorFactor"}) j.erase(k);
+  if (palette)
+    for (const char* k : {"baseColorTexture", "shadeTexture"}) j.erase(k);
   for (const char* k : {"color", "strength", "power", "vertexAttribute"}) j["rim"].erase(k);
   return j.dump();
 }
@@ -64,6 +69,33 @@ std::array<double, 3> apply(const Mat4& m, const float* p, double w) {
 // Every drawn triangle of static-or-not geometry in world space, with the
 // material identity that matters for shading (the toon key without colours)
 // left to the caller. Instances are expanded.
+bool isPalette(const Scene& s, int texture) {
+  if (texture < 0) return false;
+  const std::string& name = s.textures[size_t(texture)].name;
+  return name.ends_with("_family_palette") || name.ends_with("_family_metallic_roughness");
+}
+
+// The texel of a material family's palette (material_families.cpp) under a
+// texture coordinate, as linear RGBA (sRGB decoded, alpha linear); `srgb`
+// false for the metallic/roughness palette. Nullopt for any other texture.
+std::optional<std::array<float, 4>> paletteTexel(const Scene& s, int texture, const std::array<float, 2>& uv,
+                                                 bool srgb) {
+  if (!isPalette(s, texture)) return std::nullopt;
+  const Texture& t = s.textures[size_t(texture)];
+  const Image& image = s.images[size_t(t.source)];
+  DecodedImage d;
+  std::string error;
+  EXPECT_TRUE(imageCodec().decode(image.data.data(), image.data.size(), "png", &d, &error)) << error;
+  const int x = std::clamp(int(std::floor(uv[0] * float(d.width))), 0, d.width - 1);
+  const int y = std::clamp(int(std::floor(uv[1] * float(d.height))), 0, d.height - 1);
+  std::array<float, 4> texel{};
+  for (size_t c = 0; c < 4; ++c) {
+    const float v = d.pixels[(size_t(y) * size_t(d.width) + size_t(x)) * size_t(d.channels) + c];
+    texel[c] = srgb && c < 3 ? srgbToLinear(v) : v;
+  }
+  return texel;
+}
+
 std::vector<WorldTriangle> worldTriangles(Scene scene) {
   computeWorldTransforms(scene);
   std::vector<WorldTriangle> out;
@@ -103,7 +135,8 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
         }
         for (size_t t = 0; t + 3 <= p.elementCount(); t += 3) {
           WorldTriangle tri;
-          tri.shading = shadingIdentity(toon);
+          tri.shading = shadingIdentity(
+              toon, p.material >= 0 && isPalette(scene, scene.materials[size_t(p.material)].baseColorTexture.texture));
           uint32_t idx[3];
           for (int k = 0; k < 3; ++k) idx[k] = p.hasIndices ? p.indices[t + size_t(k)] : uint32_t(t + size_t(k));
           if (det < 0) std::swap(idx[1], idx[2]);  // a mirror flips the facing the rasterizer sees
@@ -133,6 +166,16 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
           if (col)
             for (int c = 0; c < col->components && c < 4; ++c)
               tint[size_t(c)] = col->data[idx[0] * size_t(col->components) + size_t(c)];
+          // A family's palette carries the member's base colour; its texture
+          // coordinates only pick the texel, so they are not compared.
+          if (p.material >= 0)
+            if (const auto texel =
+                    paletteTexel(scene, scene.materials[size_t(p.material)].baseColorTexture.texture, tri.v[0].uv, true)) {
+              for (size_t c = 0; c < 4; ++c) tint[c] *= (*texel)[c];
+              for (WorldVertex& v : tri.v) v.uv = {0, 0};
+            }
+          if (p.material < 0 || scene.materials[size_t(p.material)].baseColorTexture.texture < 0)
+            for (WorldVertex& v : tri.v) v.uv = {0, 0};
           for (size_t c = 0; c < 4; ++c) tri.color[c] = base[c] * tint[c];
           for (size_t c = 0; c < 3; ++c)
             tri.color[4 + c] =
@@ -244,11 +287,13 @@ TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
   // gltfpack 1.3 -mm -mi reaches 103 on this file (tests/bench/batching_bench.sh
   // runs it); the case's target is 180. The four walls' window glass (alpha
   // blend) stays with its node, the rest of those walls merges.
-  EXPECT_EQ(out.drawCalls, 84u);
-  EXPECT_EQ(out.materials, 11u);
+  // 84 draws and 11 materials while textured colour variants were tinted
+  // through COLOR_0, which MToon readers ignore; kept apart since (issue 14).
+  EXPECT_EQ(out.drawCalls, 94u);
+  EXPECT_EQ(out.materials, 24u);
   EXPECT_EQ(out.triangles, in.triangles);
   EXPECT_EQ(report["before"]["drawCalls"], 375);
-  EXPECT_EQ(report["after"]["drawCalls"], 84);
+  EXPECT_EQ(report["after"]["drawCalls"], 94);
   // The visibility budget holds on the pass's own camera path too: at most
   // +10 % triangles per frame, and fewer draws per frame.
   const double triBefore = report["before"]["cameraPath"]["meanTriangles"].get<double>();
@@ -264,13 +309,15 @@ TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
   EXPECT_GT(report["instancing"]["took"].get<int>(), 0);
   EXPECT_EQ(report["merge"]["took"], 221);
   EXPECT_EQ(report["merge"]["blocked"], Json::parse(R"({"alpha blend":4})"));  // the window glass
-  EXPECT_EQ(report["materialFamilies"]["materialsAfter"], 11);
+  EXPECT_EQ(report["materialFamilies"]["materialsAfter"], 24);
 
   const auto after = worldTriangles(scene);
   const Deviation d = compare(before, after);
   EXPECT_LT(d.position, 2e-5);  // metres: float rounding of local coordinates
   EXPECT_LT(d.normal, 2e-5);
-  EXPECT_LT(d.color, 1e-5);  // base, shade and rim moved into COLOR_0 / _TOON_RIM
+  // Base and shade colours moved into palettes: 8-bit sRGB texels, at most
+  // half a step off, which is 4.5e-3 in linear near 1 (rim in _TOON_RIM: exact).
+  EXPECT_LT(d.color, 4.5e-3);
   EXPECT_EQ(d.uv, 0.0);      // no atlas on this level: UVs are copied
 }
 
@@ -365,26 +412,44 @@ TEST(Batching, FarFromOriginKeepsMillimetrePrecision) {
     }
 }
 
-TEST(Batching, FamiliesCollapseColourVariantsIntoColor0AndVertexRim) {
-  // Three variants of one surface: two colours, the third also rougher (so its
-  // rim differs); and one emissive material that must stay apart.
+// Colour variants of one untextured surface become one material whose
+// palette texture holds each member's base colour (and metallic/roughness),
+// read alike by our runtime, PBR viewers and MToon; textured variants and an
+// emissive one stay apart.
+TEST(Batching, FamiliesCarryMemberColoursInAPaletteTexture) {
   Scene s;
-  auto material = [&](const char* name, std::array<float, 4> color, float roughness, std::array<float, 3> emissive) {
+  auto material = [&](const char* name, std::array<float, 4> color, float roughness, std::array<float, 3> emissive,
+                      int texture) {
     Material m;
     m.name = name;
     m.baseColorFactor = color;
     m.metallicFactor = 0;
     m.roughnessFactor = roughness;
     m.emissiveFactor = emissive;
+    m.baseColorTexture.texture = texture;
     s.materials.push_back(m);
   };
-  material("red", {1, 0, 0, 1}, 0.5f, {0, 0, 0});
-  material("blue", {0, 0, 1, 1}, 0.5f, {0, 0, 0});
-  material("green_rough", {0, 1, 0, 1}, 0.9f, {0, 0, 0});
-  material("glow", {1, 0, 0, 1}, 0.5f, {1, 1, 0});
-  for (int m = 0; m < 4; ++m) {
+  material("red", {1, 0, 0, 1}, 0.5f, {0, 0, 0}, -1);
+  material("blue", {0, 0, 1, 1}, 0.5f, {0, 0, 0}, -1);
+  material("green_rough", {0, 1, 0, 1}, 0.9f, {0, 0, 0}, -1);
+  material("glow", {1, 0, 0, 1}, 0.5f, {1, 1, 0}, -1);
+  material("bricks", {1, 1, 1, 1}, 0.5f, {0, 0, 0}, 0);
+  material("bricks_soot", {0.5f, 0.5f, 0.5f, 1}, 0.5f, {0, 0, 0}, 0);
+  Image bricks;
+  bricks.name = "bricks";
+  bricks.mimeType = "image/png";
+  const std::vector<float> grey(4 * 4 * 3, 0.5f);
+  std::string error;
+  ASSERT_TRUE(imageCodec().encode("png", 4, 4, 3, SampleType::Uint8, grey.data(), &bricks.data, &error)) << error;
+  s.images.push_back(bricks);
+  Texture bricksTexture;
+  bricksTexture.source = 0;
+  s.textures.push_back(bricksTexture);
+  for (int m = 0; m < 6; ++m) {
     Primitive p;
     p.attributes.push_back({"POSITION", 3, {0, 0, 0, 1, 0, 0, 0, 1, 0}});
+    p.attributes.push_back({"TEXCOORD_0", 2, {0, 0, 1, 0, 0, 1}});
+    p.attributes.push_back({"TEXCOORD_1", 2, {0, 0, 1, 0, 0, 1}});
     p.material = m;
     Mesh mesh;
     mesh.primitives.push_back(p);
@@ -401,34 +466,64 @@ TEST(Batching, FamiliesCollapseColourVariantsIntoColor0AndVertexRim) {
   const Json r = mergeMaterialFamilies(s);
   EXPECT_EQ(r["families"], 1);
   EXPECT_EQ(r["materialsMerged"], 3);
-  EXPECT_EQ(r["fallbackApproximated"], 1);  // green_rough: its rim and roughness
-  ASSERT_EQ(s.materials.size(), 2u);
+  EXPECT_EQ(r["mtoonRimApproximated"], 1);  // green_rough: MToon has one parametric rim
+  ASSERT_EQ(s.materials.size(), 4u);
   const Material& fam = s.materials[0];
   EXPECT_EQ(fam.name, "red_family");
   EXPECT_EQ(fam.baseColorFactor, (std::array<float, 4>{1, 1, 1, 1}));
+  EXPECT_EQ(fam.metallicFactor, 1.0f);
+  EXPECT_EQ(fam.roughnessFactor, 1.0f);
   const Json& toon = fam.extensions[kToonExtension];
   EXPECT_EQ(toon["key"], canonicalKeyOfJson(toon));
   EXPECT_EQ(toon["rim"]["vertexAttribute"], kToonRimSemantic);
+  // One palette texture is the base colour, the toon shade texture and
+  // MToon's shadeMultiplyTexture; a second holds metallic/roughness.
+  const int palette = fam.baseColorTexture.texture;
+  ASSERT_GE(palette, 1);
+  EXPECT_EQ(toon["baseColorTexture"]["index"], palette);
+  EXPECT_EQ(toon["shadeTexture"]["index"], palette);
+  EXPECT_EQ(fam.extensions[kMToonExtension]["shadeMultiplyTexture"]["index"], palette);
+  const int mr = fam.metallicRoughnessTexture.texture;
+  ASSERT_GE(mr, 1);
+  EXPECT_NE(mr, palette);
+  const Sampler& sampler = s.samplers[size_t(s.textures[size_t(palette)].sampler)];
+  EXPECT_EQ(sampler.minFilter, 9728);  // NEAREST without mipmaps: no texel bleeds into its neighbour
+  EXPECT_EQ(sampler.magFilter, 9728);
+  EXPECT_EQ(sampler.wrapS, 33071);
+  EXPECT_EQ(s.images[size_t(s.textures[size_t(palette)].source)].mimeType, "image/png");
   EXPECT_EQ(s.materials[1].name, "glow");
-  // Each primitive carries its old colour and rim; the shade tint is shared.
+  EXPECT_EQ(s.materials[2].name, "bricks");  // a tint of a texture is no palette colour: kept apart
+  EXPECT_EQ(s.materials[3].name, "bricks_soot");
+  // Each member's texel (3 members: a 2 x 2 palette, row by row) holds its
+  // colour, sRGB-encoded, and its roughness (G) and metallic (B).
+  const std::array<std::array<float, 2>, 3> centre = {{{0.25f, 0.25f}, {0.75f, 0.25f}, {0.25f, 0.75f}}};
+  const std::array<std::array<float, 4>, 3> colour = {{{1, 0, 0, 1}, {0, 0, 1, 1}, {0, 1, 0, 1}}};
   for (int m = 0; m < 3; ++m) {
     const Primitive& p = s.meshes[size_t(m)].primitives[0];
     EXPECT_EQ(p.material, 0);
-    const Attribute* c = p.find("COLOR_0");
-    ASSERT_NE(c, nullptr);
-    const std::array<float, 4> want = m == 0   ? std::array<float, 4>{1, 0, 0, 1}
-                                      : m == 1 ? std::array<float, 4>{0, 0, 1, 1}
-                                               : std::array<float, 4>{0, 1, 0, 1};
-    EXPECT_EQ(std::vector<float>(c->data.begin(), c->data.begin() + 4), std::vector<float>(want.begin(), want.end()));
+    EXPECT_EQ(p.find("COLOR_0"), nullptr);
+    EXPECT_EQ(p.find("TEXCOORD_1"), nullptr);  // no texture reads it
+    const Attribute* uv = p.find("TEXCOORD_0");
+    ASSERT_NE(uv, nullptr);
+    for (size_t v = 0; v < 3; ++v) {
+      EXPECT_EQ(uv->data[v * 2], centre[size_t(m)][0]);
+      EXPECT_EQ(uv->data[v * 2 + 1], centre[size_t(m)][1]);
+    }
+    EXPECT_EQ(paletteTexel(s, palette, centre[size_t(m)], true), colour[size_t(m)]);
+    const float rough = m == 2 ? 0.9f : 0.5f;
+    const auto mrTexel = paletteTexel(s, mr, centre[size_t(m)], false);
+    ASSERT_TRUE(mrTexel.has_value());
+    EXPECT_FLOAT_EQ((*mrTexel)[1], float(std::lround(rough * 255)) / 255);  // 8-bit, rounded
+    EXPECT_EQ((*mrTexel)[2], 0.0f);
     const Attribute* rim = p.find(kToonRimSemantic);
     ASSERT_NE(rim, nullptr);
     // PBR rule: strength 0.25 (1 - roughness), power 8 - 6 roughness.
-    const float rough = m == 2 ? 0.9f : 0.5f;
     EXPECT_NEAR(rim->data[0], 0.25f * (1 - rough), 1e-6);
     EXPECT_NEAR(rim->data[3], 8 - 6 * rough, 1e-5);
   }
   EXPECT_EQ(s.meshes[3].primitives[0].material, 1);
   EXPECT_EQ(s.meshes[3].primitives[0].find("COLOR_0"), nullptr);
+  EXPECT_NE(s.meshes[3].primitives[0].find("TEXCOORD_1"), nullptr);  // not a family: left as it is
 }
 
 TEST(Batching, RepeatedHeavyMeshBecomesInstancesAndMirrorsAreMergedRightSideOut) {
@@ -493,7 +588,7 @@ TEST(Batching, BakedFixtureIsValidatorCleanAndDeterministic) {
   const BakeReport a = bakeFile(dir / "level.glb", dir / "a.glb", BakeOptions{});
   const BakeReport b = bakeFile(dir / "level.glb", dir / "b.glb", BakeOptions{});
   EXPECT_EQ(test::readBytes(dir / "a.glb"), test::readBytes(dir / "b.glb"));
-  EXPECT_EQ(a.output.drawCalls, 84u);
+  EXPECT_EQ(a.output.drawCalls, 94u);
   std::string out;
   const int rc = test::runCommand(
       "node " + (fs::path(TOONBAKE_SOURCE_DIR) / "tests/validate.mjs").string() + " " + (dir / "a.glb").string(), &out);
@@ -501,7 +596,7 @@ TEST(Batching, BakedFixtureIsValidatorCleanAndDeterministic) {
   EXPECT_NE(out.find("\"numErrors\":0,\"numWarnings\":0"), std::string::npos) << out;
   // The baked file reloads with the same figures.
   const Scene reloaded = loadAsset(dir / "a.glb");
-  EXPECT_EQ(inspectScene(reloaded).drawCalls, 84u);
+  EXPECT_EQ(inspectScene(reloaded).drawCalls, 94u);
 }
 
 // What must stay where it is: a rigid mesh under a joint, the subtree of an

@@ -364,10 +364,11 @@ TEST(RuntimeRender, QuantizedStreamsAreReadNativelyFromLessGpuMemory) {
       rt::Renderer(asFloat, validated()).render(rt::defaultCamera(asFloat, rt::worldMatrices(asFloat), 1.0f), &f);
   EXPECT_EQ(q.validationMessages, 0u);
   EXPECT_EQ(q.geometryDraws, f.geometryDraws);
-  // About half (3.75 MB against 7.16 MB for the fixture when measured with
-  // `render --stats`); positions of the skinned and animated meshes stay
-  // float, so the position binding does too.
-  EXPECT_LT(double(q.gpuVertexIndexBytes), 0.6 * double(f.gpuVertexIndexBytes));
+  // 3.50 MB against 5.07 MB for the fixture (`render --stats`, 2026-12-18;
+  // 3.75 against 7.16 while families stored colours as float COLOR_0);
+  // positions of the skinned and animated meshes stay float, so the position
+  // binding does too.
+  EXPECT_LT(double(q.gpuVertexIndexBytes), 0.72 * double(f.gpuVertexIndexBytes));
   const rt::ImageDifference d = rt::compareImages(iq, fl, 8);
   EXPECT_LE(d.pixelsBeyondTolerance, 0.005);
 }
@@ -389,7 +390,9 @@ TEST(RuntimeRender, TextureTransformsOfQuantizedUvsDrawTheFloatFrame) {
   size_t transforms = 0;
   for (const rt::ToonMaterial& m : a.materials)
     transforms += m.baseColorTexture.uvTransform != std::array<float, 6>{1, 0, 0, 0, 1, 0};
-  EXPECT_EQ(transforms, 4u);  // brick, wood, stone, fabric
+  // Every textured material: the brick, wood, stone and fabric colour
+  // variants stay apart (a texture's tint has no place MToon reads).
+  EXPECT_EQ(transforms, 17u);
   rt::FrameStats sa;
   const rt::RenderedImage ia = rt::Renderer(a, validated()).render(rt::defaultCamera(a, rt::worldMatrices(a), 1.0f), &sa);
   const rt::RenderedImage ib = rt::Renderer(b, validated()).render(rt::defaultCamera(b, rt::worldMatrices(b), 1.0f));

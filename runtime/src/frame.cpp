@@ -27,6 +27,7 @@ struct FrameViews {
 struct DrawItem {
   PipelineKey key;
   int material = 0;
+  int textureSet = -1;  // materialSetId of the material; -1: untextured
   const GpuPrimitive* primitive = nullptr;
   uint32_t firstInstance = 0, instanceCount = 1;
   float distance = 0;  // blend ordering
@@ -192,10 +193,11 @@ bool outsideAllViews(const BakedScene& scene, int drawNode, const glm::dmat4& wo
   return outside;
 }
 
-// Draw order: opaque by pipeline, then material (fewest binds); hulls by pipeline; blended back to front.
+// Draw order: opaque by pipeline, then texture set (fewest binds), then
+// material; hulls by pipeline; blended back to front.
 void sortDrawLists(DrawLists& lists) {
   std::stable_sort(lists.opaque.begin(), lists.opaque.end(), [](const DrawItem& a, const DrawItem& b) {
-    return std::tie(a.key, a.material) < std::tie(b.key, b.material);
+    return std::tie(a.key, a.textureSet, a.material) < std::tie(b.key, b.textureSet, b.material);
   });
   std::stable_sort(lists.hull.begin(), lists.hull.end(),
                    [](const DrawItem& a, const DrawItem& b) { return a.key < b.key; });
@@ -382,6 +384,7 @@ void Renderer::Impl::appendPrimitiveDraws(const NodeDraw& node, DrawLists& lists
     const bool doubleSided = m < int(scene.materials.size()) && scene.materials[size_t(m)].doubleSided;
     DrawItem item;
     item.material = m;
+    item.textureSet = materialSetId[size_t(m)];
     item.primitive = &g;
     item.firstInstance = node.firstInstance;
     item.instanceCount = node.instanceCount;
@@ -505,10 +508,10 @@ void Renderer::Impl::recordDraws(const std::vector<DrawItem>& items, BindState& 
       bound.frameSet = true;
       ++stats.descriptorBinds;
     }
-    if (item.key.textured && bound.materialSet != item.material) {
+    if (item.key.textured && bound.materialSet != item.textureSet) {
       vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, geometryLayout, 1, 1,
                               &materialSets[size_t(item.material)], 0, nullptr);
-      bound.materialSet = item.material;
+      bound.materialSet = item.textureSet;
       ++stats.descriptorBinds;
     }
     if (item.cull != bound.cull) {

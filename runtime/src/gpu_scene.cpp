@@ -3,6 +3,7 @@
 // primitives of a node with non-zero morph weights get their own morphed
 // position/normal copies, computed once at the chosen animation time.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <deque>
@@ -520,18 +521,22 @@ void Renderer::Impl::createTargetsAndDescriptors() {
       write(outlineSet, 3, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &normalInfo)};
   vkUpdateDescriptorSets(d, uint32_t(writes.size()), writes.data(), 0, nullptr);
 
-  // Per textured material: its four slots (the white stand-in where absent).
+  // Per textured material: its four slots (the white stand-in where absent),
+  // one set per distinct slot contents.
   const size_t defaultSampler = samplers.size() - 2;
+  std::map<std::array<uint64_t, 8>, int> setOfSlots;
+  std::vector<VkDescriptorSet> distinctSets;
   for (size_t m = 0; m < materialData.size(); ++m) {
     if (!materialTextured[m]) {
       materialSets.push_back(VK_NULL_HANDLE);
+      materialSetId.push_back(-1);
       continue;
     }
-    VkDescriptorSet set = allocate(materialLayout);
     const ToonMaterial& mat = scene.materials[m];
     VkDescriptorImageInfo infos[4];
     const TextureSlot* slots[4] = {&mat.baseColorTexture, &mat.shadeTexture, &mat.shadeOcclusionTexture,
                                    &mat.emissiveTexture};
+    std::array<uint64_t, 8> contents{};
     for (int k = 0; k < 4; ++k) {
       VkImageView view = textureImages.back().view;
       VkSampler sampler = samplers[defaultSampler];
@@ -541,12 +546,20 @@ void Renderer::Impl::createTargetsAndDescriptors() {
         if (t.sampler >= 0) sampler = samplers[size_t(t.sampler)];
       }
       infos[k] = {sampler, view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+      contents[size_t(k) * 2] = uint64_t(reinterpret_cast<uintptr_t>(view));
+      contents[size_t(k) * 2 + 1] = uint64_t(reinterpret_cast<uintptr_t>(sampler));
     }
-    std::vector<VkWriteDescriptorSet> mw;
-    for (uint32_t k = 0; k < 4; ++k)
-      mw.push_back(write(set, k, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &infos[k]));
-    vkUpdateDescriptorSets(d, 4, mw.data(), 0, nullptr);
-    materialSets.push_back(set);
+    auto [it, added] = setOfSlots.try_emplace(contents, int(distinctSets.size()));
+    if (added) {
+      VkDescriptorSet set = allocate(materialLayout);
+      std::vector<VkWriteDescriptorSet> mw;
+      for (uint32_t k = 0; k < 4; ++k)
+        mw.push_back(write(set, k, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, nullptr, &infos[k]));
+      vkUpdateDescriptorSets(d, 4, mw.data(), 0, nullptr);
+      distinctSets.push_back(set);
+    }
+    materialSets.push_back(distinctSets[size_t(it->second)]);
+    materialSetId.push_back(it->second);
   }
 
   VkQueryPoolCreateInfo tq{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};

@@ -121,7 +121,11 @@ struct Renderer::Impl {
   std::vector<ImageResource> textureImages;   // per glTF image (sRGB); [images] = white
   std::vector<ImageResource> dataImages;      // per glTF image (UNORM) when used as occlusion
   std::vector<VkSampler> samplers;            // per glTF sampler, then the default, then the target sampler
-  std::vector<VkDescriptorSet> materialSets;  // VK_NULL_HANDLE for untextured materials
+  // Per material, the set of its texture slots (VK_NULL_HANDLE for untextured
+  // materials) and that set's number: materials that sample the same images
+  // with the same samplers share one set, so switching between them binds nothing.
+  std::vector<VkDescriptorSet> materialSets;
+  std::vector<int> materialSetId;  // -1 for untextured materials
 
   Buffer frameBuffer, materialBuffer, instanceBuffer, jointBuffer, readback;
   uint32_t instanceCapacity = 0;
