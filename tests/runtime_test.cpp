@@ -139,6 +139,43 @@ TEST(RuntimeLoader, EveryTruncationOfABakedFileIsOneErrorNeverACrash) {
   EXPECT_EQ(refused, 8);
 }
 
+// An original's images may be files beside it (so `toonbake render` and
+// `compare` take an unbaked .gltf): read with the buffers' path rules, and
+// nothing outside the asset's directory.
+TEST(RuntimeLoader, ImagesMayBeFilesInsideTheAssetsDirectoryOnly) {
+  const fs::path assets = test::assetsDir();
+  if (assets.empty()) GTEST_SKIP() << "../shared/assets is absent";
+  const rt::BakedScene helmet = rt::loadBakedFile(assets / "bevy/assets/models/FlightHelmet/FlightHelmet.gltf");
+  ASSERT_EQ(helmet.images.size(), 15u);
+  size_t full = 0;  // 14 images of 512 x 512; the leather normal map is 32 x 32
+  for (const rt::Image& image : helmet.images) {
+    EXPECT_EQ(image.rgba.size(), size_t(image.width) * image.height * 4);
+    full += image.width == 512 && image.height == 512;
+  }
+  EXPECT_EQ(full, 14u);
+  const fs::path dir = test::freshDir("runtime_image_uri");
+  const std::vector<uint8_t> png = test::readBytes(assets / "bevy/assets/models/FlightHelmet/FlightHelmet_Materials_RubberWoodMat_BaseColor.png");
+  test::writeBytes(dir / "inside.png", png);
+  test::writeBytes(dir.parent_path() / "outside.png", png);
+  auto withImage = [&](const std::string& name, const std::string& uri) {
+    std::string json = triangleJson();
+    json.replace(json.find(R"({"byteLength":44})"), 17, R"({"byteLength":44,"uri":"0.bin"})");
+    json.insert(json.size() - 1, R"(,"images":[{"uri":")" + uri + R"("}])");
+    const fs::path path = dir / (name + ".gltf");
+    test::writeBytes(path, std::vector<uint8_t>(json.begin(), json.end()));
+    test::writeBytes(dir / "0.bin", triangleBin());
+    return path;
+  };
+  const rt::BakedScene inside = rt::loadBakedFile(withImage("inside", "inside.png"));
+  ASSERT_EQ(inside.images.size(), 1u);
+  EXPECT_EQ(inside.images[0].width, 512u);
+  EXPECT_EQ(loadError(withImage("up", "../outside.png")),
+            "up.gltf: /images/0/uri: URI must be a plain relative file name inside the asset's directory");
+  EXPECT_EQ(loadError(withImage("data", "data:image/png;base64,AAAA")),
+            "data.gltf: /images/0/uri: data: URIs are not read by the runtime (bake the file first)");
+  EXPECT_EQ(loadError(withImage("missing", "absent.png")).rfind("missing.gltf: /images/0/uri: cannot open ", 0), 0u);
+}
+
 // Every document under ../shared/assets (the Khronos validator suite's broken
 // files included) either loads or is refused with one LoadError naming it; and
 // the runtime accepts a document the full bake loader refuses only where the
@@ -158,6 +195,8 @@ const std::set<std::string> kRuntimeIgnores = {
     "empty_light_object.gltf",              // only directional lights are read; this one has no type
     "spot_invalid_angles.gltf",             // spot lights are not read
     "spot_light_without_spot_object.gltf",  // spot lights are not read
+    "badNumber.gltf",  // normalTexture without index: not used by toon shading (its images are files, read since 2026-12-18)
+    "badString.gltf",  // a scene's name that is no string: names are not read
 };
 TEST(RuntimeLoader, EveryThirdPartyDocumentLoadsOrIsOneErrorAndNeverLaxerThanTheBakeLoader) {
   const fs::path assets = test::assetsDir();
@@ -184,7 +223,7 @@ TEST(RuntimeLoader, EveryThirdPartyDocumentLoadsOrIsOneErrorAndNeverLaxerThanThe
   EXPECT_GT(loaded, 100);
   EXPECT_GT(refused, 100);
   EXPECT_EQ(std::set<std::string>(laxer.begin(), laxer.end()), kRuntimeIgnores);
-  EXPECT_EQ(laxer.size(), 14u);
+  EXPECT_EQ(laxer.size(), 16u);
   EXPECT_EQ(badMessages, std::vector<std::string>{});
   std::printf("runtime loader: %d documents load, %d are refused\n", loaded, refused);
 }

@@ -66,6 +66,16 @@ bool isMeshoptFallback(const Json& buffer) {
 
 }  // namespace
 
+std::vector<uint8_t> readAssetFile(const std::filesystem::path& assetFile, const std::string& uri,
+                                   const JsonReader& reader, const std::string& pointer) {
+  if (uri.rfind("data:", 0) == 0) reader.fail(pointer, "data: URIs are not read by the runtime (bake the file first)");
+  const std::filesystem::path rel(uri);
+  if (uri.empty() || rel.is_absolute() || uri.find("..") != std::string::npos || uri.find('%') != std::string::npos ||
+      uri.find(':') != std::string::npos)
+    reader.fail(pointer, "URI must be a plain relative file name inside the asset's directory");
+  return readBytes(assetFile.parent_path() / rel, reader, pointer);
+}
+
 Container readContainer(const std::filesystem::path& file, const JsonReader& reader) {
   std::vector<uint8_t> bytes = readBytes(file, reader, "");
   Container c;
@@ -118,14 +128,7 @@ Container readContainer(const std::filesystem::path& file, const JsonReader& rea
     std::vector<uint8_t> data;
     if (const Json* uri = reader.member(b, "uri")) {
       if (!uri->is_string()) reader.fail(p + "/uri", "expected a string");
-      const std::string u = uri->get<std::string>();
-      if (u.rfind("data:", 0) == 0)
-        reader.fail(p + "/uri", "data: URIs are not read by the runtime (bake the file first)");
-      const std::filesystem::path rel(u);
-      if (rel.is_absolute() || u.find("..") != std::string::npos || u.find('%') != std::string::npos ||
-          u.find(':') != std::string::npos)
-        reader.fail(p + "/uri", "buffer URI must be a plain relative file name inside the asset's directory");
-      data = readBytes(file.parent_path() / rel, reader, p + "/uri");
+      data = readAssetFile(file, uri->get<std::string>(), reader, p + "/uri");
       stored += data.size();
     } else if (isMeshoptFallback(b)) {
       // EXT_meshopt_compression's fallback buffer: its views are decoded into

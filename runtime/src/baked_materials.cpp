@@ -5,6 +5,8 @@
 
 #include <stb_image.h>
 
+#include "baked_container.h"
+
 namespace toonbake::rt {
 namespace {
 
@@ -157,21 +159,33 @@ void readSamplersTexturesImages(const JsonReader& r, const Json& doc, BakedScene
     const Json& j = r.object(images[i], p);
     Image image;
     if (options.decodeImages) {
+      // Embedded (bufferView), or a file inside the asset's directory (an
+      // original the CLI renders beside its bake).
       const int view = r.index(j, "bufferView", p, views.size(), "bufferView");
-      if (view < 0) r.fail(p, "image is not embedded in a bufferView (bake the file first)");
-      // The bufferView range was checked by the AccessorReader already.
-      const Json& v = views[size_t(view)];
-      const auto& buffer = scene.buffers[size_t(v["buffer"].get<int64_t>())];
-      const size_t offset = v.contains("byteOffset") ? size_t(v["byteOffset"].get<int64_t>()) : 0;
-      const size_t length = size_t(v["byteLength"].get<int64_t>());
+      std::vector<uint8_t> file;
+      const uint8_t* data = nullptr;
+      size_t length = 0;
+      if (view >= 0) {
+        // The bufferView range was checked by the AccessorReader already.
+        const Json& v = views[size_t(view)];
+        const auto& buffer = scene.buffers[size_t(v["buffer"].get<int64_t>())];
+        data = buffer.data() + (v.contains("byteOffset") ? size_t(v["byteOffset"].get<int64_t>()) : 0);
+        length = size_t(v["byteLength"].get<int64_t>());
+      } else {
+        const std::string uri = r.string(j, "uri", p, "");
+        if (uri.empty()) r.fail(p, "image has neither a bufferView nor a uri");
+        file = readAssetFile(scene.file, uri, r, p + "/uri");
+        data = file.data();
+        length = file.size();
+      }
       if (length > size_t(INT32_MAX)) r.fail(p, "image larger than 2 GiB");
       int w = 0, h = 0, n = 0;
-      if (!stbi_info_from_memory(buffer.data() + offset, int(length), &w, &h, &n))
+      if (!stbi_info_from_memory(data, int(length), &w, &h, &n))
         r.fail(p, std::string("image does not decode: ") + stbi_failure_reason());
       if (w <= 0 || h <= 0 || uint64_t(w) * uint64_t(h) > options.maxImagePixels)
         r.fail(p, "image of " + std::to_string(w) + "x" + std::to_string(h) + " pixels exceeds the limit of " +
                       std::to_string(options.maxImagePixels));
-      stbi_uc* pixels = stbi_load_from_memory(buffer.data() + offset, int(length), &w, &h, &n, 4);
+      stbi_uc* pixels = stbi_load_from_memory(data, int(length), &w, &h, &n, 4);
       if (!pixels) r.fail(p, std::string("image does not decode: ") + stbi_failure_reason());
       image.width = uint32_t(w);
       image.height = uint32_t(h);
