@@ -180,3 +180,23 @@ add_dependencies(batching_render_test toonbake)
 add_test(NAME ExtensionSchemas COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/extension_schemas.sh
   $<TARGET_FILE:toonbake> ${NODE} ${TOONBAKE_TEST_OUT}/extension_schemas ${TOONBAKE_ASSETS_DIR})
 set_tests_properties(ExtensionSchemas PROPERTIES TIMEOUT 300)
+
+# The real-client test (tests/browser/, docs/testing.md#real-client-test): three.js r187's
+# GLTFLoader, with and without @pixiv/three-vrm 3.5.5, in Debian's headless Chromium loads the
+# fixture and the assets of tests/browser/real_client_cases.json, original and default bake.
+# RealClient.Run bakes and renders (screenshots stay in test-output/real-client/screenshots);
+# the checks judge its report. RealClient.FixtureColours is the fixture's colour check on its
+# own, so that issue 14's family-colour defect (member colours only in COLOR_0, which MToon
+# ignores: barrels white under three-vrm) shows as one entry of its own.
+set(TOONBAKE_RC_OUT ${TOONBAKE_TEST_OUT}/real-client)
+add_test(NAME RealClient.Run COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/real_client_test.sh run
+  $<TARGET_FILE:toonbake> ${NODE} ${TOONBAKE_ASSETS_DIR} ${TOONBAKE_RC_OUT})
+set_tests_properties(RealClient.Run PROPERTIES FIXTURES_SETUP RealClientReport TIMEOUT 300 LABELS real-client)
+foreach(check IN ITEMS Errors:errors DrawCalls:draws Colours:colours FixtureColours:fixture-colours)
+  string(REPLACE ":" ";" parts ${check})
+  list(GET parts 0 name)
+  list(GET parts 1 kind)
+  add_test(NAME RealClient.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/real_client_test.sh check
+    ${kind} ${NODE} ${TOONBAKE_RC_OUT})
+  set_tests_properties(RealClient.${name} PROPERTIES FIXTURES_REQUIRED RealClientReport TIMEOUT 60 LABELS real-client)
+endforeach()
