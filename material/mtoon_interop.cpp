@@ -81,9 +81,10 @@ void bandsFromMToon(ToonMaterial& t) {
   t.bandSoftness = std::clamp(4.0f * (1.0f - t.shadingToony), 0.0f, 1.0f);
 }
 
+// MToon outlines are inverted hulls; screenCoordinates only measures the
+// width in screen height instead of metres.
 OutlineMode outlineFromMToon(const std::string& mode) {
-  if (mode == "worldCoordinates") return OutlineMode::Hull;
-  if (mode == "screenCoordinates") return OutlineMode::Screen;
+  if (mode == "worldCoordinates" || mode == "screenCoordinates") return OutlineMode::Hull;
   return OutlineMode::None;
 }
 
@@ -121,6 +122,7 @@ ToonMaterial toonFromMToon1(const Material& m, const Json& x) {
   if (x.is_object() && x.contains("outlineWidthMode") && x["outlineWidthMode"].is_string())
     mode = x["outlineWidthMode"].get<std::string>();
   t.outlineMode = outlineFromMToon(mode);
+  t.outlineWidthInScreen = mode == "screenCoordinates";
   t.outlineWidth = num(x, "outlineWidthFactor", 0.0f);
   t.outlineColor = vec3(x, "outlineColorFactor", {0, 0, 0});
   t.outlineLightingMix = num(x, "outlineLightingMixFactor", 1.0f);
@@ -174,7 +176,8 @@ ToonMaterial toonFromVrm0(const Material& m, const Json& p) {
   t.rimLift = num(f, "_RimLift", 0.0f);
   t.rimLightingMix = num(f, "_RimLightingMix", 0.0f);
   const int widthMode = int(num(f, "_OutlineWidthMode", 0.0f));
-  t.outlineMode = widthMode == 1 ? OutlineMode::Hull : widthMode == 2 ? OutlineMode::Screen : OutlineMode::None;
+  t.outlineMode = widthMode == 1 || widthMode == 2 ? OutlineMode::Hull : OutlineMode::None;
+  t.outlineWidthInScreen = widthMode == 2;
   t.outlineWidth = num(f, "_OutlineWidth", 0.5f) * 0.01f;
   t.outlineColor = srgb3(vec3(v, "_OutlineColor", {0, 0, 0}));
   // _OutlineColorMode 0 = fixed colour (no lighting), 1 = mixed lighting.
@@ -220,12 +223,11 @@ Json mtoon1FromToon(const ToonMaterial& t) {
   // MToon outlines are always an inverted hull (screenCoordinates only scales
   // its width by distance). Our screen-space outline is a full-screen pass
   // with no MToon equivalent: written as a hull, it would double every draw in
-  // three-vrm and need outline normals on every mesh. So a PBR source's screen
-  // outline is "none" in MToon; an MToon source keeps the hull it asked for.
-  const bool fromMToon = t.source == "mtoon1" || t.source == "vrm0";
-  j["outlineWidthMode"] = t.outlineMode == OutlineMode::Hull                  ? "worldCoordinates"
-                          : t.outlineMode == OutlineMode::Screen && fromMToon ? "screenCoordinates"
-                                                                              : "none";
+  // three-vrm and need outline normals on every mesh. So a screen outline is
+  // "none" in MToon; a hull (an MToon source's) keeps its width space.
+  j["outlineWidthMode"] = t.outlineMode != OutlineMode::Hull ? "none"
+                          : t.outlineWidthInScreen          ? "screenCoordinates"
+                                                             : "worldCoordinates";
   j["outlineWidthFactor"] = tidy(std::max(t.outlineWidth, 0.0f));
   if (t.outlineWidthTexture.texture >= 0) j["outlineWidthMultiplyTexture"] = texOut(t.outlineWidthTexture);
   j["outlineColorFactor"] = arr3(t.outlineColor);

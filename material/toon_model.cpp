@@ -125,6 +125,7 @@ Json toonJsonWithoutKey(const ToonMaterial& t) {
                   {"color", arr(t.outlineColor.data(), 3)},
                   {"lightingMix", tidy(t.outlineLightingMix)}};
   if (t.outlineWidthTexture.texture >= 0) outline["widthTexture"] = textureRefToJson(t.outlineWidthTexture, nullptr);
+  if (t.outlineMode == OutlineMode::Hull && t.outlineWidthInScreen) outline["widthSpace"] = "screen";
   j["outline"] = outline;
   j["emissiveFactor"] = arr(t.emissiveFactor.data(), 3);
   j["emissiveStrength"] = tidy(t.emissiveStrength);

@@ -72,6 +72,11 @@ struct ToonMaterial {
 
   OutlineMode outlineMode = OutlineMode::Screen;
   float outlineWidth = 0.002f;  // hull: metres; screen: fraction of screen height
+  // A hull whose width is in screen units (normalized device coordinates),
+  // as MToon's screenCoordinates and VRM 0.x _OutlineWidthMode 2: still an
+  // inverted hull, pushed out the same on screen at any distance, not our
+  // screen-space pass.
+  bool outlineWidthInScreen = false;
   std::array<float, 3> outlineColor = {0, 0, 0};
   float outlineLightingMix = 0;
   TextureRef outlineWidthTexture;

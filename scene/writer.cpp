@@ -288,8 +288,9 @@ int DocumentBuilder::writeJoints(const Attribute& a, const std::string& pointer)
       }
     }
   }
-  // The last element needs no padding after it.
-  bytes.resize((count - 1) * stride + elementSize);
+  // The last element keeps its padding: glTF would allow the view to end at
+  // the last element, but three.js r187's GLTFLoader reads a strided view as
+  // count x byteStride bytes and throws on a shorter one (docs/readers.md).
 
   Json accessor;
   accessor["bufferView"] = addView(bytes.data(), bytes.size(), kArrayBuffer, stride != elementSize ? stride : 0);
@@ -420,7 +421,7 @@ int DocumentBuilder::writeEncodedAttribute(const Attribute& a, const std::string
       }
     }
   }
-  bytes.resize((count - 1) * stride + elementSize);
+  // count x stride bytes, the last element padded too (see above).
 
   Json accessor;
   accessor["componentType"] = int(a.encoding);

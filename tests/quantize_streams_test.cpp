@@ -252,7 +252,9 @@ TEST(QuantizeStreams, WriterStoresTheChosenIntegersAndOurLoaderReadsTheSameValue
   EXPECT_EQ(accessor["max"], Json::array({32767, 16384, 8192}));  // integers, as glTF wants for min/max
   const Json& view = doc["bufferViews"][accessor["bufferView"].get<size_t>()];
   EXPECT_EQ(view["byteStride"], 8);
-  EXPECT_EQ(view["byteLength"], 2 * 8 + 6);
+  // Three elements of 8 bytes, the last padded too: three.js r187 reads a
+  // strided view as count x stride (docs/readers.md).
+  EXPECT_EQ(view["byteLength"], 3 * 8);
 }
 
 TEST(QuantizeStreams, WriterSharesEqualStreamsAcrossPrimitives) {

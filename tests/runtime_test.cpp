@@ -892,8 +892,12 @@ TEST(RuntimeRender, SkinnedMToonCharacter) {
   rt::FrameStats stats;
   const rt::RenderedImage image = renderer.render(camera, &stats);
   EXPECT_EQ(stats.geometryDraws, 4u);
-  EXPECT_EQ(stats.pipelines,
-            (std::vector<std::string>{"toon:opaque+textured+skinned", "toon:blend+textured+skinned", "screenOutline"}));
+  // Face and Body ask for VRM 0.x's screen-coordinates outline: an inverted
+  // hull whose width is a fraction of screen height (hull.vert), as three-vrm
+  // draws it; the backpack and logo (glTF shader) keep the screen pass.
+  EXPECT_EQ(stats.hullOutlineDraws, 2u);
+  EXPECT_EQ(stats.pipelines, (std::vector<std::string>{"toon:opaque+textured+skinned", "toon:blend+textured+skinned",
+                                                       "hullOutline+skinned", "screenOutline"}));
   EXPECT_EQ(stats.validationMessages, 0u);
   expectGolden(image, "runtime_godette_skinned");
 }

@@ -244,7 +244,10 @@ void expectVrm0(const Json& props, const Json& toon) {
   EXPECT_NEAR(toon["rim"]["power"].get<double>(), f["_RimFresnelPower"].get<double>(), 1e-6);
   EXPECT_NEAR(toon["rim"]["lift"].get<double>(), f["_RimLift"].get<double>(), 1e-6);
   const int mode = f["_OutlineWidthMode"].get<int>();
-  EXPECT_EQ(toon["outline"]["mode"], mode == 1 ? "hull" : mode == 2 ? "screen" : "none");
+  // Modes 1 (world) and 2 (screen coordinates) are both inverted hulls in
+  // MToon; 2 measures the width in screen height.
+  EXPECT_EQ(toon["outline"]["mode"], mode == 1 || mode == 2 ? "hull" : "none");
+  EXPECT_EQ(toon["outline"].value("widthSpace", "world"), mode == 2 ? "screen" : "world");
   EXPECT_NEAR(toon["outline"]["width"].get<double>(), f["_OutlineWidth"].get<double>() * 0.01, 1e-6);
 }
 
@@ -275,13 +278,14 @@ TEST(ToonMToon, Vrm0InputsMatchTheirMaterialProperties) {
     EXPECT_GT(mtoon, 0);
   }
   // Godette's face, by hand: _ShadeToony 0.8, _ShadeShift -0.45 → range
-  // [-0.45, -0.16]: toony 0.855, shift 0.305; screen outline 0.25 % → 0.0025.
+  // [-0.45, -0.16]: toony 0.855, shift 0.305; screen-coordinates outline 0.25 % → 0.0025.
   Scene g = loadAsset(asset("godot-vrm/vrm_samples/Godette_vrm_v4.vrm"));
   convertMaterialsToToon(g, {});
   const Json& face = findMaterial(g, "Face")->extensions[kToonExtension];
   EXPECT_NEAR(face["shadingToony"].get<double>(), 0.855, 1e-6);
   EXPECT_NEAR(face["shadingShift"].get<double>(), 0.305, 1e-6);
-  EXPECT_EQ(face["outline"]["mode"], "screen");
+  EXPECT_EQ(face["outline"]["mode"], "hull");  // screen coordinates: a hull measured in screen height
+  EXPECT_EQ(face["outline"]["widthSpace"], "screen");
   EXPECT_NEAR(face["outline"]["width"].get<double>(), 0.0025, 1e-7);
   EXPECT_NEAR(face["outline"]["lightingMix"].get<double>(), 0.925, 1e-6);
   EXPECT_EQ(findMaterial(g, "GodotLogo")->extensions[kToonExtension]["source"], "unlit");

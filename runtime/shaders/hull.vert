@@ -25,7 +25,24 @@ void main() {
   vec3 n = normalMatrix * inOutlineNormal;
   float len = length(n);
   vec4 world = model * vec4(inPosition, 1.0);
-  if (len > 0.0) world.xyz += n / len * materials[draw.ids.x].outlineColor.a;
-  gl_Position = frame.viewProj[viewIndex()] * world;
+  MaterialData m = materials[draw.ids.x];
+  if (m.flags.x != 3u) {
+    if (len > 0.0) world.xyz += n / len * m.outlineColor.a;
+    gl_Position = frame.viewProj[viewIndex()] * world;
+  } else {
+    // Width in screen units (MToon screenCoordinates): move the projected
+    // vertex by `width` in normalized device coordinates (screen height = 2),
+    // along the projected normal measured in pixels so the width is the same
+    // across and along the screen, scaled by w so it does not shrink with
+    // distance. UniVRM's VRM 0.x MToon does the same (0.01 x _OutlineWidth)
+    // within _OutlineScaledMaxDistance; three-vrm divides it by w.
+    vec4 clip = frame.viewProj[viewIndex()] * world;
+    vec2 dir = (frame.viewProj[viewIndex()] * vec4(n, 0.0)).xy * frame.viewport.xy;
+    if (len > 0.0 && dot(dir, dir) > 0.0) {
+      dir = normalize(dir);
+      clip.xy += vec2(dir.x * frame.viewport.y * frame.viewport.z, dir.y) * m.outlineColor.a * clip.w;
+    }
+    gl_Position = clip;
+  }
   routeToLayer();
 }

@@ -28,10 +28,11 @@ struct MaterialData {
   vec4 bands;         // x: bands, y: softness (in bands), z: N·L shift, w: 1 = unlit
   vec4 rimColor;      // rgb, a: strength
   vec4 rimParams;     // x: power, y: lift, z: lighting mix, w: alpha cutoff
-  vec4 outlineColor;  // rgb, a: width (hull: metres; screen: fraction of screen height)
+  vec4 outlineColor;  // rgb, a: width (hull: metres; hull mode 3: NDC units; screen: fraction of screen height)
   vec4 emissive;      // rgb: factor × strength, a: shade occlusion strength
   uvec4 textures;     // 1 where present: base, shade, shade occlusion, emissive
-  uvec4 flags;        // x: outline mode (0 none, 1 screen, 2 hull), y: alpha mode (0 opaque, 1 mask, 2 blend),
+  uvec4 flags;        // x: outline mode (0 none, 1 screen, 2 hull, 3 hull with a width in screen height),
+                      // y: alpha mode (0 opaque, 1 mask, 2 blend),
                       // z: 1 = rim colour × strength and power from _TOON_RIM,
                       // w: bit k = texture k has a KHR_texture_transform (uvTransform)
   vec4 rimVertexScale;  // multiplies _TOON_RIM (rim.vertexAttributeScale: normalized integer storage)

@@ -94,6 +94,10 @@ void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t t
     else r.fail(op + "/mode", "expected one of \"none\", \"screen\", \"hull\", got \"" + mode + "\"");
     m.outlineWidth = r.number(*o, "width", op, 0);
     if (m.outlineWidth < 0) r.fail(op + "/width", "must not be negative");
+    const std::string space = r.string(*o, "widthSpace", op, "world");
+    if (space != "world" && space != "screen")
+      r.fail(op + "/widthSpace", "expected one of \"world\", \"screen\", got \"" + space + "\"");
+    m.outlineWidthInScreen = space == "screen";
     r.fixed(*o, "color", op, m.outlineColor);
   }
   r.fixed(t, "emissiveFactor", p, m.emissive);

@@ -400,7 +400,7 @@ void Renderer::Impl::appendPrimitiveDraws(const NodeDraw& node, DrawLists& lists
     item.front = node.mirrored ? VK_FRONT_FACE_CLOCKWISE : VK_FRONT_FACE_COUNTER_CLOCKWISE;
     if (item.key.skinned) item.jointBase = jointBase.at(node.node);
     (item.key.kind == PipelineKind::Blend ? lists.blend : lists.opaque).push_back(item);
-    if (md.flags.x == 2 && md.flags.y != 2 && g.present(kOutlineNormal)) {
+    if ((md.flags.x == 2 || md.flags.x == 3) && md.flags.y != 2 && g.present(kOutlineNormal)) {
       DrawItem h = item;
       h.key = PipelineKey{};
       h.key.kind = PipelineKind::Hull;

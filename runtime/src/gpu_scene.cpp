@@ -319,7 +319,7 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
     };
     g.textures = {has(m.baseColorTexture), has(m.shadeTexture), has(m.shadeOcclusionTexture), has(m.emissiveTexture)};
     g.flags = {uint32_t(m.outlineMode == OutlineMode::Screen ? 1
-                        : m.outlineMode == OutlineMode::Hull ? 2
+                        : m.outlineMode == OutlineMode::Hull ? (m.outlineWidthInScreen ? 3 : 2)
                                                              : 0),
                uint32_t(m.alphaMode), m.rimFromVertex ? 1u : 0u, 0};
     g.rimVertexScale = {m.rimVertexScale[0], m.rimVertexScale[1], m.rimVertexScale[2], m.rimVertexScale[3]};

@@ -165,6 +165,7 @@ struct ToonMaterial {
   std::array<float, 4> rimVertexScale = {1, 1, 1, 1};  // rim.vertexAttributeScale
   OutlineMode outlineMode = OutlineMode::None;
   float outlineWidth = 0;
+  bool outlineWidthInScreen = false;  // hull: width is a fraction of screen height (outline.widthSpace "screen")
   Vec3 outlineColor{0, 0, 0};
   Vec3 emissive{0, 0, 0};
   float emissiveStrength = 1;
