@@ -5,8 +5,6 @@
 //                                                      from `toonbake render --stats`, write OUT/job.json
 //   node real_client.mjs check KIND OUT                KIND: errors | draws | colours | fixture-colours
 //                                                      reads OUT/report.json, prints the figures, exits 1 on a failure
-// Environment: TOONBAKE_RC_PAD_VIEWS=1 (diagnostic) renders padded copies of the bakes
-// (pad_strided_views.mjs) instead of the bakes themselves.
 import fs from 'node:fs';
 import path from 'node:path';
 import { execFileSync } from 'node:child_process';
@@ -68,11 +66,6 @@ function prepare(cli, assets, work) {
     }
     const baked = path.join(work, `${c.name}.baked.glb`);
     run(cli, ['bake', original, '-o', baked, '-q']);
-    let rendered = baked;
-    if (process.env.TOONBAKE_RC_PAD_VIEWS === '1') {
-      rendered = path.join(work, `${c.name}.baked.padded.glb`);
-      run(process.execPath, [path.join(here, 'pad_strided_views.mjs'), baked, rendered]);
-    }
     // The camera is the one our runtime frames the original with; where `toonbake render`
     // refuses the original (external images, Draco), the bake's: same geometry, same bounds.
     let views;
@@ -84,7 +77,7 @@ function prepare(cli, assets, work) {
       views = cameras(cli, baked, c.views, work, c.name);
       cameraFrom = 'baked';
     }
-    job.cases.push({ name: c.name, original, baked: rendered, views, cameraFrom });
+    job.cases.push({ name: c.name, original, baked, views, cameraFrom });
   }
   fs.writeFileSync(path.join(work, 'job.json'), JSON.stringify(job, null, 1));
   console.log(`real_client: ${job.cases.length} cases prepared, ${job.skipped.length} skipped`);
