@@ -7,6 +7,8 @@ add_library(toonbake_mesh STATIC
   cel_band_error.cpp
   cel_ndotl.cpp
   hausdorff.cpp
+  hausdorff_bound.cpp
+  triangle_grid.cpp
   lod_chain.cpp
   lod_simplify.cpp
   outline_normal_storage.cpp

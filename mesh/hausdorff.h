@@ -1,5 +1,6 @@
-// Symmetric sampled Hausdorff distance between two triangle meshes: the error
-// metric every LOD level is judged by (ours, the peers' in the benchmark).
+// Symmetric sampled Hausdorff distance between two triangle meshes: a lower
+// bound, the seed of the certified bound the LOD levels are judged by
+// (hausdorff_bound.h), and the benchmark's metric for the peers.
 //
 // Samples on each surface: every referenced vertex once, the centroid of
 // every triangle longer than half the sample spacing, and a barycentric lattice inside triangles longer than the sample
@@ -16,14 +17,9 @@
 #include <memory>
 #include <vector>
 
-namespace toonbake {
+#include "mesh/triangle_grid.h"
 
-// Positions (xyz per vertex) and a triangle list; what the metric needs.
-struct TriangleSoup {
-  std::vector<float> positions;
-  std::vector<uint32_t> indices;
-  size_t triangleCount() const { return indices.size() / 3; }
-};
+namespace toonbake {
 
 struct HausdorffResult {
   double distance = 0;  // symmetric: max(forward, backward), in the soups' units
@@ -38,11 +34,19 @@ HausdorffResult sampledHausdorff(const TriangleSoup& a, const TriangleSoup& b, d
 
 // The same with a's search grid built once, for measuring many levels
 // against one LOD0. `a` must outlive the returned object.
-struct PreparedSurface;
+struct PreparedSurface {
+  const TriangleSoup* soup = nullptr;
+  TriangleGrid grid;
+};
 struct PreparedSurfaceDeleter {
   void operator()(PreparedSurface* p) const;
 };
 std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter> prepareSurface(const TriangleSoup& a);
 HausdorffResult sampledHausdorff(const PreparedSurface& a, const TriangleSoup& b, double spacing = 0, int threads = 1);
+
+// Every triangle on a lattice of `spacing` (no subdivision cap, no global
+// budget: the gap between samples is at most `spacing`, so the result is at
+// most spacing / sqrt(3) below the true distance). For independent checks.
+HausdorffResult denseSampledHausdorff(const TriangleSoup& a, const TriangleSoup& b, double spacing, int threads = 1);
 
 }  // namespace toonbake

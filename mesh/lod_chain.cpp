@@ -4,7 +4,7 @@
 #include <cmath>
 #include <optional>
 
-#include "mesh/hausdorff.h"
+#include "mesh/hausdorff_bound.h"
 #include "mesh/lod_simplify.h"
 
 namespace toonbake {
@@ -137,7 +137,9 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       level.vertices = vertexCount(level.mesh);
       const auto t1 = std::chrono::steady_clock::now();
       reduced = double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0;
-      if (reduced) level.hausdorff = sampledHausdorff(*lod0Surface, triangleSoup(level.mesh), 0, s.threads).distance;
+      // The error is a certified bound (hausdorff_bound.h): never below the
+      // true distance, at most 1 % above it.
+      if (reduced) level.hausdorff = hausdorffBound(*lod0Surface, triangleSoup(level.mesh), 0.01, s.threads).upper;
       const double measureMs = msSince(t1);
       level.milliseconds = simplifyMs + measureMs;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;

@@ -200,3 +200,6 @@ foreach(check IN ITEMS Errors:errors DrawCalls:draws Colours:colours FixtureColo
     ${kind} ${NODE} ${TOONBAKE_RC_OUT})
   set_tests_properties(RealClient.${name} PROPERTIES FIXTURES_REQUIRED RealClientReport TIMEOUT 60 LABELS real-client)
 endforeach()
+
+# The certified Hausdorff bound the cel-LOD levels are judged by.
+toonbake_test(hausdorff_bound_test hausdorff_bound_test.cpp)

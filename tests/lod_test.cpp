@@ -148,10 +148,10 @@ size_t zeroAreaTriangles(const Mesh& m) {
   return n;
 }
 
-// Re-measures each level of `node` with a 4x denser sampling than the pass
-// and checks the claim: at d = switchDistance - radius (the nearest point of
-// the bounding sphere) the error is at most 1 px (5 % sampling slack), and
-// the reported metres are what the pass measured (within the sampling gap).
+// Re-measures each level of `node` on an uncapped lattice as dense as the
+// pass's seed and checks the claim: never below the independent measure, at
+// most 1 % plus the lattice gap above it, and at d = switchDistance - radius
+// (the nearest point of the bounding sphere) at most 1 px.
 void expectClaimsHold(const Scene& s, int node, double metresPerUnit) {
   const Json& lod = lodOf(s, node);
   const double radius = lod["radius"].get<double>() * metresPerUnit;
@@ -172,9 +172,12 @@ void expectClaimsHold(const Scene& s, int node, double metresPerUnit) {
     EXPECT_GT(sw, previous) << "level " << k + 1;
     previous = sw;
     const Mesh& mesh = s.meshes[size_t(s.nodes[size_t(ids[k])].mesh)];
-    const double dense = sampledHausdorff(lod0, triangleSoup(mesh), diag / 512, 2).distance * metresPerUnit;
+    // Uncapped lattice (every triangle, long ones too, at diag / 128): the
+    // claim, a certified bound, is never below it.
+    const double dense = denseSampledHausdorff(lod0, triangleSoup(mesh), diag / 128, 2).distance * metresPerUnit;
     const double claimed = level["hausdorffError"].get<double>();
-    EXPECT_LE(dense, claimed * 1.05 + 1e-7) << "level " << k + 1 << " error underestimated";
+    EXPECT_LE(dense, claimed * (1 + 1e-9) + 1e-9) << "level " << k + 1 << " error underestimated";
+    EXPECT_LE(claimed, dense * 1.01 + diag * metresPerUnit * (1.0 / 128 + 1e-6)) << "level " << k + 1 << " bound loose";
     const double px = dense * kHeight / (2 * std::max(sw - radius, 1e-9) * kTanHalf);
     EXPECT_LE(px, 1.05) << "level " << k + 1 << " at its switch distance";
     EXPECT_EQ(level["triangles"].get<size_t>(), triangleSoup(mesh).triangleCount());
@@ -243,8 +246,10 @@ TEST(CelLod, FlatGridFloorKeepsOnlyItsLockedBorderWithExactVertexCel) {
   EXPECT_EQ(l1["shading"], "vertex");
   EXPECT_DOUBLE_EQ(l1["vertexCelDistance"].get<double>(), l1["switchDistance"].get<double>());
   EXPECT_EQ(l1["bandErrorPx"].get<double>(), 0.0);
-  // Switch distance = 0 px error + radius of the 10 x 10 m floor (sqrt(50)).
-  EXPECT_NEAR(l1["switchDistance"].get<double>(), std::sqrt(50.0), 1e-5);
+  // Switch distance = 0 px error + radius of the 10 x 10 m floor (sqrt(50)):
+  // the certified bound finds 3e-7 m, the float rounding of positions 5 m
+  // out, which moves the switch by 0.3 mm.
+  EXPECT_NEAR(l1["switchDistance"].get<double>(), std::sqrt(50.0), 1e-3);
   EXPECT_EQ(verticesNotInInput(s.meshes[0], level), 0u);
   writeForValidator(s, "floor");
 }
@@ -517,7 +522,7 @@ TEST(CelLod, HardEdgesOf2CylinderEngineSurvive) {
     ++chains;
     for (int id : ids)
       EXPECT_EQ(verticesNotInInput(s.meshes[size_t(s.nodes[n].mesh)], s.meshes[size_t(s.nodes[size_t(id)].mesh)]), 0u);
-    if (chains <= 6) expectClaimsHold(s, int(n), std::cbrt(std::abs(determinant3x3(s.nodes[n].world))));
+    expectClaimsHold(s, int(n), std::cbrt(std::abs(determinant3x3(s.nodes[n].world))));
   }
   EXPECT_GT(chains, 10u) << report.dump(1);
   writeForValidator(s, "2CylinderEngine",

@@ -1,0 +1,171 @@
+// See triangle_grid.h.
+#include "mesh/triangle_grid.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace toonbake {
+
+using glm::dvec3;
+
+dvec3 soupVertex(const TriangleSoup& s, uint32_t i) {
+  return {s.positions[3 * size_t(i)], s.positions[3 * size_t(i) + 1], s.positions[3 * size_t(i) + 2]};
+}
+
+namespace {
+
+double segmentDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b) {
+  const dvec3 ab = b - a, ap = p - a;
+  const double len = glm::dot(ab, ab);
+  double t = len > 0 ? glm::dot(ap, ab) / len : 0;
+  t = std::clamp(t, 0.0, 1.0);
+  const dvec3 d = ap - t * ab;
+  return glm::dot(d, d);
+}
+
+}  // namespace
+
+// Squared distance from p to triangle abc (closest point by Voronoi regions,
+// after Ericson, Real-Time Collision Detection 5.1.5). Zero-area triangles
+// fall back to their edges, where the region test would divide by zero.
+double triangleDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b, const dvec3& c) {
+  const dvec3 ab = b - a, ac = c - a;
+  const dvec3 n = glm::cross(ab, ac);
+  const double longest = std::max({glm::dot(ab, ab), glm::dot(ac, ac), glm::dot(c - b, c - b)});
+  if (glm::dot(n, n) <= 1e-24 * longest * longest)
+    return std::min({segmentDistanceSq(p, a, b), segmentDistanceSq(p, b, c), segmentDistanceSq(p, a, c)});
+  const dvec3 ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return glm::dot(ap, ap);
+  const dvec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return glm::dot(bp, bp);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return segmentDistanceSq(p, a, b);
+  const dvec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return glm::dot(cp, cp);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return segmentDistanceSq(p, a, c);
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return segmentDistanceSq(p, b, c);
+  // Inside the face: distance to the plane.
+  const double h = glm::dot(ap, n);
+  return h * h / glm::dot(n, n);
+}
+
+TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
+  TriangleGrid g;
+  g.soup = &s;
+  dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
+  for (uint32_t i : s.indices) {
+    const dvec3 v = soupVertex(s, i);
+    lo = glm::min(lo, v), hi = glm::max(hi, v);
+  }
+  if (s.indices.empty()) return g;
+  const dvec3 ext = hi - lo;
+  const double diag = glm::length(ext);
+  const double floorExt = std::max(diag * 1e-3, 1e-30);
+  const double volume = std::max(ext[0], floorExt) * std::max(ext[1], floorExt) * std::max(ext[2], floorExt);
+  // Cells about the size of an average triangle (a surface, not a volume,
+  // is binned), but no more than ~4 cells per triangle in total.
+  const double target = double(std::max<size_t>(1, s.triangleCount()));
+  double area = 0;
+  for (size_t t = 0; t < s.triangleCount(); ++t) {
+    const dvec3 a = soupVertex(s, s.indices[3 * t]);
+    const dvec3 n = glm::cross(soupVertex(s, s.indices[3 * t + 1]) - a, soupVertex(s, s.indices[3 * t + 2]) - a);
+    area += glm::length(n) / 2;
+  }
+  g.cell = std::max({std::sqrt(area / target) * 0.7, std::cbrt(volume / (4 * target)), diag / 512.0, 1e-30});
+  for (int k = 0; k < 3; ++k) g.dims[size_t(k)] = std::clamp(int(std::ceil(ext[k] / g.cell)), 1, 512);
+  g.origin = lo;
+  const size_t cells = size_t(g.dims[0]) * size_t(g.dims[1]) * size_t(g.dims[2]);
+  g.start.assign(cells + 1, 0);
+  auto forCells = [&](size_t t, auto&& fn) {
+    dvec3 tlo(HUGE_VAL), thi(-HUGE_VAL);
+    for (size_t c = 0; c < 3; ++c) {
+      const dvec3 v = soupVertex(s, s.indices[3 * t + c]);
+      tlo = glm::min(tlo, v), thi = glm::max(thi, v);
+    }
+    const int x0 = g.clampCell(tlo[0], 0), x1 = g.clampCell(thi[0], 0);
+    const int y0 = g.clampCell(tlo[1], 1), y1 = g.clampCell(thi[1], 1);
+    const int z0 = g.clampCell(tlo[2], 2), z1 = g.clampCell(thi[2], 2);
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) fn(g.cellIndex(x, y, z));
+  };
+  g.boxes.resize(6 * s.triangleCount());
+  for (size_t t = 0; t < s.triangleCount(); ++t)
+    for (size_t k = 0; k < 3; ++k) {
+      const double a = s.positions[3 * size_t(s.indices[3 * t]) + k],
+                   b = s.positions[3 * size_t(s.indices[3 * t + 1]) + k],
+                   c = s.positions[3 * size_t(s.indices[3 * t + 2]) + k];
+      g.boxes[6 * t + k] = std::min({a, b, c});
+      g.boxes[6 * t + 3 + k] = std::max({a, b, c});
+    }
+  for (size_t t = 0; t < s.triangleCount(); ++t) forCells(t, [&](size_t c) { ++g.start[c + 1]; });
+  for (size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
+  g.items.resize(g.start[cells]);
+  std::vector<uint32_t> fill(g.start.begin(), g.start.end() - 1);
+  for (size_t t = 0; t < s.triangleCount(); ++t) forCells(t, [&](size_t c) { g.items[fill[c]++] = uint32_t(t); });
+  return g;
+}
+
+// Distance from p to the nearest triangle of the grid's soup: rings of cells
+// around p's cell until the nearest unvisited cell is farther than the best.
+// A directed Hausdorff distance is a max over samples, so a sample only
+// matters if it is farther than the max so far (`enough`): the search stops at
+// the first triangle within `enough` and returns that (<= enough) distance.
+// The max comes out bit-identical to exact searches, in a fraction of the time
+// (most samples lie on or next to the other surface).
+NearestTriangle nearestTriangle(const TriangleGrid& g, const dvec3& p, double enough) {
+  const double enoughSq = enough * enough;
+  const TriangleSoup& s = *g.soup;
+  if (s.indices.empty()) return {};
+  const int cx = g.clampCell(p[0], 0), cy = g.clampCell(p[1], 1), cz = g.clampCell(p[2], 2);
+  double best = HUGE_VAL;
+  uint32_t bestTriangle = UINT32_MAX;
+  for (int r = 0;; ++r) {
+    const int x0 = cx - r, x1 = cx + r, y0 = cy - r, y1 = cy + r, z0 = cz - r, z1 = cz + r;
+    // Only the shell of Chebyshev radius r: whole faces at z0/z1 and y0/y1,
+    // the two x columns in between.
+    for (int z = std::max(z0, 0); z <= std::min(z1, g.dims[2] - 1); ++z)
+      for (int y = std::max(y0, 0); y <= std::min(y1, g.dims[1] - 1); ++y) {
+        const bool face = z == z0 || z == z1 || y == y0 || y == y1;
+        const int step = face ? 1 : std::max(1, x1 - x0);
+        for (int x = x0; x <= x1; x += step) {
+          if (x < 0 || x >= g.dims[0]) continue;
+          const size_t c = g.cellIndex(x, y, z);
+          for (uint32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
+            const size_t t = g.items[k];
+            const double* box = &g.boxes[6 * t];
+            double boxDist = 0;
+            for (int a = 0; a < 3; ++a) {
+              const double d = std::max({box[a] - p[a], p[a] - box[3 + a], 0.0});
+              boxDist += d * d;
+            }
+            if (boxDist >= best) continue;
+            const double d = triangleDistanceSq(p, soupVertex(s, s.indices[3 * t]), soupVertex(s, s.indices[3 * t + 1]),
+                                                soupVertex(s, s.indices[3 * t + 2]));
+            if (d < best) best = d, bestTriangle = uint32_t(t);
+            if (best <= enoughSq) return {best, bestTriangle};
+          }
+        }
+      }
+    // Lower bound on the distance to any cell outside rings 0..r.
+    double bound = HUGE_VAL;
+    const std::array<int, 3> lo = {x0, y0, z0}, hi = {x1, y1, z1}, cellOf = {cx, cy, cz};
+    for (int k = 0; k < 3; ++k) {
+      (void)cellOf;
+      const size_t K = size_t(k);
+      if (lo[K] > 0) bound = std::min(bound, p[k] - (g.origin[k] + double(lo[K]) * g.cell));
+      if (hi[K] < g.dims[K] - 1) bound = std::min(bound, g.origin[k] + double(hi[K] + 1) * g.cell - p[k]);
+    }
+    if (bound == HUGE_VAL) break;  // every cell visited
+    if (best < HUGE_VAL && bound > 0 && bound * bound >= best) break;
+  }
+  return {best, bestTriangle};
+}
+
+}  // namespace toonbake

@@ -1,0 +1,65 @@
+// Nearest-triangle queries over one triangle soup: the exact point-triangle
+// distance and a uniform grid of the triangles' bounding boxes, shared by the
+// sampled Hausdorff distance (hausdorff.h) and its certified bound
+// (hausdorff_bound.h).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "scene/math.h"
+
+namespace toonbake {
+
+// Positions (xyz per vertex) and a triangle list; what the metrics need.
+struct TriangleSoup {
+  std::vector<float> positions;
+  std::vector<uint32_t> indices;
+  size_t triangleCount() const { return indices.size() / 3; }
+};
+
+glm::dvec3 soupVertex(const TriangleSoup& s, uint32_t i);
+
+// Squared distance from p to triangle abc, in double (closest point by
+// Voronoi regions); a zero-area triangle counts as its edges.
+double triangleDistanceSq(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c);
+
+// Triangles of one soup binned by bounding box into a uniform grid, cells
+// about an average triangle's size (at most 512 per axis).
+struct TriangleGrid {
+  const TriangleSoup* soup = nullptr;
+  glm::dvec3 origin{0.0};
+  double cell = 1;
+  std::array<int, 3> dims{1, 1, 1};
+  std::vector<uint32_t> start;  // CSR over cells
+  std::vector<uint32_t> items;
+  std::vector<double> boxes;  // per triangle: lo xyz, hi xyz (cheap rejection before the exact test)
+
+  size_t cellIndex(int x, int y, int z) const {
+    return (size_t(z) * size_t(dims[1]) + size_t(y)) * size_t(dims[0]) + size_t(x);
+  }
+  int clampCell(double v, int axis) const {
+    const double c = std::floor((v - origin[axis]) / cell);
+    return int(std::clamp(c, 0.0, double(dims[size_t(axis)] - 1)));
+  }
+};
+
+TriangleGrid buildTriangleGrid(const TriangleSoup& s);
+
+struct NearestTriangle {
+  double distanceSq = HUGE_VAL;
+  uint32_t triangle = UINT32_MAX;  // UINT32_MAX: the soup has no triangles
+};
+
+// The triangle nearest to p and its squared distance, searched in rings of
+// cells around p's cell. With enough > 0 the search stops at the first
+// triangle within `enough` (then the answer is some triangle that close, not
+// necessarily the nearest): a running maximum over many points only needs
+// to know that a point is no farther than the maximum so far.
+NearestTriangle nearestTriangle(const TriangleGrid& g, const glm::dvec3& p, double enough);
+
+}  // namespace toonbake

@@ -1,0 +1,114 @@
+// The certified Hausdorff bound (mesh/hausdorff_bound.h): never below the
+// true distance, within its tolerance above it, on cases whose distance is
+// known exactly, on long thin triangles, and the same for any thread count.
+#include "mesh/hausdorff_bound.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "mesh/lod_simplify.h"
+#include "scene/loader.h"
+#include "tests/test_util.h"
+
+namespace toonbake {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void addVertex(TriangleSoup& s, double x, double y, double z) {
+  s.positions.insert(s.positions.end(), {float(x), float(y), float(z)});
+}
+
+// A strip of `segments` quads on the circle of radius r between angles
+// -half and +half (in the xy plane), extruded along z over [0, length]; a
+// vertex at angle 0 when segments is even.
+TriangleSoup arcStrip(double r, double half, int segments, double length) {
+  TriangleSoup s;
+  for (int i = 0; i <= segments; ++i) {
+    const double a = -half + 2 * half * i / segments;
+    addVertex(s, r * std::sin(a), r * std::cos(a), 0);
+    addVertex(s, r * std::sin(a), r * std::cos(a), length);
+  }
+  for (uint32_t i = 0; i < uint32_t(segments); ++i) {
+    const uint32_t a = 2 * i, b = 2 * i + 1, c = 2 * i + 2, d = 2 * i + 3;
+    s.indices.insert(s.indices.end(), {a, c, b, b, c, d});
+  }
+  return s;
+}
+
+// The chord plane between the arc's ends, cut into `slivers` triangles per
+// side that each run the whole length (long and thin on purpose).
+TriangleSoup chordSlivers(double r, double half, int slivers, double length) {
+  TriangleSoup s;
+  const double x = r * std::sin(half), y = r * std::cos(half);
+  for (int i = 0; i <= slivers; ++i) {
+    const double u = -x + 2 * x * i / slivers;
+    addVertex(s, u, y, 0);
+    addVertex(s, u, y, length);
+  }
+  for (uint32_t i = 0; i < uint32_t(slivers); ++i) {
+    const uint32_t a = 2 * i, b = 2 * i + 1, c = 2 * i + 2, d = 2 * i + 3;
+    s.indices.insert(s.indices.end(), {a, c, b, b, c, d});
+  }
+  return s;
+}
+
+// A chord across a finely tessellated arc: the farthest points are the
+// arc's middle vertex and the chord's middle line, r (1 - cos half) apart.
+TEST(HausdorffBound, ChordAcrossAFineArcIsBoundedWithinOnePercent) {
+  const double r = 10, half = kPi / 6, length = 75;
+  const double truth = r * (1 - std::cos(half));
+  for (int slivers : {1, 7, 50}) {
+    const TriangleSoup arc = arcStrip(r, half, 400, length), chord = chordSlivers(r, half, slivers, length);
+    const HausdorffBound h = hausdorffBound(arc, chord, 0.01, 2);
+    const double slack = 1e-6 * std::hypot(2 * r * std::sin(half), length, r);
+    EXPECT_GE(h.upper, truth * (1 - 1e-6)) << slivers;  // float positions: 1e-6 relative
+    EXPECT_LE(h.upper, truth * 1.01 + slack) << slivers;
+    EXPECT_LE(h.lower, truth * (1 + 1e-6)) << slivers;
+    EXPECT_GE(h.lower, truth * (1 - 1e-6)) << slivers;  // the middle vertex is a sample
+    EXPECT_EQ(h.unrefined, 0u) << slivers;
+  }
+}
+
+// Two parallel planes 0.25 apart; and a long sliver rising off a coarse
+// plane: its far end, 0.5 above, is the farthest of its points.
+TEST(HausdorffBound, ParallelPlanesAndAnOffsetSliver) {
+  TriangleSoup plane;
+  addVertex(plane, 0, 0, 0);
+  addVertex(plane, 100, 0, 0);
+  addVertex(plane, 0, 100, 0);
+  addVertex(plane, 100, 100, 0);
+  plane.indices = {0, 1, 2, 2, 1, 3};
+  TriangleSoup lifted = plane;
+  for (size_t i = 2; i < lifted.positions.size(); i += 3) lifted.positions[i] = 0.25f;
+  const HausdorffBound h = hausdorffBound(plane, lifted, 0.01, 1);
+  EXPECT_NEAR(h.upper, 0.25, 1e-7);
+  EXPECT_NEAR(h.lower, 0.25, 1e-7);
+
+  // A sliver 90 long rising from 0 to 0.5 above the plane, 0.01 wide.
+  TriangleSoup sliver;
+  addVertex(sliver, 5, 50, 0);
+  addVertex(sliver, 95, 50, 0.5);
+  addVertex(sliver, 5, 50.01, 0);
+  sliver.indices = {0, 1, 2};
+  const HausdorffBound s = hausdorffBound(plane, sliver, 0.01, 1);
+  EXPECT_GE(s.backward, 0.5 * (1 - 1e-6));
+  EXPECT_LE(s.backward, 0.5 * 1.01 + 1e-6 * 150);
+}
+
+// Bit-identical for 1, 2 and 4 threads on a mesh of many triangles.
+TEST(HausdorffBound, TheSameForAnyThreadCount) {
+  const TriangleSoup arc = arcStrip(10, kPi / 3, 3000, 20), chord = chordSlivers(10, kPi / 3, 9, 20);
+  const HausdorffBound one = hausdorffBound(arc, chord, 0.01, 1);
+  for (int threads : {2, 4}) {
+    const HausdorffBound h = hausdorffBound(arc, chord, 0.01, threads);
+    EXPECT_EQ(h.upper, one.upper) << threads;
+    EXPECT_EQ(h.lower, one.lower) << threads;
+    EXPECT_EQ(h.cells, one.cells) << threads;
+  }
+}
+
+}  // namespace
+}  // namespace toonbake
