@@ -78,14 +78,19 @@ bool isPalette(const Scene& s, int texture) {
 // The texel of a material family's palette (material_families.cpp) under a
 // texture coordinate, as linear RGBA (sRGB decoded, alpha linear); `srgb`
 // false for the metallic/roughness palette. Nullopt for any other texture.
+// Each palette is decoded once (`decoded`, by texture index).
 std::optional<std::array<float, 4>> paletteTexel(const Scene& s, int texture, const std::array<float, 2>& uv,
-                                                 bool srgb) {
+                                                 bool srgb, std::map<int, DecodedImage>& decoded) {
   if (!isPalette(s, texture)) return std::nullopt;
-  const Texture& t = s.textures[size_t(texture)];
-  const Image& image = s.images[size_t(t.source)];
-  DecodedImage d;
-  std::string error;
-  EXPECT_TRUE(imageCodec().decode(image.data.data(), image.data.size(), "png", &d, &error)) << error;
+  auto it = decoded.find(texture);
+  if (it == decoded.end()) {
+    const Image& image = s.images[size_t(s.textures[size_t(texture)].source)];
+    DecodedImage d;
+    std::string error;
+    EXPECT_TRUE(imageCodec().decode(image.data.data(), image.data.size(), "png", &d, &error)) << error;
+    it = decoded.emplace(texture, std::move(d)).first;
+  }
+  const DecodedImage& d = it->second;
   const int x = std::clamp(int(std::floor(uv[0] * float(d.width))), 0, d.width - 1);
   const int y = std::clamp(int(std::floor(uv[1] * float(d.height))), 0, d.height - 1);
   std::array<float, 4> texel{};
@@ -96,9 +101,16 @@ std::optional<std::array<float, 4>> paletteTexel(const Scene& s, int texture, co
   return texel;
 }
 
+std::optional<std::array<float, 4>> paletteTexel(const Scene& s, int texture, const std::array<float, 2>& uv,
+                                                 bool srgb) {
+  std::map<int, DecodedImage> decoded;
+  return paletteTexel(s, texture, uv, srgb, decoded);
+}
+
 std::vector<WorldTriangle> worldTriangles(Scene scene) {
   computeWorldTransforms(scene);
   std::vector<WorldTriangle> out;
+  std::map<int, DecodedImage> palettes;
   forEachDrawnNode(scene, [&](int n) {
     const Node& node = scene.nodes[size_t(n)];
     if (node.mesh < 0) return;
@@ -170,7 +182,8 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
           // coordinates only pick the texel, so they are not compared.
           if (p.material >= 0)
             if (const auto texel =
-                    paletteTexel(scene, scene.materials[size_t(p.material)].baseColorTexture.texture, tri.v[0].uv, true)) {
+                    paletteTexel(scene, scene.materials[size_t(p.material)].baseColorTexture.texture, tri.v[0].uv, true,
+                                 palettes)) {
               for (size_t c = 0; c < 4; ++c) tint[c] *= (*texel)[c];
               for (WorldVertex& v : tri.v) v.uv = {0, 0};
             }
