@@ -511,6 +511,18 @@ TEST(CelLod, SkinnedCharactersKeepSkinAndNeverBlendWeights) {
   }
 }
 
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kUnderSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kUnderSanitizer = true;
+#else
+constexpr bool kUnderSanitizer = false;
+#endif
+#else
+constexpr bool kUnderSanitizer = false;
+#endif
+
 TEST(CelLod, HardEdgesOf2CylinderEngineSurvive) {
   if (test::assetsDir().empty()) GTEST_SKIP() << "../shared/assets not found";
   Scene s = loadAsset(asset("assimp/test/models/glTF2/2CylinderEngine-glTF-Binary/2CylinderEngine.glb"));
@@ -522,7 +534,10 @@ TEST(CelLod, HardEdgesOf2CylinderEngineSurvive) {
     ++chains;
     for (int id : ids)
       EXPECT_EQ(verticesNotInInput(s.meshes[size_t(s.nodes[n].mesh)], s.meshes[size_t(s.nodes[size_t(id)].mesh)]), 0u);
-    expectClaimsHold(s, int(n), std::cbrt(std::abs(determinant3x3(s.nodes[n].world))));
+    // Every chain natively; under a sanitizer (which checks memory and
+    // threads, not the figures, at 5-10x the time) the first six.
+    if (!kUnderSanitizer || chains <= 6)
+      expectClaimsHold(s, int(n), std::cbrt(std::abs(determinant3x3(s.nodes[n].world))));
   }
   EXPECT_GT(chains, 10u) << report.dump(1);
   writeForValidator(s, "2CylinderEngine",
