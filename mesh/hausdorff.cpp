@@ -14,8 +14,6 @@ namespace {
 
 using glm::dvec3;
 
-dvec3 vertex(const TriangleSoup& s, uint32_t i) { return soupVertex(s, i); }
-
 double nearestDistance(const TriangleGrid& g, const dvec3& p, double enough) {
   return std::sqrt(nearestTriangle(g, p, enough).distanceSq);
 }
@@ -35,11 +33,11 @@ double directedMax(const TriangleSoup& from, const TriangleGrid& to, double spac
     size_t n = 0;
     const size_t v0 = vertexCount * size_t(w) / size_t(workers), v1 = vertexCount * size_t(w + 1) / size_t(workers);
     for (size_t v = v0; v < v1; ++v)
-      if (referenced[v]) m = std::max(m, nearestDistance(to, vertex(from, uint32_t(v)), m)), ++n;
+      if (referenced[v]) m = std::max(m, nearestDistance(to, soupVertex(from, uint32_t(v)), m)), ++n;
     const size_t t0 = triangles * size_t(w) / size_t(workers), t1 = triangles * size_t(w + 1) / size_t(workers);
     for (size_t t = t0; t < t1; ++t) {
-      const dvec3 a = vertex(from, from.indices[3 * t]), b = vertex(from, from.indices[3 * t + 1]),
-                  c = vertex(from, from.indices[3 * t + 2]);
+      const dvec3 a = soupVertex(from, from.indices[3 * t]), b = soupVertex(from, from.indices[3 * t + 1]),
+                  c = soupVertex(from, from.indices[3 * t + 2]);
       const double longest =
           std::sqrt(std::max({glm::dot(b - a, b - a), glm::dot(c - a, c - a), glm::dot(c - b, c - b)}));
       const int div = spacing > 0 ? std::clamp(int(std::ceil(longest / spacing)), 1, maxDiv) : 1;
@@ -85,13 +83,13 @@ namespace {
 
 // maxDiv: the lattice's subdivision cap per triangle and, when capped, the
 // global lattice budget; INT_MAX: neither (every triangle at `spacing`).
-HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const TriangleSoup& b, double spacing,
-                        int threads, int maxDiv) {
+HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const TriangleSoup& b,
+                        const TriangleGrid& gridB, double spacing, int threads, int maxDiv) {
   HausdorffResult r;
   if (spacing <= 0) {
     dvec3 lo(HUGE_VAL), hi(-HUGE_VAL);
     for (uint32_t i : a.indices) {
-      const dvec3 v = vertex(a, i);
+      const dvec3 v = soupVertex(a, i);
       lo = glm::min(lo, v), hi = glm::max(hi, v);
     }
     spacing = a.indices.empty() ? 0 : glm::length(hi - lo) / 128.0;
@@ -103,8 +101,8 @@ HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const 
   auto latticePoints = [&](const TriangleSoup& s, double sp) {
     double n = 0;
     for (size_t t = 0; t < s.triangleCount(); ++t) {
-      const dvec3 p0 = vertex(s, s.indices[3 * t]), p1 = vertex(s, s.indices[3 * t + 1]),
-                  p2 = vertex(s, s.indices[3 * t + 2]);
+      const dvec3 p0 = soupVertex(s, s.indices[3 * t]), p1 = soupVertex(s, s.indices[3 * t + 1]),
+                  p2 = soupVertex(s, s.indices[3 * t + 2]);
       const double longest =
           std::sqrt(std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p0, p2 - p0), glm::dot(p2 - p1, p2 - p1)}));
       const int div = std::clamp(int(std::ceil(longest / sp)), 1, maxDiv);
@@ -117,7 +115,6 @@ HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const 
        std::max(latticePoints(a, spacing), latticePoints(b, spacing)) > kLatticeBudget;
        ++i)
     spacing *= 1.5;
-  const TriangleGrid gridB = buildTriangleGrid(b);
   r.forward = directedMax(a, gridB, spacing, maxDiv, threads, r.samples);
   r.backward = directedMax(b, gridA, spacing, maxDiv, threads, r.samples);
   r.distance = std::max(r.forward, r.backward);
@@ -127,15 +124,19 @@ HausdorffResult measure(const TriangleSoup& a, const TriangleGrid& gridA, const 
 }  // namespace
 
 HausdorffResult sampledHausdorff(const TriangleSoup& a, const TriangleSoup& b, double spacing, int threads) {
-  return measure(a, buildTriangleGrid(a), b, spacing, threads, 8);
+  return measure(a, buildTriangleGrid(a), b, buildTriangleGrid(b), spacing, threads, 8);
 }
 
 HausdorffResult sampledHausdorff(const PreparedSurface& a, const TriangleSoup& b, double spacing, int threads) {
-  return measure(*a.soup, a.grid, b, spacing, threads, 8);
+  return measure(*a.soup, a.grid, b, buildTriangleGrid(b), spacing, threads, 8);
+}
+
+HausdorffResult sampledHausdorff(const PreparedSurface& a, const PreparedSurface& b, double spacing, int threads) {
+  return measure(*a.soup, a.grid, *b.soup, b.grid, spacing, threads, 8);
 }
 
 HausdorffResult denseSampledHausdorff(const TriangleSoup& a, const TriangleSoup& b, double spacing, int threads) {
-  return measure(a, buildTriangleGrid(a), b, spacing, threads, INT_MAX);
+  return measure(a, buildTriangleGrid(a), b, buildTriangleGrid(b), spacing, threads, INT_MAX);
 }
 
 }  // namespace toonbake

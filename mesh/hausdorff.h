@@ -43,6 +43,8 @@ struct PreparedSurfaceDeleter {
 };
 std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter> prepareSurface(const TriangleSoup& a);
 HausdorffResult sampledHausdorff(const PreparedSurface& a, const TriangleSoup& b, double spacing = 0, int threads = 1);
+// Both grids built already (the certified bound reuses b's).
+HausdorffResult sampledHausdorff(const PreparedSurface& a, const PreparedSurface& b, double spacing, int threads);
 
 // Every triangle on a lattice of `spacing` (no subdivision cap, no global
 // budget: the gap between samples is at most `spacing`, so the result is at

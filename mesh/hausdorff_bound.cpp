@@ -188,13 +188,7 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
     return d;
   }
   d.lower = sampled;
-  double meanArea = 0;
-  for (size_t t = 0; t < to.soup->triangleCount(); ++t) {
-    dvec3 tri[3];
-    triangleOf(*to.soup, t, tri);
-    meanArea += glm::length(glm::cross(tri[1] - tri[0], tri[2] - tri[0])) / 2;
-  }
-  meanArea /= double(to.soup->triangleCount());
+  const double meanArea = to.meanTriangleArea;
   const size_t blocks = (from.triangleCount() + kBlock - 1) / kBlock;
   std::vector<TriangleBound> perBlock(blocks);
   parallelFor(blocks, threads, [&](size_t blk) {
@@ -231,8 +225,9 @@ double boxDiagonal(const TriangleSoup& a, const TriangleSoup& b) {
 HausdorffBound bound(const PreparedSurface& a, const TriangleSoup& b, double tolerance, int threads) {
   if (threads <= 0) threads = hardwareThreads();
   const double diagonal = boxDiagonal(*a.soup, b);
-  const HausdorffResult sampled = sampledHausdorff(a, b, 0, threads);
-  const TriangleGrid gridB = buildTriangleGrid(b);
+  const auto preparedB = prepareSurface(b);
+  const HausdorffResult sampled = sampledHausdorff(a, *preparedB, 0, threads);
+  const TriangleGrid& gridB = preparedB->grid;
   const Directed f = directedBound(*a.soup, gridB, sampled.forward, tolerance, diagonal, threads);
   const Directed r = directedBound(b, a.grid, sampled.backward, tolerance, diagonal, threads);
   HausdorffBound h;

@@ -77,6 +77,7 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
     const dvec3 n = glm::cross(soupVertex(s, s.indices[3 * t + 1]) - a, soupVertex(s, s.indices[3 * t + 2]) - a);
     area += glm::length(n) / 2;
   }
+  g.meanTriangleArea = area / target;
   g.cell = std::max({std::sqrt(area / target) * 0.7, std::cbrt(volume / (4 * target)), diag / 512.0, 1e-30});
   for (int k = 0; k < 3; ++k) g.dims[size_t(k)] = std::clamp(int(std::ceil(ext[k] / g.cell)), 1, 512);
   g.origin = lo;

@@ -38,6 +38,7 @@ struct TriangleGrid {
   std::vector<uint32_t> start;  // CSR over cells
   std::vector<uint32_t> items;
   std::vector<double> boxes;  // per triangle: lo xyz, hi xyz (cheap rejection before the exact test)
+  double meanTriangleArea = 0;
 
   size_t cellIndex(int x, int y, int z) const {
     return (size_t(z) * size_t(dims[1]) + size_t(y)) * size_t(dims[0]) + size_t(x);
