@@ -38,6 +38,8 @@ void addCommonFlags(CLI::App* c, RenderFlags& f) {
       ->check(CLI::Range(0.0f, 1.0f))
       ->capture_default_str();
   c->add_flag("--validation", f.validation, "enable the Khronos validation layer (messages counted in the stats)");
+  c->add_flag("--gpu-driven", f.gpuDriven,
+              "GPU-driven frames: compute culling and LOD, one indirect draw per pipeline state (compare: the baked side)");
   c->add_option("--animation", f.animation, "pose animation N at --time")->check(CLI::Range(0, 100000));
   c->add_option("--time", f.time, "animation time in seconds")->check(CLI::Range(0.0f, 1e6f));
   c->add_option("--frames", f.frames, "render each view N times; stats give the median cpuMs/gpuMs")
@@ -78,6 +80,7 @@ rt::RenderOptions renderOptions(const RenderFlags& f) {
   o.validation = f.validation || std::getenv("TOONBAKE_VULKAN_VALIDATION") != nullptr;
   o.animation = f.animation;
   o.time = f.time;
+  o.gpuDriven = f.gpuDriven;
   return o;
 }
 
@@ -100,8 +103,13 @@ OJson statsJson(const rt::FrameStats& s, const std::vector<double>& cpu, const s
   j["gpuMemory"] = {{"vertexAndIndexBytes", s.gpuVertexIndexBytes},
                     {"textureBytes", s.gpuTextureBytes},
                     {"totalBytes", s.gpuVertexIndexBytes + s.gpuTextureBytes}};
+  j["path"] = s.path;
   j["nodesDrawn"] = s.nodesDrawn;
   j["nodesCulled"] = s.nodesCulled;
+  if (s.path == "gpu-driven")
+    j["gpuCulling"] = {{"objectsTested", s.objectsTested},
+                       {"objectsDrawn", s.objectsDrawn},
+                       {"indirectDrawsOn", s.indirectDrawsOn}};
   j["vertexCelDraws"] = s.vertexCelDraws;
   j["lodLevelDraws"] = s.lodLevelDraws;
   j["cpuMs"] = cpu.size() > 1 ? median(cpu) : s.cpuMs;
@@ -247,7 +255,9 @@ int runCompareCommand(const CompareCommand& command) {
     const rt::BakedScene a = rt::loadBakedFile(convertedPath);
     const rt::BakedScene b = rt::loadBakedFile(command.baked);
     const std::vector<rt::Camera> cameras = camerasFor(a, command.flags);
-    const std::vector<Frame> fa = renderAll(a, command.flags, cameras);
+    RenderFlags originalFlags = command.flags;
+    originalFlags.gpuDriven = false;  // the reference is today's path
+    const std::vector<Frame> fa = renderAll(a, originalFlags, cameras);
     const std::vector<Frame> fb = renderAll(b, command.flags, cameras);
     // One difference over all cameras: the images are concatenated.
     rt::RenderedImage all[2];

@@ -18,6 +18,7 @@ function(toonbake_shader source output)
     COMMAND Vulkan::glslc --target-env=vulkan1.1 -O -mfmt=num ${ARGN} -I ${TOONBAKE_SHADER_DIR}
             -o ${TOONBAKE_SHADER_OUT}/${output} ${TOONBAKE_SHADER_DIR}/${source}
     DEPENDS ${TOONBAKE_SHADER_DIR}/${source} ${TOONBAKE_SHADER_DIR}/shared.h ${TOONBAKE_SHADER_DIR}/common.glsl ${TOONBAKE_SHADER_DIR}/stereo.glsl
+            ${TOONBAKE_SHADER_DIR}/gpu_textures.glsl
     COMMENT "glslc ${source} -> ${output}" VERBATIM)
   set(shader_outputs ${shader_outputs} ${TOONBAKE_SHADER_OUT}/${output} PARENT_SCOPE)
 endfunction()
@@ -30,6 +31,17 @@ toonbake_shader(hull.vert hull.vert.inc)
 toonbake_shader(toon.vert toon_instanced.vert.inc -DINSTANCED_STEREO)
 toonbake_shader(hull.vert hull_instanced.vert.inc -DINSTANCED_STEREO)
 toonbake_shader(hull.frag hull.frag.inc)
+# The GPU-driven path (src/gpu_driven.cpp): the same sources with GPU_DRIVEN.
+toonbake_shader(toon.vert toon_gpu.vert.inc -DGPU_DRIVEN)
+toonbake_shader(toon.vert toon_gpu_instanced.vert.inc -DGPU_DRIVEN -DINSTANCED_STEREO)
+toonbake_shader(toon.frag toon_gpu.frag.inc -DTEXTURED=0 -DGPU_DRIVEN)
+toonbake_shader(toon.frag toon_gpu_textured.frag.inc -DTEXTURED=1 -DGPU_DRIVEN)
+toonbake_shader(toon.frag toon_gpu_blend.frag.inc -DTEXTURED=0 -DBLEND_PASS -DGPU_DRIVEN)
+toonbake_shader(toon.frag toon_gpu_blend_textured.frag.inc -DTEXTURED=1 -DBLEND_PASS -DGPU_DRIVEN)
+toonbake_shader(hull.vert hull_gpu.vert.inc -DGPU_DRIVEN)
+toonbake_shader(hull.vert hull_gpu_instanced.vert.inc -DGPU_DRIVEN -DINSTANCED_STEREO)
+toonbake_shader(hull.frag hull_gpu.frag.inc -DGPU_DRIVEN)
+toonbake_shader(cull.comp cull.comp.inc)
 toonbake_shader(fullscreen.vert fullscreen.vert.inc)
 toonbake_shader(screen_outline.frag screen_outline.frag.inc)
 add_custom_target(toonbake_shaders DEPENDS ${shader_outputs})
@@ -46,6 +58,7 @@ add_library(toonbake_runtime STATIC
   src/gpu_scene.cpp
   src/pipelines.cpp
   src/frame.cpp
+  src/gpu_driven.cpp
 )
 add_library(toonbake::runtime ALIAS toonbake_runtime)
 add_dependencies(toonbake_runtime toonbake_shaders)

@@ -12,11 +12,23 @@ layout(location = 4) in vec4 inJoints;
 layout(location = 5) in vec4 inWeights;
 layout(location = 6) in vec3 inOutlineNormal;
 
+#ifdef GPU_DRIVEN
+layout(location = 7) flat out uint outMaterial;
+#endif
+
 void main() {
-  mat4 model = instances[instanceIndex()].model;
-  mat3 normalMatrix = mat3(instances[instanceIndex()].normalMatrix);
+#ifdef GPU_DRIVEN
+  uvec4 ids = drawIds[instanceIndex()];
+  uint object = ids.w;
+  outMaterial = ids.x;
+#else
+  uvec4 ids = draw.ids;
+  uint object = uint(instanceIndex());
+#endif
+  mat4 model = instances[object].model;
+  mat3 normalMatrix = mat3(instances[object].normalMatrix);
   if (SKINNED) {
-    uint base = draw.ids.z;
+    uint base = ids.z;
     mat4 skin = inWeights.x * joints[base + uint(inJoints.x)] + inWeights.y * joints[base + uint(inJoints.y)] +
                 inWeights.z * joints[base + uint(inJoints.z)] + inWeights.w * joints[base + uint(inJoints.w)];
     model = skin;
@@ -25,7 +37,7 @@ void main() {
   vec3 n = normalMatrix * inOutlineNormal;
   float len = length(n);
   vec4 world = model * vec4(inPosition, 1.0);
-  MaterialData m = materials[draw.ids.x];
+  MaterialData m = materials[ids.x];
   if (m.flags.x != 3u) {
     if (len > 0.0) world.xyz += n / len * m.outlineColor.a;
     gl_Position = frame.viewProj[viewIndex()] * world;

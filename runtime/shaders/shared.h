@@ -30,7 +30,7 @@ struct MaterialData {
   vec4 rimParams;     // x: power, y: lift, z: lighting mix, w: alpha cutoff
   vec4 outlineColor;  // rgb, a: width (hull: metres; hull mode 3: NDC units; screen: fraction of screen height)
   vec4 emissive;      // rgb: factor × strength, a: shade occlusion strength
-  uvec4 textures;     // 1 where present: base, shade, shade occlusion, emissive
+  uvec4 textures;     // non-zero where present: base, shade, shade occlusion, emissive (GPU-driven: entry + 1 in the scene's texture array)
   uvec4 flags;        // x: outline mode (0 none, 1 screen, 2 hull, 3 hull with a width in screen height),
                       // y: alpha mode (0 opaque, 1 mask, 2 blend),
                       // z: 1 = rim colour × strength and power from _TOON_RIM,
@@ -48,6 +48,42 @@ struct InstanceData {
 // Push constants of the geometry pipelines.
 struct DrawConstants {
   uvec4 ids;  // x: material, y: 1 = _CEL_NDOTL present, z: first joint matrix (skinned), w: unused
+};
+
+// ---- GPU-driven path (gpu_driven.cpp, cull.comp) ----
+// Textures one GPU-driven textured pipeline can sample: every distinct image
+// and sampler pair of the scene in one array. lavapipe has no dynamic
+// indexing of sampler arrays and 32 samplers per stage, so the shader picks
+// the entry with a switch over constant indices (gpu_textures.glsl).
+#define GPU_MAX_TEXTURES 24
+#define CULL_GROUP_SIZE 64
+
+// One indirect draw slot: an object (node instance) drawn at one LOD distance
+// band with one primitive. The culling pass turns it on (instanceCount = the
+// stereo copies) when the object's box is in a view and its distance from the
+// eye centre is in [band.x, band.y).
+struct CullSlot {
+  vec4 boundsMin;  // xyz: world box (anchor-relative), w: band start distance
+  vec4 boundsMax;  // xyz, w: band end distance
+  vec4 lodCentre;  // xyz: where LOD distance is measured from (anchor-relative), w: unused
+  uvec4 draw;      // x: triangles, y: flags (CULL_SLOT_*), z, w: unused
+};
+#define CULL_SLOT_FIRST_OF_OBJECT 1u  // counts the object as tested
+#define CULL_SLOT_FIRST_OF_BAND 2u    // counts the object as drawn when on
+#define CULL_SLOT_NEVER_CULLED 4u     // skinned: the rest-pose box does not bound it
+#define CULL_SLOT_HULL 8u             // an inverted-hull outline draw
+
+// The culling pass's uniform block, one per frame.
+struct CullFrame {
+  vec4 planes[12];  // per view 6 planes (a, b, c, d: inside where ax+by+cz+d >= 0), anchor-relative
+  vec4 centreEye;   // xyz: between the eyes, anchor-relative
+  uvec4 counts;     // x: slots, y: views, z: instances per drawn slot (2: instanced stereo), w: unused
+};
+
+// What the culling pass counted, read back after the frame.
+struct CullStats {
+  uvec4 counts;  // x: objects tested, y: objects drawn, z: slots drawn, w: hull slots drawn
+  uvec4 triangles;  // x: triangles drawn (geometry + hulls, per slot, once per multiview draw), y..w unused
 };
 
 #ifdef __cplusplus

@@ -7,7 +7,8 @@
 // colour × strength and power come from _TOON_RIM (material families, batching).
 // VERTEX_CEL quantizes the interpolated per-vertex N·L instead of the fragment's.
 // BLEND_PASS (compile-time) drops the normal target: the blend pass has none.
-// Compiled four times: TEXTURED 0/1 × BLEND_PASS or not.
+// Compiled four times: TEXTURED 0/1 × BLEND_PASS or not, and again with
+// GPU_DRIVEN (material from the vertex stage, textures from one array).
 #include "common.glsl"
 
 layout(constant_id = 0) const bool VERTEX_CEL = false;
@@ -15,11 +16,22 @@ layout(constant_id = 3) const uint ALPHA_MODE = 0;  // 0 opaque, 1 mask, 2 blend
 
 // TEXTURED is a compile-time define (0/1), not a specialization constant: an
 // untextured pipeline must not declare set 1 at all, so it needs no material set.
-#if TEXTURED
+#ifdef GPU_DRIVEN
+layout(location = 7) flat in uint inMaterial;
+#define MATERIAL inMaterial
+#else
+#define MATERIAL draw.ids.x
+#endif
+#if TEXTURED && defined(GPU_DRIVEN)
+// One array for the whole scene; MaterialData.textures holds entry + 1 per slot.
+#include "gpu_textures.glsl"
+#define SAMPLE(slot, entry, uv) sampleTexture(entry - 1u, uv)
+#elif TEXTURED
 layout(set = 1, binding = 0) uniform sampler2D baseTexture;
 layout(set = 1, binding = 1) uniform sampler2D shadeTexture;
 layout(set = 1, binding = 2) uniform sampler2D occlusionTexture;
 layout(set = 1, binding = 3) uniform sampler2D emissiveTexture;
+#define SAMPLE(slot, entry, uv) texture(slot, uv)
 #endif
 
 layout(location = 0) in vec3 inWorld;
@@ -40,8 +52,8 @@ layout(location = 1) out vec4 outNormal;  // xyz: world normal, w: screen-outlin
 // whole structs, and this one is 25 vec4s.)
 vec2 slotUv(int k) {
   vec3 uv = vec3(inUv, 1.0);
-  return vec2(dot(materials[draw.ids.x].uvTransform[2 * k].xyz, uv),
-              dot(materials[draw.ids.x].uvTransform[2 * k + 1].xyz, uv));
+  return vec2(dot(materials[MATERIAL].uvTransform[2 * k].xyz, uv),
+              dot(materials[MATERIAL].uvTransform[2 * k + 1].xyz, uv));
 }
 
 float celSteps(float x, float bands, float softness) {
@@ -55,7 +67,7 @@ float celSteps(float x, float bands, float softness) {
 }
 
 void main() {
-  MaterialData m = materials[draw.ids.x];
+  MaterialData m = materials[MATERIAL];
   vec4 base = m.baseColor;
   vec3 shade = m.shadeColor.rgb;
   vec3 emissive = m.emissive.rgb;
@@ -63,15 +75,15 @@ void main() {
   // A texture without a transform samples TEXCOORD_0 itself: lavapipe takes
   // exact derivatives of an interpolated input but quad differences of a
   // computed one, so even an identity transform would move its mip choice.
-  if (m.textures.x != 0u) base *= (m.flags.w & 1u) != 0u ? texture(baseTexture, slotUv(0)) : texture(baseTexture, inUv);
+  if (m.textures.x != 0u) base *= (m.flags.w & 1u) != 0u ? SAMPLE(baseTexture, m.textures.x, slotUv(0)) : SAMPLE(baseTexture, m.textures.x, inUv);
   if (m.textures.y != 0u)
-    shade *= ((m.flags.w & 2u) != 0u ? texture(shadeTexture, slotUv(1)) : texture(shadeTexture, inUv)).rgb;
+    shade *= ((m.flags.w & 2u) != 0u ? SAMPLE(shadeTexture, m.textures.y, slotUv(1)) : SAMPLE(shadeTexture, m.textures.y, inUv)).rgb;
   if (m.textures.z != 0u)
     shade *= mix(1.0,
-                 ((m.flags.w & 4u) != 0u ? texture(occlusionTexture, slotUv(2)) : texture(occlusionTexture, inUv)).r,
+                 ((m.flags.w & 4u) != 0u ? SAMPLE(occlusionTexture, m.textures.z, slotUv(2)) : SAMPLE(occlusionTexture, m.textures.z, inUv)).r,
                  m.emissive.a);
   if (m.textures.w != 0u)
-    emissive *= ((m.flags.w & 8u) != 0u ? texture(emissiveTexture, slotUv(3)) : texture(emissiveTexture, inUv)).rgb;
+    emissive *= ((m.flags.w & 8u) != 0u ? SAMPLE(emissiveTexture, m.textures.w, slotUv(3)) : SAMPLE(emissiveTexture, m.textures.w, inUv)).rgb;
 #endif
   base *= inColor;
   shade *= inColor.rgb;
@@ -102,6 +114,6 @@ void main() {
   }
   outColor = vec4(color, ALPHA_MODE == 2u ? base.a : 1.0);
 #ifndef BLEND_PASS
-  outNormal = vec4(n, m.flags.x == 1u ? float(draw.ids.x + 1u) : 0.0);
+  outNormal = vec4(n, m.flags.x == 1u ? float(MATERIAL + 1u) : 0.0);
 #endif
 }

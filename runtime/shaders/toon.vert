@@ -23,11 +23,23 @@ layout(location = 4) flat out int outView;  // gl_ViewIndex for the fragment sta
 layout(location = 5) out vec4 outColor;
 layout(location = 6) out vec4 outToonRim;
 
+#ifdef GPU_DRIVEN
+layout(location = 7) flat out uint outMaterial;
+#endif
+
 void main() {
-  mat4 model = instances[instanceIndex()].model;
-  mat3 normalMatrix = mat3(instances[instanceIndex()].normalMatrix);
+#ifdef GPU_DRIVEN
+  uvec4 ids = drawIds[instanceIndex()];
+  uint object = ids.w;
+  outMaterial = ids.x;
+#else
+  uvec4 ids = draw.ids;
+  uint object = uint(instanceIndex());
+#endif
+  mat4 model = instances[object].model;
+  mat3 normalMatrix = mat3(instances[object].normalMatrix);
   if (SKINNED) {
-    uint base = draw.ids.z;
+    uint base = ids.z;
     mat4 skin = inWeights.x * joints[base + uint(inJoints.x)] + inWeights.y * joints[base + uint(inJoints.y)] +
                 inWeights.z * joints[base + uint(inJoints.z)] + inWeights.w * joints[base + uint(inJoints.w)];
     model = skin;  // glTF: the skinned mesh node's own transform is ignored
@@ -43,7 +55,7 @@ void main() {
   if (VERTEX_CEL) {
     // Baked N·L of the static key light when the level carries it, else per vertex now.
     float len = length(outNormal);
-    outNdotL = draw.ids.y != 0u ? inCelNdotL : (len > 0.0 ? dot(outNormal / len, frame.lightDir.xyz) : 0.0);
+    outNdotL = ids.y != 0u ? inCelNdotL : (len > 0.0 ? dot(outNormal / len, frame.lightDir.xyz) : 0.0);
   }
   gl_Position = frame.viewProj[viewIndex()] * world;
   routeToLayer();

@@ -10,136 +10,21 @@
 #include <glm/gtc/matrix_access.hpp>
 
 #include "renderer_impl.h"
+#include "frame_types.h"
+#include "view_math.h"
 
 namespace toonbake::rt {
-
-using Planes = std::array<glm::vec4, 6>;  // a, b, c, d with ax+by+cz+d >= 0 inside
-
-// What the camera gives the frame (see cameraViews).
-struct FrameViews {
-  gpu::FrameData frame{};        // per-view matrices and eyes, camera-relative
-  std::array<Planes, 2> planes;  // per view, world space (culling)
-  glm::vec3 centreEye{};         // between the eyes, world space: LOD distance and blend order
-  glm::dvec3 origin{};           // the camera eye: what camera-relative matrices are relative to
-};
-
-// One draw call: its pipeline variant, material, primitive, instance range and dynamic state.
-struct DrawItem {
-  PipelineKey key;
-  int material = 0;
-  int textureSet = -1;  // materialSetId of the material; -1: untextured
-  const GpuPrimitive* primitive = nullptr;
-  uint32_t firstInstance = 0, instanceCount = 1;
-  float distance = 0;  // blend ordering
-  uint32_t celFromAttribute = 0, jointBase = 0;
-  VkCullModeFlags cull = VK_CULL_MODE_BACK_BIT;
-  VkFrontFace front = VK_FRONT_FACE_COUNTER_CLOCKWISE;
-  size_t lodLevel = 0;
-};
-
-// The LOD level a drawn node uses this frame (see chooseLod).
-struct LodChoice {
-  float distance = 0;  // eye centre to the LOD sphere's centre; 0 without a LOD table
-  size_t level = 0;
-  int drawNode = -1;  // whose geometry is drawn: the node, or its level's node
-  bool vertexCel = false;
-};
-
-// A drawn node's share of the frame, for its primitives' draw items.
-struct NodeDraw {
-  int node = -1;
-  LodChoice lod;
-  uint32_t firstInstance = 0, instanceCount = 0;
-  bool mirrored = false;  // negative determinant: the winding flips
-  float distance = 0;     // node origin to the eye centre (blend order)
-};
-
-// The frame's draws per list, in the order pass 1 records them.
-struct DrawLists {
-  std::vector<DrawItem> opaque, hull, blend;
-};
-
-// What the command buffer has bound, so recording skips (and does not count) redundant binds.
-struct BindState {
-  VkPipeline pipeline = VK_NULL_HANDLE;
-  int materialSet = -1;
-  bool frameSet = false;
-  VkCullModeFlags cull = ~0u;
-  VkFrontFace front = VK_FRONT_FACE_MAX_ENUM;
-};
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// a / |a| (divided, as the runtime always has, not glm::normalize's inversesqrt), +Z for a zero vector.
-glm::vec3 normalizeOr(const glm::vec3& a) {
-  const float l = glm::length(a);
-  return l > 0 ? a / l : glm::vec3(0, 0, 1);
-}
-
-// Right-handed view matrix: glm::lookAtRH's layout, with normalizeOr and +Z as
-// the fallback up when the view direction is parallel to upHint.
-glm::mat4 lookAt(const glm::vec3& eye, const glm::vec3& target, const glm::vec3& upHint) {
-  const glm::vec3 f = normalizeOr(target - eye);
-  glm::vec3 s = glm::cross(f, upHint);
-  if (glm::dot(s, s) < 1e-12f) s = glm::cross(f, glm::vec3(0, 0, 1));
-  s = normalizeOr(s);
-  const glm::vec3 u = glm::cross(s, f);
-  glm::mat4 m(glm::transpose(glm::mat3(s, u, -f)));  // rows s, u, -f
-  m[3] = glm::vec4(-glm::dot(s, eye), -glm::dot(u, eye), glm::dot(f, eye), 1);
-  return m;
-}
-
-// Right-handed, depth 0 (near) .. 1 (far); the viewport's negative height flips y.
-// (glm::perspectiveRH_ZO computes the same entries with other roundings.)
-glm::mat4 perspective(float fovY, float aspect, float n, float f) {
-  const float t = 1.0f / std::tan(fovY / 2);
-  glm::mat4 m(0.0f);
-  m[0][0] = t / aspect;
-  m[1][1] = t;
-  m[2][2] = f / (n - f);
-  m[2][3] = -1;
-  m[3][2] = n * f / (n - f);
-  return m;
-}
-
-// Inverse transpose of the upper 3x3 (the shaders' normal matrix): the cofactor
-// columns, each the cross product of the other two columns, over the determinant.
-glm::mat4 normalMatrix(const glm::mat4& m) {
-  const glm::vec3 c0(m[0]), c1(m[1]), c2(m[2]);
-  const float d = glm::determinant(glm::mat3(m));
-  const float k = std::fabs(d) > 1e-30f ? 1.0f / d : 0.0f;
-  return glm::mat4(glm::mat3(glm::cross(c1, c2) * k, glm::cross(c2, c0) * k, glm::cross(c0, c1) * k));
-}
-
-// Frustum planes of a view-projection matrix (Gribb/Hartmann, from its rows).
-Planes frustumPlanes(const glm::mat4& vp) {
-  const glm::vec4 r0 = glm::row(vp, 0), r1 = glm::row(vp, 1), r2 = glm::row(vp, 2), r3 = glm::row(vp, 3);
-  return {r3 + r0, r3 - r0, r3 + r1, r3 - r1, r2 /* depth 0..1: near is z >= 0 */, r3 - r2};
-}
-
-// Whether the box lies wholly on the outer side of one of the planes (its
-// corner furthest along the plane normal is outside).
-bool boxOutside(const Planes& planes, const glm::vec3& lo, const glm::vec3& hi) {
-  for (const glm::vec4& p : planes) {
-    const glm::vec3 v{p.x >= 0 ? hi.x : lo.x, p.y >= 0 ? hi.y : lo.y, p.z >= 0 ? hi.z : lo.z};
-    if (glm::dot(glm::vec3(p), v) + p.w < 0) return true;
-  }
-  return false;
-}
-
-// T(-origin) × m for an affine m: the translation subtracted in double before
-// anything is rounded to float (camera-relative rendering, see cameraViews).
-glm::mat4 cameraRelative(const glm::dmat4& m, const glm::dvec3& origin) {
-  glm::mat4 r(m);
-  r[3] = glm::vec4(glm::vec3(glm::dvec3(m[3]) - origin), r[3].w);
-  return r;
-}
-
 // The views (mono, or two eyes ± ipd/2 along the camera's right vector): the
 // GPU's view-projections and eyes, the culling planes and the eye centre.
-FrameViews cameraViews(const Camera& camera, const RenderOptions& options, uint32_t layers) {
+// `origin`: what the GPU's matrices are relative to (the CPU path: the eye;
+// the GPU-driven path: its fixed anchor, so its object table stays valid).
+FrameViews cameraViews(const Camera& camera, const RenderOptions& options, uint32_t layers,
+                       const glm::dvec3& origin) {
   FrameViews views;
   const float aspect = float(options.width) / float(options.height);
   const float fovY = camera.fovYDegrees * 3.14159265f / 180.0f;
@@ -155,14 +40,16 @@ FrameViews cameraViews(const Camera& camera, const RenderOptions& options, uint3
   // The subtraction is in double, on the double world matrices (Mat4d), so
   // nothing is rounded to float at world scale; eye offsets (stereo) are added
   // to the relative eye, never to a world coordinate.
-  views.origin = glm::dvec3(eye);
+  views.origin = origin;
+  // Zero for the CPU path, whose origin is the eye: the sums below are then exactly the offsets.
+  const glm::vec3 eyeBase(glm::dvec3(eye) - origin);
   glm::vec3 eyes[2];
   for (uint32_t v = 0; v < 2; ++v) {
     const float offset = layers == 2 ? (v == 0 ? -0.5f : 0.5f) * options.ipd : 0.0f;
-    const glm::vec3 eyeRel = right * offset;
-    eyes[v] = eye + eyeRel;
-    const glm::mat4 vp = product(proj, lookAt(eyes[v], target + eyeRel, up));
-    const glm::vec3 targetRel = glm::vec3(glm::dvec3(target) - views.origin) + eyeRel;
+    const glm::vec3 eyeRel = eyeBase + right * offset;
+    eyes[v] = eye + right * offset;
+    const glm::mat4 vp = product(proj, lookAt(eyes[v], target + right * offset, up));
+    const glm::vec3 targetRel = glm::vec3(glm::dvec3(target) - views.origin) + right * offset;
     views.frame.viewProj[v] = toGpu(product(proj, lookAt(eyeRel, targetRel, up)));
     views.frame.eye[v] = {eyeRel.x, eyeRel.y, eyeRel.z, 1};
     views.planes[v] = frustumPlanes(vp);
@@ -257,13 +144,16 @@ size_t Renderer::Impl::lodLevel(int node, float distance) const {
 RenderedImage Renderer::Impl::renderFrame(const Camera& camera, FrameStats* statsOut) {
   const auto start = Clock::now();
   FrameStats stats = setupStats();
-  FrameViews views = cameraViews(camera, options, layers);
+  FrameViews views = cameraViews(camera, options, layers, gpu ? gpu->anchor : glm::dvec3(toGlm(camera.eye)));
   writeJointMatrices(views.origin);
   writeFrameData(camera, views.frame);
-  const DrawLists lists = buildDrawLists(views, stats);
+  // The GPU-driven path culls on the GPU; the CPU only orders the blended slots.
+  const DrawLists lists = gpu ? DrawLists{} : buildDrawLists(views, stats);
+  if (gpu) prepareGpuDrivenFrame(views, stats);
   recordFrame(lists, stats);
   submitAndWait(start, stats);
   readQueryResults(stats);
+  if (gpu) readCullStats(stats);
   stats.validationMessages = vk.validationMessages;
   RenderedImage image = readbackImage();
   if (statsOut) *statsOut = std::move(stats);
@@ -275,7 +165,9 @@ FrameStats Renderer::Impl::setupStats() const {
   FrameStats stats;
   stats.views = layers;
   stats.device = vk.deviceName;
-  stats.gpuVertexIndexBytes = geometry.size;
+  stats.gpuVertexIndexBytes = gpu ? gpu->residentBytes() : geometry.size;
+  stats.path = gpu ? "gpu-driven" : "cpu";
+  if (!gpu && options.gpuDriven) stats.path += " (" + gpuDrivenRefusal + ")";
   stats.gpuTextureBytes = textureBytes;
   stats.vulkanApi = vk.apiDescription();
   for (const auto& [key, p] : pipelines) stats.pipelines.push_back(key.name());
@@ -423,6 +315,7 @@ void Renderer::Impl::recordFrame(const DrawLists& lists, FrameStats& stats) {
   vk.commands.writeTimestamp2(cmd, VK_PIPELINE_STAGE_2_TOP_OF_PIPE_BIT, timestamps, 0);
   vkCmdBeginQuery(cmd, statistics, 0, 0);
 
+  if (gpu) recordCulling();
   BindState bound;
   recordGeometryPass(lists, bound, stats);
   if (anyScreenOutline) recordScreenOutlinePass(bound, stats);
@@ -478,9 +371,13 @@ void Renderer::Impl::recordGeometryPass(const DrawLists& lists, BindState& bound
                  VK_ATTACHMENT_STORE_OP_STORE, far);
   stats.lodLevelDraws.assign(1, 0);
   beginRendering(colors, 2, &depthAttachment, !instancedStereo);
-  recordDraws(lists.opaque, bound, stats);
-  recordDraws(lists.hull, bound, stats);
-  recordDraws(lists.blend, bound, stats);
+  if (gpu) {
+    recordIndirectDraws(bound, stats);
+  } else {
+    recordDraws(lists.opaque, bound, stats);
+    recordDraws(lists.hull, bound, stats);
+    recordDraws(lists.blend, bound, stats);
+  }
   vk.commands.endRendering(cmd);
 
   vk.imageBarrier(cmd, normal.image, VK_IMAGE_ASPECT_COLOR_BIT, layers, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,

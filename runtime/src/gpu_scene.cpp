@@ -75,15 +75,21 @@ Renderer::Impl::Impl(const BakedScene& source, const RenderOptions& opts) : opti
   applyAnimation(scene, options.animation, options.time);
   world = worldMatrices(scene);
   drawn = drawnNodes(scene);
-  uploadGeometry(source);
+  if (options.gpuDriven) {
+    gpuDrivenRefusal = gpuDrivenRefusalReason();
+    if (gpuDrivenRefusal.empty()) gpu = std::make_unique<GpuDrivenState>();
+  }
+  const std::vector<uint8_t> geometryBytes = uploadGeometry(source);
   uploadMaterials(source);
   createTargetsAndDescriptors();
+  if (gpu) setupGpuDriven(geometryBytes);
   createPipelines();
 }
 
 Renderer::Impl::~Impl() {
   VkDevice d = vk.device;
   vkDeviceWaitIdle(d);
+  destroyGpuDriven();
   for (auto& [key, p] : pipelines) vkDestroyPipeline(d, p, nullptr);
   vkDestroyPipelineLayout(d, geometryLayout, nullptr);
   vkDestroyPipelineLayout(d, outlinePipelineLayout, nullptr);
@@ -122,7 +128,7 @@ StreamFormat nativeFormat(uint16_t type, uint32_t components) {
 
 size_t storedComponentSize(uint16_t type) { return type == 5120 || type == 5121 ? 1 : 2; }
 
-void Renderer::Impl::uploadGeometry(const BakedScene& source) {
+std::vector<uint8_t> Renderer::Impl::uploadGeometry(const BakedScene& source) {
   Staging st;
   // Every primitive to upload (each mesh's, then the posed morph copies), its
   // streams per binding; formats are chosen over all of them first.
@@ -225,11 +231,17 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
     g.triangles = p.triangles;
     for (uint32_t b = 0; b < kBindingCount; ++b) g.offsets[b] = addStream(q.streams[b], b);
     g.elementCount = p.elementCount();
+    g.vertexCount = p.vertexCount;
     if (p.indices.present()) {
       g.indexOffset = st.add(p.indices.bytes, p.indices.byteSize());
       g.indexType = p.indices.bytesPerIndex == 2 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32;
     }
     primitives.push_back(g);
+  }
+  std::vector<uint8_t> keptBytes;
+  if (gpu) {  // the GPU-driven pools are made from these bytes (setupGpuDriven)
+    keptBytes = std::move(st.bytes);
+    st.bytes.assign(16, 0);  // a placeholder buffer: nothing draws from it
   }
   geometry = vk.createBuffer(
       st.bytes.size(),
@@ -268,6 +280,7 @@ void Renderer::Impl::uploadGeometry(const BakedScene& source) {
     for (size_t j = 0; j < skin.joints.size(); ++j)
       joints[base + j] = toGpu(toFloat(multiply(world[size_t(skin.joints[j])], skin.inverseBindMatrices[j])));
   }
+  return keptBytes;
 }
 
 namespace {

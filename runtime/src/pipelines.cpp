@@ -39,6 +39,34 @@ const uint32_t kHullInstancedVert[] = {
 const uint32_t kHullFrag[] = {
 #include "hull.frag.inc"
 };
+// The GPU-driven path's variants (GPU_DRIVEN: per-draw ids from the slot, textures from one array).
+const uint32_t kToonGpuVert[] = {
+#include "toon_gpu.vert.inc"
+};
+const uint32_t kToonGpuInstancedVert[] = {
+#include "toon_gpu_instanced.vert.inc"
+};
+const uint32_t kToonGpuFrag[] = {
+#include "toon_gpu.frag.inc"
+};
+const uint32_t kToonGpuTexturedFrag[] = {
+#include "toon_gpu_textured.frag.inc"
+};
+const uint32_t kToonGpuBlendFrag[] = {
+#include "toon_gpu_blend.frag.inc"
+};
+const uint32_t kToonGpuBlendTexturedFrag[] = {
+#include "toon_gpu_blend_textured.frag.inc"
+};
+const uint32_t kHullGpuVert[] = {
+#include "hull_gpu.vert.inc"
+};
+const uint32_t kHullGpuInstancedVert[] = {
+#include "hull_gpu_instanced.vert.inc"
+};
+const uint32_t kHullGpuFrag[] = {
+#include "hull_gpu.frag.inc"
+};
 const uint32_t kFullscreenVert[] = {
 #include "fullscreen.vert.inc"
 };
@@ -69,11 +97,19 @@ std::string PipelineKey::name() const {
   if (textured) n += "+textured";
   if (vertexCel) n += "+vertexCel";
   if (skinned) n += "+skinned";
+  if (doubleSided) n += "+doubleSided";
   return n;
 }
 
 std::vector<PipelineKey> Renderer::Impl::neededPipelines() const {
   std::set<PipelineKey> keys;
+  if (gpu) {  // the GPU-driven path: the pipelines its slots were grouped by
+    for (const GpuDrawGroup& group : gpu->groups) keys.insert(group.key);
+    for (const GpuBlendSlot& b : gpu->blend) keys.insert(b.key);
+    for (const gpu::MaterialData& m : materialData)
+      if (m.flags.x == 1) keys.insert(PipelineKey{PipelineKind::ScreenOutline});
+    return {keys.begin(), keys.end()};
+  }
   for (int n : drawn) {
     const Node& node = scene.nodes[size_t(n)];
     std::vector<std::pair<int, bool>> levels = {{n, false}};  // node, may be vertex cel
@@ -120,26 +156,31 @@ std::vector<PipelineKey> Renderer::Impl::neededPipelines() const {
 
 void Renderer::Impl::createPipelines() {
   VkDevice d = vk.device;
-  VkShaderModule toonVert = instancedStereo ? module(d, kToonInstancedVert, sizeof kToonInstancedVert)
-                                            : module(d, kToonVert, sizeof kToonVert),
-                 toonFrag = module(d, kToonFrag, sizeof kToonFrag),
-                 blendFrag = module(d, kToonBlendFrag, sizeof kToonBlendFrag),
-                 texturedFrag = module(d, kToonTexturedFrag, sizeof kToonTexturedFrag),
-                 blendTexturedFrag = module(d, kToonBlendTexturedFrag, sizeof kToonBlendTexturedFrag),
-                 hullVert = instancedStereo ? module(d, kHullInstancedVert, sizeof kHullInstancedVert)
-                                            : module(d, kHullVert, sizeof kHullVert),
-                 hullFrag = module(d, kHullFrag, sizeof kHullFrag),
+#define TOONBAKE_MODULE(cpu, gpuDriven) \
+  (gpu ? module(d, gpuDriven, sizeof gpuDriven) : module(d, cpu, sizeof cpu))
+  VkShaderModule toonVert = instancedStereo ? TOONBAKE_MODULE(kToonInstancedVert, kToonGpuInstancedVert)
+                                            : TOONBAKE_MODULE(kToonVert, kToonGpuVert),
+                 toonFrag = TOONBAKE_MODULE(kToonFrag, kToonGpuFrag),
+                 blendFrag = TOONBAKE_MODULE(kToonBlendFrag, kToonGpuBlendFrag),
+                 texturedFrag = TOONBAKE_MODULE(kToonTexturedFrag, kToonGpuTexturedFrag),
+                 blendTexturedFrag = TOONBAKE_MODULE(kToonBlendTexturedFrag, kToonGpuBlendTexturedFrag),
+                 hullVert = instancedStereo ? TOONBAKE_MODULE(kHullInstancedVert, kHullGpuInstancedVert)
+                                            : TOONBAKE_MODULE(kHullVert, kHullGpuVert),
+                 hullFrag = TOONBAKE_MODULE(kHullFrag, kHullGpuFrag),
                  fsVert = module(d, kFullscreenVert, sizeof kFullscreenVert),
                  outlineFrag = module(d, kScreenOutlineFrag, sizeof kScreenOutlineFrag);
+#undef TOONBAKE_MODULE
   const uint32_t viewMask = layers == 2 && !instancedStereo ? 0b11u : 0u;
   const VkFormat colorFormats[2] = {color.format, normal.format};
 
   for (const PipelineKey& key : neededPipelines()) {
     if (key.kind == PipelineKind::ScreenOutline) anyScreenOutline = true;
     // Specialization: 0 VERTEX_CEL, 1 SKINNED, 3 ALPHA_MODE (2 unused: TEXTURED is a define).
-    const uint32_t spec[4] = {key.vertexCel ? 1u : 0u, key.skinned ? 1u : 0u, key.textured ? 1u : 0u, key.alphaMode};
-    const VkSpecializationMapEntry entries[4] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}, {3, 12, 4}};
-    VkSpecializationInfo si{4, entries, sizeof spec, spec};
+    // 5 TEXTURE_COUNT: the GPU-driven texture array's used entries (gpu_textures.glsl).
+    const uint32_t spec[5] = {key.vertexCel ? 1u : 0u, key.skinned ? 1u : 0u, key.textured ? 1u : 0u, key.alphaMode,
+                              gpu ? gpu->textureCount : 0u};
+    const VkSpecializationMapEntry entries[5] = {{0, 0, 4}, {1, 4, 4}, {2, 8, 4}, {3, 12, 4}, {5, 16, 4}};
+    VkSpecializationInfo si{gpu ? 5u : 4u, entries, sizeof spec, spec};
     VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
                                                  {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
     stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
@@ -195,6 +236,12 @@ void Renderer::Impl::createPipelines() {
     rs.lineWidth = 1;
     rs.cullMode = VK_CULL_MODE_NONE;  // dynamic, except for the outline pass
     rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+    // GPU-driven: static, so nothing changes inside an indirect draw (mirrored
+    // objects have their triangles reversed instead of a front-face flip).
+    if (gpu && key.kind != PipelineKind::ScreenOutline)
+      rs.cullMode = key.kind == PipelineKind::Hull ? VK_CULL_MODE_FRONT_BIT
+                    : key.doubleSided              ? VK_CULL_MODE_NONE
+                                                   : VK_CULL_MODE_BACK_BIT;
     VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
     ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
     VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
@@ -219,8 +266,10 @@ void Renderer::Impl::createPipelines() {
     cb.pAttachments = blend;
     std::vector<VkDynamicState> dyn = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
     if (key.kind != PipelineKind::ScreenOutline) {
-      dyn.push_back(VK_DYNAMIC_STATE_CULL_MODE);
-      dyn.push_back(VK_DYNAMIC_STATE_FRONT_FACE);
+      if (!gpu) {
+        dyn.push_back(VK_DYNAMIC_STATE_CULL_MODE);
+        dyn.push_back(VK_DYNAMIC_STATE_FRONT_FACE);
+      }
       dyn.push_back(VK_DYNAMIC_STATE_VERTEX_INPUT_BINDING_STRIDE);
     }
     VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
@@ -243,7 +292,9 @@ void Renderer::Impl::createPipelines() {
     pci.pDepthStencilState = &ds;
     pci.pColorBlendState = &cb;
     pci.pDynamicState = &dy;
-    pci.layout = key.kind == PipelineKind::ScreenOutline ? outlinePipelineLayout : geometryLayout;
+    pci.layout = key.kind == PipelineKind::ScreenOutline ? outlinePipelineLayout
+                 : gpu                                   ? gpu->geometryLayout
+                                                         : geometryLayout;
     VkPipeline p;
     vkCheck(vkCreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &pci, nullptr, &p), "vkCreateGraphicsPipelines");
     pipelines[key] = p;

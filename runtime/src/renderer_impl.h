@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,7 @@ struct GpuPrimitive {
   VkDeviceSize indexOffset = kAbsent;
   VkIndexType indexType = VK_INDEX_TYPE_UINT32;
   uint32_t elementCount = 0;
+  uint32_t vertexCount = 0;
   bool triangles = true;
   bool present(Binding b) const { return offsets[b] != kAbsent; }
 };
@@ -68,10 +70,68 @@ struct PipelineKey {
   PipelineKind kind = PipelineKind::Toon;
   uint8_t alphaMode = 0;  // 0 opaque, 1 mask, 2 blend
   bool textured = false, vertexCel = false, skinned = false;
-  auto tie() const { return std::tuple(int(kind), alphaMode, textured, vertexCel, skinned); }
+  // GPU-driven pipelines only: cull mode is static there (NONE for double-sided
+  // materials), so one indirect draw needs no state change inside it.
+  bool doubleSided = false;
+  auto tie() const { return std::tuple(int(kind), alphaMode, textured, vertexCel, skinned, doubleSided); }
   bool operator<(const PipelineKey& o) const { return tie() < o.tie(); }
   bool operator==(const PipelineKey& o) const { return tie() == o.tie(); }
   std::string name() const;
+};
+
+// ---- The GPU-driven path (gpu_driven.cpp; RenderOptions::gpuDriven) ----
+// Niagara's shape, kept small: the scene's vertex streams in shared buffers
+// (one pool per vertex layout: static and skinned), an object table of node
+// instances, and per (object, LOD distance band, primitive) one indirect draw
+// slot. A compute pass sets every slot's instanceCount from a frustum test of
+// the object's box and its LOD distance; the frame then records one
+// vkCmdDrawIndexedIndirect per pipeline state (pipeline, cull mode, front
+// face) over a contiguous run of slots. Blended draws keep the CPU path's
+// back-to-front order, drawn one by one from the same shared buffers.
+
+// Vertex streams and indices of one vertex layout, every primitive at one
+// vertex base in all of its bindings (LOD levels over the same streams share it).
+struct GpuVertexPool {
+  Buffer vertices;                              // the bindings' regions
+  VkDeviceSize bindingOffset[kBindingCount]{};  // kAbsent: no primitive has it (the zeros buffer, stride 0)
+  Buffer indices;
+  VkIndexType indexType = VK_INDEX_TYPE_UINT32;  // UINT16 when no primitive has more than 65536 vertices
+};
+
+// A run of slots drawn by one indirect call: one pipeline (its vertex pool follows from key.skinned).
+struct GpuDrawGroup {
+  PipelineKey key;
+  uint32_t firstSlot = 0, slotCount = 0;
+};
+
+// A blended slot: culled and sorted back to front by the CPU every frame,
+// which writes the visible ones in that order as indirect commands (one
+// indirect draw per run of the same pipeline).
+struct GpuBlendSlot {
+  PipelineKey key;
+  VkDrawIndexedIndirectCommand command{};  // instanceCount set per frame
+  gpu::CullSlot box;  // its box and band, tested as cull.comp does
+  glm::vec3 origin{};  // the node's origin (anchor-relative): blend order
+};
+
+struct GpuDrivenState {
+  glm::dvec3 anchor{};  // what object and view matrices are relative to: the drawn scene's centre
+  GpuVertexPool pools[2];  // 0 static, 1 skinned
+  std::vector<GpuDrawGroup> groups;  // opaque and mask first, then hulls
+  std::vector<GpuBlendSlot> blend;
+  uint32_t slotCount = 0;  // culled on the GPU; the blended slots follow them (drawIds, commands)
+  std::vector<GpuDrawGroup> blendRuns;  // this frame's, over the blended commands in draw order
+  uint64_t blendTriangles = 0;          // this frame's
+  Buffer objects, drawIds, slots, commands, cullFrame, cullStats;
+  VkDescriptorSetLayout frameLayout = VK_NULL_HANDLE, textureLayout = VK_NULL_HANDLE, cullLayout = VK_NULL_HANDLE;
+  VkPipelineLayout geometryLayout = VK_NULL_HANDLE, cullPipelineLayout = VK_NULL_HANDLE;
+  VkDescriptorPool pool = VK_NULL_HANDLE;
+  VkDescriptorSet frameSet = VK_NULL_HANDLE, textureSet = VK_NULL_HANDLE, cullSet = VK_NULL_HANDLE;
+  VkPipeline cullPipeline = VK_NULL_HANDLE;
+  uint32_t textureCount = 0;
+  uint64_t residentBytes() const {
+    return pools[0].vertices.size + pools[0].indices.size + pools[1].vertices.size + pools[1].indices.size;
+  }
 };
 
 // Determinant of the upper 3x3 negative: the winding flips (glTF: mirrored nodes).
@@ -97,6 +157,8 @@ struct DrawLists;
 struct BindState;
 
 struct Renderer::Impl {
+  std::unique_ptr<GpuDrivenState> gpu;  // set when the GPU-driven path runs
+  std::string gpuDrivenRefusal;         // why it does not, when asked for
   BakedScene scene;  // posed copy (animation applied)
   RenderOptions options;
   VulkanContext vk;
@@ -146,7 +208,8 @@ struct Renderer::Impl {
   ~Impl();
 
   // gpu_scene.cpp
-  void uploadGeometry(const BakedScene& source);
+  // Returns the staged bytes instead of uploading them when the GPU-driven path runs (its pools copy from them).
+  std::vector<uint8_t> uploadGeometry(const BakedScene& source);
   void uploadMaterials(const BakedScene& source);
   void createTargetsAndDescriptors();
   // pipelines.cpp
@@ -172,6 +235,16 @@ struct Renderer::Impl {
   void submitAndWait(std::chrono::steady_clock::time_point start, FrameStats& stats);
   void readQueryResults(FrameStats& stats);
   RenderedImage readbackImage() const;
+
+  // gpu_driven.cpp
+  std::string gpuDrivenRefusalReason() const;
+  void setupGpuDriven(const std::vector<uint8_t>& geometryBytes);
+  void destroyGpuDriven();
+  void prepareGpuDrivenFrame(const FrameViews& views, FrameStats& stats);
+  void recordCulling();
+  void recordIndirectDraws(BindState& bound, FrameStats& stats);
+  void recordIndirectGroup(const GpuDrawGroup& group, BindState& bound, FrameStats& stats);
+  void readCullStats(FrameStats& stats) const;
 
   // Which level of node n's LOD table to draw at distance d (0 without a table).
   size_t lodLevel(int node, float distance) const;

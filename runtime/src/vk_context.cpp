@@ -167,6 +167,8 @@ void choosePhysicalDevice(VulkanContext& ctx, uint32_t instanceApi) {
 struct OptionalFeatures {
   VkBool32 shaderDrawParameters = VK_FALSE;  // gl_BaseInstance for instanced stereo
   VkBool32 maintenance4 = VK_FALSE;          // 1.3 path: relaxed stage interface matching
+  VkBool32 multiDrawIndirect = VK_FALSE;     // the GPU-driven path (both)
+  VkBool32 drawIndirectFirstInstance = VK_FALSE;
 };
 
 // Features: queried with the 1.1-era structs on the extension path (a 1.1
@@ -206,7 +208,8 @@ OptionalFeatures queryFeatures(const VulkanContext& ctx) {
     throw RenderError(ctx.deviceName +
                       " lacks multiview, dynamic rendering, synchronization2, extended dynamic state, "
                       "pipeline statistics, independent blend or shader output layer");
-  return {fDrawParameters.shaderDrawParameters, f13.maintenance4};
+  return {fDrawParameters.shaderDrawParameters, f13.maintenance4, f2.features.multiDrawIndirect,
+          f2.features.drawIndirectFirstInstance};
 }
 
 // The logical device: the renderer's features and extensions enabled, chained
@@ -215,6 +218,8 @@ void createDevice(VulkanContext& ctx, const OptionalFeatures& supported) {
   VkPhysicalDeviceFeatures2 e2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
   e2.features.pipelineStatisticsQuery = VK_TRUE;
   e2.features.independentBlend = VK_TRUE;  // blend pipelines leave the normal target alone
+  e2.features.multiDrawIndirect = supported.multiDrawIndirect;
+  e2.features.drawIndirectFirstInstance = supported.drawIndirectFirstInstance;
   VkPhysicalDeviceMultiviewFeatures eMultiview{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MULTIVIEW_FEATURES};
   eMultiview.multiview = VK_TRUE;
   VkPhysicalDeviceShaderDrawParametersFeatures eDrawParameters{
@@ -307,7 +312,9 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   const uint32_t instanceApi = forcedExtensionPath() ? VK_API_VERSION_1_1 : VK_API_VERSION_1_3;
   createInstance(*this, instanceApi);
   choosePhysicalDevice(*this, instanceApi);
-  createDevice(*this, queryFeatures(*this));
+  const OptionalFeatures features = queryFeatures(*this);
+  createDevice(*this, features);
+  gpuDrivenFeatures = features.multiDrawIndirect && features.drawIndirectFirstInstance;
   commands = loadDeviceCommands(device, !extensionPath);
   vkGetDeviceQueue(device, queueFamily, 0, &queue);
   createCommandPool(*this);

@@ -67,6 +67,8 @@ struct VulkanContext {
   bool extensionPath = false;  // the 1.1 + extensions path (see above)
   DeviceCommands commands;
   bool validation = false;
+  // multiDrawIndirect and drawIndirectFirstInstance: the GPU-driven path can run.
+  bool gpuDrivenFeatures = false;
   uint32_t validationMessages = 0;         // warnings + errors reported by the layer
   std::vector<std::string> firstMessages;  // the first few, for the report
 

@@ -61,6 +61,13 @@ struct RenderOptions {
   // planes down to ~8° grazing stay clean at 256 px), normal gradient (1.2: ~17° creases).
   float depthEdge = 0.25f;
   float normalEdge = 1.2f;
+  // GPU-driven frames (docs/runtime.md "GPU-driven path"): the scene's geometry
+  // in shared buffers, a compute pass culling every object instance and
+  // choosing its LOD per frame, one vkCmdDrawIndexedIndirect per pipeline
+  // state. Needs multiDrawIndirect and drawIndirectFirstInstance, and at most
+  // GPU_MAX_TEXTURES distinct textures; otherwise the CPU path runs and
+  // FrameStats::path says why. Blended draws stay sorted on the CPU.
+  bool gpuDriven = false;
 };
 
 struct PipelineStatistics {
@@ -74,7 +81,12 @@ struct FrameStats {
   uint32_t pipelineBinds = 0, descriptorBinds = 0;
   uint64_t trianglesSubmitted = 0;  // per draw × instances; one multiview draw counts once
   uint32_t views = 1;
-  uint32_t nodesDrawn = 0, nodesCulled = 0;
+  uint32_t nodesDrawn = 0, nodesCulled = 0;  // CPU path
+  // "cpu", "gpu-driven", or "cpu (why the GPU-driven path was refused)".
+  std::string path = "cpu";
+  // GPU-driven path, counted by the culling pass: object instances tested and
+  // drawn, and the indirect draws it turned on (a draw per object × primitive).
+  uint32_t objectsTested = 0, objectsDrawn = 0, indirectDrawsOn = 0;
   uint32_t vertexCelDraws = 0;          // geometry draws shaded per vertex
   std::vector<uint32_t> lodLevelDraws;  // draws per LOD level index
   std::vector<std::string> pipelines;   // variants created for this scene
