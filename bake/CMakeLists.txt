@@ -8,6 +8,7 @@ add_library(toonbake_bake STATIC
   batch.cpp
   batch_inputs.cpp
   drop_unread_streams.cpp
+  gpu_draw_table.cpp
   memory_estimate.cpp
   batching/baked_transform.cpp
   batching/cluster_merge.cpp

@@ -60,6 +60,7 @@ Json bakeOptionsToJson(const BakeOptions& o) {
                          {"autoTangent", o.outlineNormals.autoTangent}};
   const BatchingOptions& b = o.batching;
   j["batching"] = {{"enabled", b.enabled},
+                   {"target", b.target == BatchingOptions::Target::GpuDriven ? "gpu-driven" : "merged"},
                    {"materialFamilies", b.materialFamilies},
                    {"atlases", b.atlases},
                    {"atlasMaxSize", b.atlas.maxSize},
@@ -127,6 +128,11 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
     } else if (key == "weldTolerance") {
       if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 0.01) fail("a number in 0..0.01");
       o.outlineNormals.weldTolerance = v.get<double>();
+    } else if (key == "target") {
+      if (!v.is_string() || (v.get<std::string>() != "merged" && v.get<std::string>() != "gpu-driven"))
+        fail("\"merged\" or \"gpu-driven\"");
+      o.batching.target =
+          v.get<std::string>() == "gpu-driven" ? BatchingOptions::Target::GpuDriven : BatchingOptions::Target::Merged;
     } else if (key == "mergeCopyBudget") {
       if (!v.is_number() || v.get<double>() < 0 || v.get<double>() > 1e15) fail("a number of bytes in 0..1e15");
       o.batching.mergeCopyBudgetBytes = v.get<double>();
@@ -146,7 +152,7 @@ BakeOptions applyOptionOverrides(const BakeOptions& base, const Json& overrides,
       throw BatchUsageError(
           where + "/options/" + key +
           ": unknown option (known: draco, compress, toonMaterials, config, maxTextureSize, "
-          "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, "
+          "allowMissingTextures, outlineNormals, weldTolerance, batching, target, materialFamilies, "
           "instancing, merge, frameCostBudget, mergeCopyBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, "
           "quantize)");
     }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "bake/gpu_draw_table.h"
 #include "scene/error.h"
 #include "scene/loader.h"
 #include "scene/version.h"
@@ -28,6 +29,11 @@ LoadOptions loadOptionsFor(const BakeOptions& options) {
 
 BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
   BakeReport report;
+  // A draw table from an earlier bake describes a scene these passes change
+  // (and would count as a verbatim root extension): the draw-table pass
+  // writes it again when the target asks for it.
+  if (scene.extensions.is_object()) scene.extensions.erase(kGpuDrivenExtension);
+  std::erase(scene.extensionsUsed, std::string(kGpuDrivenExtension));
   report.input = inspectScene(scene);
   auto runPass = [&](const std::string& name, auto&& pass) {
     Stopwatch clock;
@@ -58,7 +64,8 @@ BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
                                               options.outlineNormals.autoTangent));
       return dropUnreadStreams(scene, streams);
     });
-  if (options.batching.enabled)
+  const bool gpuDriven = options.batching.enabled && options.batching.target == BatchingOptions::Target::GpuDriven;
+  if (options.batching.enabled && !gpuDriven)
     runPass("batching", [&] {
       // Families and atlases rewrite toon materials: without the toon pass there are none.
       BatchingOptions batching = options.batching;
@@ -86,6 +93,8 @@ BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
           m.extensions[kToonExtension]["key"] = canonicalKeyOfJson(m.extensions[kToonExtension]);
       return details;
     });
+
+  if (gpuDriven) runPass("draw-table", [&] { return recordGpuDrawTable(scene); });
 
   report.output = inspectScene(scene);
   return report;

@@ -36,6 +36,16 @@ void addBakeFlags(CLI::App* cmd, BakeFlags& f) {
       ->check(CLI::Range(0.0, 0.01))
       ->capture_default_str();
   cmd->add_flag("--no-batching", f.noBatching, "skip the batching pass (material families, instancing, cluster merge)");
+  cmd->add_option_function<std::string>(
+         "--target",
+         [&o](const std::string& v) {
+           o.batching.target =
+               v == "gpu-driven" ? BatchingOptions::Target::GpuDriven : BatchingOptions::Target::Merged;
+         },
+         "who draws the file: merged (static batching in the file: families, atlases, instancing, cluster merge; "
+         "default) or gpu-driven (meshes and materials kept, TOONBAKE_gpu_driven recorded, for the runtime's "
+         "--path gpu-driven)")
+      ->check(CLI::IsMember({"merged", "gpu-driven"}));
   cmd->add_flag("--no-material-families", f.noMaterialFamilies,
                 "batching: keep materials that differ only in colour factors apart (no COLOR_0 tint)");
   cmd->add_flag("--no-atlases", f.noAtlases,

@@ -38,8 +38,12 @@ void addCommonFlags(CLI::App* c, RenderFlags& f) {
       ->check(CLI::Range(0.0f, 1.0f))
       ->capture_default_str();
   c->add_flag("--validation", f.validation, "enable the Khronos validation layer (messages counted in the stats)");
-  c->add_flag("--gpu-driven", f.gpuDriven,
-              "GPU-driven frames: compute culling and LOD, one indirect draw per pipeline state (compare: the baked side)");
+  c->add_option("--path", f.path,
+                "frame path: cpu (culling, LOD and a draw per primitive on the CPU), gpu-driven (compute culling and "
+                "LOD, one indirect draw per pipeline), auto (gpu-driven for files baked with --target gpu-driven); "
+                "compare: the baked side")
+      ->check(CLI::IsMember({"auto", "cpu", "gpu-driven"}))
+      ->capture_default_str();
   c->add_option("--animation", f.animation, "pose animation N at --time")->check(CLI::Range(0, 100000));
   c->add_option("--time", f.time, "animation time in seconds")->check(CLI::Range(0.0f, 1e6f));
   c->add_option("--frames", f.frames, "render each view N times; stats give the median cpuMs/gpuMs")
@@ -69,7 +73,7 @@ std::vector<rt::Camera> camerasFor(const rt::BakedScene& scene, const RenderFlag
   return {c};
 }
 
-rt::RenderOptions renderOptions(const RenderFlags& f) {
+rt::RenderOptions renderOptions(const RenderFlags& f, const rt::BakedScene& scene) {
   rt::RenderOptions o;
   o.width = f.width;
   o.height = f.height;
@@ -80,7 +84,7 @@ rt::RenderOptions renderOptions(const RenderFlags& f) {
   o.validation = f.validation || std::getenv("TOONBAKE_VULKAN_VALIDATION") != nullptr;
   o.animation = f.animation;
   o.time = f.time;
-  o.gpuDriven = f.gpuDriven;
+  o.gpuDriven = f.path == "gpu-driven" || (f.path == "auto" && scene.gpuDrawTable.has_value());
   return o;
 }
 
@@ -137,7 +141,7 @@ struct Frame {
 // Renders every camera; warm-up and repeated frames for timing.
 std::vector<Frame> renderAll(const rt::BakedScene& scene, const RenderFlags& f,
                              const std::vector<rt::Camera>& cameras) {
-  rt::Renderer renderer(scene, renderOptions(f));
+  rt::Renderer renderer(scene, renderOptions(f, scene));
   std::vector<Frame> frames;
   for (const rt::Camera& c : cameras) {
     for (int i = 0; i < f.warmup; ++i) renderer.render(c, nullptr);
@@ -256,7 +260,7 @@ int runCompareCommand(const CompareCommand& command) {
     const rt::BakedScene b = rt::loadBakedFile(command.baked);
     const std::vector<rt::Camera> cameras = camerasFor(a, command.flags);
     RenderFlags originalFlags = command.flags;
-    originalFlags.gpuDriven = false;  // the reference is today's path
+    originalFlags.path = "cpu";  // the reference is the CPU path
     const std::vector<Frame> fa = renderAll(a, originalFlags, cameras);
     const std::vector<Frame> fb = renderAll(b, command.flags, cameras);
     // One difference over all cameras: the images are concatenated.

@@ -23,7 +23,7 @@ struct RenderFlags {
   int animation = -1;
   float time = 0;
   int frames = 1, warmup = 0;  // repeat the frame; stats report medians
-  bool gpuDriven = false;      // RenderOptions::gpuDriven (compare: the baked side only)
+  std::string path = "auto";   // cpu, gpu-driven, auto (RenderOptions::gpuDriven; compare: the baked side only)
 };
 
 struct RenderCommand {

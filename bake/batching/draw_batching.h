@@ -34,6 +34,12 @@ inline constexpr const char* kClusterExtension = "TOONBAKE_cluster";
 
 struct BatchingOptions {
   bool enabled = true;
+  // Who draws the file. Merged: static batching in the file (families,
+  // atlases, instancing, cluster merge), for renderers that issue a draw per
+  // primitive. GpuDriven: none of that; the scene keeps its meshes and
+  // materials and the `draw-table` pass records TOONBAKE_gpu_driven for a
+  // renderer that batches at draw time (docs/batching.md "Targets").
+  enum class Target { Merged, GpuDriven } target = Target::Merged;
   bool materialFamilies = true;
   bool atlases = true;
   AtlasOptions atlas;

@@ -418,6 +418,19 @@ void readLights(const JsonReader& r, const Json& doc, BakedScene& scene) {
   }
 }
 
+void readGpuDrawTable(const JsonReader& r, const Json& doc, BakedScene& scene) {
+  const Json* ext = r.member(doc, "extensions");
+  const Json* t = ext ? r.member(*ext, "TOONBAKE_gpu_driven") : nullptr;
+  if (!t) return;
+  const std::string p = "/extensions/TOONBAKE_gpu_driven";
+  const Json& table = r.object(*t, p);
+  GpuDrawTable g;
+  g.objects = uint32_t(r.integer(table, "objects", p, 0, 0, 1ll << 31));
+  g.textures = uint32_t(r.integer(table, "textures", p, 0, 0, 1ll << 31));
+  g.materialGroups = uint32_t(r.optionalArray(table, "materialGroups", p).size());
+  scene.gpuDrawTable = g;
+}
+
 // The extensions the runtime implements (or may ignore without drawing
 // something wrong); a file that requires any other one is refused.
 bool runtimeHandles(const std::string& name) {
@@ -426,7 +439,8 @@ bool runtimeHandles(const std::string& name) {
                                       "EXT_meshopt_compression", "KHR_texture_transform",
                                       "KHR_materials_unlit",     "MSFT_lod",
                                       "TOONBAKE_materials_toon", "TOONBAKE_lod",
-                                      "TOONBAKE_cluster",        "VRMC_materials_mtoon"};
+                                      "TOONBAKE_cluster",        "VRMC_materials_mtoon",
+                                      "TOONBAKE_gpu_driven"};
   for (const char* k : known)
     if (name == k) return true;
   return false;
@@ -469,6 +483,7 @@ BakedScene loadBakedFile(const std::filesystem::path& file, const LoadOptions& o
   readMaterials(r, doc, scene);
   readMeshes(r, doc, acc, scene);
   readLights(r, doc, scene);
+  readGpuDrawTable(r, doc, scene);
   const Json& nodes = r.optionalArray(doc, "nodes", "");
   readSkins(r, doc, acc, scene, nodes.size());
   scene.nodes.resize(nodes.size());

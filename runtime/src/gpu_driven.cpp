@@ -82,8 +82,26 @@ struct PendingSlot {
   int bandKey = -1;    // (node, instance, band) ordinal
 };
 
-// The vertex pool a pipeline draws from: skinned pipelines read joints and weights.
-uint32_t poolOf(const PipelineKey& key) { return key.skinned ? 1 : 0; }
+// The vertex pool a pipeline draws from, one per vertex layout: skinned or
+// not, textured or not, hull or not (bit 0, 1, 2). A pool holds only the
+// bindings its pipelines read, so no stream is padded out for primitives
+// that never read it (UVs of untextured ones, outline normals of all but hulls).
+uint32_t poolOf(const PipelineKey& key) {
+  return (key.skinned ? 1u : 0u) | (key.textured ? 2u : 0u) | (key.kind == PipelineKind::Hull ? 4u : 0u);
+}
+
+// Whether pool `pool`'s pipelines read binding `b`.
+bool poolReads(uint32_t pool, uint32_t b) {
+  const bool skinned = pool & 1u, textured = pool & 2u, hull = pool & 4u;
+  switch (b) {
+    case kPosition: return true;
+    case kJoints:
+    case kWeights: return skinned;
+    case kOutlineNormal: return hull;
+    case kTexcoord: return textured && !hull;
+    default: return !hull;  // normal, _CEL_NDOTL, colour, _TOON_RIM
+  }
+}
 
 }  // namespace
 
@@ -266,7 +284,7 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
     std::vector<size_t> sets;                           // a primitive per set, in base order
     uint32_t vertices = 0, maxVertices = 0;
     bool present[kBindingCount] = {};
-  } build[2];
+  } build[kGpuPools];
   auto setKey = [&](const GpuPrimitive& p) { return std::vector<VkDeviceSize>(p.offsets, p.offsets + kBindingCount); };
   for (const PendingSlot& s : pending) {
     PoolBuild& b = build[poolOf(s.key)];
@@ -276,11 +294,11 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
     b.sets.push_back(s.primitive);
     b.vertices += p.vertexCount;
     b.maxVertices = std::max(b.maxVertices, p.vertexCount);
-    for (uint32_t k = 0; k < kBindingCount; ++k) b.present[k] |= p.present(Binding(k));
+    for (uint32_t k = 0; k < kBindingCount; ++k) b.present[k] |= p.present(Binding(k)) && poolReads(poolOf(s.key), k);
   }
   // (pool, primitive, mirrored) → first index: a mirrored object's triangles are stored once more, reversed.
   std::map<std::tuple<uint32_t, size_t, bool>, uint32_t> firstIndexOf;
-  for (uint32_t pi = 0; pi < 2; ++pi) {
+  for (uint32_t pi = 0; pi < kGpuPools; ++pi) {
     PoolBuild& b = build[pi];
     GpuVertexPool& pool = g.pools[pi];
     std::vector<uint8_t> bytes;
@@ -494,9 +512,11 @@ void Renderer::Impl::destroyGpuDriven() {
   for (VkDescriptorSetLayout l : {g.frameLayout, g.textureLayout, g.cullLayout})
     if (l) vkDestroyDescriptorSetLayout(d, l, nullptr);
   if (g.pool) vkDestroyDescriptorPool(d, g.pool, nullptr);
-  for (Buffer* b : {&g.pools[0].vertices, &g.pools[0].indices, &g.pools[1].vertices, &g.pools[1].indices, &g.objects, &g.drawIds, &g.slots, &g.commands,
-                    &g.cullFrame, &g.cullStats})
-    vk.destroy(*b);
+  for (GpuVertexPool& pool : g.pools) {
+    vk.destroy(pool.vertices);
+    vk.destroy(pool.indices);
+  }
+  for (Buffer* b : {&g.objects, &g.drawIds, &g.slots, &g.commands, &g.cullFrame, &g.cullStats}) vk.destroy(*b);
 }
 
 namespace {

@@ -91,6 +91,8 @@ struct PipelineKey {
 
 // Vertex streams and indices of one vertex layout, every primitive at one
 // vertex base in all of its bindings (LOD levels over the same streams share it).
+inline constexpr uint32_t kGpuPools = 8;  // skinned × textured × hull
+
 struct GpuVertexPool {
   Buffer vertices;                              // the bindings' regions
   VkDeviceSize bindingOffset[kBindingCount]{};  // kAbsent: no primitive has it (the zeros buffer, stride 0)
@@ -116,7 +118,7 @@ struct GpuBlendSlot {
 
 struct GpuDrivenState {
   glm::dvec3 anchor{};  // what object and view matrices are relative to: the drawn scene's centre
-  GpuVertexPool pools[2];  // 0 static, 1 skinned
+  GpuVertexPool pools[kGpuPools];  // per vertex layout (gpu_driven.cpp poolOf)
   std::vector<GpuDrawGroup> groups;  // opaque and mask first, then hulls
   std::vector<GpuBlendSlot> blend;
   uint32_t slotCount = 0;  // culled on the GPU; the blended slots follow them (drawIds, commands)
@@ -130,7 +132,9 @@ struct GpuDrivenState {
   VkPipeline cullPipeline = VK_NULL_HANDLE;
   uint32_t textureCount = 0;
   uint64_t residentBytes() const {
-    return pools[0].vertices.size + pools[0].indices.size + pools[1].vertices.size + pools[1].indices.size;
+    uint64_t bytes = 0;
+    for (const GpuVertexPool& p : pools) bytes += p.vertices.size + p.indices.size;
+    return bytes;
   }
 };
 

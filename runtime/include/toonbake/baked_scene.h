@@ -212,8 +212,17 @@ struct DirectionalLight {
   float intensity = 1;
 };
 
+// TOONBAKE_gpu_driven (root): the file was baked for GPU-driven frames
+// (`bake --target gpu-driven`); what that renderer will bind.
+struct GpuDrawTable {
+  uint32_t objects = 0;         // drawn node instances
+  uint32_t textures = 0;        // distinct (image, sampler) pairs the materials sample
+  uint32_t materialGroups = 0;  // pipelines by alpha mode, double-sidedness, textured
+};
+
 struct BakedScene {
   std::filesystem::path file;
+  std::optional<GpuDrawTable> gpuDrawTable;
   std::vector<Node> nodes;
   std::vector<int> roots;  // the drawn scene: `scene`, else scene 0
   std::vector<Mesh> meshes;
