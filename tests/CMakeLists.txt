@@ -157,6 +157,10 @@ add_dependencies(runtime_test toonbake)
 # The renderer's Vulkan 1.1 + extensions path (runtime/src/vk_context.h), on lavapipe.
 gtest_discover_tests(runtime_test TEST_PREFIX "Vk11." TEST_FILTER "RuntimeRender.*" DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 600 ENVIRONMENT "TOONBAKE_VULKAN_API=1.1")
+# GPU-driven frames (runtime/src/gpu_driven.cpp) against the CPU path, and the
+# bake for them (bake --target gpu-driven, bake/gpu_draw_table.h).
+toonbake_test(gpu_driven_test gpu_driven_test.cpp)
+target_link_libraries(gpu_driven_test PRIVATE toonbake_runtime toonbake_fixtures)
 # The runtime as a game would take it: installed, found with find_package(toonbake).
 add_test(NAME RuntimeInstall COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
   ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${TOONBAKE_TEST_OUT}/runtime_install $<TARGET_FILE:toonbake>)
