@@ -65,7 +65,7 @@ function prepare(cli, assets, work) {
       }
     }
     const baked = path.join(work, `${c.name}.baked.glb`);
-    run(cli, ['bake', original, '-o', baked, '-q']);
+    run(cli, ['bake', original, '-o', baked, '-q', ...(c.bakeArgs || [])]);
     // The camera is the one our runtime frames the original with; where `toonbake render`
     // refuses the original (external images, Draco), the bake's: same geometry, same bounds.
     let views;
@@ -196,6 +196,12 @@ function check(kind, work) {
         checks++;
         if (!f3 || !fv) { fail(`${c.name} ${view}: the bake drew no frame in ${!f3 ? 'three' : 'vrm'} mode (RealClient.Errors says why)`); continue; }
         if (f3.calls === 0) fail(`${c.name} ${view}: the bake makes no draw call in three mode`);
+        // A bake that keeps the scene (--target gpu-driven) must load as the original does.
+        if (t.sameDrawsAsOriginal) {
+          checks++;
+          if (!o3 || !ov || f3.calls !== o3.calls || fv.calls !== ov.calls || f3.triangles !== o3.triangles)
+            fail(`${c.name} ${view}: the bake draws ${f3.calls}/${fv.calls} (three/vrm) with ${f3.triangles} triangles, the original ${o3 ? o3.calls : '-'}/${ov ? ov.calls : '-'} with ${o3 ? o3.triangles : '-'}`);
+        }
         if (fv.calls > f3.calls && !t.hullOutline) fail(`${c.name} ${view}: three-vrm draws the bake ${fv.calls} times, plain three.js ${f3.calls}, and no source material asks for a hull outline`);
       }
     }
