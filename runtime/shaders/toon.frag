@@ -75,9 +75,22 @@ void main() {
   // A texture without a transform samples TEXCOORD_0 itself: lavapipe takes
   // exact derivatives of an interpolated input but quad differences of a
   // computed one, so even an identity transform would move its mip choice.
-  if (m.textures.x != 0u) base *= (m.flags.w & 1u) != 0u ? SAMPLE(baseTexture, m.textures.x, slotUv(0)) : SAMPLE(baseTexture, m.textures.x, inUv);
+  vec4 baseSample = vec4(1.0);
+  if (m.textures.x != 0u) {
+    baseSample = (m.flags.w & 1u) != 0u ? SAMPLE(baseTexture, m.textures.x, slotUv(0)) : SAMPLE(baseTexture, m.textures.x, inUv);
+    base *= baseSample;
+  }
+#ifdef GPU_DRIVEN
+  // The toon conversion's shade texture is mostly the base texture: the same
+  // array entry read without a transform is the same sample (each sample is a
+  // switch over the array on lavapipe, see gpu_textures.glsl).
+  bool shadeIsBase = m.textures.y == m.textures.x && (m.flags.w & 3u) == 0u;
+#else
+  bool shadeIsBase = false;
+#endif
   if (m.textures.y != 0u)
-    shade *= ((m.flags.w & 2u) != 0u ? SAMPLE(shadeTexture, m.textures.y, slotUv(1)) : SAMPLE(shadeTexture, m.textures.y, inUv)).rgb;
+    shade *= (shadeIsBase ? baseSample
+              : (m.flags.w & 2u) != 0u ? SAMPLE(shadeTexture, m.textures.y, slotUv(1)) : SAMPLE(shadeTexture, m.textures.y, inUv)).rgb;
   if (m.textures.z != 0u)
     shade *= mix(1.0,
                  ((m.flags.w & 4u) != 0u ? SAMPLE(occlusionTexture, m.textures.z, slotUv(2)) : SAMPLE(occlusionTexture, m.textures.z, inUv)).r,
