@@ -13,6 +13,7 @@
 #include "cli/bake_flags.h"
 #include "cli/batch_command.h"
 #include "cli/render_command.h"
+#include "fixtures/asset_yard.h"
 #include "fixtures/vr_level.h"
 #include "scene/atomic_file.h"
 #include "scene/error.h"
@@ -103,8 +104,18 @@ int runBake(const std::string& in, const std::string& out, const std::string& re
 }
 
 int runFixture(const std::string& kind, const std::string& out, uint32_t seed, int scale,
-               const std::vector<double>& offset) {
-  if (kind != "vr-level") throw CLI::ValidationError("fixture", "unknown fixture '" + kind + "' (known: vr-level)");
+               const std::vector<double>& offset, const std::vector<std::string>& assets) {
+  if (kind == "asset-yard") {
+    if (assets.empty()) throw CLI::ValidationError("--assets", "asset-yard needs --assets GROUND,PROP,...");
+    AssetYardOptions yard;
+    for (const std::string& a : assets) yard.assets.emplace_back(a);
+    yard.copies = scale;
+    yard.seed = seed;
+    writeAsset(makeAssetYard(yard), out, WriteOptions{});
+    return 0;
+  }
+  if (kind != "vr-level")
+    throw CLI::ValidationError("fixture", "unknown fixture '" + kind + "' (known: vr-level, asset-yard)");
   VrLevelOptions options{seed, scale};
   if (!offset.empty()) options.offset = {offset[0], offset[1], offset[2]};
   const Scene scene = makeVrLevel(options);
@@ -147,10 +158,10 @@ int main(int argc, char** argv) {
   uint32_t fixtureSeed = 1;
   int fixtureScale = 1;
   auto* fixture = app.add_subcommand("fixture", "Generate a procedural test asset");
-  fixture->add_option("KIND", fixtureKind, "vr-level")->required();
+  fixture->add_option("KIND", fixtureKind, "vr-level, or asset-yard (a level assembled from --assets)")->required();
   fixture->add_option("-o,--output", fixtureOut, "output file")->required();
   fixture->add_option("--seed", fixtureSeed, "random seed")->capture_default_str();
-  fixture->add_option("--scale", fixtureScale, "multiply the level K times")
+  fixture->add_option("--scale", fixtureScale, "multiply the level K times (asset-yard: copies of every prop)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   std::vector<double> fixtureOffset;
@@ -158,6 +169,10 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->expected(3)
       ->check(CLI::Range(-1e7, 1e7));
+
+  std::vector<std::string> fixtureAssets;
+  fixture->add_option("--assets", fixtureAssets, "asset-yard: GROUND,PROP,... glTF files (the ground placed once)")
+      ->delimiter(',');
 
   BatchCommand batchCommand;
   auto* batch = addBatchCommand(app, batchCommand);
@@ -177,7 +192,7 @@ int main(int argc, char** argv) {
   try {
     if (*inspect) return runInspect(inspectFile, inspectJson, inspectCameraPath);
     if (*bake) return runBake(bakeIn, bakeOut, bakeReport, resolveBakeFlags(bakeFlags), bakeQuiet, bakeLodReport);
-    if (*fixture) return runFixture(fixtureKind, fixtureOut, fixtureSeed, fixtureScale, fixtureOffset);
+    if (*fixture) return runFixture(fixtureKind, fixtureOut, fixtureSeed, fixtureScale, fixtureOffset, fixtureAssets);
     if (*batch) return runBatchCommand(batchCommand);
     if (*render) return runRenderCommand(renderCommand);
     if (*compare) return runCompareCommand(compareCommand);
