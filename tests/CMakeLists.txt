@@ -58,6 +58,9 @@ toonbake_test(writer_test writer_test.cpp)
 target_link_libraries(writer_test PRIVATE draco::draco)
 
 # The procedural VR level fixture (fixtures/vr_level.h): pinned counts, validity, determinism.
+# The asset-yard fixture (fixtures/asset_yard.h) on three assets of ../shared/assets.
+toonbake_test(asset_yard_test asset_yard_test.cpp)
+target_link_libraries(asset_yard_test PRIVATE toonbake_fixtures)
 add_executable(fixture_test fixture_test.cpp)
 target_link_libraries(fixture_test PRIVATE toonbake_fixtures GTest::gtest_main toonbake_warnings)
 gtest_discover_tests(fixture_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -10,6 +10,7 @@
 
 #include "bake/gpu_draw_table.h"
 #include "bake/pipeline.h"
+#include "fixtures/asset_yard.h"
 #include "fixtures/vr_level.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
@@ -194,6 +195,40 @@ TEST(GpuDriven, SkinnedMToonCharacterWithHullOutlines) {
   EXPECT_EQ(p.cpuStats[0].hullOutlineDraws, 2u);
   EXPECT_EQ(p.gpuStats[0].hullOutlineDraws, 1u);  // both hulls in one indirect draw
   EXPECT_EQ(p.gpuStats[0].drawCalls, p.gpuStats[0].pipelineBinds);
+}
+
+TEST(GpuDriven, PartlyAnimatedYardPosedMidAnimation) {
+  const fs::path a = test::assetsDir();
+  AssetYardOptions yard;
+  yard.assets = {a / "bevy/assets/models/terrain/Mountains.gltf",
+                 a / "google-draco/testdata/CesiumMilkTruck/glTF/CesiumMilkTruck.gltf",
+                 a / "google-draco/testdata/Fox/glTF/Fox.gltf", a / "bevy/assets/models/PalmTree/PalmTree.gltf"};
+  yard.copies = 3;
+  for (const fs::path& p : yard.assets)
+    if (!fs::exists(p)) GTEST_SKIP() << "needs " << p;
+  const fs::path dir = test::freshDir("gpu_driven_yard_" + std::to_string(getpid()));
+  writeAsset(makeAssetYard(yard), dir / "yard.glb", WriteOptions{});
+  BakeOptions o;
+  o.batching.target = BatchingOptions::Target::GpuDriven;
+  bakeFile(dir / "yard.glb", dir / "yard_gd.glb", o);
+  const rt::BakedScene scene = rt::loadBakedFile(dir / "yard_gd.glb");
+  ASSERT_GE(scene.animations.size(), 2u);
+  const std::vector<rt::Camera> cameras = pathAndFar(scene, 3);
+  for (float time : {0.0f, 0.7f}) {
+    rt::RenderOptions c = options(false), g = options(true);
+    c.animation = g.animation = 0;  // the first truck's wheels
+    c.time = g.time = time;
+    rt::Renderer cpu(scene, c), gpu(scene, g);
+    for (size_t v = 0; v < cameras.size(); ++v) {
+      rt::FrameStats cs, gs;
+      const rt::RenderedImage ci = cpu.render(cameras[v], &cs), gi = gpu.render(cameras[v], &gs);
+      EXPECT_LE(rt::compareImages(ci, gi, 8).pixelsBeyondTolerance, kFewPixels) << "view " << v << " t " << time;
+      EXPECT_EQ(gs.trianglesSubmitted, cs.trianglesSubmitted) << v;
+      EXPECT_EQ(gs.drawCalls, gs.pipelineBinds) << v;
+      EXPECT_LT(gs.drawCalls, cs.drawCalls) << v;
+      EXPECT_EQ(gs.validationMessages, 0u);
+    }
+  }
 }
 
 TEST(GpuDriven, TooManyTexturesRunTheCpuPathAndSaySo) {

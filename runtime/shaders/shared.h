@@ -45,10 +45,13 @@ struct InstanceData {
   mat4 normalMatrix;  // inverse transpose of model's upper 3x3 (w column unused)
 };
 
-// Push constants of the geometry pipelines.
+// Push constants of the geometry pipelines (GPU-driven: the same ids per slot, w the object).
 struct DrawConstants {
-  uvec4 ids;  // x: material, y: 1 = _CEL_NDOTL present, z: first joint matrix (skinned), w: unused
+  uvec4 ids;  // x: material, y: DRAW_* bits, z: first joint matrix (skinned), w: unused (GPU-driven: object)
 };
+#define DRAW_CEL_NDOTL 1u   // the level carries _CEL_NDOTL
+#define DRAW_VERTEX_CEL 2u  // cel-shade per vertex (GPU-driven blended draws; others: the VERTEX_CEL variant)
+#define DRAW_CULL_BACK 4u   // drop back faces in the fragment stage (GPU-driven blended draws, culling off)
 
 // ---- GPU-driven path (gpu_driven.cpp, cull.comp) ----
 // Textures one GPU-driven textured pipeline can sample: every distinct image

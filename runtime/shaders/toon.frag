@@ -18,9 +18,12 @@ layout(constant_id = 3) const uint ALPHA_MODE = 0;  // 0 opaque, 1 mask, 2 blend
 // untextured pipeline must not declare set 1 at all, so it needs no material set.
 #ifdef GPU_DRIVEN
 layout(location = 7) flat in uint inMaterial;
+layout(location = 8) flat in uint inDrawFlags;
 #define MATERIAL inMaterial
+#define DRAW_FLAGS inDrawFlags
 #else
 #define MATERIAL draw.ids.x
+#define DRAW_FLAGS draw.ids.y
 #endif
 #if TEXTURED && defined(GPU_DRIVEN)
 // One array for the whole scene; MaterialData.textures holds entry + 1 per slot.
@@ -101,6 +104,9 @@ void main() {
   base *= inColor;
   shade *= inColor.rgb;
   if (ALPHA_MODE == 1u && base.a < m.rimParams.w) discard;
+  // GPU-driven blended draws share one pipeline without face culling: a
+  // single-sided material's back faces are dropped here instead.
+  if ((DRAW_FLAGS & DRAW_CULL_BACK) != 0u && !gl_FrontFacing) discard;
 
   vec3 n = inNormal;
   if (dot(n, n) < 1e-12) n = cross(dFdx(inWorld), dFdy(inWorld));  // no NORMAL: the face normal
@@ -112,7 +118,7 @@ void main() {
   if (m.bands.w != 0.0) {
     color = base.rgb + emissive;
   } else {
-    float ndotl = VERTEX_CEL ? inNdotL : dot(n, frame.lightDir.xyz);
+    float ndotl = VERTEX_CEL || (DRAW_FLAGS & DRAW_VERTEX_CEL) != 0u ? inNdotL : dot(n, frame.lightDir.xyz);
     float cel = celSteps(clamp(ndotl + m.bands.z, 0.0, 1.0), m.bands.x, m.bands.y);
     float lit = max(cel, m.shadeColor.a);
     vec3 rimColor = m.rimColor.rgb * m.rimColor.a;

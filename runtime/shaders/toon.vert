@@ -25,6 +25,7 @@ layout(location = 6) out vec4 outToonRim;
 
 #ifdef GPU_DRIVEN
 layout(location = 7) flat out uint outMaterial;
+layout(location = 8) flat out uint outDrawFlags;  // ids.y: DRAW_* bits
 #endif
 
 void main() {
@@ -32,6 +33,7 @@ void main() {
   uvec4 ids = drawIds[instanceIndex()];
   uint object = ids.w;
   outMaterial = ids.x;
+  outDrawFlags = ids.y;
 #else
   uvec4 ids = draw.ids;
   uint object = uint(instanceIndex());
@@ -52,10 +54,10 @@ void main() {
   outColor = inColor;
   outToonRim = inToonRim;
   outNdotL = 0.0;
-  if (VERTEX_CEL) {
+  if (VERTEX_CEL || (ids.y & DRAW_VERTEX_CEL) != 0u) {
     // Baked N·L of the static key light when the level carries it, else per vertex now.
     float len = length(outNormal);
-    outNdotL = ids.y != 0u ? inCelNdotL : (len > 0.0 ? dot(outNormal / len, frame.lightDir.xyz) : 0.0);
+    outNdotL = (ids.y & DRAW_CEL_NDOTL) != 0u ? inCelNdotL : (len > 0.0 ? dot(outNormal / len, frame.lightDir.xyz) : 0.0);
   }
   gl_Position = frame.viewProj[viewIndex()] * world;
   routeToLayer();

@@ -235,7 +235,8 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
           s.box.boundsMax = {bhi.x, bhi.y, bhi.z, band.to};
           s.box.lodCentre = {lodCentre.x, lodCentre.y, lodCentre.z, 0};
           s.box.draw = {gp.elementCount / 3, skinned ? uint32_t(CULL_SLOT_NEVER_CULLED) : 0u, 0, 0};
-          s.ids = {uint32_t(mi), gp.present(kCelNdotL) ? 1u : 0u, s.key.skinned ? jointBase.at(n) : 0u, object};
+          s.ids = {uint32_t(mi), gp.present(kCelNdotL) ? DRAW_CEL_NDOTL : 0u, s.key.skinned ? jointBase.at(n) : 0u,
+                   object};
           s.origin = glm::vec3(rel[3]);
           s.objectKey = objectKey;
           s.bandKey = bandKey;
@@ -252,6 +253,22 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
         }
       }
     }
+  }
+
+  // Blended slots are drawn in back-to-front order, one indirect draw per run
+  // of the same pipeline: so that runs do not alternate, every blended slot of
+  // a pool uses one pipeline. Textured if any is (an untextured material
+  // samples nothing there), no face culling (a single-sided material drops
+  // back faces in the fragment stage), per-vertex cel chosen per draw.
+  bool anyTexturedBlend = false;
+  for (const PendingSlot& s : pending) anyTexturedBlend |= s.key.kind == PipelineKind::Blend && s.key.textured;
+  for (PendingSlot& s : pending) {
+    if (s.key.kind != PipelineKind::Blend) continue;
+    if (s.key.vertexCel) s.ids.y |= DRAW_VERTEX_CEL;
+    if (!s.key.doubleSided) s.ids.y |= DRAW_CULL_BACK;
+    s.key.textured = anyTexturedBlend;
+    s.key.vertexCel = false;
+    s.key.doubleSided = true;
   }
 
   // Group order: opaque and mask, then hulls (the CPU path's pass order), each by

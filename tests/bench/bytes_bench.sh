@@ -8,12 +8,15 @@
 #   toonbake            toonbake bake IN -o OUT -q                   (every default pass, quantized)
 #   toonbake-noquant    toonbake bake IN -o OUT -q --no-quantize
 #   toonbake-compress   toonbake bake IN -o OUT -q --compress        (EXT_meshopt_compression)
+#   toonbake-gpu        toonbake bake IN -o OUT -q --target gpu-driven   (no static batching)
+#   toonbake-gpu-compress  the same with --compress
 #   gltfpack            gltfpack -i IN -o OUT -mm -mi
 #   gltfpack-cc         gltfpack -i IN -o OUT -mm -mi -cc
 #   gltf-transform      gltf-transform optimize IN OUT --compress false --texture-compress false
 # Then bytes on disk, `toonbake inspect --json --camera-path 32` draws per frame, and for the
 # toonbake outputs and the toon-converted unbaked level (bake --no-batching --no-lod --no-quantize)
-# `toonbake render --stats` resident GPU memory (vertex + index, textures).
+# `toonbake render --stats` resident GPU memory (vertex + index, textures) on the path
+# `render --path auto` picks (gpu-driven for the --target gpu-driven bakes).
 # Prints a markdown table per scale; --json PATH writes every figure.
 set -u -o pipefail
 export LC_ALL=C
@@ -39,12 +42,14 @@ WORK="$(mktemp -d)"
 trap 'rm -rf "$WORK"' EXIT
 cd "$WORK"
 
-NAMES=(toonbake toonbake-noquant toonbake-compress gltfpack gltfpack-cc gltf-transform)
+NAMES=(toonbake toonbake-noquant toonbake-compress toonbake-gpu toonbake-gpu-compress gltfpack gltfpack-cc gltf-transform)
 run_one() {  # run_one NAME IN OUT
   case "$1" in
     toonbake) "$TOONBAKE" bake "$2" -o "$3" -q ;;
     toonbake-noquant) "$TOONBAKE" bake "$2" -o "$3" -q --no-quantize ;;
     toonbake-compress) "$TOONBAKE" bake "$2" -o "$3" -q --compress ;;
+    toonbake-gpu) "$TOONBAKE" bake "$2" -o "$3" -q --target gpu-driven ;;
+    toonbake-gpu-compress) "$TOONBAKE" bake "$2" -o "$3" -q --target gpu-driven --compress ;;
     gltfpack) "$NODE_BIN/gltfpack" -i "$2" -o "$3" -mm -mi >/dev/null ;;
     gltfpack-cc) "$NODE_BIN/gltfpack" -i "$2" -o "$3" -mm -mi -cc >/dev/null ;;
     gltf-transform) "$NODE_BIN/gltf-transform" optimize "$2" "$3" --compress false --texture-compress false >/dev/null ;;
