@@ -253,6 +253,21 @@ TEST(GpuDriven, TooManyTexturesRunTheCpuPathAndSaySo) {
   EXPECT_EQ(stats.validationMessages, 0u);
 }
 
+TEST(GpuDriven, DeviceWithoutMultiDrawIndirectRunsTheCpuPathAndSaysSo) {
+  const rt::BakedScene scene = rt::loadBakedFile(levelDir() / "gpu_driven.glb");
+  setenv("TOONBAKE_VULKAN_NO_MULTI_DRAW_INDIRECT", "1", 1);
+  rt::Renderer renderer(scene, options(true));
+  unsetenv("TOONBAKE_VULKAN_NO_MULTI_DRAW_INDIRECT");
+  rt::FrameStats stats;
+  const rt::Camera camera = rt::defaultCamera(scene, rt::worldMatrices(scene), 1.0f);
+  const rt::RenderedImage image = renderer.render(camera, &stats);
+  EXPECT_EQ(stats.path, "cpu (the device lacks multiDrawIndirect or drawIndirectFirstInstance)");
+  EXPECT_EQ(stats.drawCalls, 376u);  // a draw per primitive, as the original
+  EXPECT_EQ(stats.validationMessages, 0u);
+  rt::Renderer cpu(scene, options(false));
+  EXPECT_EQ(cpu.render(camera, nullptr).rgba, image.rgba);
+}
+
 TEST(GpuDrawTable, GpuDrivenBakeKeepsTheSceneAndRecordsWhatTheRuntimeBinds) {
   const Scene original = loadAsset(levelDir() / "level.glb");
   const Scene baked = loadAsset(levelDir() / "gpu_driven.glb");

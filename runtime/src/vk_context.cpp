@@ -61,6 +61,14 @@ bool forcedExtensionPath() {
   return api && std::strcmp(api, "1.1") == 0;
 }
 
+// TOONBAKE_VULKAN_NO_MULTI_DRAW_INDIRECT=1: treat the device as lacking
+// multiDrawIndirect (how the GPU-driven path's fallback is tested on a
+// device that has it).
+bool multiDrawIndirectWithheld() {
+  const char* v = std::getenv("TOONBAKE_VULKAN_NO_MULTI_DRAW_INDIRECT");
+  return v && std::strcmp(v, "1") == 0;
+}
+
 template <typename F>
 F deviceCommand(VkDevice device, const char* name) {
   auto f = reinterpret_cast<F>(vkGetDeviceProcAddr(device, name));
@@ -312,7 +320,8 @@ VulkanContext::VulkanContext(bool enableValidation) : validation(enableValidatio
   const uint32_t instanceApi = forcedExtensionPath() ? VK_API_VERSION_1_1 : VK_API_VERSION_1_3;
   createInstance(*this, instanceApi);
   choosePhysicalDevice(*this, instanceApi);
-  const OptionalFeatures features = queryFeatures(*this);
+  OptionalFeatures features = queryFeatures(*this);
+  if (multiDrawIndirectWithheld()) features.multiDrawIndirect = VK_FALSE;
   createDevice(*this, features);
   gpuDrivenFeatures = features.multiDrawIndirect && features.drawIndirectFirstInstance;
   commands = loadDeviceCommands(device, !extensionPath);
