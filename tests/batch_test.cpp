@@ -268,12 +268,21 @@ TEST_F(Batch, ManifestOverridesAndUsageErrors) {
   // Draco replaces the integer streams; "quantize": false keeps floats (no required extension at all).
   EXPECT_FALSE(jsonOf(o / "good/BoxTextured.glb").contains("extensionsRequired"));
 
+  // "target": "gpu-driven" bakes for GPU-driven frames (the draw table on the root); another value is refused.
+  test::writeText(in_ / "gpu.json", R"({"assets":[{"input":"good/BoxTextured.glb","options":{"target":"gpu-driven"}}]})");
+  ASSERT_EQ(batch(quoted(in_ / "gpu.json") + " -o " + quoted(root_ / "g") + " -q", &out), 0) << out;
+  EXPECT_EQ(jsonOf(root_ / "g/good/BoxTextured.glb")["extensions"]["TOONBAKE_gpu_driven"]["objects"], 1);
+  test::writeText(in_ / "gpu_bad.json", R"({"assets":[{"input":"good/Box.gltf","options":{"target":"gpu"}}]})");
+  EXPECT_EQ(batch(quoted(in_ / "gpu_bad.json") + " -o " + quoted(o), &out), 2);
+  EXPECT_EQ(out, "toonbake: error: " + (in_ / "good/Box.gltf").string() +
+                     "/options/target: expected \"merged\" or \"gpu-driven\", got \"gpu\"\n");
+
   test::writeText(in_ / "bad.json", R"({"assets":[{"input":"good/Box.gltf","options":{"drako":true}}]})");
   EXPECT_EQ(batch(quoted(in_ / "bad.json") + " -o " + quoted(o), &out), 2);
   EXPECT_EQ(out,
             "toonbake: error: " + (in_ / "good/Box.gltf").string() +
                 "/options/drako: unknown option (known: draco, compress, toonMaterials, config, maxTextureSize, "
-                "allowMissingTextures, outlineNormals, weldTolerance, batching, materialFamilies, instancing, merge, "
+                "allowMissingTextures, outlineNormals, weldTolerance, batching, target, materialFamilies, instancing, merge, "
                 "frameCostBudget, mergeCopyBudget, lod, viewRange, lodPxThreshold, lodMaxLevels, celNdotl, quantize)\n");
   EXPECT_EQ(batch(quoted(in_) + " -o " + quoted(o) + " --shard 4/3", &out), 2);
   EXPECT_EQ(out, "toonbake: error: --shard: 4/3 needs 1 <= K <= N\n");
