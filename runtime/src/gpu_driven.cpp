@@ -281,19 +281,6 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
     return ra != 2 && a.key < b.key;
   });
 
-  // A device-local buffer holding `bytes` (none for no bytes).
-  auto deviceBuffer = [&](const std::vector<uint8_t>& bytes, VkBufferUsageFlags usage) {
-    if (bytes.empty()) return Buffer{};
-    Buffer b = vk.createBuffer(bytes.size(), usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-    Buffer staging = vk.createBuffer(bytes.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
-    std::memcpy(staging.mapped, bytes.data(), bytes.size());
-    vk.submitNow([&](VkCommandBuffer c) {
-      VkBufferCopy region{0, 0, staging.size};
-      vkCmdCopyBuffer(c, staging.buffer, b.buffer, 1, &region);
-    });
-    vk.destroy(staging);
-    return b;
-  };
   // The vertex pools: per pool, each distinct vertex set (the tuple of its
   // stream offsets: LOD levels over LOD0's streams are one set) at one base.
   struct PoolBuild {
@@ -317,19 +304,19 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
   std::map<std::tuple<uint32_t, size_t, bool>, uint32_t> firstIndexOf;
   for (uint32_t pi = 0; pi < kGpuPools; ++pi) {
     PoolBuild& b = build[pi];
-    GpuVertexPool& pool = g.pools[pi];
+    GpuVertexPool& vertexPool = g.pools[pi];
     std::vector<uint8_t> bytes;
     for (uint32_t k = 0; k < kBindingCount; ++k) {
-      pool.bindingOffset[k] = kAbsent;
+      vertexPool.bindingOffset[k] = kAbsent;
       if (!b.present[k]) continue;
       const uint32_t stride = streamFormats[k].stride;
-      pool.bindingOffset[k] = align16(bytes.size());
-      bytes.resize(size_t(pool.bindingOffset[k]) + size_t(b.vertices) * stride, 0);
+      vertexPool.bindingOffset[k] = align16(bytes.size());
+      bytes.resize(size_t(vertexPool.bindingOffset[k]) + size_t(b.vertices) * stride, 0);
       // An absent stream reads as the CPU path's constants: zeros, ones for COLOR_0.
       const bool nativeBytes = streamFormats[k].storedType == 5121 || streamFormats[k].storedType == 5123;
       for (size_t si : b.sets) {
         const GpuPrimitive& p = primitives[si];
-        uint8_t* at = bytes.data() + pool.bindingOffset[k] + size_t(b.base.at(setKey(p))) * stride;
+        uint8_t* at = bytes.data() + vertexPool.bindingOffset[k] + size_t(b.base.at(setKey(p))) * stride;
         const size_t size = size_t(p.vertexCount) * stride;
         if (p.present(Binding(k))) {
           std::memcpy(at, geometryBytes.data() + p.offsets[k], size);
@@ -343,8 +330,8 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
         }
       }
     }
-    pool.indexType = b.maxVertices <= 65536 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32;
-    const size_t indexSize = pool.indexType == VK_INDEX_TYPE_UINT16 ? 2 : 4;
+    vertexPool.indexType = b.maxVertices <= 65536 ? VK_INDEX_TYPE_UINT16 : VK_INDEX_TYPE_UINT32;
+    const size_t indexSize = vertexPool.indexType == VK_INDEX_TYPE_UINT16 ? 2 : 4;
     // The indices in a buffer of their own, from offset 0: lavapipe's indexed
     // indirect draws read wrong indices from an index buffer bound at an offset
     // (Mesa 22.3; direct draws of the same binding are right).
@@ -376,8 +363,8 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
         }
       }
     }
-    pool.vertices = deviceBuffer(bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
-    pool.indices = deviceBuffer(indexBytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
+    vertexPool.vertices = vk.uploadBuffer(bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    vertexPool.indices = vk.uploadBuffer(indexBytes, VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
   }
 
   // Slots, commands and groups; blended slots after the indirect ones.
@@ -387,10 +374,10 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
   std::set<int> countedObjects, countedBands;
   for (const PendingSlot& s : pending) {
     const GpuPrimitive& p = primitives[s.primitive];
-    const uint32_t pool = poolOf(s.key);
+    const uint32_t poolIndex = poolOf(s.key);
     const uint32_t slot = uint32_t(drawIds.size());
-    const VkDrawIndexedIndirectCommand command{p.elementCount, 0, firstIndexOf.at({pool, s.primitive, s.mirrored}),
-                                               build[pool].base.at(setKey(p)), slot};
+    const VkDrawIndexedIndirectCommand command{p.elementCount, 0, firstIndexOf.at({poolIndex, s.primitive, s.mirrored}),
+                                               build[poolIndex].base.at(setKey(p)), slot};
     drawIds.push_back(s.ids);
     if (s.key.kind == PipelineKind::Blend) {
       g.blend.push_back({s.key, command, s.box, s.origin});
@@ -421,14 +408,7 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
 
   // Descriptors: the geometry pipelines' frame set (the CPU path's bindings
   // plus the slots' ids), the texture array, the culling pass's set.
-  auto layout = [&](const std::vector<VkDescriptorSetLayoutBinding>& b) {
-    VkDescriptorSetLayoutCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    ci.bindingCount = uint32_t(b.size());
-    ci.pBindings = b.data();
-    VkDescriptorSetLayout l;
-    vkCheck(vkCreateDescriptorSetLayout(d, &ci, nullptr, &l), "vkCreateDescriptorSetLayout");
-    return l;
-  };
+  auto layout = [&](const std::vector<VkDescriptorSetLayoutBinding>& b) { return vk.createDescriptorSetLayout(b); };
   const VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
   g.frameLayout = layout({{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf, nullptr},
                           {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf, nullptr},
@@ -462,15 +442,7 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
   dpi.poolSizeCount = 3;
   dpi.pPoolSizes = sizes;
   vkCheck(vkCreateDescriptorPool(d, &dpi, nullptr, &g.pool), "vkCreateDescriptorPool");
-  auto allocate = [&](VkDescriptorSetLayout l) {
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = g.pool;
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = &l;
-    VkDescriptorSet s;
-    vkCheck(vkAllocateDescriptorSets(d, &ai, &s), "vkAllocateDescriptorSets");
-    return s;
-  };
+  auto allocate = [&](VkDescriptorSetLayout l) { return vk.allocateDescriptorSet(g.pool, l); };
   g.frameSet = allocate(g.frameLayout);
   g.textureSet = allocate(g.textureLayout);
   g.cullSet = allocate(g.cullLayout);
@@ -479,17 +451,7 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
       jointInfo{jointBuffer.buffer, 0, VK_WHOLE_SIZE}, idInfo{g.drawIds.buffer, 0, VK_WHOLE_SIZE},
       cullInfo{g.cullFrame.buffer, 0, VK_WHOLE_SIZE}, slotInfo{g.slots.buffer, 0, VK_WHOLE_SIZE},
       commandInfo{g.commands.buffer, 0, VK_WHOLE_SIZE}, statsInfo{g.cullStats.buffer, 0, VK_WHOLE_SIZE};
-  auto write = [](VkDescriptorSet set, uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* b,
-                  const VkDescriptorImageInfo* i = nullptr, uint32_t count = 1) {
-    VkWriteDescriptorSet wr{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    wr.dstSet = set;
-    wr.dstBinding = binding;
-    wr.descriptorCount = count;
-    wr.descriptorType = type;
-    wr.pBufferInfo = b;
-    wr.pImageInfo = i;
-    return wr;
-  };
+  auto write = [](auto&&... a) { return descriptorWrite(a...); };
   const VkDescriptorType ub = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, sb = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
   const std::vector<VkWriteDescriptorSet> writes = {
       write(g.frameSet, 0, ub, &frameInfo),
@@ -529,9 +491,9 @@ void Renderer::Impl::destroyGpuDriven() {
   for (VkDescriptorSetLayout l : {g.frameLayout, g.textureLayout, g.cullLayout})
     if (l) vkDestroyDescriptorSetLayout(d, l, nullptr);
   if (g.pool) vkDestroyDescriptorPool(d, g.pool, nullptr);
-  for (GpuVertexPool& pool : g.pools) {
-    vk.destroy(pool.vertices);
-    vk.destroy(pool.indices);
+  for (GpuVertexPool& vertexPool : g.pools) {
+    vk.destroy(vertexPool.vertices);
+    vk.destroy(vertexPool.indices);
   }
   for (Buffer* b : {&g.objects, &g.drawIds, &g.slots, &g.commands, &g.cullFrame, &g.cullStats}) vk.destroy(*b);
 }
@@ -657,18 +619,18 @@ void Renderer::Impl::recordIndirectGroup(const GpuDrawGroup& group, BindState& b
   }
   const uint32_t poolIndex = poolOf(group.key);
   if (bound.pool != int(poolIndex)) {
-    const GpuVertexPool& pool = g.pools[poolIndex];
+    const GpuVertexPool& vertexPool = g.pools[poolIndex];
     VkBuffer buffers[kBindingCount];
     VkDeviceSize offsets[kBindingCount], stride[kBindingCount];
     for (uint32_t k = 0; k < kBindingCount; ++k) {
-      const bool present = pool.bindingOffset[k] != kAbsent;
-      buffers[k] = present ? pool.vertices.buffer : zeros.buffer;
+      const bool present = vertexPool.bindingOffset[k] != kAbsent;
+      buffers[k] = present ? vertexPool.vertices.buffer : zeros.buffer;
       const bool nativeBytes = streamFormats[k].storedType == 5121 || streamFormats[k].storedType == 5123;
-      offsets[k] = present ? pool.bindingOffset[k] : k == kColor ? (nativeBytes ? kOnesBytesOffset : kOnesOffset) : 0;
+      offsets[k] = present ? vertexPool.bindingOffset[k] : k == kColor ? (nativeBytes ? kOnesBytesOffset : kOnesOffset) : 0;
       stride[k] = present ? streamFormats[k].stride : 0;
     }
     vk.commands.bindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);
-    vkCmdBindIndexBuffer(cmd, pool.indices.buffer, 0, pool.indexType);
+    vkCmdBindIndexBuffer(cmd, vertexPool.indices.buffer, 0, vertexPool.indexType);
     bound.pool = int(poolIndex);
   }
   vkCmdDrawIndexedIndirect(cmd, g.commands.buffer, group.firstSlot * kCommandStride, group.slotCount,

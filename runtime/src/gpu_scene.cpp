@@ -243,16 +243,7 @@ std::vector<uint8_t> Renderer::Impl::uploadGeometry(const BakedScene& source) {
     keptBytes = std::move(st.bytes);
     st.bytes.assign(16, 0);  // a placeholder buffer: nothing draws from it
   }
-  geometry = vk.createBuffer(
-      st.bytes.size(),
-      VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
-  Buffer staging = vk.createBuffer(st.bytes.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
-  if (!st.bytes.empty()) std::memcpy(staging.mapped, st.bytes.data(), st.bytes.size());
-  vk.submitNow([&](VkCommandBuffer c) {
-    VkBufferCopy region{0, 0, staging.size};
-    vkCmdCopyBuffer(c, staging.buffer, geometry.buffer, 1, &region);
-  });
-  vk.destroy(staging);
+  geometry = vk.uploadBuffer(st.bytes, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT);
   zeros = vk.createBuffer(64, VK_BUFFER_USAGE_VERTEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
   vk.submitNow([&](VkCommandBuffer c) {
     vkCmdFillBuffer(c, zeros.buffer, 0, VK_WHOLE_SIZE, 0);
@@ -452,15 +443,7 @@ void Renderer::Impl::createTargetsAndDescriptors() {
   readback = vk.createBuffer(VkDeviceSize(w) * h * 4 * layers, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
   frameBuffer = vk.createBuffer(sizeof(gpu::FrameData), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, true);
 
-  auto layout = [&](std::initializer_list<VkDescriptorSetLayoutBinding> bindings) {
-    VkDescriptorSetLayoutCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
-    ci.bindingCount = uint32_t(b.size());
-    ci.pBindings = b.data();
-    VkDescriptorSetLayout l;
-    vkCheck(vkCreateDescriptorSetLayout(d, &ci, nullptr, &l), "vkCreateDescriptorSetLayout");
-    return l;
-  };
+  auto layout = [&](const std::vector<VkDescriptorSetLayoutBinding>& b) { return vk.createDescriptorSetLayout(b); };
   const VkShaderStageFlags vf = VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
   frameLayout = layout({{0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, vf, nullptr},
                         {1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, vf, nullptr},
@@ -496,15 +479,7 @@ void Renderer::Impl::createTargetsAndDescriptors() {
   dpi.poolSizeCount = 3;
   dpi.pPoolSizes = sizes;
   vkCheck(vkCreateDescriptorPool(d, &dpi, nullptr, &pool), "vkCreateDescriptorPool");
-  auto allocate = [&](VkDescriptorSetLayout l) {
-    VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    ai.descriptorPool = pool;
-    ai.descriptorSetCount = 1;
-    ai.pSetLayouts = &l;
-    VkDescriptorSet s;
-    vkCheck(vkAllocateDescriptorSets(d, &ai, &s), "vkAllocateDescriptorSets");
-    return s;
-  };
+  auto allocate = [&](VkDescriptorSetLayout l) { return vk.allocateDescriptorSet(pool, l); };
   frameSet = allocate(frameLayout);
   outlineSet = allocate(outlineLayout);
   VkDescriptorBufferInfo frameInfo{frameBuffer.buffer, 0, VK_WHOLE_SIZE},
@@ -512,17 +487,7 @@ void Renderer::Impl::createTargetsAndDescriptors() {
       jointInfo{jointBuffer.buffer, 0, VK_WHOLE_SIZE};
   VkDescriptorImageInfo depthInfo{samplers.back(), depth.view, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL};
   VkDescriptorImageInfo normalInfo{samplers.back(), normal.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
-  auto write = [](VkDescriptorSet set, uint32_t binding, VkDescriptorType type, const VkDescriptorBufferInfo* b,
-                  const VkDescriptorImageInfo* i) {
-    VkWriteDescriptorSet wr{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-    wr.dstSet = set;
-    wr.dstBinding = binding;
-    wr.descriptorCount = 1;
-    wr.descriptorType = type;
-    wr.pBufferInfo = b;
-    wr.pImageInfo = i;
-    return wr;
-  };
+  auto write = [](auto&&... a) { return descriptorWrite(a...); };
   std::vector<VkWriteDescriptorSet> writes = {
       write(frameSet, 0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, &frameInfo, nullptr),
       write(frameSet, 1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, &materialInfo, nullptr),

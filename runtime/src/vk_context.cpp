@@ -349,6 +349,39 @@ uint32_t VulkanContext::memoryType(uint32_t bits, VkMemoryPropertyFlags flags) c
   throw RenderError("no suitable Vulkan memory type");
 }
 
+Buffer VulkanContext::uploadBuffer(const std::vector<uint8_t>& bytes, VkBufferUsageFlags usage) {
+  if (bytes.empty()) return Buffer{};
+  Buffer b = createBuffer(bytes.size(), usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  Buffer staging = createBuffer(bytes.size(), VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
+  std::memcpy(staging.mapped, bytes.data(), bytes.size());
+  submitNow([&](VkCommandBuffer c) {
+    VkBufferCopy region{0, 0, staging.size};
+    vkCmdCopyBuffer(c, staging.buffer, b.buffer, 1, &region);
+  });
+  destroy(staging);
+  return b;
+}
+
+VkDescriptorSetLayout VulkanContext::createDescriptorSetLayout(
+    const std::vector<VkDescriptorSetLayoutBinding>& bindings) const {
+  VkDescriptorSetLayoutCreateInfo ci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  ci.bindingCount = uint32_t(bindings.size());
+  ci.pBindings = bindings.data();
+  VkDescriptorSetLayout l;
+  vkCheck(vkCreateDescriptorSetLayout(device, &ci, nullptr, &l), "vkCreateDescriptorSetLayout");
+  return l;
+}
+
+VkDescriptorSet VulkanContext::allocateDescriptorSet(VkDescriptorPool pool, VkDescriptorSetLayout layout) const {
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = pool;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &layout;
+  VkDescriptorSet s;
+  vkCheck(vkAllocateDescriptorSets(device, &ai, &s), "vkAllocateDescriptorSets");
+  return s;
+}
+
 Buffer VulkanContext::createBuffer(VkDeviceSize size, VkBufferUsageFlags usage, bool hostVisible) {
   Buffer b;
   b.size = size < 16 ? 16 : size;

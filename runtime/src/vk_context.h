@@ -52,6 +52,20 @@ struct DeviceCommands {
   PFN_vkCmdWriteTimestamp2 writeTimestamp2 = nullptr;
 };
 
+// One descriptor write: `count` buffers (b) or images (i) into set/binding.
+inline VkWriteDescriptorSet descriptorWrite(VkDescriptorSet set, uint32_t binding, VkDescriptorType type,
+                                            const VkDescriptorBufferInfo* b, const VkDescriptorImageInfo* i = nullptr,
+                                            uint32_t count = 1) {
+  VkWriteDescriptorSet wr{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  wr.dstSet = set;
+  wr.dstBinding = binding;
+  wr.descriptorCount = count;
+  wr.descriptorType = type;
+  wr.pBufferInfo = b;
+  wr.pImageInfo = i;
+  return wr;
+}
+
 struct VulkanContext {
   VkInstance instance = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
@@ -78,6 +92,10 @@ struct VulkanContext {
   VulkanContext& operator=(const VulkanContext&) = delete;
 
   Buffer createBuffer(VkDeviceSize size, VkBufferUsageFlags usage, bool hostVisible);
+  // A device-local buffer holding `bytes` (copied through a staging buffer); none for no bytes.
+  Buffer uploadBuffer(const std::vector<uint8_t>& bytes, VkBufferUsageFlags usage);
+  VkDescriptorSetLayout createDescriptorSetLayout(const std::vector<VkDescriptorSetLayoutBinding>& bindings) const;
+  VkDescriptorSet allocateDescriptorSet(VkDescriptorPool pool, VkDescriptorSetLayout layout) const;
   void destroy(Buffer& b);
   // Render targets get 2D_ARRAY views (multiview and the outline pass's
   // sampler2DArray need them), textures plain 2D views.
