@@ -433,17 +433,20 @@ void Renderer::Impl::recordDraws(const std::vector<DrawItem>& items, BindState& 
   }
 }
 
-// Every vertex binding: the primitive's stream, or the constant buffer with
-// stride 0 where it has none (zeros; ones for COLOR_0).
+// Every vertex binding: the primitive's stream in the geometry buffer.
 void Renderer::Impl::bindVertexStreams(const GpuPrimitive& primitive) {
+  bindVertexBuffer(geometry.buffer, primitive.offsets);
+}
+
+// Every vertex binding: `buffer` at offsets[b] with the scene's stride, or the
+// constant buffer with stride 0 where offsets[b] is kAbsent (zeros; ones for COLOR_0).
+void Renderer::Impl::bindVertexBuffer(VkBuffer buffer, const VkDeviceSize* streamOffsets) {
   VkBuffer buffers[kBindingCount];
   VkDeviceSize offsets[kBindingCount], stride[kBindingCount];
   for (uint32_t b = 0; b < kBindingCount; ++b) {
-    const bool present = primitive.offsets[b] != kAbsent;
-    buffers[b] = present ? geometry.buffer : zeros.buffer;
-    // 0xFF... reads as 1.0 through an UNORM8 or UNORM16 format alike.
-    const bool nativeBytes = streamFormats[b].storedType == 5121 || streamFormats[b].storedType == 5123;
-    offsets[b] = present ? primitive.offsets[b] : b == kColor ? (nativeBytes ? kOnesBytesOffset : kOnesOffset) : 0;
+    const bool present = streamOffsets[b] != kAbsent;
+    buffers[b] = present ? buffer : zeros.buffer;
+    offsets[b] = present ? streamOffsets[b] : b == kColor ? (onesAreBytes(Binding(b)) ? kOnesBytesOffset : kOnesOffset) : 0;
     stride[b] = present ? streamFormats[b].stride : 0;
   }
   vk.commands.bindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);

@@ -313,7 +313,6 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
       vertexPool.bindingOffset[k] = align16(bytes.size());
       bytes.resize(size_t(vertexPool.bindingOffset[k]) + size_t(b.vertices) * stride, 0);
       // An absent stream reads as the CPU path's constants: zeros, ones for COLOR_0.
-      const bool nativeBytes = streamFormats[k].storedType == 5121 || streamFormats[k].storedType == 5123;
       for (size_t si : b.sets) {
         const GpuPrimitive& p = primitives[si];
         uint8_t* at = bytes.data() + vertexPool.bindingOffset[k] + size_t(b.base.at(setKey(p))) * stride;
@@ -321,7 +320,7 @@ void Renderer::Impl::setupGpuDriven(const std::vector<uint8_t>& geometryBytes) {
         if (p.present(Binding(k))) {
           std::memcpy(at, geometryBytes.data() + p.offsets[k], size);
         } else if (k == kColor) {
-          if (nativeBytes) {
+          if (onesAreBytes(Binding(k))) {
             std::memset(at, 0xFF, size);
           } else {
             const float one = 1.0f;
@@ -620,16 +619,7 @@ void Renderer::Impl::recordIndirectGroup(const GpuDrawGroup& group, BindState& b
   const uint32_t poolIndex = poolOf(group.key);
   if (bound.pool != int(poolIndex)) {
     const GpuVertexPool& vertexPool = g.pools[poolIndex];
-    VkBuffer buffers[kBindingCount];
-    VkDeviceSize offsets[kBindingCount], stride[kBindingCount];
-    for (uint32_t k = 0; k < kBindingCount; ++k) {
-      const bool present = vertexPool.bindingOffset[k] != kAbsent;
-      buffers[k] = present ? vertexPool.vertices.buffer : zeros.buffer;
-      const bool nativeBytes = streamFormats[k].storedType == 5121 || streamFormats[k].storedType == 5123;
-      offsets[k] = present ? vertexPool.bindingOffset[k] : k == kColor ? (nativeBytes ? kOnesBytesOffset : kOnesOffset) : 0;
-      stride[k] = present ? streamFormats[k].stride : 0;
-    }
-    vk.commands.bindVertexBuffers2(cmd, 0, kBindingCount, buffers, offsets, nullptr, stride);
+    bindVertexBuffer(vertexPool.vertices.buffer, vertexPool.bindingOffset);
     vkCmdBindIndexBuffer(cmd, vertexPool.indices.buffer, 0, vertexPool.indexType);
     bound.pool = int(poolIndex);
   }

@@ -234,6 +234,9 @@ struct Renderer::Impl {
   void recordGeometryPass(const DrawLists& lists, BindState& bound, FrameStats& stats);
   void recordDraws(const std::vector<DrawItem>& items, BindState& bound, FrameStats& stats);
   void bindVertexStreams(const GpuPrimitive& primitive);
+  void bindVertexBuffer(VkBuffer buffer, const VkDeviceSize* streamOffsets);
+  // Whether binding b reads 1.0 from 0xFF bytes (UNORM8 or UNORM16 alike) rather than from 1.0f.
+  bool onesAreBytes(Binding b) const { return streamFormats[b].storedType == 5121 || streamFormats[b].storedType == 5123; }
   void recordScreenOutlinePass(BindState& bound, FrameStats& stats);
   void recordReadbackCopy();
   void submitAndWait(std::chrono::steady_clock::time_point start, FrameStats& stats);
