@@ -172,7 +172,9 @@ BatchResult runBatch(const BatchOptions& options, const std::function<void(const
         BakeReport baked;
         budget.acquire(reserve);
         try {
-          baked = bakeFile(r.item.input, r.output, perItem[i]);
+          BakeOptions itemOptions = perItem[i];
+          itemOptions.write.hashFiles = key.has_value();  // the cache records what was written
+          baked = bakeFile(r.item.input, r.output, itemOptions);
           budget.release(reserve);
           r.report = bakeReportToJson(baked, r.item.relative, r.item.relative);
         } catch (...) {

@@ -4,6 +4,8 @@
 #include <fstream>
 #include <map>
 
+#include "scene/fnv1a.h"
+
 namespace toonbake {
 
 namespace fs = std::filesystem;
@@ -108,15 +110,10 @@ void addManifest(const fs::path& manifest, std::vector<BatchItem>& out) {
   }
 }
 
-// FNV-1a, 64-bit: stable across machines and runs (std::hash is not).
-uint64_t stableHash(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char ch : s) {
-    h ^= ch;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+// Stable across machines and runs (std::hash is not). The seed is not FNV's
+// offset basis (a digit short of it since shards were first assigned); kept,
+// so that every input stays in the shard it was in.
+uint64_t stableHash(const std::string& s) { return fnv1a64(s.data(), s.size(), 1469598103934665603ull); }
 
 }  // namespace
 

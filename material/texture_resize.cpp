@@ -18,18 +18,24 @@
 // then a 1×1 placeholder (white; flat normal for normal maps) and a warning.
 // KTX2 / AVIF / DDS images are left as they are (counted as skipped).
 // The codec plugin is loaded only when an image is decoded or a placeholder
-// encoded: a scene with no referenced images never loads it. If it cannot be
+// encoded: a scene with no referenced images never loads it, nor one whose
+// PNG / JPEG images need no resize and decode with stb_image (proof enough
+// that they decode; whatever stb refuses is asked of the codec). If it cannot be
 // loaded, the pass fails with AssetError (empty pointer) saying where it
 // looked.
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <exception>
 #include <map>
 #include <set>
 
+#include <stb_image.h>
+
 #include "material/image_codec.h"
 #include "material/image_resample.h"
 #include "material/toon_materials.h"
+#include "scene/image_type.h"
 #include "scene/parallel_for.h"
 
 namespace toonbake {
@@ -234,6 +240,28 @@ struct ImageOutcome {
   bool color = false;
 };
 
+// A PNG or JPEG that needs no resize only has to prove that it decodes:
+// stb_image (the runtime's reader) does that without the codec plugin, whose
+// ~260 libraries take 0.3 s to load. Only a success is trusted; anything stb
+// refuses or cannot read (WebP, 16-bit or arithmetic-coded variants it lacks)
+// goes to the codec, which has the last word as before.
+bool decodedWithoutCodec(const Image& img, const ToonOptions& options, ImageOutcome& o) {
+  const std::string sniffed = sniffImageType(img.data);
+  if ((img.mimeType != "image/png" && img.mimeType != "image/jpeg") || sniffed != img.mimeType) return false;
+  if (img.data.size() > size_t(INT_MAX)) return false;
+  int w = 0, h = 0, n = 0;
+  const auto* bytes = reinterpret_cast<const stbi_uc*>(img.data.data());
+  if (!stbi_info_from_memory(bytes, int(img.data.size()), &w, &h, &n) || w <= 0 || h <= 0) return false;
+  if (options.maxTextureSize > 0 && std::max(w, h) > options.maxTextureSize) return false;
+  stbi_uc* pixels = stbi_load_from_memory(bytes, int(img.data.size()), &w, &h, &n, 0);
+  if (!pixels) return false;
+  stbi_image_free(pixels);
+  o.kind = ImageOutcome::Decoded;
+  o.width = w;
+  o.height = h;
+  return true;
+}
+
 ImageOutcome processImage(const Image& img, const ImageUse& u, const ToonOptions& options, const ImageCodec& codec,
                           const char* format) {
   ImageOutcome o;
@@ -277,6 +305,10 @@ TextureReport processTextures(Scene& scene, const ToonOptions& options) {
   std::vector<ImageOutcome> outcomes(scene.images.size());
   std::vector<std::string> encodeErrors(scene.images.size());
   std::vector<std::exception_ptr> crashes(scene.images.size());  // anything else, rethrown after the join
+  std::vector<uint8_t> settled(scene.images.size(), 0);
+  parallelFor(work.size(), options.threads,
+              [&](size_t k) { settled[work[k]] = decodedWithoutCodec(scene.images[work[k]], options, outcomes[work[k]]); });
+  std::erase_if(work, [&](size_t i) { return settled[i] != 0; });
   if (!work.empty()) {
     const ImageCodec& codec = imageCodec();
     parallelFor(work.size(), options.threads, [&](size_t k) {

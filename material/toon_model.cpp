@@ -17,16 +17,6 @@ const char* outlineModeName(OutlineMode mode) {
   return "none";
 }
 
-uint64_t fnv1a64(const void* data, size_t size, uint64_t seed) {
-  const auto* p = static_cast<const uint8_t*>(data);
-  uint64_t h = seed;
-  for (size_t i = 0; i < size; ++i) {
-    h ^= p[i];
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
 double tidy(float value) {
   if (!std::isfinite(value)) return 0.0;
   char buf[32];

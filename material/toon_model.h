@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "scene/error.h"
+#include "scene/fnv1a.h"
 #include "scene/scene.h"
 
 namespace toonbake {
@@ -136,7 +137,6 @@ std::string canonicalKey(const ToonMaterial& toon);
 // for passes that edit the JSON in place (material families).
 std::string canonicalKeyOfJson(const Json& toonExtension);
 
-uint64_t fnv1a64(const void* data, size_t size, uint64_t seed = 0xcbf29ce484222325ull);
 // A float as the double with the same shortest decimal (0.1f → 0.1).
 double tidy(float value);
 Json textureRefToJson(const TextureRef& ref, const char* scaleName);

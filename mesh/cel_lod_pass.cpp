@@ -7,6 +7,7 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -195,6 +196,7 @@ struct ChainJob {
   bool keyLit = false;
   Direction keyLocal{};
   LodChain chain;
+  int sameChainAs = -1;  // the job whose chain this one copies (same chain input)
 };
 
 // The drawn nodes of each mesh that may get a chain. Nodes already part of an
@@ -279,20 +281,38 @@ bool planChain(const Scene& scene, size_t m, const std::vector<int>& users, cons
 
 // The chains, in parallel: one mesh per thread when there are several
 // (largest first, so one big mesh does not finish last alone), else the one
-// mesh's measurement uses the threads. Each result goes to its own slot: the
-// output does not depend on the thread count. Nothing is appended to
-// scene.meshes until every chain is built.
+// mesh's measurement uses the threads. A mesh whose chain input equals an
+// earlier job's (lod_chain.h: the same geometry and settings, as batching
+// leaves copies of one part in many clusters) gets that chain copied instead
+// of building it again. Each result goes to its own slot: the output does not
+// depend on the thread count. Nothing is appended to scene.meshes until every
+// chain is built.
 void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
-  std::vector<size_t> order(jobs.size()), size(jobs.size());
-  std::iota(order.begin(), order.end(), size_t(0));
-  for (size_t i = 0; i < jobs.size(); ++i) size[i] = triangleCount(scene.meshes[jobs[i].mesh]);
+  std::unordered_map<uint64_t, std::vector<size_t>> byInput;
+  std::vector<size_t> order;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const Mesh& mesh = scene.meshes[jobs[i].mesh];
+    std::vector<size_t>& same = byInput[chainInputHash(mesh, jobs[i].settings)];
+    for (size_t j : same)
+      if (sameChainInput(mesh, jobs[i].settings, scene.meshes[jobs[j].mesh], jobs[j].settings)) {
+        jobs[i].sameChainAs = int(j);
+        break;
+      }
+    if (jobs[i].sameChainAs >= 0) continue;
+    same.push_back(i);
+    order.push_back(i);
+  }
+  std::vector<size_t> size(jobs.size());
+  for (size_t i : order) size[i] = triangleCount(scene.meshes[jobs[i].mesh]);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return size[a] > size[b]; });
-  const int innerThreads = jobs.size() > 1 ? 1 : threads;
-  parallelFor(order.size(), jobs.size() > 1 ? threads : 1, [&](size_t i) {
+  const int innerThreads = order.size() > 1 ? 1 : threads;
+  parallelFor(order.size(), order.size() > 1 ? threads : 1, [&](size_t i) {
     ChainJob& job = jobs[order[i]];
     job.settings.threads = innerThreads;
     job.chain = buildLodChain(scene.meshes[job.mesh], job.settings);
   });
+  for (ChainJob& job : jobs)
+    if (job.sameChainAs >= 0) job.chain = jobs[size_t(job.sameChainAs)].chain;
 }
 
 // One node's levels: their chain indices and switch distances. Levels are
@@ -388,7 +408,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
   // 1. Per mesh, what its chain is built for; 2. the chains, in parallel.
   std::vector<ChainJob> jobs;
   const size_t originalMeshes = scene.meshes.size();
-  size_t chainCount = 0, levelMeshes = 0, levelNodes = 0;
+  size_t chainCount = 0, levelMeshes = 0, levelNodes = 0, chainsCopied = 0;
   for (size_t m = 0; m < originalMeshes; ++m) {
     if (users[m].empty()) continue;
     ChainJob job;
@@ -405,7 +425,10 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
     const Direction keyLocal = job.keyLocal;
     const LodChain& chain = job.chain;
     const std::string meshName = scene.meshes[m].name;
-    for (const LodTrial& t : chain.trials)
+    // A copied chain tried nothing: its trials are its source's.
+    const int sharedFrom = job.sameChainAs >= 0 ? int(jobs[size_t(job.sameChainAs)].mesh) : -1;
+    if (sharedFrom >= 0) ++chainsCopied;
+    for (const LodTrial& t : sharedFrom >= 0 ? std::vector<LodTrial>{} : chain.trials)
       trials.push_back({{"mesh", m},
                         {"meshName", meshName},
                         {"simplifier", "meshoptimizer"},
@@ -481,7 +504,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
                          {"vertexCelDistance", vcd},
                          {"shading", shading},
                          {"zeroAreaRemoved", L.zeroAreaRemoved},
-                         {"milliseconds", L.milliseconds},
+                         {"milliseconds", sharedFrom >= 0 ? 0.0 : L.milliseconds},
                          {"celNdotl", ndotl}});
         if (i == 0) continue;
         auto [it, added] = levelMesh.try_emplace(kept[i], int(scene.meshes.size()));
@@ -518,6 +541,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
                         {"instances", f.instances},
                         {"radiusMetres", f.radiusMetres},
                         {"bandLights", keyLit ? "static key light" : "32 directions"},
+                        {"chainOfMesh", sharedFrom >= 0 ? Json(sharedFrom) : Json(nullptr)},
                         {"levels", table}});
     }
   }
@@ -527,6 +551,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
   details["totals"] = {{"chains", chainCount},
                        {"levelMeshes", levelMeshes},
                        {"levelNodes", levelNodes},
+                       {"meshesWithACopiedChain", chainsCopied},
                        {"celNdotlVertices", ndotlVertices}};
   return details;
 }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <vector>
 
 #include "scene/parallel_for.h"
@@ -19,7 +20,8 @@ using glm::dvec3;
 // most 65,536.
 constexpr size_t kNodeBudget = 256, kNodeBudgetPerCovered = 8, kNodeBudgetMax = 65536;
 constexpr double kFallbackSpacing = 1.0 / 512;  // of the bounding-box diagonal: the fallback lattice
-constexpr size_t kBlock = 256;        // triangles per parallel work item
+constexpr size_t kBlock = 256;        // vertices or triangles per parallel work item
+constexpr size_t kWave = 32;          // triangles refined against one lower bound (phase 2)
 
 // A (sub-)triangle with what its corners' searches found (kept, so that a
 // split searches only the three new midpoints and the four centroids).
@@ -48,16 +50,20 @@ struct Search {
     return c;
   }
 
-  // Two upper bounds on the node's max of d(., S), the smaller kept: the
+  // Upper bounds on the node's max of d(., S), the smallest kept: the
   // distance from one fixed triangle of the surface is convex, so its maximum
   // over the node is at a corner (tight where one surface triangle covers the
   // node; candidates: the triangles found for the corners and the centroid);
-  // and d(., S) is 1-Lipschitz (tight for small nodes).
+  // the same over the two halves of the node cut where two adjacent
+  // candidates meet (hingeBound: tight across the surface's edges, where no
+  // single candidate is); and d(., S) is 1-Lipschitz (tight for small nodes).
   Node bound(const Corner& a, const Corner& b, const Corner& c) {
     Node n{{a, b, c}, HUGE_VAL};
     const Corner m = corner((a.p + b.p + c.p) / 3.0);
     const Corner* pts[4] = {&n.c[0], &n.c[1], &n.c[2], &m};
     const TriangleSoup& s = *to.soup;
+    uint32_t candidates[4];
+    int count = 0;
     for (int k = 0; k < 4; ++k) {
       // d(pts[k], S) is at most the distance to the triangle found for it.
       double reach = 0;
@@ -65,15 +71,71 @@ struct Search {
       n.upper = std::min(n.upper, std::sqrt(pts[k]->nearest.distanceSq) + reach);
       const uint32_t t = pts[k]->nearest.triangle;
       bool seen = t == UINT32_MAX;
-      for (int j = 0; j < k && !seen; ++j) seen = pts[j]->nearest.triangle == t;
+      for (int j = 0; j < count && !seen; ++j) seen = candidates[j] == t;
       if (seen) continue;
+      candidates[count++] = t;
       const dvec3 p0 = soupVertex(s, s.indices[3 * size_t(t)]), p1 = soupVertex(s, s.indices[3 * size_t(t) + 1]),
                   p2 = soupVertex(s, s.indices[3 * size_t(t) + 2]);
       double u = 0;
       for (int j = 0; j < 3 && u < n.upper; ++j) u = std::max(u, std::sqrt(triangleDistanceSq(n.c[j].p, p0, p1, p2)));
       n.upper = std::min(n.upper, u);
     }
+    for (int i = 0; i < count; ++i)
+      for (int j = i + 1; j < count; ++j) n.upper = std::min(n.upper, hingeBound(n, candidates[i], candidates[j], n.upper));
     return n;
+  }
+
+  // Two surface triangles t1, t2 that share an edge (by position): the plane
+  // through that edge halfway between the two triangles' directions away
+  // from it cuts the node into two convex pieces; over the piece on t1's side
+  // d(., t1) peaks at the piece's vertices, and likewise for t2. Their max
+  // bounds the node. HUGE_VAL when t1 and t2 share no edge.
+  double hingeBound(const Node& n, uint32_t t1, uint32_t t2, double stopAbove) const {
+    const TriangleSoup& s = *to.soup;
+    dvec3 v1[3], v2[3];
+    for (size_t k = 0; k < 3; ++k)
+      v1[k] = soupVertex(s, s.indices[3 * size_t(t1) + k]), v2[k] = soupVertex(s, s.indices[3 * size_t(t2) + k]);
+    int shared1[2], shared2[2], found = 0;
+    for (int i = 0; i < 3 && found < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (v1[i] == v2[j]) {
+          if (found < 2) shared1[found] = i, shared2[found] = j;
+          ++found;
+          break;
+        }
+    if (found != 2) return HUGE_VAL;
+    const dvec3 e0 = v1[shared1[0]], e = v1[shared1[1]] - e0;
+    const double len2 = glm::dot(e, e);
+    if (!(len2 > 0)) return HUGE_VAL;
+    // Each triangle's third corner, made perpendicular to the edge: the
+    // direction the triangle extends in from it.
+    auto away = [&](const dvec3* v, const int* shared) {
+      const dvec3 w = v[3 - shared[0] - shared[1]] - e0;
+      const dvec3 d = w - e * (glm::dot(w, e) / len2);
+      const double l = glm::length(d);
+      return l > 0 ? d / l : dvec3(0.0);
+    };
+    const dvec3 u1 = away(v1, shared1), u2 = away(v2, shared2);
+    const dvec3 normal = u1 - u2;  // t1's side: dot(p - e0, normal) >= 0
+    if (!(glm::dot(normal, normal) > 1e-24)) return HUGE_VAL;
+    double side[3];
+    for (int k = 0; k < 3; ++k) side[k] = glm::dot(n.c[k].p - e0, normal);
+    double worst = 0;
+    auto at = [&](const dvec3& p, const dvec3* v) {
+      worst = std::max(worst, std::sqrt(triangleDistanceSq(p, v[0], v[1], v[2])));
+      return worst <= stopAbove;
+    };
+    // Corners to their side's triangle; the cut points on crossing edges to both.
+    for (int k = 0; k < 3; ++k)
+      if (!at(n.c[k].p, side[k] >= 0 ? v1 : v2)) return HUGE_VAL;
+    for (int k = 0; k < 3; ++k) {
+      const int l = (k + 1) % 3;
+      if ((side[k] >= 0) == (side[l] >= 0)) continue;
+      const double f = side[k] / (side[k] - side[l]);
+      const dvec3 q = n.c[k].p + f * (n.c[l].p - n.c[k].p);
+      if (!at(q, v1) || !at(q, v2)) return HUGE_VAL;
+    }
+    return worst;
   }
 };
 
@@ -98,19 +160,31 @@ double latticeMax(const dvec3 (&tri)[3], const TriangleGrid& to, double spacing,
   return m;
 }
 
-// Best-first branch and bound over one triangle: the node of the largest
-// bound is split until every bound is within the tolerance of the lower
-// bound or the budget is spent (then the largest bound left stands).
-TriangleBound boundOne(const dvec3 (&tri)[3], const TriangleGrid& to, double lower0, double tolerance,
-                       double absolute, double diagonal, double meanArea) {
+// The root node of a triangle: corners from the per-vertex searches, the
+// centroid searched here.
+Node rootNode(const TriangleSoup& from, size_t t, const std::vector<NearestTriangle>& vertexNearest, Search& search) {
+  Corner c[3];
+  for (size_t k = 0; k < 3; ++k) {
+    const uint32_t v = from.indices[3 * t + k];
+    c[k] = Corner{soupVertex(from, v), vertexNearest[v]};
+  }
+  return search.bound(c[0], c[1], c[2]);
+}
+
+// Best-first branch and bound over one triangle from its root node: the
+// node of the largest bound is split until every bound is within the
+// tolerance of the lower bound or the budget is spent (then the largest bound
+// left stands).
+TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0, double tolerance, double absolute,
+                        double diagonal, double meanArea) {
+  const dvec3 tri[3] = {root.c[0].p, root.c[1].p, root.c[2].p};
   const double area = glm::length(glm::cross(tri[1] - tri[0], tri[2] - tri[0])) / 2;
   const size_t budget = size_t(std::min(
       double(kNodeBudgetMax), double(kNodeBudget) + double(kNodeBudgetPerCovered) * area / std::max(meanArea, 1e-300)));
   Search search{to, 0.5 * lower0};
   search.lower = lower0;
   auto byUpper = [](const Node& x, const Node& y) { return x.upper < y.upper; };
-  std::vector<Node> heap;
-  heap.push_back(search.bound(search.corner(tri[0]), search.corner(tri[1]), search.corner(tri[2])));
+  std::vector<Node> heap = {root};
   TriangleBound out;
   out.cells = 1;
   // Flush with the surface: corners, centroid and edge midpoints all on it
@@ -119,12 +193,11 @@ TriangleBound boundOne(const dvec3 (&tri)[3], const TriangleGrid& to, double low
   // tolerance's size, so it is taken as on the surface, as the sampled
   // lattice found it (a hole in the surface under it would be missed), and counted.
   {
-    const Node& root = heap.front();
     bool flush = true;
     for (int k = 0; k < 3 && flush; ++k) flush = root.c[k].nearest.distanceSq <= absolute * absolute;
     for (int k = 0; k < 3 && flush; ++k)
       flush = search.corner((root.c[k].p + root.c[(k + 1) % 3].p) / 2.0).nearest.distanceSq <= absolute * absolute;
-    if (flush && root.upper > search.lower * (1 + tolerance) + absolute) {
+    if (flush) {
       const Corner m = search.corner((tri[0] + tri[1] + tri[2]) / 3.0);
       if (m.nearest.distanceSq <= absolute * absolute) {
         out.flush = 1;
@@ -167,48 +240,100 @@ TriangleBound boundOne(const dvec3 (&tri)[3], const TriangleGrid& to, double low
   return out;
 }
 
-void triangleOf(const TriangleSoup& s, size_t t, dvec3 (&out)[3]) {
-  for (size_t k = 0; k < 3; ++k) out[k] = soupVertex(s, s.indices[3 * t + k]);
-}
-
 struct Directed {
   double upper = 0, lower = 0;
   size_t points = 0, cells = 0, unrefined = 0, flush = 0;
 };
 
-// sampled: the sampled directed distance (hausdorff.h), a lower bound that
-// lets most triangles be settled at once.
-Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double sampled, double tolerance,
-                       double diagonal, int threads) {
+// Two phases, each deterministic for any thread count:
+// 1. Every referenced vertex's nearest triangle, exactly (a vertex is a
+//    corner of several triangles: searched once), then every triangle's root
+//    bound (its centroid searched, early exit at half the vertices' maximum).
+//    The largest exact distance seen is the first lower bound.
+// 2. Triangles by root bound, largest first, in waves of kWave: a triangle
+//    whose root bound exceeds the lower bound (plus the tolerance) is refined
+//    against the lower bound at the start of its wave; the wave's lower
+//    bounds raise it for the next. The first triangle settled by its root
+//    settles every one after it. So only the triangles that could hold the
+//    maximum are refined, and the lower bound that settles the rest comes
+//    from the refinement of the farthest ones.
+Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double tolerance, double diagonal,
+                       int threads) {
   const double absolute = 1e-6 * diagonal;
   Directed d;
-  if (from.triangleCount() == 0) return d;
+  const size_t triangles = from.triangleCount();
+  if (triangles == 0) return d;
   if (to.soup->triangleCount() == 0) {
     d.upper = d.lower = HUGE_VAL;
     return d;
   }
-  d.lower = sampled;
-  const double meanArea = to.meanTriangleArea;
-  const size_t blocks = (from.triangleCount() + kBlock - 1) / kBlock;
-  std::vector<TriangleBound> perBlock(blocks);
-  parallelFor(blocks, threads, [&](size_t blk) {
-    TriangleBound acc;
-    for (size_t t = blk * kBlock; t < std::min(from.triangleCount(), (blk + 1) * kBlock); ++t) {
-      dvec3 tri[3];
-      triangleOf(from, t, tri);
-      const TriangleBound b = boundOne(tri, to, d.lower, tolerance, absolute, diagonal, meanArea);
-      acc.upper = std::max(acc.upper, b.upper);
-      acc.lower = std::max(acc.lower, b.lower);
-      acc.points += b.points, acc.cells += b.cells, acc.unrefined += b.unrefined, acc.flush += b.flush;
-    }
-    perBlock[blk] = acc;
+  const size_t vertexCount = from.positions.size() / 3;
+  std::vector<uint8_t> referenced(vertexCount, 0);
+  for (uint32_t i : from.indices) referenced[i] = 1;
+  std::vector<NearestTriangle> vertexNearest(vertexCount);
+  const size_t vertexBlocks = (vertexCount + kBlock - 1) / kBlock;
+  std::vector<double> blockLower(std::max(vertexBlocks, (triangles + kBlock - 1) / kBlock), 0.0);
+  parallelFor(vertexBlocks, threads, [&](size_t blk) {
+    double m = 0;
+    for (size_t v = blk * kBlock; v < std::min(vertexCount, (blk + 1) * kBlock); ++v)
+      if (referenced[v]) {
+        vertexNearest[v] = nearestTriangle(to, soupVertex(from, uint32_t(v)), 0);
+        m = std::max(m, vertexNearest[v].distanceSq);
+      }
+    blockLower[blk] = std::sqrt(m);
   });
-  for (const TriangleBound& b : perBlock) {
-    d.upper = std::max(d.upper, b.upper);
-    d.lower = std::max(d.lower, b.lower);
-    d.points += b.points, d.cells += b.cells, d.unrefined += b.unrefined, d.flush += b.flush;
+  double vertexLower = 0;
+  for (size_t b = 0; b < vertexBlocks; ++b) vertexLower = std::max(vertexLower, blockLower[b]);
+  d.points = std::count(referenced.begin(), referenced.end(), uint8_t(1));
+
+  const size_t blocks = (triangles + kBlock - 1) / kBlock;
+  std::vector<Node> roots(triangles);
+  std::vector<size_t> blockPoints(blocks, 0);
+  std::fill(blockLower.begin(), blockLower.end(), 0.0);
+  parallelFor(blocks, threads, [&](size_t blk) {
+    Search search{to, 0.5 * vertexLower};
+    for (size_t t = blk * kBlock; t < std::min(triangles, (blk + 1) * kBlock); ++t)
+      roots[t] = rootNode(from, t, vertexNearest, search);
+    blockLower[blk] = search.lower;
+    blockPoints[blk] = search.points;
+  });
+  double lower = vertexLower;
+  for (size_t b = 0; b < blocks; ++b) lower = std::max(lower, blockLower[b]), d.points += blockPoints[b];
+  d.cells = triangles;
+
+  std::vector<uint32_t> order(triangles);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
+    return roots[x].upper > roots[y].upper || (roots[x].upper == roots[y].upper && x < y);
+  });
+  const double meanArea = to.meanTriangleArea;
+  double upper = 0;
+  std::vector<TriangleBound> wave;
+  for (size_t i = 0; i < triangles; i += kWave) {
+    const double settled = lower * (1 + tolerance) + absolute;
+    if (roots[order[i]].upper <= settled) {
+      upper = std::max(upper, roots[order[i]].upper);  // and every later root is lower
+      break;
+    }
+    const size_t n = std::min(kWave, triangles - i);
+    wave.assign(n, TriangleBound{});
+    parallelFor(n, threads, [&](size_t k) {
+      const Node& root = roots[order[i + k]];
+      if (root.upper <= settled) {
+        wave[k].upper = root.upper;
+        return;
+      }
+      wave[k] = refineOne(root, to, lower, tolerance, absolute, diagonal, meanArea);
+      wave[k].cells -= 1;  // the root is counted already
+    });
+    for (const TriangleBound& b : wave) {
+      upper = std::max(upper, b.upper);
+      lower = std::max(lower, b.lower);
+      d.points += b.points, d.cells += b.cells, d.unrefined += b.unrefined, d.flush += b.flush;
+    }
   }
-  d.upper = std::max(d.upper, d.lower);
+  d.lower = lower;
+  d.upper = std::max(upper, lower);
   return d;
 }
 
@@ -225,17 +350,15 @@ double boxDiagonal(const TriangleSoup& a, const TriangleSoup& b) {
 HausdorffBound bound(const PreparedSurface& a, const TriangleSoup& b, double tolerance, int threads) {
   if (threads <= 0) threads = hardwareThreads();
   const double diagonal = boxDiagonal(*a.soup, b);
-  const auto preparedB = prepareSurface(b);
-  const HausdorffResult sampled = sampledHausdorff(a, *preparedB, 0, threads);
-  const TriangleGrid& gridB = preparedB->grid;
-  const Directed f = directedBound(*a.soup, gridB, sampled.forward, tolerance, diagonal, threads);
-  const Directed r = directedBound(b, a.grid, sampled.backward, tolerance, diagonal, threads);
+  const TriangleGrid gridB = buildTriangleGrid(b);
+  const Directed f = directedBound(*a.soup, gridB, tolerance, diagonal, threads);
+  const Directed r = directedBound(b, a.grid, tolerance, diagonal, threads);
   HausdorffBound h;
   h.forward = f.upper;
   h.backward = r.upper;
   h.upper = std::max(f.upper, r.upper);
   h.lower = std::max(f.lower, r.lower);
-  h.points = sampled.samples + f.points + r.points;
+  h.points = f.points + r.points;
   h.cells = f.cells + r.cells;
   h.unrefined = f.unrefined + r.unrefined;
   h.flush = f.flush + r.flush;

@@ -17,10 +17,16 @@
 // bound is kept. The largest exact point distance seen is the lower bound. A
 // (sub-)triangle whose upper bound exceeds (1 + tolerance) x the lower bound
 // is split in four at its edge midpoints, until it does not or it has used
-// its budget of 4,096 sub-triangles (then its looser bound stands, still an
-// upper bound, and `unrefined` counts it). Deterministic for any thread count:
-// every decision depends on the triangle and on the lower bound from the
-// meshes' corners and centroids, computed first.
+// its budget (then the triangle is sampled on a lattice of bounded gap
+// instead, and `unrefined` counts it).
+//
+// Cost: every vertex is searched once (exactly), every triangle's centroid
+// once; then only the triangles whose first bound could exceed the maximum
+// are refined, largest bound first, so the lower bound that settles all the
+// others comes from the farthest ones (hausdorff_bound.cpp, directedBound).
+// Deterministic for any thread count: the searches are exact or stop at a
+// threshold fixed before they start, and refinement runs in waves of a fixed
+// size against the lower bound at the start of the wave.
 #pragma once
 
 #include <cstddef>

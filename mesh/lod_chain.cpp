@@ -2,10 +2,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <optional>
 
 #include "mesh/hausdorff_bound.h"
 #include "mesh/lod_simplify.h"
+#include "scene/fnv1a.h"
 
 namespace toonbake {
 
@@ -40,14 +42,86 @@ Mesh indexLod0Streams(const Mesh& lod0, const LodLevel& level) {
   for (size_t i = 0; i < out.primitives.size() && i < lod0.primitives.size(); ++i) {
     Primitive& p = out.primitives[i];
     const std::vector<uint32_t>& source = i < level.sourceVertex.size() ? level.sourceVertex[i] : std::vector<uint32_t>{};
+    const Primitive& base = lod0.primitives[i];
     if (source.empty()) {
-      p = lod0.primitives[i];
+      p = base;
       continue;
     }
     for (uint32_t& index : p.indices) index = source[index];
-    p.attributes = lod0.primitives[i].attributes;
+    // The chain may have been built for another mesh of the same geometry:
+    // everything but the index list is this mesh's.
+    p.attributes = base.attributes;
+    p.material = base.material;
+    p.extensions = base.extensions;
+    p.extras = base.extras;
   }
   return out;
+}
+
+namespace {
+
+uint64_t hashAttributes(const std::vector<Attribute>& attributes, uint64_t h) {
+  for (const Attribute& a : attributes) {
+    h = fnv1a64(a.semantic.data(), a.semantic.size(), h);
+    h = fnv1a64(&a.components, sizeof a.components, h);
+    h = fnv1a64(a.data.data(), a.data.size() * sizeof(float), h);
+  }
+  return h;
+}
+
+bool sameAttributes(const std::vector<Attribute>& a, const std::vector<Attribute>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a[i].semantic != b[i].semantic || a[i].components != b[i].components || a[i].data.size() != b[i].data.size() ||
+        std::memcmp(a[i].data.data(), b[i].data.data(), a[i].data.size() * sizeof(float)) != 0)
+      return false;
+  return true;
+}
+
+// The settings as bytes (every field but threads), for hashing and comparing.
+std::vector<double> settingsValues(const LodChainSettings& s) {
+  std::vector<double> v = {s.nearMetres,         s.farMetres,           s.metresPerUnit,    s.radiusMetres,
+                           s.pxThreshold,        s.bandPxThreshold,     double(s.maxLevels), s.screen.heightPx,
+                           s.screen.fovYRadians, double(s.lights.size())};
+  for (const Direction& d : s.lights) v.insert(v.end(), d.begin(), d.end());
+  v.insert(v.end(), s.bandThresholds.begin(), s.bandThresholds.end());
+  return v;
+}
+
+}  // namespace
+
+uint64_t chainInputHash(const Mesh& mesh, const LodChainSettings& settings) {
+  const std::vector<double> values = settingsValues(settings);
+  uint64_t h = fnv1a64(values.data(), values.size() * sizeof(double));
+  h = fnv1a64(mesh.weights.data(), mesh.weights.size() * sizeof(float), h);
+  for (const Primitive& p : mesh.primitives) {
+    const int mode = int(p.mode);
+    h = fnv1a64(&mode, sizeof mode, h);
+    h = fnv1a64(&p.hasIndices, sizeof p.hasIndices, h);
+    h = fnv1a64(p.indices.data(), p.indices.size() * sizeof(uint32_t), h);
+    h = hashAttributes(p.attributes, h);
+    for (const MorphTarget& t : p.targets) h = hashAttributes(t.attributes, h);
+  }
+  return h;
+}
+
+bool sameChainInput(const Mesh& a, const LodChainSettings& sa, const Mesh& b, const LodChainSettings& sb) {
+  const std::vector<double> va = settingsValues(sa), vb = settingsValues(sb);
+  if (va.size() != vb.size() || std::memcmp(va.data(), vb.data(), va.size() * sizeof(double)) != 0) return false;
+  if (a.weights.size() != b.weights.size() ||
+      std::memcmp(a.weights.data(), b.weights.data(), a.weights.size() * sizeof(float)) != 0)
+    return false;
+  if (a.primitives.size() != b.primitives.size()) return false;
+  for (size_t i = 0; i < a.primitives.size(); ++i) {
+    const Primitive& p = a.primitives[i];
+    const Primitive& q = b.primitives[i];
+    if (p.mode != q.mode || p.hasIndices != q.hasIndices || p.indices != q.indices ||
+        !sameAttributes(p.attributes, q.attributes) || p.targets.size() != q.targets.size())
+      return false;
+    for (size_t t = 0; t < p.targets.size(); ++t)
+      if (!sameAttributes(p.targets[t].attributes, q.targets[t].attributes)) return false;
+  }
+  return true;
 }
 
 namespace {

@@ -23,6 +23,7 @@
 // is kept (e.g. a 2-triangle quad). Changes nothing in the input.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,15 @@ struct LodChain {
 double switchDistance(double errorUnits, const LodChainSettings& s, double pxThreshold);
 
 LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& settings);
+
+// What buildLodChain reads, so that meshes equal after batching (copies of a
+// part in many clusters, the same prop in many rooms) get one chain built
+// and copied: the geometry (mode, indices, every attribute's bits, morph
+// targets, default weights) and every setting except the thread count.
+// Names, materials, extensions and extras are not read by the chain
+// (indexLod0Streams takes them from the mesh the level is for).
+uint64_t chainInputHash(const Mesh& mesh, const LodChainSettings& settings);
+bool sameChainInput(const Mesh& a, const LodChainSettings& sa, const Mesh& b, const LodChainSettings& sb);
 
 // The level as index lists over LOD0's own vertex streams: every level vertex
 // is an LOD0 vertex bit for bit, so the file need not store it twice (the

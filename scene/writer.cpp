@@ -21,6 +21,7 @@
 #include "scene/error.h"
 #include "scene/huge_pages.h"
 #include "scene/image_type.h"
+#include "scene/fnv1a.h"
 #include "scene/sha256.h"
 #include "scene/version.h"
 
@@ -328,13 +329,7 @@ int DocumentBuilder::writeVertexAttribute(const Attribute& a, const std::string&
 
 // FNV-1a over the bytes; collisions are settled by comparing the bytes.
 uint64_t contentHash(const std::vector<uint8_t>& bytes, const std::string& description) {
-  uint64_t h = 14695981039346656037ull;
-  auto mix = [&h](const uint8_t* p, size_t n) {
-    for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-  };
-  mix(bytes.data(), bytes.size());
-  mix(reinterpret_cast<const uint8_t*>(description.data()), description.size());
-  return h;
+  return fnv1a64(description.data(), description.size(), fnv1a64(bytes.data(), bytes.size()));
 }
 
 int DocumentBuilder::addSharedAccessor(const std::vector<uint8_t>& bytes, Json accessor, int target,
@@ -1120,10 +1115,12 @@ WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const Write
     if (format == OutputFormat::Glb || encoded.bin.empty()) {
       StagedFile file(outPath, {std::span<const uint8_t>(encoded.head), std::span<const uint8_t>(encoded.bin)});
       file.commit();
-      Sha256 hash;
-      hash.update(std::span<const uint8_t>(encoded.head));
-      hash.update(std::span<const uint8_t>(encoded.bin));
-      written.sha256 = {hash.hexDigest()};
+      if (options.hashFiles) {
+        Sha256 hash;
+        hash.update(std::span<const uint8_t>(encoded.head));
+        hash.update(std::span<const uint8_t>(encoded.bin));
+        written.sha256 = {hash.hexDigest()};
+      }
       return written;
     }
     // Stage both files before renaming either, so an I/O failure (disk full,
@@ -1145,7 +1142,7 @@ WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const Write
     throw AssetError(outName, "", e.file() + ": " + e.message());
   }
   written.files.push_back(binPath);
-  written.sha256 = {sha256Hex(encoded.head), sha256Hex(encoded.bin)};
+  if (options.hashFiles) written.sha256 = {sha256Hex(encoded.head), sha256Hex(encoded.bin)};
   return written;
 }
 

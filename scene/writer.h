@@ -37,6 +37,9 @@ struct WriteOptions {
   // sequence) codec; the decoded bytes are exactly what would be written
   // without it. No filters (they would change the values).
   bool meshoptCompression = false;
+  // WrittenAsset::sha256 of each file written (what the batch cache records);
+  // off, the bytes are not hashed (a fifth of a large --no-lod bake's write).
+  bool hashFiles = false;
 };
 
 struct EncodedAsset {
@@ -57,7 +60,7 @@ EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::str
 // extension lists it declared, so callers need not read the output back.
 struct WrittenAsset {
   std::vector<std::filesystem::path> files;
-  std::vector<std::string> sha256;  // of each file's bytes as written (hex), for whoever copies them later
+  std::vector<std::string> sha256;  // of each file's bytes as written (hex), when WriteOptions::hashFiles
   std::vector<std::string> extensionsUsed, extensionsRequired;
 };
 WrittenAsset writeAsset(const Scene& scene, const std::filesystem::path& outPath, const WriteOptions& options);

@@ -127,6 +127,7 @@ TEST_F(Batch, CacheStoresOnlyTheBytesTheBakeWrote) {
   fs::create_directories(out);
   BakeOptions options;
   options.toon.enabled = false;
+  options.write.hashFiles = true;  // as batch asks when it has a cache
   const BakeReport baked = bakeFile(input, out / "Box.gltf", options);
   ASSERT_EQ(baked.files.size(), 2u);  // Box.gltf + Box.bin
   ASSERT_EQ(baked.fileSha256.size(), 2u);

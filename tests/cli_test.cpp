@@ -202,11 +202,18 @@ TEST(Cli, BakeLoadsTheImageCodecOnlyForScenesWithImages) {
       << out;
   EXPECT_EQ(out.find("imagecodec"), std::string::npos) << out;
   EXPECT_EQ(out.find("OpenImageIO"), std::string::npos) << out;
-  ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.glb")), 0);  // textured
+  // Textured (PNG): checked by stb_image when nothing is resized; a resize
+  // needs the codec.
+  ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.glb")), 0);
   ASSERT_EQ(
       test::runCommand(
           "LD_DEBUG=files " + kCli + " bake -q " + quoted(dir / "level.glb") + " -o " + quoted(dir / "out.glb"), &out),
       0);
+  EXPECT_EQ(out.find("imagecodec"), std::string::npos) << out.substr(0, 2000);
+  ASSERT_EQ(test::runCommand("LD_DEBUG=files " + kCli + " bake -q " + quoted(dir / "level.glb") + " -o " +
+                                 quoted(dir / "small.glb") + " --max-texture-size 16",
+                             &out),
+            0);
   EXPECT_NE(out.find("libtoonbake_imagecodec.so [0];  dynamically loaded by"), std::string::npos)
       << out.substr(0, 2000);
 }

@@ -98,6 +98,30 @@ TEST(HausdorffBound, ParallelPlanesAndAnOffsetSliver) {
   EXPECT_LE(s.backward, 0.5 * 1.01 + 1e-6 * 150);
 }
 
+// Two parallel squares 0.25 apart, split along opposite diagonals: every
+// triangle of each lies over an edge of the other, where no one triangle of
+// the other is nearest to all of it. The hinge bound (the two triangles
+// meeting at that edge, each over its own side) settles each triangle at
+// once; without it, nodes along the diagonal had to shrink towards a tenth of
+// the distance before one candidate bounded them.
+TEST(HausdorffBound, TrianglesAcrossAnEdgeOfTheOtherSurfaceSettleAtOnce) {
+  TriangleSoup below, above;
+  for (TriangleSoup* s : {&below, &above}) {
+    const float z = s == &below ? 0.0f : 0.25f;
+    addVertex(*s, 0, 0, z);
+    addVertex(*s, 10, 0, z);
+    addVertex(*s, 0, 10, z);
+    addVertex(*s, 10, 10, z);
+  }
+  below.indices = {0, 1, 2, 2, 1, 3};  // diagonal 1-2
+  above.indices = {0, 1, 3, 0, 3, 2};  // diagonal 0-3
+  const HausdorffBound h = hausdorffBound(below, above, 0.01, 1);
+  EXPECT_NEAR(h.upper, 0.25, 1e-7);
+  EXPECT_NEAR(h.lower, 0.25, 1e-7);
+  EXPECT_EQ(h.unrefined, 0u);
+  EXPECT_EQ(h.cells, 4u);  // the four root triangles, none split
+}
+
 // Bit-identical for 1, 2 and 4 threads on a mesh of many triangles.
 TEST(HausdorffBound, TheSameForAnyThreadCount) {
   const TriangleSoup arc = arcStrip(10, kPi / 3, 3000, 20), chord = chordSlivers(10, kPi / 3, 9, 20);

@@ -447,6 +447,57 @@ TEST(CelLod, ChainsOfManyMeshesAreTheSameForAnyThreadCount) {
   EXPECT_EQ(std::get<0>(one), std::get<0>(four));
 }
 
+// Two meshes of the same geometry (as batching leaves copies of one part in
+// many clusters) with different materials, and a third that differs in one
+// vertex bit: the copy gets the first mesh's chain without building it, and
+// its levels keep its own material; the third builds its own.
+TEST(CelLod, MeshesOfEqualGeometryShareOneChainAndKeepTheirMaterials) {
+  Scene s = sceneWithMesh(uvSphere(96, 48));
+  s.materials.resize(3);
+  s.meshes[0].primitives[0].material = 0;
+  Mesh copy = s.meshes[0], nudged = s.meshes[0];
+  copy.name = "copy";
+  copy.primitives[0].material = 1;
+  nudged.name = "nudged";
+  nudged.primitives[0].material = 2;
+  float& x = nudged.primitives[0].attributes[0].data[3 * 100];
+  x = std::nextafter(x, 2.0f);
+  s.meshes.push_back(copy);
+  s.meshes.push_back(nudged);
+  for (int k = 1; k < 3; ++k) {
+    Node n;
+    n.name = "sphere" + std::to_string(k);
+    n.mesh = k;
+    n.translation = {3.0 * k, 0, 0};
+    s.nodes.push_back(n);
+    s.scenes[0].nodes.push_back(k);
+  }
+  const Json report = bakeCelLod(s, rangeOptions(0.3, 30));
+  EXPECT_EQ(report["totals"]["chains"].get<int>(), 3);
+  EXPECT_EQ(report["totals"]["meshesWithACopiedChain"].get<int>(), 1);
+  std::map<int, int> trialsOf;
+  for (const Json& t : report["trials"]) ++trialsOf[t["mesh"].get<int>()];
+  EXPECT_GT(trialsOf[0], 0);
+  EXPECT_EQ(trialsOf.count(1), 0u);  // nothing tried for the copy
+  EXPECT_EQ(trialsOf[2], trialsOf[0]);
+  for (const Json& c : report["chains"]) {
+    const int mesh = c["mesh"].get<int>();
+    EXPECT_EQ(c["chainOfMesh"], mesh == 1 ? Json(0) : Json(nullptr)) << mesh;
+  }
+  const std::vector<int> first = levelIds(s, 0), second = levelIds(s, 1);
+  ASSERT_FALSE(first.empty());
+  ASSERT_EQ(first.size(), second.size());
+  for (size_t i = 0; i < first.size(); ++i) {
+    const Mesh& a = s.meshes[size_t(s.nodes[size_t(first[i])].mesh)];
+    const Mesh& b = s.meshes[size_t(s.nodes[size_t(second[i])].mesh)];
+    EXPECT_EQ(a.primitives[0].indices, b.primitives[0].indices);
+    EXPECT_EQ(a.primitives[0].material, 0);
+    EXPECT_EQ(b.primitives[0].material, 1);
+    EXPECT_EQ(b.name, "copy_LOD" + std::to_string(i + 1));
+    EXPECT_EQ(lodOf(s, 0)["levels"][i + 1]["hausdorffError"], lodOf(s, 1)["levels"][i + 1]["hausdorffError"]);
+  }
+}
+
 TEST(CelLod, FileRoundTripInspectCountsOnlyLod0AndThreadsDoNotMatter) {
   const std::filesystem::path dir = test::freshDir("lod_roundtrip");
   std::vector<std::vector<uint8_t>> bytes;

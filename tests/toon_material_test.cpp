@@ -503,11 +503,36 @@ TEST(ImageCodec, NoReferencedDecodableImageNeverLoadsThePlugin) {
   EXPECT_FALSE(mapped("libOpenImageIO"));
 }
 
+// A PNG or JPEG that needs no resize is proved to decode by stb_image: the
+// plugin (0.3 s of loading) stays out. The same PNG with a resize, or one
+// stb refuses, goes through the plugin (the two tests after this one).
+TEST(ImageCodec, PngAndJpegNeedingNoResizeAreCheckedWithoutThePlugin) {
+  REQUIRE_ASSETS();
+  if (imageCodecLoaded()) GTEST_SKIP() << "the codec was loaded by an earlier test in this process";
+  Scene s = twoTexturesOf(
+      test::readBytes(asset("bevy/assets/models/FlightHelmet/FlightHelmet_Materials_LensesMat_BaseColor.png")));
+  s.images[1].data = test::readBytes(asset("google-draco/testdata/InterpolationTest/glTF/l.jpg"));
+  s.images[1].mimeType = "image/jpeg";
+  ToonOptions o;
+  o.maxTextureSize = 0;  // keep every size: no resize
+  const Json d = convertMaterialsToToon(s, o);
+  EXPECT_EQ(d["textures"]["decoded"], 2);
+  EXPECT_EQ(d["textures"]["resized"], 0);
+  EXPECT_FALSE(imageCodecLoaded());
+  EXPECT_FALSE(mapped("libOpenImageIO"));
+  // A JPEG labelled PNG is not trusted to stb (the codec is told "png").
+  Scene mislabelled = twoTexturesOf(s.images[1].data);
+  EXPECT_THROW(convertMaterialsToToon(mislabelled, o), AssetError);
+  EXPECT_TRUE(imageCodecLoaded());
+}
+
 TEST(ImageCodec, DecodingAnImageLoadsThePluginOnce) {
   REQUIRE_ASSETS();
   Scene s = twoTexturesOf(
       test::readBytes(asset("bevy/assets/models/FlightHelmet/FlightHelmet_Materials_LensesMat_BaseColor.png")));
-  convertMaterialsToToon(s, {});
+  ToonOptions o;
+  o.maxTextureSize = 256;  // a resize: only the codec does that
+  convertMaterialsToToon(s, o);
   ASSERT_TRUE(imageCodecLoaded());
   EXPECT_TRUE(mapped(TOONBAKE_IMAGECODEC_TEST_FILE));
   const ImageCodec& codec = imageCodec();

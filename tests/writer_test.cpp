@@ -23,6 +23,7 @@
 #include "scene/atomic_file.h"
 #include "scene/error.h"
 #include "scene/scene.h"
+#include "scene/sha256.h"
 #include "scene/version.h"
 #include "scene/writer.h"
 
@@ -636,6 +637,20 @@ TEST_F(WriterFileTest, ReplacesExistingFileAndLeavesNoTemporaries) {
   EXPECT_EQ(readFile(gltf), expected.document);
   EXPECT_EQ(readFile(dir / "scene.bin"), expected.bin);
   EXPECT_EQ(listing(dir), (std::vector<std::string>{"out.glb", "scene.bin", "scene.gltf"}));
+}
+
+// The files' SHA-256 (what the batch cache records) only when asked for:
+// hashing is a fifth of a large bake's write.
+TEST_F(WriterFileTest, HashesTheWrittenFilesOnlyWhenAsked) {
+  const Scene s = makeScene();
+  EXPECT_TRUE(writeAsset(s, dir / "plain.glb", {}).sha256.empty());
+  WriteOptions hashed;
+  hashed.hashFiles = true;
+  const WrittenAsset glb = writeAsset(s, dir / "out.glb", hashed);
+  EXPECT_EQ(glb.sha256, std::vector<std::string>{sha256Hex(readFile(dir / "out.glb"))});
+  const WrittenAsset gltf = writeAsset(s, dir / "scene.gltf", hashed);
+  EXPECT_EQ(gltf.sha256,
+            (std::vector<std::string>{sha256Hex(readFile(dir / "scene.gltf")), sha256Hex(readFile(dir / "scene.bin"))}));
 }
 
 TEST_F(WriterFileTest, FailedRenameLeavesNothing) {
