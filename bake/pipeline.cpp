@@ -84,6 +84,7 @@ BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
     runPass("quantize", [&] {
       QuantizeOptions quantize = options.quantize;
       quantize.screen = options.celLod.screen;
+      quantize.threads = options.threads;
       if (options.celLod.viewNear >= 0) quantize.nearMetres = options.celLod.viewNear;
       Json details = quantizeStreams(scene, quantize);
       // It may add rim scales and texture transforms to toon materials: their

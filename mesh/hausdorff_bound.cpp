@@ -257,9 +257,8 @@ struct Directed {
 //    settles every one after it. So only the triangles that could hold the
 //    maximum are refined, and the lower bound that settles the rest comes
 //    from the refinement of the farthest ones.
-Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double tolerance, double diagonal,
-                       int threads) {
-  const double absolute = 1e-6 * diagonal;
+Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double tolerance, double absolute,
+                       double diagonal, int threads) {
   Directed d;
   const size_t triangles = from.triangleCount();
   if (triangles == 0) return d;
@@ -347,12 +346,14 @@ double boxDiagonal(const TriangleSoup& a, const TriangleSoup& b) {
   return lo.x <= hi.x ? glm::length(hi - lo) : 0.0;
 }
 
-HausdorffBound bound(const PreparedSurface& a, const TriangleSoup& b, double tolerance, int threads) {
+HausdorffBound bound(const PreparedSurface& a, const TriangleSoup& b, double tolerance, int threads,
+                     double absoluteGiven) {
   if (threads <= 0) threads = hardwareThreads();
   const double diagonal = boxDiagonal(*a.soup, b);
+  const double absolute = std::max(1e-6 * diagonal, absoluteGiven);
   const TriangleGrid gridB = buildTriangleGrid(b);
-  const Directed f = directedBound(*a.soup, gridB, tolerance, diagonal, threads);
-  const Directed r = directedBound(b, a.grid, tolerance, diagonal, threads);
+  const Directed f = directedBound(*a.soup, gridB, tolerance, absolute, diagonal, threads);
+  const Directed r = directedBound(b, a.grid, tolerance, absolute, diagonal, threads);
   HausdorffBound h;
   h.forward = f.upper;
   h.backward = r.upper;
@@ -367,12 +368,14 @@ HausdorffBound bound(const PreparedSurface& a, const TriangleSoup& b, double tol
 
 }  // namespace
 
-HausdorffBound hausdorffBound(const PreparedSurface& a, const TriangleSoup& b, double tolerance, int threads) {
-  return bound(a, b, tolerance, threads);
+HausdorffBound hausdorffBound(const PreparedSurface& a, const TriangleSoup& b, double tolerance, int threads,
+                              double absolute) {
+  return bound(a, b, tolerance, threads, absolute);
 }
 
-HausdorffBound hausdorffBound(const TriangleSoup& a, const TriangleSoup& b, double tolerance, int threads) {
-  return bound(*prepareSurface(a), b, tolerance, threads);
+HausdorffBound hausdorffBound(const TriangleSoup& a, const TriangleSoup& b, double tolerance, int threads,
+                              double absolute) {
+  return bound(*prepareSurface(a), b, tolerance, threads, absolute);
 }
 
 }  // namespace toonbake

@@ -1,7 +1,9 @@
 // A certified bound on the symmetric Hausdorff distance between two triangle
 // meshes: the LOD error every level is judged by. Never below the true
-// distance, and at most `tolerance` (relative) above it, plus 1e-6 of the
-// meshes' bounding-box diagonal.
+// distance, and at most `tolerance` (relative) above it, plus an absolute
+// slack: 1e-6 of the meshes' bounding-box diagonal, or more if the caller
+// says what is too small to matter (the LOD chain: 0.01 px at the nearest
+// viewing distance).
 //
 // Why a bound and not samples: a lattice of samples misses the farthest point
 // of a long triangle (2CylinderEngine's levels were under-reported by up to
@@ -46,10 +48,12 @@ struct HausdorffBound {
   size_t flush = 0;      // triangles lying on the other surface (see hausdorff_bound.cpp): not certified
 };
 
-// tolerance: relative gap allowed between upper and lower (0.01 = 1 %).
-// threads: 0 = hardware threads.
+// tolerance: relative gap allowed between upper and lower (0.01 = 1 %);
+// absolute: the absolute gap allowed (in the soups' units; at least 1e-6 of
+// the diagonal). threads: 0 = hardware threads.
 HausdorffBound hausdorffBound(const PreparedSurface& a, const TriangleSoup& b, double tolerance = 0.01,
-                              int threads = 1);
-HausdorffBound hausdorffBound(const TriangleSoup& a, const TriangleSoup& b, double tolerance = 0.01, int threads = 1);
+                              int threads = 1, double absolute = 0);
+HausdorffBound hausdorffBound(const TriangleSoup& a, const TriangleSoup& b, double tolerance = 0.01, int threads = 1,
+                              double absolute = 0);
 
 }  // namespace toonbake

@@ -60,15 +60,6 @@ Mesh indexLod0Streams(const Mesh& lod0, const LodLevel& level) {
 
 namespace {
 
-uint64_t hashAttributes(const std::vector<Attribute>& attributes, uint64_t h) {
-  for (const Attribute& a : attributes) {
-    h = fnv1a64(a.semantic.data(), a.semantic.size(), h);
-    h = fnv1a64(&a.components, sizeof a.components, h);
-    h = fnv1a64(a.data.data(), a.data.size() * sizeof(float), h);
-  }
-  return h;
-}
-
 bool sameAttributes(const std::vector<Attribute>& a, const std::vector<Attribute>& b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i)
@@ -98,9 +89,12 @@ uint64_t chainInputHash(const Mesh& mesh, const LodChainSettings& settings) {
     const int mode = int(p.mode);
     h = fnv1a64(&mode, sizeof mode, h);
     h = fnv1a64(&p.hasIndices, sizeof p.hasIndices, h);
-    h = fnv1a64(p.indices.data(), p.indices.size() * sizeof(uint32_t), h);
-    h = hashAttributes(p.attributes, h);
-    for (const MorphTarget& t : p.targets) h = hashAttributes(t.attributes, h);
+    // Positions and counts only: cheap, and meshes that differ elsewhere are
+    // told apart by sameChainInput.
+    const size_t counts[3] = {p.indices.size(), p.attributes.size(), p.targets.size()};
+    h = fnv1a64(counts, sizeof counts, h);
+    if (const Attribute* position = p.find("POSITION"))
+      h = fnv1a64(position->data.data(), position->data.size() * sizeof(float), h);
   }
   return h;
 }
@@ -125,6 +119,9 @@ bool sameChainInput(const Mesh& a, const LodChainSettings& sa, const Mesh& b, co
 }
 
 namespace {
+
+constexpr double kBoundTolerance = 0.01;  // the LOD error: certified within 1 % ...
+constexpr double kInvisiblePx = 0.01;     // ... or 0.01 px at `near`, whichever is larger
 
 double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -156,6 +153,12 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   double prepareMs = msSince(tPrepare);
   const TriangleSoup lod0 = triangleSoup(mesh);
   const auto lod0Surface = prepareSurface(lod0);
+  // The bound's absolute slack: an error of 0.01 px at the nearest viewing
+  // distance (3.1e-6 m at 0.3 m on the default display), which moves a switch
+  // distance by 0.01 px worth of error. Certifying a 7e-6 m level to 1 %
+  // cost 100x its simplification (the fixture's tentacles) for nothing seen.
+  const double invisibleUnits =
+      kInvisiblePx * 2 * s.nearMetres * std::tan(s.screen.fovYRadians / 2) / s.screen.heightPx / s.metresPerUnit;
   // meshopt's estimate runs below the measured error (about 3x on smooth
   // surfaces): later aims are divided by the ratio the last trial showed.
   double calibration = 1;
@@ -213,7 +216,9 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       reduced = double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0;
       // The error is a certified bound (hausdorff_bound.h): never below the
       // true distance, at most 1 % above it.
-      if (reduced) level.hausdorff = hausdorffBound(*lod0Surface, triangleSoup(level.mesh), 0.01, s.threads).upper;
+      if (reduced)
+        level.hausdorff =
+            hausdorffBound(*lod0Surface, triangleSoup(level.mesh), kBoundTolerance, s.threads, invisibleUnits).upper;
       const double measureMs = msSince(t1);
       level.milliseconds = simplifyMs + measureMs;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;

@@ -11,6 +11,7 @@
 
 #include "scene/image_type.h"
 #include "scene/math.h"
+#include "scene/parallel_for.h"
 #include "scene/scene_ops.h"
 
 namespace toonbake {
@@ -543,14 +544,26 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
   KindFigures& positions = kinds["POSITION"];
   positions.encoding = "SHORT normalized";
   double positionErrorMetres = 0;
-  std::vector<std::pair<int, Dequantization>> folds;  // node, its mesh group's grid
-  for (const auto& [root, meshes] : members) {
+  // Each group on its own, in parallel (its meshes are no other group's);
+  // figures, refusals and folds gathered afterwards in group order.
+  struct GroupOutcome {
     std::string reason;
+    size_t streams = 0, values = 0;
+    size_t bytesAfter = 0;
+    double error = 0, metresPerUnit = 0;
+    Dequantization grid;
+  };
+  std::vector<const std::vector<int>*> groups;
+  for (const auto& [root, meshes] : members) groups.push_back(&meshes);
+  std::vector<GroupOutcome> groupOutcomes(groups.size());
+  parallelFor(groups.size(), options.threads, [&](size_t g) {
+    const std::vector<int>& meshes = *groups[g];
+    GroupOutcome& o = groupOutcomes[g];
+    std::string& reason = o.reason;
     if (pointers) reason = "KHR_animation_pointer may move any node";
     if (rootExtensions && reason.empty()) reason = "root extensions (VRM, ...) may address node frames";
     Aabb box;
-    size_t streams = 0, values = 0, nodes = 0;
-    double metresPerUnit = 0;
+    size_t nodes = 0;
     for (int m : meshes) {
       const Mesh& mesh = scene.meshes[size_t(m)];
       for (const Primitive& p : mesh.primitives) {
@@ -560,8 +573,8 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
           if (reason.empty()) reason = "a primitive without VEC3 POSITION";
           continue;
         }
-        ++streams;
-        values += pos->data.size();
+        ++o.streams;
+        o.values += pos->data.size();
         for (size_t v = 0; v < pos->count(); ++v) {
           const dvec3 q(pos->data[3 * v], pos->data[3 * v + 1], pos->data[3 * v + 2]);
           if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) {
@@ -574,21 +587,14 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
       for (int n : users[size_t(m)]) {
         ++nodes;
         if (reason.empty()) reason = nodeRefusal(scene.nodes[size_t(n)], animated, joints, n);
-        metresPerUnit = std::max(metresPerUnit, maxAxisScale(scene.nodes[size_t(n)].world));
+        o.metresPerUnit = std::max(o.metresPerUnit, maxAxisScale(scene.nodes[size_t(n)].world));
       }
     }
-    if (streams == 0) continue;
+    if (o.streams == 0) return;
     if (reason.empty() && box.min == dvec3(0) && box.max == dvec3(0)) reason = "all zero (stored as no bytes)";
     if (nodes == 0 && reason.empty()) reason = "no node draws the mesh";
-    if (!reason.empty()) {
-      positions.keptFloat += streams;
-      positions.floatReasons[reason] += streams;
-      positions.bytesBefore += values * 4;  // one row for the group: a stream per primitive
-      positions.bytesAfter += values * 4;
-      skipped.push_back({{"meshes", meshes}, {"stream", "POSITION"}, {"reason", reason}});
-      continue;
-    }
-    Dequantization d;
+    if (!reason.empty()) return;
+    Dequantization& d = o.grid;
     d.offset = (box.min + box.max) * 0.5;
     const dvec3 half = (box.max - box.min) * 0.5;
     d.scale = std::max({half.x, half.y, half.z});
@@ -611,14 +617,29 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
         }
         pos.encoding = ComponentType::Short;
         pos.encodingNormalized = true;
-        positions.bytesBefore += pos.data.size() * 4;
-        positions.bytesAfter += encodedBytes(pos.count(), 3, 2);
-        ++positions.streams;
+        o.bytesAfter += encodedBytes(pos.count(), 3, 2);
       }
-    positions.maxError = std::max(positions.maxError, err);
-    positionErrorMetres = std::max(positionErrorMetres, err * metresPerUnit);
-    for (int m : meshes)
-      for (int n : users[size_t(m)]) folds.push_back({n, d});
+    o.error = err;
+  });
+  std::vector<std::pair<int, Dequantization>> folds;  // node, its mesh group's grid
+  for (size_t g = 0; g < groups.size(); ++g) {
+    const GroupOutcome& o = groupOutcomes[g];
+    if (o.streams == 0) continue;
+    if (!o.reason.empty()) {
+      positions.keptFloat += o.streams;
+      positions.floatReasons[o.reason] += o.streams;
+      positions.bytesBefore += o.values * 4;  // one row for the group: a stream per primitive
+      positions.bytesAfter += o.values * 4;
+      skipped.push_back({{"meshes", *groups[g]}, {"stream", "POSITION"}, {"reason", o.reason}});
+      continue;
+    }
+    positions.bytesBefore += o.values * 4;
+    positions.bytesAfter += o.bytesAfter;
+    positions.streams += o.streams;
+    positions.maxError = std::max(positions.maxError, o.error);
+    positionErrorMetres = std::max(positionErrorMetres, o.error * o.metresPerUnit);
+    for (int m : *groups[g])
+      for (int n : users[size_t(m)]) folds.push_back({n, o.grid});
   }
   for (const auto& [n, d] : folds) {
     Node& node = scene.nodes[size_t(n)];
@@ -632,65 +653,82 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
   }
   computeWorldTransforms(scene);
 
-  // --- Direction, texture-coordinate, colour and weight streams.
+  // --- Direction, colour and weight streams: each stream on its own, in
+  // parallel; the figures added up afterwards in stream order (the same
+  // report for any thread count).
+  struct StreamOutcome {
+    std::string kind, floatReason, encoding;
+    size_t before = 0, after = 0;
+    double error = 0;
+    bool encoded = false;
+  };
+  std::vector<std::pair<Attribute*, const Primitive*>> streamsToQuantize;
   for (Mesh& mesh : scene.meshes)
     for (Primitive& p : mesh.primitives)
-      for (Attribute& a : p.attributes) {
-        const std::string& s = a.semantic;
-        const size_t before = a.data.size() * 4;
-        if (allZero(a.data)) continue;  // stored as no bytes at all (glTF's zeros); smaller than any integer
-        if ((s == "NORMAL" || s == "_OUTLINE_NORMAL" || s == "TANGENT") && a.components >= 3) {
-          KindFigures& f = kinds[s];
-          if (!allFinite(a.data)) {
-            f.keptAsFloat("non-finite values", before);
-            continue;
-          }
-          const bool bytesSuffice = directionErrorDegrees(a, 127) <= options.maxNormalDegrees;
-          const double max = bytesSuffice ? 127 : 32767;
-          const double degrees = directionErrorDegrees(a, max);
-          if (degrees > options.maxNormalDegrees) {  // e.g. vectors longer than 1 or too short for 16 bits
-            f.keptAsFloat(fmt::format("more than {} degrees off in 16 bits", options.maxNormalDegrees), before);
-            continue;
-          }
-          snapNormalized(a.data, max, -max);
-          a.encoding = bytesSuffice ? ComponentType::Byte : ComponentType::Short;
-          a.encodingNormalized = true;
-          f.encoding = f.encoding.empty() || f.encoding == (bytesSuffice ? "BYTE normalized" : "SHORT normalized")
-                           ? (bytesSuffice ? "BYTE normalized" : "SHORT normalized")
-                           : "BYTE or SHORT normalized";
-          f.encoded(before, encodedBytes(a.count(), a.components, bytesSuffice ? 1 : 2), degrees);
-        } else if (s.starts_with("COLOR_")) {
-          KindFigures& f = kinds["COLOR"];
-          f.encoding = "UNSIGNED_BYTE normalized";
-          if (!allWithin(a.data, 0.0f, 1.0f)) {
-            f.keptAsFloat("values outside [0, 1]", before);
-            continue;
-          }
-          // Colours are linear: a byte step near black is several sRGB steps,
-          // so a stream whose dark values would show it takes shorts.
-          const bool shorts = !bytesKeepSrgb(a);
-          const double error = snapNormalized(a.data, shorts ? 65535 : 255, 0);
-          a.encoding = shorts ? ComponentType::UnsignedShort : ComponentType::UnsignedByte;
-          a.encodingNormalized = true;
-          if (shorts) f.encoding = "UNSIGNED_BYTE or UNSIGNED_SHORT normalized";
-          f.encoded(before, encodedBytes(a.count(), a.components, shorts ? 2 : 1), error);
-        } else if (s.starts_with("WEIGHTS_") && a.components <= 4) {
-          KindFigures& f = kinds["WEIGHTS"];
-          f.encoding = "UNSIGNED_BYTE normalized";
-          if (p.find("WEIGHTS_1")) {  // sets rounded apart would not sum to 255 together
-            f.keptAsFloat("more than one WEIGHTS set", before);
-            continue;
-          }
-          if (!allWithin(a.data, 0.0f, 1.0f)) {
-            f.keptAsFloat("values outside [0, 1]", before);
-            continue;
-          }
-          const double error = snapWeights(a);
-          a.encoding = ComponentType::UnsignedByte;
-          a.encodingNormalized = true;
-          f.encoded(before, encodedBytes(a.count(), a.components, 1), error);
-        }
-      }
+      for (Attribute& a : p.attributes) streamsToQuantize.push_back({&a, &p});
+  std::vector<StreamOutcome> outcomes(streamsToQuantize.size());
+  parallelFor(streamsToQuantize.size(), options.threads, [&](size_t i) {
+    Attribute& a = *streamsToQuantize[i].first;
+    const Primitive& p = *streamsToQuantize[i].second;
+    StreamOutcome& o = outcomes[i];
+    const std::string& s = a.semantic;
+    o.before = a.data.size() * 4;
+    auto keptFloat = [&](std::string why) { o.floatReason = std::move(why); };
+    auto encodedAs = [&](std::string encoding, size_t after, double error) {
+      o.encoding = std::move(encoding), o.after = after, o.error = error, o.encoded = true;
+    };
+    if (allZero(a.data)) return;  // stored as no bytes at all (glTF's zeros); smaller than any integer
+    if ((s == "NORMAL" || s == "_OUTLINE_NORMAL" || s == "TANGENT") && a.components >= 3) {
+      o.kind = s;
+      if (!allFinite(a.data)) return keptFloat("non-finite values");
+      const bool bytesSuffice = directionErrorDegrees(a, 127) <= options.maxNormalDegrees;
+      const double max = bytesSuffice ? 127 : 32767;
+      const double degrees = directionErrorDegrees(a, max);
+      if (degrees > options.maxNormalDegrees)  // e.g. vectors longer than 1 or too short for 16 bits
+        return keptFloat(fmt::format("more than {} degrees off in 16 bits", options.maxNormalDegrees));
+      snapNormalized(a.data, max, -max);
+      a.encoding = bytesSuffice ? ComponentType::Byte : ComponentType::Short;
+      a.encodingNormalized = true;
+      encodedAs(bytesSuffice ? "BYTE normalized" : "SHORT normalized",
+                encodedBytes(a.count(), a.components, bytesSuffice ? 1 : 2), degrees);
+    } else if (s.starts_with("COLOR_")) {
+      o.kind = "COLOR";
+      if (!allWithin(a.data, 0.0f, 1.0f)) return keptFloat("values outside [0, 1]");
+      // Colours are linear: a byte step near black is several sRGB steps,
+      // so a stream whose dark values would show it takes shorts.
+      const bool shorts = !bytesKeepSrgb(a);
+      const double error = snapNormalized(a.data, shorts ? 65535 : 255, 0);
+      a.encoding = shorts ? ComponentType::UnsignedShort : ComponentType::UnsignedByte;
+      a.encodingNormalized = true;
+      encodedAs(shorts ? "UNSIGNED_BYTE or UNSIGNED_SHORT normalized" : "UNSIGNED_BYTE normalized",
+                encodedBytes(a.count(), a.components, shorts ? 2 : 1), error);
+    } else if (s.starts_with("WEIGHTS_") && a.components <= 4) {
+      o.kind = "WEIGHTS";
+      // Sets rounded apart would not sum to 255 together.
+      if (p.find("WEIGHTS_1")) return keptFloat("more than one WEIGHTS set");
+      if (!allWithin(a.data, 0.0f, 1.0f)) return keptFloat("values outside [0, 1]");
+      const double error = snapWeights(a);
+      a.encoding = ComponentType::UnsignedByte;
+      a.encodingNormalized = true;
+      encodedAs("UNSIGNED_BYTE normalized", encodedBytes(a.count(), a.components, 1), error);
+    }
+  });
+  for (const StreamOutcome& o : outcomes) {
+    if (o.kind.empty()) continue;
+    KindFigures& f = kinds[o.kind];
+    if (o.kind == "COLOR" || o.kind == "WEIGHTS") {
+      // A kind's encoding says what its streams took; colours may mix in shorts.
+      if (f.encoding.empty() || o.kind == "WEIGHTS") f.encoding = "UNSIGNED_BYTE normalized";
+      if (o.encoded && o.encoding != "UNSIGNED_BYTE normalized") f.encoding = o.encoding;
+    }
+    if (!o.encoded) {
+      f.keptAsFloat(o.floatReason, o.before);
+      continue;
+    }
+    if (o.kind != "COLOR" && o.kind != "WEIGHTS")
+      f.encoding = f.encoding.empty() || f.encoding == o.encoding ? o.encoding : "BYTE or SHORT normalized";
+    f.encoded(o.before, o.after, o.error);
+  }
 
   quantizeToonRim(scene, kinds["_TOON_RIM"]);
   quantizeTexcoords(scene, kinds["TEXCOORD"], options.maxUvTexelError);

@@ -57,6 +57,7 @@ struct QuantizeOptions {
   double maxUvTexelError = 1.0 / 128;
   double nearMetres = 0.3;        // where a position error is turned into pixels
   ScreenModel screen;             // default display: one Quest 2 eye
+  int threads = 0;                // scene/parallel_for.h; the output is the same for any count
 };
 
 Json quantizeStreams(Scene& scene, const QuantizeOptions& options);
