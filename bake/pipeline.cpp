@@ -69,6 +69,7 @@ BakeReport bakeScene(Scene& scene, const BakeOptions& options) {
     runPass("batching", [&] {
       // Families and atlases rewrite toon materials: without the toon pass there are none.
       BatchingOptions batching = options.batching;
+      batching.threads = options.threads;
       batching.materialFamilies = batching.materialFamilies && options.toon.enabled;
       batching.atlases = batching.atlases && options.toon.enabled;
       return batchDrawCalls(scene, batching);

@@ -18,12 +18,14 @@
 // node's other primitives merge. Reports the vertices and bytes the copies of
 // shared meshes add (each merged use beyond a mesh's first).
 #include <algorithm>
+#include <array>
 #include <map>
 #include <set>
 
 #include <meshoptimizer.h>
 
 #include "bake/batching/draw_batching.h"
+#include "scene/parallel_for.h"
 
 namespace toonbake {
 
@@ -157,11 +159,20 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context, double co
     ++tally.rule.took;
   }
 
-  const ClusteringResult clustering = clusterByVisibility(items, context.visibility, std::max(context.budgetLeft, 0.0));
+  const ClusteringResult clustering =
+      clusterByVisibility(items, context.visibility, std::max(context.budgetLeft, 0.0), 65535, 8, context.threads);
   context.budgetLeft -= clustering.costUsed;
   tally.costUsed = clustering.costUsed;
 
-  for (const std::vector<size_t>& cluster : clustering.clusters) {
+  // Each cluster's geometry on its own, in parallel (reading the scene only);
+  // meshes and nodes appended afterwards in cluster order.
+  struct Built {
+    Primitive primitive;
+    std::array<double, 3> origin{};
+  };
+  std::vector<Built> built(clustering.clusters.size());
+  parallelFor(built.size(), context.threads, [&](size_t c) {
+    const std::vector<size_t>& cluster = clustering.clusters[c];
     const int material = groupKeys[size_t(items[cluster.front()].group)].first;
     Aabb world;
     bool anyColor = false;
@@ -195,9 +206,14 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context, double co
       const Node& node = scene.nodes[size_t(members[i].node)];
       appendTransformed(scene.meshes[size_t(node.mesh)].primitives[size_t(members[i].primitive)],
                         relativeTo(origin, node.world), out);
-      ++tally.primitivesIn;
     }
     optimizeForGpu(out);
+    built[c] = {std::move(out), origin};
+  });
+  for (size_t c = 0; c < built.size(); ++c) {
+    tally.primitivesIn += int(clustering.clusters[c].size());
+    Primitive& out = built[c].primitive;
+    const int material = out.material;
     const std::string materialName = material >= 0 && size_t(material) < scene.materials.size()
                                          ? scene.materials[size_t(material)].name
                                          : "nomaterial";
@@ -205,7 +221,7 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context, double co
     mesh.name = "cluster_" + std::to_string(tally.clusters) + "_" + materialName;
     const Aabb local = positionBounds(out);
     mesh.primitives.push_back(std::move(out));
-    const int index = addRootNode(scene, mesh.name, origin);
+    const int index = addRootNode(scene, mesh.name, built[c].origin);
     scene.nodes[size_t(index)].mesh = int(scene.meshes.size());
     setClusterBounds(scene.nodes[size_t(index)], local);
     scene.meshes.push_back(std::move(mesh));
@@ -221,3 +237,4 @@ MergeTally mergeStaticClusters(Scene& scene, BatchingContext& context, double co
 }
 
 }  // namespace toonbake
+

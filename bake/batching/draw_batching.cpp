@@ -183,7 +183,7 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
       expected += double(drawnTriangles(scene, node)) * visibility.visibleFraction(drawnNodeBounds(scene, node));
   });
   BatchingContext context{mobility, std::vector<bool>(scene.nodes.size(), false), visibility,
-                          options.frameCostBudget * expected};
+                          options.frameCostBudget * expected, options.threads};
   report["expectedTrianglesPerFrame"] = {
       {"before", expected}, {"budget", context.budgetLeft}, {"views", visibility.views()}};
   if (options.instancing) report["instancing"] = instanceRepeatedMeshes(scene, context, options).toJson();

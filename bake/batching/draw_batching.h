@@ -60,6 +60,7 @@ struct BatchingOptions {
   // exceed it, the meshes whose copies save the fewest draws per byte stay
   // on their nodes instead (largest meshes first).
   double mergeCopyBudgetBytes = -1;
+  int threads = 0;  // scene/parallel_for.h; the output is the same for any count
 };
 
 // Per rule: how many objects it took and, per reason, how many it left.
@@ -95,6 +96,7 @@ struct BatchingContext {
   std::vector<bool> claimed;
   const VisibilityModel& visibility;
   double budgetLeft = 0;
+  int threads = 0;
 };
 
 // --- mesh_instancing.cpp

@@ -78,7 +78,7 @@ RuleTally instanceRepeatedMeshes(Scene& scene, BatchingContext& context, const B
   double expected = 0;
   for (const ClusterItem& it : items) expected += double(it.triangles) * context.visibility.visibleFraction(it.bounds);
   const double budget = std::min(std::max(context.budgetLeft, 0.0), options.frameCostBudget * expected);
-  const ClusteringResult clustering = clusterByVisibility(items, context.visibility, budget, size_t(-1));
+  const ClusteringResult clustering = clusterByVisibility(items, context.visibility, budget, size_t(-1), 8, context.threads);
 
   for (const std::vector<size_t>& group : clustering.clusters) {
     const int meshIndex = meshOf[group.front()];

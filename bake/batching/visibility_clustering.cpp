@@ -7,6 +7,8 @@
 #include <set>
 #include <tuple>
 
+#include "scene/parallel_for.h"
+
 namespace toonbake {
 
 VisibilityModel::VisibilityModel(const Aabb& b, int gridSize, int directions) {
@@ -62,10 +64,10 @@ double centerDistance2(const Aabb& a, const Aabb& b) {
 }  // namespace
 
 ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model, double budget,
-                                     size_t maxVertices, int neighbours) {
+                                     size_t maxVertices, int neighbours, int threads) {
   std::vector<Cluster> clusters(items.size());
   std::map<int, std::vector<size_t>> byGroup;
-  for (size_t i = 0; i < items.size(); ++i) {
+  parallelFor(items.size(), threads, [&](size_t i) {
     Cluster& c = clusters[i];
     c.bounds = items[i].bounds;
     c.triangles = items[i].triangles;
@@ -73,8 +75,8 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     c.views = model.visibleViews(c.bounds);
     c.cost = double(c.triangles) * model.fraction(c.views);
     c.items = {i};
-    byGroup[items[i].group].push_back(i);
-  }
+  });
+  for (size_t i = 0; i < items.size(); ++i) byGroup[items[i].group].push_back(i);
   // Candidate pairs: each item's nearest same-group neighbours by centre.
   // Exact for groups up to kExactGroup items; in larger groups searched among
   // the 4k items next to it in Morton (Z-curve) order of the centres, so a
@@ -136,9 +138,18 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     Aabb merged;
     queue.push({growth(a, b, merged), a, b, clusters[a].version, clusters[b].version});
   };
+  // The first candidates' growth in parallel, queued in the same order.
+  std::vector<std::pair<size_t, size_t>> firstPairs;
   for (size_t a = 0; a < clusters.size(); ++a)
     for (size_t b : clusters[a].neighbours)
-      if (a < b) push(a, b);
+      if (a < b && clusters[a].vertices + clusters[b].vertices <= maxVertices) firstPairs.push_back({a, b});
+  std::vector<double> firstGrowth(firstPairs.size());
+  parallelFor(firstPairs.size(), threads, [&](size_t k) {
+    Aabb merged;
+    firstGrowth[k] = growth(firstPairs[k].first, firstPairs[k].second, merged);
+  });
+  for (size_t k = 0; k < firstPairs.size(); ++k)
+    queue.push({firstGrowth[k], firstPairs[k].first, firstPairs[k].second, 0, 0});
 
   ClusteringResult result;
   while (!queue.empty()) {

@@ -54,7 +54,10 @@ struct ClusteringResult {
   double costUsed = 0;                        // growth in expected triangles per frame
 };
 
+// threads (scene/parallel_for.h): for the views of every item and of every
+// first candidate merge; the result is the same for any count.
 ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model,
-                                     double budgetTriangles, size_t maxVertices = 65535, int neighbours = 8);
+                                     double budgetTriangles, size_t maxVertices = 65535, int neighbours = 8,
+                                     int threads = 1);
 
 }  // namespace toonbake
