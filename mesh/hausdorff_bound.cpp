@@ -214,10 +214,23 @@ TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0,
       // Not settled within the budget (typically a level lying in its
       // LOD0's plane over many small triangles: no one candidate covers a
       // node, and the Lipschitz bound needs nodes of the tolerance's size).
-      // The triangle is sampled instead, on a lattice whose gap is bounded
-      // (no cap on the subdivisions), and counted as not certified.
+      // What is left unsettled is sampled instead, on a lattice whose gap is
+      // bounded (no cap on the subdivisions), and the triangle counted as not
+      // certified; the settled nodes keep their bounds. (Sampling only those
+      // nodes, not the whole triangle: the same gap for a fraction of the
+      // points, as the settled ones are most of its area.)
       out.unrefined = 1;
-      out.upper = std::max(search.lower, latticeMax(tri, to, diagonal * kFallbackSpacing, search.points));
+      const double settled = search.lower * (1 + tolerance) + absolute;
+      double upper = search.lower;
+      for (const Node& node : heap) {
+        if (node.upper <= settled) {
+          upper = std::max(upper, node.upper);
+          continue;
+        }
+        const dvec3 corners[3] = {node.c[0].p, node.c[1].p, node.c[2].p};
+        upper = std::max(upper, latticeMax(corners, to, diagonal * kFallbackSpacing, search.points));
+      }
+      out.upper = upper;
       out.lower = search.lower;
       out.points = search.points;
       return out;

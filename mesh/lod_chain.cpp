@@ -134,9 +134,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   LodLevel base;
   base.triangles = triangleCount(mesh);
   base.vertices = vertexCount(mesh);
-  const BandError baseBand = celBandError(mesh, s.lights, s.bandThresholds);
-  base.band = baseBand.hasNormals ? baseBand.displacement : -1;
-  chain.levels.push_back(base);
+  chain.levels.push_back(base);  // its band error once there is a chain (below)
   if (base.triangles == 0) {
     chain.noChainReason = "no triangles";
     return chain;
@@ -256,8 +254,8 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       ++k;
     }
   }
-  for (size_t k = 1; k < chain.levels.size(); ++k) {
-    const BandError band = celBandError(chain.levels[k].mesh, s.lights, s.bandThresholds);
+  for (size_t k = 0; k < chain.levels.size() && chain.levels.size() > 1; ++k) {
+    const BandError band = celBandError(k == 0 ? mesh : chain.levels[k].mesh, s.lights, s.bandThresholds);
     chain.levels[k].band = band.hasNormals ? band.displacement : -1;
   }
   if (chain.levels.size() < 2) chain.noChainReason = "no level below the error threshold within the view range";
