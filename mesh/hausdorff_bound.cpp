@@ -38,8 +38,12 @@ struct Node {
 struct Search {
   const TriangleGrid& to;
   double enough;  // early exit of the searches (0.5 x the lower bound given): deterministic
+  double tolerance = 0, absolute = 0;
   size_t points = 0;
   double lower = 0;  // the largest exact distance seen
+
+  // A bound at or below this settles a node: the dearer bounds are not tried.
+  double settled() const { return lower * (1 + tolerance) + absolute; }
 
   Corner corner(const dvec3& p) {
     Corner c{p, nearestTriangle(to, p, enough)};
@@ -80,9 +84,101 @@ struct Search {
       for (int j = 0; j < 3 && u < n.upper; ++j) u = std::max(u, std::sqrt(triangleDistanceSq(n.c[j].p, p0, p1, p2)));
       n.upper = std::min(n.upper, u);
     }
+    for (int i = 0; i < count && n.upper > settled(); ++i)
+      for (int j = i + 1; j < count && n.upper > settled(); ++j)
+        n.upper = std::min(n.upper, hingeBound(n, candidates[i], candidates[j], n.upper));
+    if (n.upper <= settled()) return n;
+    // A vertex two candidates share: the fan of triangles around it.
+    uint32_t tried[6];
+    int triedCount = 0;
     for (int i = 0; i < count; ++i)
-      for (int j = i + 1; j < count; ++j) n.upper = std::min(n.upper, hingeBound(n, candidates[i], candidates[j], n.upper));
+      for (int j = i + 1; j < count; ++j)
+        for (size_t a = 0; a < 3; ++a) {
+          const uint32_t v = to.weld.empty() ? UINT32_MAX : to.weld[s.indices[3 * size_t(candidates[i]) + a]];
+          bool shared = false;
+          for (size_t b = 0; b < 3 && !shared; ++b) shared = to.weld[s.indices[3 * size_t(candidates[j]) + b]] == v;
+          if (!shared || std::find(tried, tried + triedCount, v) != tried + triedCount || triedCount == 6) continue;
+          tried[triedCount++] = v;
+          n.upper = std::min(n.upper, fanBound(n, v, n.upper));
+          if (n.upper <= settled()) return n;
+        }
     return n;
+  }
+
+  // The closed fan of surface triangles around vertex v (TriangleGrid):
+  // around the axis through v along the fan's mean normal, the planes
+  // through the axis and each fan edge cut space into sectors, one per fan
+  // triangle. Each sector's piece of the node is convex, and over it the
+  // distance to that sector's triangle peaks at the piece's vertices. The
+  // max over the pieces bounds the node (tight near a vertex where the
+  // surface is nearly flat, where no one or two candidates are).
+  // HUGE_VAL: no closed fan, or one that does not project one-to-one around
+  // its axis (a sector of 180 degrees or more, or edges out of order).
+  double fanBound(const Node& n, uint32_t v, double stopAbove) const {
+    if (v == UINT32_MAX || size_t(v) + 1 >= to.fanStart.size()) return HUGE_VAL;
+    const uint32_t b = to.fanStart[v], e = to.fanStart[v + 1];
+    const size_t k = e - b;
+    if (k < 3 || k > 16) return HUGE_VAL;
+    const TriangleSoup& s = *to.soup;
+    const dvec3 pv = soupVertex(s, v);
+    // Each fan triangle as (v, rim[i], rim[i + 1]) in winding order.
+    dvec3 rim[17];
+    dvec3 tri[16][3];
+    dvec3 axis(0.0);
+    for (size_t i = 0; i < k; ++i) {
+      const uint32_t t = to.fanTriangles[b + i];
+      size_t at = 0;
+      for (size_t c = 0; c < 3; ++c)
+        if (to.weld[s.indices[3 * size_t(t) + c]] == v) at = c;
+      const dvec3 p0 = soupVertex(s, s.indices[3 * size_t(t) + at]), p1 = soupVertex(s, s.indices[3 * size_t(t) + (at + 1) % 3]),
+                  p2 = soupVertex(s, s.indices[3 * size_t(t) + (at + 2) % 3]);
+      tri[i][0] = p0, tri[i][1] = p1, tri[i][2] = p2;
+      rim[i] = p1;
+      axis += glm::cross(p1 - p0, p2 - p0);
+    }
+    rim[k] = rim[0];
+    const double axisLength = glm::length(axis);
+    if (!(axisLength > 0)) return HUGE_VAL;
+    axis /= axisLength;
+    // Sector boundaries: m[i] = axis x (rim[i] - v); sector i is
+    // dot(p - v, m[i]) >= 0 and dot(p - v, m[i + 1]) <= 0. One-to-one: each
+    // turn from rim[i] to rim[i + 1] is positive and below 180 degrees, and
+    // the turns add up to one full turn.
+    dvec3 m[17];
+    for (size_t i = 0; i <= k; ++i) m[i] = glm::cross(axis, rim[i] - pv);
+    double turn = 0;
+    for (size_t i = 0; i < k; ++i) {
+      const double sine = glm::dot(glm::cross(m[i], m[i + 1]), axis), cosine = glm::dot(m[i], m[i + 1]);
+      const double angle = std::atan2(sine, cosine);
+      if (!(angle > 0)) return HUGE_VAL;
+      turn += angle;
+    }
+    if (std::abs(turn - 2 * M_PI) > 1e-6) return HUGE_VAL;
+    double worst = 0;
+    for (size_t i = 0; i < k; ++i) {
+      // The node clipped to sector i (Sutherland-Hodgman by two planes through v).
+      dvec3 poly[8] = {n.c[0].p, n.c[1].p, n.c[2].p};
+      int size = 3;
+      for (int plane = 0; plane < 2 && size > 0; ++plane) {
+        const dvec3 normal = plane == 0 ? m[i] : -m[i + 1];
+        dvec3 out[8];
+        int outSize = 0;
+        for (int a = 0; a < size; ++a) {
+          const dvec3& p = poly[a];
+          const dvec3& q = poly[(a + 1) % size];
+          const double sp = glm::dot(p - pv, normal), sq = glm::dot(q - pv, normal);
+          if (sp >= 0) out[outSize++] = p;
+          if ((sp >= 0) != (sq >= 0)) out[outSize++] = p + (sp / (sp - sq)) * (q - p);
+        }
+        size = outSize;
+        for (int a = 0; a < size; ++a) poly[a] = out[a];
+      }
+      for (int a = 0; a < size; ++a) {
+        worst = std::max(worst, std::sqrt(triangleDistanceSq(poly[a], tri[i][0], tri[i][1], tri[i][2])));
+        if (worst > stopAbove) return HUGE_VAL;
+      }
+    }
+    return worst;
   }
 
   // Two surface triangles t1, t2 that share an edge (by position): the plane
@@ -181,7 +277,7 @@ TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0,
   const double area = glm::length(glm::cross(tri[1] - tri[0], tri[2] - tri[0])) / 2;
   const size_t budget = size_t(std::min(
       double(kNodeBudgetMax), double(kNodeBudget) + double(kNodeBudgetPerCovered) * area / std::max(meanArea, 1e-300)));
-  Search search{to, 0.5 * lower0};
+  Search search{to, 0.5 * lower0, tolerance, absolute};
   search.lower = lower0;
   auto byUpper = [](const Node& x, const Node& y) { return x.upper < y.upper; };
   std::vector<Node> heap = {root};
@@ -303,7 +399,8 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
   std::vector<size_t> blockPoints(blocks, 0);
   std::fill(blockLower.begin(), blockLower.end(), 0.0);
   parallelFor(blocks, threads, [&](size_t blk) {
-    Search search{to, 0.5 * vertexLower};
+    Search search{to, 0.5 * vertexLower, tolerance, absolute};
+    search.lower = vertexLower;
     for (size_t t = blk * kBlock; t < std::min(triangles, (blk + 1) * kBlock); ++t)
       roots[t] = rootNode(from, t, vertexNearest, search);
     blockLower[blk] = search.lower;

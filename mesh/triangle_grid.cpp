@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <unordered_map>
+#include <vector>
 
 namespace toonbake {
 
@@ -14,6 +17,13 @@ dvec3 soupVertex(const TriangleSoup& s, uint32_t i) {
 }
 
 namespace {
+
+struct PositionBitsHash {
+  size_t operator()(const std::array<uint32_t, 3>& b) const {
+    return size_t((uint64_t(b[0]) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(b[1]) * 0xC2B2AE3D27D4EB4Full) ^
+                  (uint64_t(b[2]) * 0x165667B19E3779F9ull));
+  }
+};
 
 double segmentDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b) {
   const dvec3 ab = b - a, ap = p - a;
@@ -54,6 +64,80 @@ double triangleDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b, const 
   const double h = glm::dot(ap, n);
   return h * h / glm::dot(n, n);
 }
+
+namespace {
+
+// See TriangleGrid::weld / fanStart. Positions are welded exactly (a hash of
+// their bits): seams that split a vertex for its UVs or normals still close
+// the fan around it.
+void buildVertexFans(TriangleGrid& g) {
+  const TriangleSoup& s = *g.soup;
+  const size_t vertices = s.positions.size() / 3, triangles = s.triangleCount();
+  g.weld.resize(vertices);
+  std::unordered_map<std::array<uint32_t, 3>, uint32_t, PositionBitsHash> first;
+  first.reserve(vertices);
+  for (size_t v = 0; v < vertices; ++v) {
+    std::array<uint32_t, 3> bits;
+    std::memcpy(bits.data(), &s.positions[3 * v], sizeof bits);
+    g.weld[v] = first.emplace(bits, uint32_t(v)).first->second;
+  }
+  std::vector<uint32_t> count(vertices + 1, 0);
+  for (size_t t = 0; t < triangles; ++t)
+    for (size_t k = 0; k < 3; ++k) ++count[g.weld[s.indices[3 * t + k]] + 1];
+  for (size_t v = 0; v < vertices; ++v) count[v + 1] += count[v];
+  std::vector<uint32_t> incident(count[vertices]);
+  std::vector<uint32_t> fill(count.begin(), count.end() - 1);
+  for (size_t t = 0; t < triangles; ++t)
+    for (size_t k = 0; k < 3; ++k) incident[fill[g.weld[s.indices[3 * t + k]]]++] = uint32_t(t);
+  g.fanStart.assign(vertices + 1, 0);
+  g.fanTriangles.clear();
+  g.fanTriangles.reserve(incident.size());
+  std::vector<uint32_t> order;
+  for (size_t v = 0; v < vertices; ++v) {
+    const uint32_t b = count[v], e = count[v + 1];
+    // Each incident triangle as (v, next, previous) in its winding: the
+    // triangle after it around v is the one whose `next` is its `previous`.
+    order.clear();
+    bool closed = e - b >= 3;
+    auto corners = [&](uint32_t t, uint32_t& next, uint32_t& prev) {
+      for (size_t k = 0; k < 3; ++k)
+        if (g.weld[s.indices[3 * size_t(t) + k]] == v) {
+          next = g.weld[s.indices[3 * size_t(t) + (k + 1) % 3]];
+          prev = g.weld[s.indices[3 * size_t(t) + (k + 2) % 3]];
+          return true;
+        }
+      return false;
+    };
+    if (closed) {
+      uint32_t t = incident[b];
+      for (uint32_t step = 0; step < e - b && closed; ++step) {
+        order.push_back(t);
+        uint32_t next = 0, prev = 0;
+        corners(t, next, prev);
+        uint32_t found = UINT32_MAX;
+        for (uint32_t i = b; i < e; ++i) {
+          uint32_t n2 = 0, p2 = 0;
+          corners(incident[i], n2, p2);
+          if (n2 == prev) {
+            if (found != UINT32_MAX) closed = false;  // two triangles continue the fan: non-manifold
+            found = incident[i];
+          }
+        }
+        if (found == UINT32_MAX) closed = false;  // a border
+        t = found;
+      }
+      closed = closed && t == incident[b];
+      // Each triangle once: a fan that closes early leaves others out.
+      std::vector<uint32_t> sorted(order);
+      std::sort(sorted.begin(), sorted.end());
+      closed = closed && std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
+    }
+    if (closed) g.fanTriangles.insert(g.fanTriangles.end(), order.begin(), order.end());
+    g.fanStart[v + 1] = uint32_t(g.fanTriangles.size());
+  }
+}
+
+}  // namespace
 
 TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
   TriangleGrid g;
@@ -110,6 +194,7 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
   g.items.resize(g.start[cells]);
   std::vector<uint32_t> fill(g.start.begin(), g.start.end() - 1);
   for (size_t t = 0; t < s.triangleCount(); ++t) forCells(t, [&](size_t c) { g.items[fill[c]++] = uint32_t(t); });
+  buildVertexFans(g);
   return g;
 }
 

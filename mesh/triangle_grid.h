@@ -39,6 +39,15 @@ struct TriangleGrid {
   std::vector<uint32_t> items;
   std::vector<double> boxes;  // per triangle: lo xyz, hi xyz (cheap rejection before the exact test)
   double meanTriangleArea = 0;
+  // Vertex fans, for bounds over a region around a vertex: vertices welded by
+  // exact position (weld[v] = the first vertex at that position); for each
+  // welded vertex whose triangles close one fan around it (every edge at it
+  // shared by exactly two of them, windings consistent), its triangles in
+  // order around it (fanStart is CSR over welded vertices; an empty range:
+  // no closed fan, a border or non-manifold vertex).
+  std::vector<uint32_t> weld;
+  std::vector<uint32_t> fanStart;
+  std::vector<uint32_t> fanTriangles;
 
   size_t cellIndex(int x, int y, int z) const {
     return (size_t(z) * size_t(dims[1]) + size_t(y)) * size_t(dims[0]) + size_t(x);

@@ -122,6 +122,29 @@ TEST(HausdorffBound, TrianglesAcrossAnEdgeOfTheOtherSurfaceSettleAtOnce) {
   EXPECT_EQ(h.cells, 4u);  // the four root triangles, none split
 }
 
+// A flat hexagon fanned around its centre, and the same hexagon 0.25 above
+// it fanned from one rim vertex: the centre vertex lies under the inside of
+// an upper triangle, where six lower triangles meet and no one or two of them
+// bound all of it. The fan bound (the six, each over its own sector around
+// the centre) settles the two directions in 50 (sub-)triangles; without it
+// the nodes around the centre shrink further: 150.
+TEST(HausdorffBound, AVertexWhereSixTrianglesMeetUnderAnotherTriangleSettlesQuickly) {
+  TriangleSoup fanned, fromRim;
+  addVertex(fanned, 0.7, 0.9, 0);  // off the upper triangles' edges and their midpoints
+  for (int i = 0; i < 6; ++i) {
+    const double a = kPi / 3 * i;
+    addVertex(fanned, 4 * std::cos(a), 4 * std::sin(a), 0);
+    addVertex(fromRim, 4 * std::cos(a), 4 * std::sin(a), 0.25);
+  }
+  for (uint32_t i = 0; i < 6; ++i) fanned.indices.insert(fanned.indices.end(), {0, 1 + i, 1 + (i + 1) % 6});
+  fromRim.indices = {0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 5};
+  const HausdorffBound h = hausdorffBound(fromRim, fanned, 0.01, 1);
+  EXPECT_NEAR(h.upper, 0.25, 0.25 * 0.01 + 1e-6 * 8);
+  EXPECT_GE(h.upper, 0.25 * (1 - 1e-6));
+  EXPECT_EQ(h.unrefined, 0u);
+  EXPECT_LE(h.cells, 60u) << "50 with the fan bound, 150 without";
+}
+
 // Bit-identical for 1, 2 and 4 threads on a mesh of many triangles.
 TEST(HausdorffBound, TheSameForAnyThreadCount) {
   const TriangleSoup arc = arcStrip(10, kPi / 3, 3000, 20), chord = chordSlivers(10, kPi / 3, 9, 20);

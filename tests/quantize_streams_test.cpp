@@ -319,6 +319,28 @@ std::vector<std::array<uint32_t, 3>> canonicalTriangles(const std::vector<uint32
   return out;
 }
 
+// The pass runs its position groups and streams in parallel: the report and
+// the written bytes are the same for 1, 2 and 4 threads (the VR level fixture).
+TEST(QuantizeStreams, TheSameForAnyThreadCount) {
+  const std::filesystem::path dir = test::freshDir("quantize_threads");
+  const std::filesystem::path level = dir / "level.glb";
+  ASSERT_EQ(test::runCommand(std::string(TOONBAKE_CLI) + " fixture vr-level -o " + level.string()), 0);
+  auto run = [&](int threads) {
+    Scene s = loadAsset(level);
+    QuantizeOptions o;
+    o.threads = threads;
+    const Json report = quantizeStreams(s, o);
+    return std::make_pair(report.dump(), encodeAsset(s, OutputFormat::Glb, "", {}).document);
+  };
+  const auto one = run(1);
+  EXPECT_GT(one.first.size(), 100u);
+  for (int threads : {2, 4}) {
+    const auto other = run(threads);
+    EXPECT_EQ(other.first, one.first) << threads;
+    EXPECT_TRUE(other.second == one.second) << threads;
+  }
+}
+
 // --compress: EXT_meshopt_compression over the quantized streams decodes to
 // exactly the vertex bytes of the uncompressed file and the same triangles,
 // in the same order and winding (the VR level fixture, baked).
