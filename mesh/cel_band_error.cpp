@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "mesh/triangle_grid.h"
+
 namespace toonbake {
 
 std::vector<Direction> sphereDirections(int n) {
@@ -91,9 +93,29 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
       const double det = a11 * a22 - a12 * a12;
       const double longest = std::sqrt(std::max({a11, a22, dot3(e3, e3)}));
       if (!(det > 1e-24 * longest * longest * longest * longest)) continue;  // zero area: covers no pixel
+      // The shortest interpolated normal over the triangle: |sum b_i N_i| is
+      // the distance from the origin to the triangle (N0, N1, N2).
+      const double shortest = std::sqrt(triangleDistanceSq(glm::dvec3(0.0), glm::dvec3(N[0][0], N[0][1], N[0][2]),
+                                                           glm::dvec3(N[1][0], N[1][1], N[1][2]),
+                                                           glm::dvec3(N[2][0], N[2][1], N[2][2])));
       for (const Direction& L : lights) {
         double v[3];
         for (int c = 0; c < 3; ++c) v[c] = dot3(N[c], L.data());
+        // Per-pixel N·L over the triangle lies in [lo, hi]: dot(n, L) is
+        // between the corners' values and |n| between `shortest` and 1. A
+        // light that keeps it 0.1 or more away from every threshold moves
+        // no band boundary here: its lattice points are counted, not
+        // evaluated (the same result, for a fraction of the work).
+        if (shortest > 1e-6) {
+          const double vmin = std::min({v[0], v[1], v[2]}), vmax = std::max({v[0], v[1], v[2]});
+          const double lo = std::min(vmin, vmin / shortest), hi = std::max(vmax, vmax / shortest);
+          bool near = false;
+          for (double th : thresholds) near |= th >= lo - 0.1 && th <= hi + 0.1;
+          if (!near) {
+            r.samples += size_t(pointsFor(s));
+            continue;
+          }
+        }
         // grad v in the triangle's plane: g = a e1 + b e2 with g.e1 = dv1, g.e2 = dv2.
         const double d1 = v[1] - v[0], d2 = v[2] - v[0];
         const double ga = (a22 * d1 - a12 * d2) / det, gb = (a11 * d2 - a12 * d1) / det;
