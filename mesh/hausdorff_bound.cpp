@@ -78,10 +78,10 @@ struct Search {
       for (int j = 0; j < count && !seen; ++j) seen = candidates[j] == t;
       if (seen) continue;
       candidates[count++] = t;
-      const dvec3 p0 = soupVertex(s, s.indices[3 * size_t(t)]), p1 = soupVertex(s, s.indices[3 * size_t(t) + 1]),
-                  p2 = soupVertex(s, s.indices[3 * size_t(t) + 2]);
+      const dvec3* tri = to.triangle(t);
       double u = 0;
-      for (int j = 0; j < 3 && u < n.upper; ++j) u = std::max(u, std::sqrt(triangleDistanceSq(n.c[j].p, p0, p1, p2)));
+      for (int j = 0; j < 3 && u < n.upper; ++j)
+        u = std::max(u, std::sqrt(triangleDistanceSq(n.c[j].p, tri[0], tri[1], tri[2])));
       n.upper = std::min(n.upper, u);
     }
     for (int i = 0; i < count && n.upper > settled(); ++i)
@@ -93,10 +93,10 @@ struct Search {
     int triedCount = 0;
     for (int i = 0; i < count; ++i)
       for (int j = i + 1; j < count; ++j)
-        for (size_t a = 0; a < 3; ++a) {
-          const uint32_t v = to.weld.empty() ? UINT32_MAX : to.weld[s.indices[3 * size_t(candidates[i]) + a]];
+        for (size_t ci = 0; ci < 3; ++ci) {
+          const uint32_t v = to.weld.empty() ? UINT32_MAX : to.weld[s.indices[3 * size_t(candidates[i]) + ci]];
           bool shared = false;
-          for (size_t b = 0; b < 3 && !shared; ++b) shared = to.weld[s.indices[3 * size_t(candidates[j]) + b]] == v;
+          for (size_t cj = 0; cj < 3 && !shared; ++cj) shared = to.weld[s.indices[3 * size_t(candidates[j]) + cj]] == v;
           if (!shared || std::find(tried, tried + triedCount, v) != tried + triedCount || triedCount == 6) continue;
           tried[triedCount++] = v;
           n.upper = std::min(n.upper, fanBound(n, v, n.upper));
@@ -187,10 +187,8 @@ struct Search {
   // d(., t1) peaks at the piece's vertices, and likewise for t2. Their max
   // bounds the node. HUGE_VAL when t1 and t2 share no edge.
   double hingeBound(const Node& n, uint32_t t1, uint32_t t2, double stopAbove) const {
-    const TriangleSoup& s = *to.soup;
-    dvec3 v1[3], v2[3];
-    for (size_t k = 0; k < 3; ++k)
-      v1[k] = soupVertex(s, s.indices[3 * size_t(t1) + k]), v2[k] = soupVertex(s, s.indices[3 * size_t(t2) + k]);
+    const dvec3* v1 = to.triangle(t1);
+    const dvec3* v2 = to.triangle(t2);
     int shared1[2], shared2[2], found = 0;
     for (int i = 0; i < 3 && found < 3; ++i)
       for (int j = 0; j < 3; ++j)

@@ -180,6 +180,8 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
       for (int y = y0; y <= y1; ++y)
         for (int x = x0; x <= x1; ++x) fn(g.cellIndex(x, y, z));
   };
+  g.corners.resize(3 * s.triangleCount());
+  for (size_t i = 0; i < 3 * s.triangleCount(); ++i) g.corners[i] = soupVertex(s, s.indices[i]);
   g.boxes.resize(6 * s.triangleCount());
   for (size_t t = 0; t < s.triangleCount(); ++t)
     for (size_t k = 0; k < 3; ++k) {
@@ -232,8 +234,8 @@ NearestTriangle nearestTriangle(const TriangleGrid& g, const dvec3& p, double en
               boxDist += d * d;
             }
             if (boxDist >= best) continue;
-            const double d = triangleDistanceSq(p, soupVertex(s, s.indices[3 * t]), soupVertex(s, s.indices[3 * t + 1]),
-                                                soupVertex(s, s.indices[3 * t + 2]));
+            const dvec3* tri = g.triangle(t);
+            const double d = triangleDistanceSq(p, tri[0], tri[1], tri[2]);
             if (d < best) best = d, bestTriangle = uint32_t(t);
             if (best <= enoughSq) return {best, bestTriangle};
           }

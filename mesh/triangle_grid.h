@@ -38,6 +38,10 @@ struct TriangleGrid {
   std::vector<uint32_t> start;  // CSR over cells
   std::vector<uint32_t> items;
   std::vector<double> boxes;  // per triangle: lo xyz, hi xyz (cheap rejection before the exact test)
+  // Per triangle its corners in double, in order: the exact test reads them
+  // without the index and float conversions (a fifth of a search's time).
+  std::vector<glm::dvec3> corners;
+  const glm::dvec3* triangle(size_t t) const { return &corners[3 * t]; }
   double meanTriangleArea = 0;
   // Vertex fans, for bounds over a region around a vertex: vertices welded by
   // exact position (weld[v] = the first vertex at that position); for each
