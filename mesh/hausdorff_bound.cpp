@@ -63,12 +63,18 @@ struct Search {
   // single candidate is); and d(., S) is 1-Lipschitz (tight for small nodes).
   Node bound(const Corner& a, const Corner& b, const Corner& c) {
     Node n{{a, b, c}, HUGE_VAL};
-    const Corner m = corner((a.p + b.p + c.p) / 3.0);
+    // The centroid is searched only when the corners' candidates do not
+    // settle the node already (most nodes near the surface).
+    Corner m;
     const Corner* pts[4] = {&n.c[0], &n.c[1], &n.c[2], &m};
     const TriangleSoup& s = *to.soup;
     uint32_t candidates[4];
     int count = 0;
     for (int k = 0; k < 4; ++k) {
+      if (k == 3) {
+        if (n.upper <= settled()) return n;
+        m = corner((a.p + b.p + c.p) / 3.0);
+      }
       // d(pts[k], S) is at most the distance to the triangle found for it.
       double reach = 0;
       for (int j = 0; j < 3; ++j) reach = std::max(reach, glm::length(n.c[j].p - pts[k]->p));
