@@ -59,7 +59,10 @@ Json mergeMaterialFamilies(Scene& scene);
 
 // --- texture_atlas.cpp
 struct AtlasOptions {
-  int maxSize = 4096;  // largest atlas edge, pixels (power of two)
+  // Largest atlas edge, pixels (power of two). 2048: a 4096² atlas is 64 MB
+  // of RGBA8 on a headset before mips, and encoding one took 2 s of a 11 s
+  // bake (the asset yard's two 2048² truck textures, half the atlas empty).
+  int maxSize = 2048;
   int padding = 8;     // edge-dilated border per tile: bilinear + log2(padding) mip levels stay clean
 };
 // Toon materials differing only in their base-colour texture share one

@@ -127,39 +127,14 @@ struct Search {
     if (k < 3 || k > 16) return HUGE_VAL;
     const TriangleSoup& s = *to.soup;
     const dvec3 pv = soupVertex(s, v);
-    // Each fan triangle as (v, rim[i], rim[i + 1]) in winding order.
-    dvec3 rim[17];
-    dvec3 tri[16][3];
-    dvec3 axis(0.0);
-    for (size_t i = 0; i < k; ++i) {
-      const uint32_t t = to.fanTriangles[b + i];
-      size_t at = 0;
-      for (size_t c = 0; c < 3; ++c)
-        if (to.weld[s.indices[3 * size_t(t) + c]] == v) at = c;
-      const dvec3 p0 = soupVertex(s, s.indices[3 * size_t(t) + at]), p1 = soupVertex(s, s.indices[3 * size_t(t) + (at + 1) % 3]),
-                  p2 = soupVertex(s, s.indices[3 * size_t(t) + (at + 2) % 3]);
-      tri[i][0] = p0, tri[i][1] = p1, tri[i][2] = p2;
-      rim[i] = p1;
-      axis += glm::cross(p1 - p0, p2 - p0);
-    }
+    const dvec3 axis = to.fanAxis[v];
+    // Fan triangle i is (v, rim[i], rim[i + 1]); sector i is
+    // dot(p - v, m[i]) >= 0 and dot(p - v, m[i + 1]) <= 0, m[i] = axis x
+    // (rim[i] - v) (the grid checked that the sectors turn once around).
+    dvec3 rim[17], m[17];
+    for (size_t i = 0; i < k; ++i) rim[i] = soupVertex(s, to.fanRim[b + i]);
     rim[k] = rim[0];
-    const double axisLength = glm::length(axis);
-    if (!(axisLength > 0)) return HUGE_VAL;
-    axis /= axisLength;
-    // Sector boundaries: m[i] = axis x (rim[i] - v); sector i is
-    // dot(p - v, m[i]) >= 0 and dot(p - v, m[i + 1]) <= 0. One-to-one: each
-    // turn from rim[i] to rim[i + 1] is positive and below 180 degrees, and
-    // the turns add up to one full turn.
-    dvec3 m[17];
     for (size_t i = 0; i <= k; ++i) m[i] = glm::cross(axis, rim[i] - pv);
-    double turn = 0;
-    for (size_t i = 0; i < k; ++i) {
-      const double sine = glm::dot(glm::cross(m[i], m[i + 1]), axis), cosine = glm::dot(m[i], m[i + 1]);
-      const double angle = std::atan2(sine, cosine);
-      if (!(angle > 0)) return HUGE_VAL;
-      turn += angle;
-    }
-    if (std::abs(turn - 2 * M_PI) > 1e-6) return HUGE_VAL;
     double worst = 0;
     for (size_t i = 0; i < k; ++i) {
       // The node clipped to sector i (Sutherland-Hodgman by two planes through v).
@@ -180,7 +155,7 @@ struct Search {
         for (int a = 0; a < size; ++a) poly[a] = out[a];
       }
       for (int a = 0; a < size; ++a) {
-        worst = std::max(worst, std::sqrt(triangleDistanceSq(poly[a], tri[i][0], tri[i][1], tri[i][2])));
+        worst = std::max(worst, std::sqrt(triangleDistanceSq(poly[a], pv, rim[i], rim[i + 1])));
         if (worst > stopAbove) return HUGE_VAL;
       }
     }
@@ -414,21 +389,25 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
   for (size_t b = 0; b < blocks; ++b) lower = std::max(lower, blockLower[b]), d.points += blockPoints[b];
   d.cells = triangles;
 
-  std::vector<uint32_t> order(triangles);
-  std::iota(order.begin(), order.end(), 0u);
+  // Roots settled already only raise the result; the others, largest first.
+  double upper = 0;
+  std::vector<uint32_t> order;
+  for (uint32_t t = 0; t < uint32_t(triangles); ++t)
+    if (roots[t].upper > lower * (1 + tolerance) + absolute) order.push_back(t);
+    else upper = std::max(upper, roots[t].upper);
   std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
     return roots[x].upper > roots[y].upper || (roots[x].upper == roots[y].upper && x < y);
   });
   const double meanArea = to.meanTriangleArea;
-  double upper = 0;
+  const size_t unsettled = order.size();
   std::vector<TriangleBound> wave;
-  for (size_t i = 0; i < triangles; i += kWave) {
+  for (size_t i = 0; i < unsettled; i += kWave) {
     const double settled = lower * (1 + tolerance) + absolute;
     if (roots[order[i]].upper <= settled) {
       upper = std::max(upper, roots[order[i]].upper);  // and every later root is lower
       break;
     }
-    const size_t n = std::min(kWave, triangles - i);
+    const size_t n = std::min(kWave, unsettled - i);
     wave.assign(n, TriangleBound{});
     parallelFor(n, threads, [&](size_t k) {
       const Node& root = roots[order[i + k]];

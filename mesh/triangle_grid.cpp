@@ -90,8 +90,9 @@ void buildVertexFans(TriangleGrid& g) {
   for (size_t t = 0; t < triangles; ++t)
     for (size_t k = 0; k < 3; ++k) incident[fill[g.weld[s.indices[3 * t + k]]]++] = uint32_t(t);
   g.fanStart.assign(vertices + 1, 0);
-  g.fanTriangles.clear();
-  g.fanTriangles.reserve(incident.size());
+  g.fanRim.clear();
+  g.fanRim.reserve(incident.size());
+  g.fanAxis.assign(vertices, dvec3(0.0));
   std::vector<uint32_t> order;
   for (size_t v = 0; v < vertices; ++v) {
     const uint32_t b = count[v], e = count[v + 1];
@@ -132,8 +133,38 @@ void buildVertexFans(TriangleGrid& g) {
       std::sort(sorted.begin(), sorted.end());
       closed = closed && std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
     }
-    if (closed) g.fanTriangles.insert(g.fanTriangles.end(), order.begin(), order.end());
-    g.fanStart[v + 1] = uint32_t(g.fanTriangles.size());
+    // The rim in order and the axis; kept when it projects one to one.
+    if (closed) {
+      const size_t fanFirst = g.fanRim.size();
+      const dvec3 pv = soupVertex(s, uint32_t(v));
+      dvec3 axis(0.0);
+      for (uint32_t t : order) {
+        size_t at = 0;
+        for (size_t c = 0; c < 3; ++c)
+          if (g.weld[s.indices[3 * size_t(t) + c]] == v) at = c;
+        const uint32_t next = s.indices[3 * size_t(t) + (at + 1) % 3], prev = s.indices[3 * size_t(t) + (at + 2) % 3];
+        g.fanRim.push_back(next);
+        axis += glm::cross(soupVertex(s, next) - pv, soupVertex(s, prev) - pv);
+      }
+      const double length = glm::length(axis);
+      bool oneToOne = length > 0;
+      if (oneToOne) {
+        axis /= length;
+        double turn = 0;
+        const size_t k = order.size();
+        for (size_t i = 0; i < k && oneToOne; ++i) {
+          const dvec3 m0 = glm::cross(axis, soupVertex(s, g.fanRim[fanFirst + i]) - pv);
+          const dvec3 m1 = glm::cross(axis, soupVertex(s, g.fanRim[fanFirst + (i + 1) % k]) - pv);
+          const double angle = std::atan2(glm::dot(glm::cross(m0, m1), axis), glm::dot(m0, m1));
+          oneToOne = angle > 0;
+          turn += angle;
+        }
+        oneToOne = oneToOne && std::abs(turn - 2 * M_PI) <= 1e-6;
+      }
+      if (oneToOne) g.fanAxis[v] = axis;
+      else g.fanRim.resize(fanFirst);
+    }
+    g.fanStart[v + 1] = uint32_t(g.fanRim.size());
   }
 }
 

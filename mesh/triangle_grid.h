@@ -46,12 +46,16 @@ struct TriangleGrid {
   // Vertex fans, for bounds over a region around a vertex: vertices welded by
   // exact position (weld[v] = the first vertex at that position); for each
   // welded vertex whose triangles close one fan around it (every edge at it
-  // shared by exactly two of them, windings consistent), its triangles in
-  // order around it (fanStart is CSR over welded vertices; an empty range:
-  // no closed fan, a border or non-manifold vertex).
+  // shared by exactly two of them, windings consistent) and project one to
+  // one around the fan's mean normal (fanAxis[v]: each turn from one rim
+  // vertex to the next positive and below 180 degrees, one full turn in
+  // all), the rim vertices in order: the fan's triangles are (v, rim[i],
+  // rim[i + 1]) (fanStart is CSR over welded vertices; an empty range: no
+  // such fan, e.g. a border or non-manifold vertex).
   std::vector<uint32_t> weld;
   std::vector<uint32_t> fanStart;
-  std::vector<uint32_t> fanTriangles;
+  std::vector<uint32_t> fanRim;
+  std::vector<glm::dvec3> fanAxis;
 
   size_t cellIndex(int x, int y, int z) const {
     return (size_t(z) * size_t(dims[1]) + size_t(y)) * size_t(dims[0]) + size_t(x);
