@@ -5,7 +5,6 @@
 #include <array>
 #include <cmath>
 #include <cstring>
-#include <unordered_map>
 #include <vector>
 
 namespace toonbake {
@@ -74,12 +73,25 @@ void buildVertexFans(TriangleGrid& g) {
   const TriangleSoup& s = *g.soup;
   const size_t vertices = s.positions.size() / 3, triangles = s.triangleCount();
   g.weld.resize(vertices);
-  std::unordered_map<std::array<uint32_t, 3>, uint32_t, PositionBitsHash> first;
-  first.reserve(vertices);
+  // Open addressing over the positions' bits (no allocation per vertex).
+  size_t capacity = 16;
+  while (capacity < 2 * vertices) capacity *= 2;
+  std::vector<uint32_t> slots(capacity, UINT32_MAX);
+  const PositionBitsHash hash;
   for (size_t v = 0; v < vertices; ++v) {
     std::array<uint32_t, 3> bits;
     std::memcpy(bits.data(), &s.positions[3 * v], sizeof bits);
-    g.weld[v] = first.emplace(bits, uint32_t(v)).first->second;
+    for (size_t i = hash(bits) & (capacity - 1);; i = (i + 1) & (capacity - 1)) {
+      if (slots[i] == UINT32_MAX) {
+        slots[i] = uint32_t(v);
+        g.weld[v] = uint32_t(v);
+        break;
+      }
+      if (std::memcmp(&s.positions[3 * size_t(slots[i])], bits.data(), sizeof bits) == 0) {
+        g.weld[v] = slots[i];
+        break;
+      }
+    }
   }
   std::vector<uint32_t> count(vertices + 1, 0);
   for (size_t t = 0; t < triangles; ++t)
