@@ -90,6 +90,16 @@ Mesh uvSphere(int seg, int rings) {
   return m;
 }
 
+// A root node "sphereK" drawing mesh k, 3k metres along x.
+void addNodeInARow(Scene& s, int k) {
+  Node n;
+  n.name = "sphere" + std::to_string(k);
+  n.mesh = k;
+  n.translation = {3.0 * k, 0, 0};
+  s.nodes.push_back(n);
+  s.scenes[0].nodes.push_back(k);
+}
+
 CelLodOptions rangeOptions(double nearM, double farM) {
   CelLodOptions o;
   o.viewNear = nearM;
@@ -422,12 +432,7 @@ TEST(CelLod, ChainsOfManyMeshesAreTheSameForAnyThreadCount) {
     Scene s = sceneWithMesh(uvSphere(96, 48));
     for (int k = 1; k < 6; ++k) {
       s.meshes.push_back(uvSphere(24 + 12 * k, 12 + 6 * k));
-      Node n;
-      n.name = "sphere" + std::to_string(k);
-      n.mesh = k;
-      n.translation = {3.0 * k, 0, 0};
-      s.nodes.push_back(n);
-      s.scenes[0].nodes.push_back(k);
+      addNodeInARow(s, k);
     }
     CelLodOptions o = rangeOptions(0.3, 30);
     o.threads = threads;
@@ -464,14 +469,7 @@ TEST(CelLod, MeshesOfEqualGeometryShareOneChainAndKeepTheirMaterials) {
   x = std::nextafter(x, 2.0f);
   s.meshes.push_back(copy);
   s.meshes.push_back(nudged);
-  for (int k = 1; k < 3; ++k) {
-    Node n;
-    n.name = "sphere" + std::to_string(k);
-    n.mesh = k;
-    n.translation = {3.0 * k, 0, 0};
-    s.nodes.push_back(n);
-    s.scenes[0].nodes.push_back(k);
-  }
+  for (int k = 1; k < 3; ++k) addNodeInARow(s, k);
   const Json report = bakeCelLod(s, rangeOptions(0.3, 30));
   EXPECT_EQ(report["totals"]["chains"].get<int>(), 3);
   EXPECT_EQ(report["totals"]["meshesWithACopiedChain"].get<int>(), 1);
