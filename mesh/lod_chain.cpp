@@ -60,11 +60,14 @@ Mesh indexLod0Streams(const Mesh& lod0, const LodLevel& level) {
 
 namespace {
 
+// Byte equality, defined for empty ranges too (whose data() may be null).
+bool sameBytes(const void* a, const void* b, size_t n) { return n == 0 || std::memcmp(a, b, n) == 0; }
+
 bool sameAttributes(const std::vector<Attribute>& a, const std::vector<Attribute>& b) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i)
     if (a[i].semantic != b[i].semantic || a[i].components != b[i].components || a[i].data.size() != b[i].data.size() ||
-        std::memcmp(a[i].data.data(), b[i].data.data(), a[i].data.size() * sizeof(float)) != 0)
+        !sameBytes(a[i].data.data(), b[i].data.data(), a[i].data.size() * sizeof(float)))
       return false;
   return true;
 }
@@ -101,9 +104,9 @@ uint64_t chainInputHash(const Mesh& mesh, const LodChainSettings& settings) {
 
 bool sameChainInput(const Mesh& a, const LodChainSettings& sa, const Mesh& b, const LodChainSettings& sb) {
   const std::vector<double> va = settingsValues(sa), vb = settingsValues(sb);
-  if (va.size() != vb.size() || std::memcmp(va.data(), vb.data(), va.size() * sizeof(double)) != 0) return false;
+  if (va.size() != vb.size() || !sameBytes(va.data(), vb.data(), va.size() * sizeof(double))) return false;
   if (a.weights.size() != b.weights.size() ||
-      std::memcmp(a.weights.data(), b.weights.data(), a.weights.size() * sizeof(float)) != 0)
+      !sameBytes(a.weights.data(), b.weights.data(), a.weights.size() * sizeof(float)))
     return false;
   if (a.primitives.size() != b.primitives.size()) return false;
   for (size_t i = 0; i < a.primitives.size(); ++i) {
