@@ -26,6 +26,7 @@
 
 #include "material/image_codec.h"
 #include "material/toon_materials.h"
+#include "scene/image_type.h"
 #include "scene/scene_ops.h"
 
 namespace toonbake {
@@ -249,6 +250,24 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
       if (std::find(imageList.begin(), imageList.end(), qualified[m].image) == imageList.end())
         imageList.push_back(qualified[m].image);
     if (imageList.size() < 2) continue;
+    // Sizes from the PNG / JPEG headers first: a group whose atlas would
+    // exceed maxSize is refused without loading the codec or decoding any
+    // of its images (the packing below runs again on the decoded sizes).
+    {
+      std::vector<Tile> sniffed;
+      for (int image : imageList)
+        if (const auto size = sniffImageSize(s.images[size_t(image)].data))
+          sniffed.push_back({image, int(size->width), int(size->height)});
+      if (sniffed.size() == imageList.size()) {
+        int size = 1;
+        while (size <= options.maxSize && !pack(sniffed, options.padding, size, size)) size *= 2;
+        if (size > options.maxSize) {
+          report["blocked"]["atlas larger than maxSize"] =
+              report["blocked"].value("atlas larger than maxSize", 0) + int(members.size());
+          continue;
+        }
+      }
+    }
     // Decode every image of the group to RGBA.
     const ImageCodec& codec = imageCodec();
     std::vector<DecodedImage> decoded(imageList.size());

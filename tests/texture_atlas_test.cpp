@@ -4,8 +4,12 @@
 // left alone.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <functional>
+
 #include "material/image_codec.h"
 #include "material/toon_materials.h"
+#include "tests/test_util.h"
 
 using namespace toonbake;
 
@@ -45,13 +49,15 @@ std::array<int, 3> texel(const DecodedImage& d, int x, int y) {
   return {int(std::lround(p[0] * 255)), int(std::lround(p[1] * 255)), int(std::lround(p[2] * 255))};
 }
 
-Scene texturedScene() {
+// Five materials with a texture each (image(w, h, i) gives its PNG; by
+// default a pattern through the codec), three of which may share an atlas.
+Scene texturedScene(const std::function<std::vector<uint8_t>(int, int, int)>& image = png) {
   Scene s;
   const int sizes[5][2] = {{16, 16}, {32, 16}, {8, 8}, {16, 16}, {8, 8}};
   for (int i = 0; i < 5; ++i) {
     Image img;
     img.mimeType = "image/png";
-    img.data = png(sizes[i][0], sizes[i][1], i);
+    img.data = image(sizes[i][0], sizes[i][1], i);
     s.images.push_back(img);
     Texture t;
     t.source = i;
@@ -92,6 +98,26 @@ Scene texturedScene() {
 }
 
 }  // namespace
+
+// An atlas larger than maxSize is refused from the images' headers: no
+// image is decoded and the codec plugin is not loaded (three 512² PNGs of
+// FlightHelmet, checked by stb_image in the toon pass, need 2048² with
+// their padding; maxSize 1024). (ctest runs each test in its own process.)
+TEST(Atlas, AnAtlasOverMaxSizeIsRefusedWithoutDecodingItsImages) {
+  const std::filesystem::path dir = test::assetsDir() / "bevy/assets/models/FlightHelmet";
+  if (test::assetsDir().empty()) GTEST_SKIP() << "../shared/assets is absent";
+  if (imageCodecLoaded()) GTEST_SKIP() << "the codec was loaded by an earlier test in this process";
+  const char* names[5] = {"GlassPlasticMat", "LeatherPartsMat", "LensesMat", "MetalPartsMat", "RubberWoodMat"};
+  Scene s = texturedScene([&](int, int, int i) {
+    return test::readBytes(dir / ("FlightHelmet_Materials_" + std::string(names[i]) + "_BaseColor.png"));
+  });
+  AtlasOptions o;
+  o.maxSize = 1024;
+  const Json r = buildTextureAtlases(s, o);
+  EXPECT_EQ(r["atlases"].size(), 0u) << r.dump(1);
+  EXPECT_EQ(r["blocked"].value("atlas larger than maxSize", 0), 3) << r.dump(1);
+  EXPECT_FALSE(imageCodecLoaded());
+}
 
 TEST(Atlas, ThreeTexturesShareOneAtlasAndEveryUvSamplesItsOldTexel) {
   Scene s = texturedScene();
