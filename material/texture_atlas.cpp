@@ -173,6 +173,14 @@ bool pack(std::vector<Tile>& tiles, int padding, int width, int height) {
   return true;
 }
 
+// The smallest power-of-two square the tiles pack into (placing them), or 0
+// when it would exceed options.maxSize.
+int atlasSize(std::vector<Tile>& tiles, const AtlasOptions& options) {
+  int size = 1;
+  while (size <= options.maxSize && !pack(tiles, options.padding, size, size)) size *= 2;
+  return size > options.maxSize ? 0 : size;
+}
+
 // Removes textures and images no material references any more, renumbering
 // every reference (core slots, "...Texture" objects inside extensions,
 // texture sources and texture-extension sources).
@@ -250,23 +258,19 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
       if (std::find(imageList.begin(), imageList.end(), qualified[m].image) == imageList.end())
         imageList.push_back(qualified[m].image);
     if (imageList.size() < 2) continue;
+    auto block = [&](const char* why) {
+      report["blocked"][why] = report["blocked"].value(why, 0) + int(members.size());
+    };
     // Sizes from the PNG / JPEG headers first: a group whose atlas would
     // exceed maxSize is refused without loading the codec or decoding any
     // of its images (the packing below runs again on the decoded sizes).
-    {
-      std::vector<Tile> sniffed;
-      for (int image : imageList)
-        if (const auto size = sniffImageSize(s.images[size_t(image)].data))
-          sniffed.push_back({image, int(size->width), int(size->height)});
-      if (sniffed.size() == imageList.size()) {
-        int size = 1;
-        while (size <= options.maxSize && !pack(sniffed, options.padding, size, size)) size *= 2;
-        if (size > options.maxSize) {
-          report["blocked"]["atlas larger than maxSize"] =
-              report["blocked"].value("atlas larger than maxSize", 0) + int(members.size());
-          continue;
-        }
-      }
+    std::vector<Tile> sniffed;
+    for (int image : imageList)
+      if (const auto size = sniffImageSize(s.images[size_t(image)].data))
+        sniffed.push_back({image, int(size->width), int(size->height)});
+    if (sniffed.size() == imageList.size() && atlasSize(sniffed, options) == 0) {
+      block("atlas larger than maxSize");
+      continue;
     }
     // Decode every image of the group to RGBA.
     const ImageCodec& codec = imageCodec();
@@ -281,15 +285,12 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
       if (ok) tiles.push_back({imageList[i], decoded[i].width, decoded[i].height});
     }
     if (!ok) {
-      report["blocked"]["image does not decode"] =
-          report["blocked"].value("image does not decode", 0) + int(members.size());
+      block("image does not decode");
       continue;
     }
-    int size = 1;
-    while (size <= options.maxSize && !pack(tiles, options.padding, size, size)) size *= 2;
-    if (size > options.maxSize) {
-      report["blocked"]["atlas larger than maxSize"] =
-          report["blocked"].value("atlas larger than maxSize", 0) + int(members.size());
+    const int size = atlasSize(tiles, options);
+    if (size == 0) {
+      block("atlas larger than maxSize");
       continue;
     }
     // Compose: each padded tile pixel copies the nearest pixel of its image.

@@ -283,10 +283,10 @@ bool planChain(const Scene& scene, size_t m, const std::vector<int>& users, cons
 // (largest first, so one big mesh does not finish last alone), else the one
 // mesh's measurement uses the threads. A mesh whose chain input equals an
 // earlier job's (lod_chain.h: the same geometry and settings, as batching
-// leaves copies of one part in many clusters) gets that chain copied instead
-// of building it again. Each result goes to its own slot: the output does not
-// depend on the thread count. Nothing is appended to scene.meshes until every
-// chain is built.
+// leaves copies of one part in many clusters) uses that chain instead of
+// building it again (sameChainAs: it reads that job's chain). Each result
+// goes to its own slot: the output does not depend on the thread count.
+// Nothing is appended to scene.meshes until every chain is built.
 void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
   std::unordered_map<uint64_t, std::vector<size_t>> byInput;
   std::vector<size_t> order;
@@ -311,8 +311,6 @@ void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
     job.settings.threads = innerThreads;
     job.chain = buildLodChain(scene.meshes[job.mesh], job.settings);
   });
-  for (ChainJob& job : jobs)
-    if (job.sameChainAs >= 0) job.chain = jobs[size_t(job.sameChainAs)].chain;
 }
 
 // One node's levels: their chain indices and switch distances. Levels are
@@ -423,24 +421,27 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
     const LodChainSettings& settings = job.settings;
     const bool keyLit = job.keyLit;
     const Direction keyLocal = job.keyLocal;
-    const LodChain& chain = job.chain;
+    // A mesh with the same chain input reads the earlier job's chain, and
+    // lists no trials: it tried nothing.
+    const bool shared = job.sameChainAs >= 0;
+    const LodChain& chain = shared ? jobs[size_t(job.sameChainAs)].chain : job.chain;
+    const int sharedFrom = shared ? int(jobs[size_t(job.sameChainAs)].mesh) : -1;
     const std::string meshName = scene.meshes[m].name;
-    // A copied chain tried nothing: its trials are its source's.
-    const int sharedFrom = job.sameChainAs >= 0 ? int(jobs[size_t(job.sameChainAs)].mesh) : -1;
-    if (sharedFrom >= 0) ++chainsCopied;
-    for (const LodTrial& t : sharedFrom >= 0 ? std::vector<LodTrial>{} : chain.trials)
-      trials.push_back({{"mesh", m},
-                        {"meshName", meshName},
-                        {"simplifier", "meshoptimizer"},
-                        {"level", t.level},
-                        {"inputTriangles", chain.levels.front().triangles},
-                        {"triangles", t.triangles},
-                        {"targetError", t.targetError * settings.metresPerUnit},
-                        {"simplifierError", t.simplifierError * settings.metresPerUnit},
-                        {"hausdorffError", t.hausdorff * settings.metresPerUnit},
-                        {"simplifyMs", t.simplifyMs},
-                        {"measureMs", t.measureMs},
-                        {"kept", t.kept}});
+    if (shared) ++chainsCopied;
+    else
+      for (const LodTrial& t : chain.trials)
+        trials.push_back({{"mesh", m},
+                          {"meshName", meshName},
+                          {"simplifier", "meshoptimizer"},
+                          {"level", t.level},
+                          {"inputTriangles", chain.levels.front().triangles},
+                          {"triangles", t.triangles},
+                          {"targetError", t.targetError * settings.metresPerUnit},
+                          {"simplifierError", t.simplifierError * settings.metresPerUnit},
+                          {"hausdorffError", t.hausdorff * settings.metresPerUnit},
+                          {"simplifyMs", t.simplifyMs},
+                          {"measureMs", t.measureMs},
+                          {"kept", t.kept}});
     if (chain.levels.size() < 2) {
       skipped.push_back({{"mesh", m}, {"meshName", meshName}, {"reason", chain.noChainReason}});
       continue;

@@ -20,8 +20,8 @@ using glm::dvec3;
 // most 65,536.
 constexpr size_t kNodeBudget = 256, kNodeBudgetPerCovered = 8, kNodeBudgetMax = 65536;
 constexpr double kFallbackSpacing = 1.0 / 512;  // of the bounding-box diagonal: the fallback lattice
-constexpr size_t kBlock = 256;        // vertices or triangles per parallel work item
-constexpr size_t kWave = 32;          // triangles refined against one lower bound (phase 2)
+constexpr size_t kBlock = 256;                  // vertices or triangles per parallel work item
+constexpr size_t kWave = 32;                    // triangles refined against one lower bound (phase 2)
 
 // A (sub-)triangle with what its corners' searches found (kept, so that a
 // split searches only the three new midpoints and the four centroids).
@@ -34,6 +34,23 @@ struct Node {
   Corner c[3];
   double upper = 0;  // max over the node of the distance to the surface, bounded above
 };
+
+// Sutherland-Hodgman: the convex polygon poly[0, size) clipped to
+// dot(p - origin, normal) >= 0, in place; returns its new size (a triangle
+// clipped twice has at most 5 corners; poly holds 8).
+int clipToHalfSpace(dvec3 (&poly)[8], int size, const dvec3& origin, const dvec3& normal) {
+  dvec3 out[8];
+  int outSize = 0;
+  for (int a = 0; a < size; ++a) {
+    const dvec3& p = poly[a];
+    const dvec3& q = poly[(a + 1) % size];
+    const double sp = glm::dot(p - origin, normal), sq = glm::dot(q - origin, normal);
+    if (sp >= 0) out[outSize++] = p;
+    if ((sp >= 0) != (sq >= 0)) out[outSize++] = p + (sp / (sp - sq)) * (q - p);
+  }
+  for (int a = 0; a < outSize; ++a) poly[a] = out[a];
+  return outSize;
+}
 
 struct Search {
   const TriangleGrid& to;
@@ -137,23 +154,10 @@ struct Search {
     for (size_t i = 0; i <= k; ++i) m[i] = glm::cross(axis, rim[i] - pv);
     double worst = 0;
     for (size_t i = 0; i < k; ++i) {
-      // The node clipped to sector i (Sutherland-Hodgman by two planes through v).
+      // The node clipped to sector i.
       dvec3 poly[8] = {n.c[0].p, n.c[1].p, n.c[2].p};
-      int size = 3;
-      for (int plane = 0; plane < 2 && size > 0; ++plane) {
-        const dvec3 normal = plane == 0 ? m[i] : -m[i + 1];
-        dvec3 out[8];
-        int outSize = 0;
-        for (int a = 0; a < size; ++a) {
-          const dvec3& p = poly[a];
-          const dvec3& q = poly[(a + 1) % size];
-          const double sp = glm::dot(p - pv, normal), sq = glm::dot(q - pv, normal);
-          if (sp >= 0) out[outSize++] = p;
-          if ((sp >= 0) != (sq >= 0)) out[outSize++] = p + (sp / (sp - sq)) * (q - p);
-        }
-        size = outSize;
-        for (int a = 0; a < size; ++a) poly[a] = out[a];
-      }
+      int size = clipToHalfSpace(poly, 3, pv, m[i]);
+      size = clipToHalfSpace(poly, size, pv, -m[i + 1]);
       for (int a = 0; a < size; ++a) {
         worst = std::max(worst, std::sqrt(triangleDistanceSq(poly[a], pv, rim[i], rim[i + 1])));
         if (worst > stopAbove) return HUGE_VAL;
@@ -222,8 +226,8 @@ struct TriangleBound {
 // The farthest lattice point of the triangle (n = ceil(longest edge /
 // spacing) subdivisions, no cap): exact with the running maximum's early exit.
 double latticeMax(const dvec3 (&tri)[3], const TriangleGrid& to, double spacing, size_t& points) {
-  const double longest = std::max({glm::length(tri[1] - tri[0]), glm::length(tri[2] - tri[1]),
-                                   glm::length(tri[0] - tri[2])});
+  const double longest =
+      std::max({glm::length(tri[1] - tri[0]), glm::length(tri[2] - tri[1]), glm::length(tri[0] - tri[2])});
   const int n = std::max(1, int(std::ceil(longest / std::max(spacing, 1e-300))));
   double m = 0;
   for (int i = 0; i <= n; ++i)
@@ -284,7 +288,7 @@ TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0,
   }
   while (true) {
     const Node& top = heap.front();
-    if (top.upper <= search.lower * (1 + tolerance) + absolute) break;
+    if (top.upper <= search.settled()) break;
     if (out.cells + 4 > budget) {
       // Not settled within the budget (typically a level lying in its
       // LOD0's plane over many small triangles: no one candidate covers a
@@ -295,7 +299,7 @@ TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0,
       // nodes, not the whole triangle: the same gap for a fraction of the
       // points, as the settled ones are most of its area.)
       out.unrefined = 1;
-      const double settled = search.lower * (1 + tolerance) + absolute;
+      const double settled = search.settled();
       double upper = search.lower;
       for (const Node& node : heap) {
         if (node.upper <= settled) {
@@ -390,10 +394,11 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
   d.cells = triangles;
 
   // Roots settled already only raise the result; the others, largest first.
+  auto settledBelow = [&] { return lower * (1 + tolerance) + absolute; };  // Search::settled() for this lower
   double upper = 0;
   std::vector<uint32_t> order;
   for (uint32_t t = 0; t < uint32_t(triangles); ++t)
-    if (roots[t].upper > lower * (1 + tolerance) + absolute) order.push_back(t);
+    if (roots[t].upper > settledBelow()) order.push_back(t);
     else upper = std::max(upper, roots[t].upper);
   std::sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) {
     return roots[x].upper > roots[y].upper || (roots[x].upper == roots[y].upper && x < y);
@@ -402,7 +407,7 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
   const size_t unsettled = order.size();
   std::vector<TriangleBound> wave;
   for (size_t i = 0; i < unsettled; i += kWave) {
-    const double settled = lower * (1 + tolerance) + absolute;
+    const double settled = settledBelow();
     if (roots[order[i]].upper <= settled) {
       upper = std::max(upper, roots[order[i]].upper);  // and every later root is lower
       break;

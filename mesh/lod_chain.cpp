@@ -16,6 +16,10 @@ double ScreenModel::pixels(double errMetres, double distance) const {
   return errMetres * heightPx / (2 * distance * std::tan(fovYRadians / 2));
 }
 
+double ScreenModel::errorFor(double px, double distance) const {
+  return px * 2 * distance * std::tan(fovYRadians / 2) / heightPx;
+}
+
 double ScreenModel::distanceFor(double errMetres, double px) const {
   return errMetres * heightPx / (2 * std::tan(fovYRadians / 2) * px);
 }
@@ -41,7 +45,8 @@ Mesh indexLod0Streams(const Mesh& lod0, const LodLevel& level) {
   Mesh out = level.mesh;
   for (size_t i = 0; i < out.primitives.size() && i < lod0.primitives.size(); ++i) {
     Primitive& p = out.primitives[i];
-    const std::vector<uint32_t>& source = i < level.sourceVertex.size() ? level.sourceVertex[i] : std::vector<uint32_t>{};
+    const std::vector<uint32_t>& source =
+        i < level.sourceVertex.size() ? level.sourceVertex[i] : std::vector<uint32_t>{};
     const Primitive& base = lod0.primitives[i];
     if (source.empty()) {
       p = base;
@@ -74,9 +79,9 @@ bool sameAttributes(const std::vector<Attribute>& a, const std::vector<Attribute
 
 // The settings as bytes (every field but threads), for hashing and comparing.
 std::vector<double> settingsValues(const LodChainSettings& s) {
-  std::vector<double> v = {s.nearMetres,         s.farMetres,           s.metresPerUnit,    s.radiusMetres,
-                           s.pxThreshold,        s.bandPxThreshold,     double(s.maxLevels), s.screen.heightPx,
-                           s.screen.fovYRadians, double(s.lights.size())};
+  std::vector<double> v = {
+      s.nearMetres,      s.farMetres,         s.metresPerUnit,   s.radiusMetres,       s.pxThreshold,
+      s.bandPxThreshold, double(s.maxLevels), s.screen.heightPx, s.screen.fovYRadians, double(s.lights.size())};
   for (const Direction& d : s.lights) v.insert(v.end(), d.begin(), d.end());
   v.insert(v.end(), s.bandThresholds.begin(), s.bandThresholds.end());
   return v;
@@ -158,8 +163,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   // distance (3.1e-6 m at 0.3 m on the default display), which moves a switch
   // distance by 0.01 px worth of error. Certifying a 7e-6 m level to 1 %
   // cost 100x its simplification (the fixture's tentacles) for nothing seen.
-  const double invisibleUnits =
-      kInvisiblePx * 2 * s.nearMetres * std::tan(s.screen.fovYRadians / 2) / s.screen.heightPx / s.metresPerUnit;
+  const double invisibleUnits = s.screen.errorFor(kInvisiblePx, s.nearMetres) / s.metresPerUnit;
   // meshopt's estimate runs below the measured error (about 3x on smooth
   // surfaces): later aims are divided by the ratio the last trial showed.
   double calibration = 1;
@@ -174,8 +178,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
         std::max({previousSwitch, s.nearMetres, s.radiusMetres, s.farMetres / std::pow(2.0, double(s.maxLevels + 1))});
     const double aimDistance = from * std::pow(s.farMetres / from, 1.0 / double(s.maxLevels - k + 2));
     const double geometric = std::max(aimDistance - s.radiusMetres, 0.25 * aimDistance);
-    const double aim =
-        s.pxThreshold * 2 * geometric * std::tan(s.screen.fovYRadians / 2) / s.screen.heightPx / s.metresPerUnit;
+    const double aim = s.screen.errorFor(s.pxThreshold, geometric) / s.metresPerUnit;
     LodLevel level;
     bool reduced = false;
     double sw = HUGE_VAL;
@@ -257,7 +260,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       ++k;
     }
   }
-  for (size_t k = 0; k < chain.levels.size() && chain.levels.size() > 1; ++k) {
+  for (size_t k = 0; chain.levels.size() > 1 && k < chain.levels.size(); ++k) {
     const BandError band = celBandError(k == 0 ? mesh : chain.levels[k].mesh, s.lights, s.bandThresholds);
     chain.levels[k].band = band.hasNormals ? band.displacement : -1;
   }

@@ -38,6 +38,7 @@ struct ScreenModel {
   double fovYRadians = M_PI / 2;  // 90 degrees
   double pixels(double errMetres, double distance) const;
   double distanceFor(double errMetres, double px) const;  // d where err is px pixels
+  double errorFor(double px, double distance) const;      // the error that is px pixels at d
 };
 
 struct LodChainSettings {

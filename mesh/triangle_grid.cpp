@@ -105,65 +105,54 @@ void buildVertexFans(TriangleGrid& g) {
   g.fanRim.clear();
   g.fanRim.reserve(incident.size());
   g.fanAxis.assign(vertices, dvec3(0.0));
-  std::vector<uint32_t> order;
   for (size_t v = 0; v < vertices; ++v) {
     const uint32_t b = count[v], e = count[v + 1];
     // Each incident triangle as (v, next, previous) in its winding: the
     // triangle after it around v is the one whose `next` is its `previous`.
-    order.clear();
-    bool closed = e - b >= 3;
     auto corners = [&](uint32_t t, uint32_t& next, uint32_t& prev) {
       for (size_t k = 0; k < 3; ++k)
         if (g.weld[s.indices[3 * size_t(t) + k]] == v) {
           next = g.weld[s.indices[3 * size_t(t) + (k + 1) % 3]];
           prev = g.weld[s.indices[3 * size_t(t) + (k + 2) % 3]];
-          return true;
+          return;
         }
-      return false;
     };
-    if (closed) {
-      uint32_t t = incident[b];
-      for (uint32_t step = 0; step < e - b && closed; ++step) {
-        order.push_back(t);
-        uint32_t next = 0, prev = 0;
-        corners(t, next, prev);
-        uint32_t found = UINT32_MAX;
-        for (uint32_t i = b; i < e; ++i) {
-          uint32_t n2 = 0, p2 = 0;
-          corners(incident[i], n2, p2);
-          if (n2 == prev) {
-            if (found != UINT32_MAX) closed = false;  // two triangles continue the fan: non-manifold
-            found = incident[i];
-          }
-        }
-        if (found == UINT32_MAX) closed = false;  // a border
-        t = found;
+    // Walk from the first triangle: closed when the walk comes back to it
+    // after exactly e - b steps (each triangle once), with one successor at
+    // every step (none: a border; two: non-manifold). The rim is each
+    // triangle's `next`, welded (the same position as the soup vertex).
+    const size_t fanFirst = g.fanRim.size();
+    bool closed = e - b >= 3;
+    uint32_t t = incident[b];
+    for (uint32_t step = 0; closed && step < e - b; ++step) {
+      uint32_t next = 0, prev = 0;
+      corners(t, next, prev);
+      g.fanRim.push_back(next);
+      uint32_t found = UINT32_MAX;
+      for (uint32_t i = b; i < e && closed; ++i) {
+        uint32_t n2 = 0, p2 = 0;
+        corners(incident[i], n2, p2);
+        if (n2 != prev) continue;
+        closed = found == UINT32_MAX;
+        found = incident[i];
       }
-      closed = closed && t == incident[b];
-      // Each triangle once: a fan that closes early leaves others out.
-      std::vector<uint32_t> sorted(order);
-      std::sort(sorted.begin(), sorted.end());
-      closed = closed && std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end();
+      closed = closed && found != UINT32_MAX && (found == incident[b]) == (step + 1 == e - b);
+      t = found;
     }
-    // The rim in order and the axis; kept when it projects one to one.
-    if (closed) {
-      const size_t fanFirst = g.fanRim.size();
+    // The axis; the fan is kept when it projects one to one around it.
+    bool oneToOne = closed;
+    if (oneToOne) {
       const dvec3 pv = soupVertex(s, uint32_t(v));
+      const size_t k = e - b;
       dvec3 axis(0.0);
-      for (uint32_t t : order) {
-        size_t at = 0;
-        for (size_t c = 0; c < 3; ++c)
-          if (g.weld[s.indices[3 * size_t(t) + c]] == v) at = c;
-        const uint32_t next = s.indices[3 * size_t(t) + (at + 1) % 3], prev = s.indices[3 * size_t(t) + (at + 2) % 3];
-        g.fanRim.push_back(next);
-        axis += glm::cross(soupVertex(s, next) - pv, soupVertex(s, prev) - pv);
-      }
+      for (size_t i = 0; i < k; ++i)
+        axis += glm::cross(soupVertex(s, g.fanRim[fanFirst + i]) - pv,
+                           soupVertex(s, g.fanRim[fanFirst + (i + 1) % k]) - pv);
       const double length = glm::length(axis);
-      bool oneToOne = length > 0;
+      oneToOne = length > 0;
       if (oneToOne) {
         axis /= length;
         double turn = 0;
-        const size_t k = order.size();
         for (size_t i = 0; i < k && oneToOne; ++i) {
           const dvec3 m0 = glm::cross(axis, soupVertex(s, g.fanRim[fanFirst + i]) - pv);
           const dvec3 m1 = glm::cross(axis, soupVertex(s, g.fanRim[fanFirst + (i + 1) % k]) - pv);
@@ -174,8 +163,8 @@ void buildVertexFans(TriangleGrid& g) {
         oneToOne = oneToOne && std::abs(turn - 2 * M_PI) <= 1e-6;
       }
       if (oneToOne) g.fanAxis[v] = axis;
-      else g.fanRim.resize(fanFirst);
     }
+    if (!oneToOne) g.fanRim.resize(fanFirst);
     g.fanStart[v + 1] = uint32_t(g.fanRim.size());
   }
 }

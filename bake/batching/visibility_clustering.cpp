@@ -132,9 +132,10 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     const size_t tris = clusters[a].triangles + clusters[b].triangles;
     return double(tris) * model.fraction(mergedViews(a, b, merged)) - clusters[a].cost - clusters[b].cost;
   };
+  auto fits = [&](size_t a, size_t b) { return clusters[a].vertices + clusters[b].vertices <= maxVertices; };
   auto push = [&](size_t a, size_t b) {
     if (a > b) std::swap(a, b);
-    if (clusters[a].vertices + clusters[b].vertices > maxVertices) return;
+    if (!fits(a, b)) return;
     Aabb merged;
     queue.push({growth(a, b, merged), a, b, clusters[a].version, clusters[b].version});
   };
@@ -142,7 +143,7 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
   std::vector<std::pair<size_t, size_t>> firstPairs;
   for (size_t a = 0; a < clusters.size(); ++a)
     for (size_t b : clusters[a].neighbours)
-      if (a < b && clusters[a].vertices + clusters[b].vertices <= maxVertices) firstPairs.push_back({a, b});
+      if (a < b && fits(a, b)) firstPairs.push_back({a, b});
   std::vector<double> firstGrowth(firstPairs.size());
   parallelFor(firstPairs.size(), threads, [&](size_t k) {
     Aabb merged;
