@@ -258,9 +258,8 @@ Json buildTextureAtlases(Scene& s, const AtlasOptions& options) {
       if (std::find(imageList.begin(), imageList.end(), qualified[m].image) == imageList.end())
         imageList.push_back(qualified[m].image);
     if (imageList.size() < 2) continue;
-    auto block = [&](const char* why) {
-      report["blocked"][why] = report["blocked"].value(why, 0) + int(members.size());
-    };
+    const int memberCount = int(members.size());  // clang 14 cannot capture a structured binding
+    auto block = [&](const char* why) { report["blocked"][why] = report["blocked"].value(why, 0) + memberCount; };
     // Sizes from the PNG / JPEG headers first: a group whose atlas would
     // exceed maxSize is refused without loading the codec or decoding any
     // of its images (the packing below runs again on the decoded sizes).
