@@ -29,10 +29,16 @@
 // values (G roughness, B metallic) is the metallicRoughnessTexture with
 // factors 1. Each primitive's TEXCOORD_0 becomes its member's texel centre;
 // other texture coordinate sets (no texture read them) are removed. When the
-// members' rims differ, each primitive also gets `_TOON_RIM` (VEC4: rim
-// colour x strength, power) and the material's rim says so
-// (rim.vertexAttribute); VRMC_materials_mtoon's one parametric rim is the
-// first member's, and the report counts the members approximated that way.
+// members' rims differ, the palette has a second half below the colours: the
+// member's rim colour x strength (RGB, sRGB-encoded like the colours above it,
+// over the family's largest value) and power (A, linear, over the largest
+// power), one texel per member at the colour texel's position plus half the
+// palette's height; the material's rim.paletteTexture names the palette with that
+// offset and the scales. A texel per member costs 4 bytes once, where the
+// per-vertex stream it replaces (`_TOON_RIM`, until 2026-12-22) cost 4 bytes
+// per vertex: 7 % of the fixture's baked file. VRMC_materials_mtoon's one
+// parametric rim is the first member's, and the report counts the members
+// approximated that way.
 // Materials left unused are removed.
 //
 // Refuses (returns the reason, changes nothing) where something else indexes
@@ -132,7 +138,8 @@ std::optional<Candidate> familyCandidate(const Material& m) {
   ext[kToonExtension].erase("baseColorFactor");
   ext[kToonExtension].erase("shadeColorFactor");
   Json& rim = ext[kToonExtension]["rim"];
-  if (!rim.is_object() || rim.contains("vertexAttribute")) return std::nullopt;  // already a family
+  if (!rim.is_object() || rim.contains("vertexAttribute") || rim.contains("texture"))
+    return std::nullopt;  // already a family
   float rimColor[3];
   if (!readVec(rim, "color", 3, rimColor) || !rim.contains("strength") || !rim["strength"].is_number() ||
       !rim.contains("power") || !rim["power"].is_number())
@@ -230,25 +237,43 @@ void setPaletteUv(Primitive& p, const std::array<float, 2>& uv) {
   p.attributes.push_back(std::move(a));
 }
 
-void setVertexRim(Primitive& p, const std::array<float, 4>& rim) {
-  Attribute a;
-  a.semantic = kToonRimSemantic;
-  a.components = 4;
-  a.data.resize(p.vertexCount() * 4);
-  for (size_t v = 0; v < p.vertexCount(); ++v)
-    for (size_t c = 0; c < 4; ++c) a.data[v * 4 + c] = rim[c];
-  for (Attribute& existing : p.attributes)
-    if (existing.semantic == kToonRimSemantic) {
-      existing = std::move(a);
-      return;
+// The members' rims in the palette's lower half: colour x strength over
+// scale[0] (sRGB-encoded: the palette is a colour texture, decoded by every
+// sampler), power over scale[3] (alpha is never decoded).
+struct RimPalette {
+  std::array<float, 4> scale = {1, 1, 1, 1};
+  double maxColorError = 0, maxPowerError = 0;  // after decoding, in rim units
+};
+
+RimPalette writeRimTexels(const std::vector<std::array<float, 4>>& rims, const PaletteSize& colours,
+                          std::vector<uint8_t>& rgba) {
+  RimPalette r;
+  float colourMax = 0, powerMax = 0;
+  for (const auto& rim : rims) {
+    colourMax = std::max({colourMax, rim[0], rim[1], rim[2]});
+    powerMax = std::max(powerMax, rim[3]);
+  }
+  if (colourMax > 0) r.scale[0] = r.scale[1] = r.scale[2] = colourMax;
+  if (powerMax > 0) r.scale[3] = powerMax;
+  const size_t rowOffset = size_t(colours.width) * size_t(colours.height);  // texels above the rims
+  for (size_t slot = 0; slot < rims.size(); ++slot) {
+    uint8_t* texel = &rgba[(rowOffset + slot) * 4];
+    for (size_t c = 0; c < 3; ++c) {
+      texel[c] = unorm8(linearToSrgb(rims[slot][c] / r.scale[c]));
+      r.maxColorError = std::max(r.maxColorError,
+                                 std::fabs(double(srgbToLinear(texel[c] / 255.0f)) * r.scale[c] - rims[slot][c]));
     }
-  p.attributes.push_back(std::move(a));
+    texel[3] = unorm8(rims[slot][3] / r.scale[3]);
+    r.maxPowerError = std::max(r.maxPowerError, std::fabs(double(texel[3]) / 255.0 * r.scale[3] - rims[slot][3]));
+  }
+  return r;
 }
 
 // baseTexture: the base colour palette; mrTexture: the metallic/roughness
-// palette, or -1 when every member has the first one's factors.
+// palette, or -1 when every member has the first one's factors; rim: the
+// scales of the rim half of the palette when the members' rims differ.
 Material familyMaterial(const Material& first, const Candidate& c, const std::array<float, 6>& tint, size_t members,
-                        bool rimPerVertex, int baseTexture, int mrTexture) {
+                        const std::optional<RimPalette>& rimPalette, int baseTexture, int mrTexture) {
   float toonTint[3], mtoonTint[3];
   for (size_t i = 0; i < 3; ++i) {
     toonTint[i] = std::isnan(tint[i]) ? 0.0f : tint[i];
@@ -271,11 +296,13 @@ Material familyMaterial(const Material& first, const Candidate& c, const std::ar
   toon["baseColorTexture"] = palette;
   toon["shadeColorFactor"] = jsonArray(toonTint, 3);
   toon["shadeTexture"] = palette;
-  if (rimPerVertex) {
+  if (rimPalette) {
     Json& rim = toon["rim"];
     rim["color"] = jsonArray(white, 3);
     rim["strength"] = 1.0;
-    rim["vertexAttribute"] = kToonRimSemantic;
+    rim["paletteTexture"] = palette;
+    rim["paletteOffset"] = {0.0, 0.5};
+    rim["paletteScale"] = jsonArray(rimPalette->scale.data(), 4);
   }
   toon["key"] = canonicalKeyOfJson(toon);
   if (c.hasMToon) {
@@ -359,9 +386,9 @@ Json mergeMaterialFamilies(Scene& scene) {
   std::vector<int> remap(scene.materials.size(), -1);
   std::vector<Material> kept;
   std::vector<bool> tinted(scene.materials.size(), false);
-  std::vector<std::optional<std::array<float, 4>>> rimOf(scene.materials.size());
   int rimApproximated = 0;  // members given the first member's MToon rim
-  int families = 0, merged = 0;
+  int families = 0, merged = 0, rimPalettes = 0;
+  double rimColorError = 0, rimPowerError = 0;
   std::vector<std::array<float, 2>> paletteUv(scene.materials.size());
   int paletteSampler = -1;
   for (size_t i = 0; i < scene.materials.size(); ++i) {
@@ -373,13 +400,16 @@ Json mergeMaterialFamilies(Scene& scene) {
     }
     const std::vector<size_t>& members = familyMembers[size_t(familyOf[i])];
     const Material& first = scene.materials[i];
-    const PaletteSize size = paletteSize(members.size());
+    const bool rimPerMember = std::any_of(members.begin(), members.end(),
+                                          [&](size_t m) { return candidates[m]->rim != candidates[i]->rim; });
+    const PaletteSize colours = paletteSize(members.size());
+    const PaletteSize size = {colours.width, colours.height * (rimPerMember ? 2 : 1)};  // rims below the colours
     std::vector<uint8_t> base(size_t(size.width) * size_t(size.height) * 4, 255), mr(base.size(), 255);
-    bool rimPerVertex = false, mrPerMember = false;
+    bool mrPerMember = false;
+    std::vector<std::array<float, 4>> rims;
     for (size_t slot = 0; slot < members.size(); ++slot) {
       const size_t m = members[slot];
       const Material& mm = scene.materials[m];
-      rimPerVertex = rimPerVertex || candidates[m]->rim != candidates[i]->rim;
       mrPerMember = mrPerMember || mm.metallicFactor != first.metallicFactor || mm.roughnessFactor != first.roughnessFactor;
       for (size_t c = 0; c < 3; ++c) base[slot * 4 + c] = unorm8(linearToSrgb(mm.baseColorFactor[c]));
       base[slot * 4 + 3] = unorm8(mm.baseColorFactor[3]);
@@ -387,18 +417,25 @@ Json mergeMaterialFamilies(Scene& scene) {
       mr[slot * 4 + 1] = unorm8(mm.roughnessFactor);
       mr[slot * 4 + 2] = unorm8(mm.metallicFactor);
       paletteUv[m] = texelCentre(size, slot);
+      rims.push_back(candidates[m]->rim);
+    }
+    std::optional<RimPalette> rimPalette;
+    if (rimPerMember) {
+      rimPalette = writeRimTexels(rims, colours, base);
+      rimColorError = std::max(rimColorError, rimPalette->maxColorError);
+      rimPowerError = std::max(rimPowerError, rimPalette->maxPowerError);
+      ++rimPalettes;
     }
     const int baseTexture = addPaletteTexture(scene, first.name + "_family_palette", size, base, paletteSampler);
     const int mrTexture = mrPerMember ? addPaletteTexture(scene, first.name + "_family_metallic_roughness", size, mr,
                                                           paletteSampler)
                                       : -1;
     const int index = int(kept.size());
-    kept.push_back(familyMaterial(first, *candidates[i], familyTint[size_t(familyOf[i])], members.size(),
-                                  rimPerVertex, baseTexture, mrTexture));
+    kept.push_back(familyMaterial(first, *candidates[i], familyTint[size_t(familyOf[i])], members.size(), rimPalette,
+                                  baseTexture, mrTexture));
     for (size_t m : members) {
       remap[m] = index;
       tinted[m] = true;
-      rimOf[m] = rimPerVertex ? std::optional<std::array<float, 4>>(candidates[m]->rim) : std::nullopt;
       if (candidates[m]->rim != candidates[i]->rim) ++rimApproximated;
     }
     ++families;
@@ -410,7 +447,6 @@ Json mergeMaterialFamilies(Scene& scene) {
     for (Primitive& p : mesh.primitives) {
       if (p.material < 0 || size_t(p.material) >= tinted.size() || !tinted[size_t(p.material)]) continue;
       setPaletteUv(p, paletteUv[size_t(p.material)]);
-      if (const auto& rim = rimOf[size_t(p.material)]) setVertexRim(p, *rim);
       ++primitivesTinted;
     }
   scene.materials = std::move(kept);
@@ -419,6 +455,7 @@ Json mergeMaterialFamilies(Scene& scene) {
   report["materialsMerged"] = merged;
   report["primitivesTinted"] = primitivesTinted;
   report["mtoonRimApproximated"] = rimApproximated;
+  report["rimPalettes"] = {{"families", rimPalettes}, {"maxColorError", rimColorError}, {"maxPowerError", rimPowerError}};
   report["materialsAfter"] = scene.materials.size();
   return report;
 }

@@ -104,6 +104,10 @@ std::string qualify(const Scene& s, size_t index, const std::vector<std::vector<
   };
   if (transformed(m.extensions) || transformed(m.pbrExtensions)) return "texture transform";
   const Json& toon = m.extensions[kToonExtension];
+  // A family palette's rims sit at an offset from the colour texel, in the
+  // palette's own texture coordinates: a tile of an atlas would move them.
+  if (toon.contains("rim") && toon["rim"].is_object() && toon["rim"].contains("paletteOffset"))
+    return "rim palette read at an offset";
   if (toon.contains("shadeTexture") && toon["shadeTexture"].value("texCoord", 0) != m.baseColorTexture.texCoord)
     return "shade texture differs from base";
   const Texture& t = s.textures[size_t(m.baseColorTexture.texture)];

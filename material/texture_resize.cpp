@@ -51,7 +51,7 @@ struct ImageUse {
 
 const std::set<std::string>& colorKeys() {
   static const std::set<std::string> k = {"baseColorTexture",         "emissiveTexture",      "shadeTexture",
-                                          "shadeMultiplyTexture",     "matcapTexture",        "rimMultiplyTexture",
+                                          "shadeMultiplyTexture",     "matcapTexture",        "rimMultiplyTexture", "paletteTexture",
                                           "sheenColorTexture",        "specularColorTexture", "diffuseTexture",
                                           "specularGlossinessTexture"};
   return k;

@@ -11,10 +11,11 @@
 //   rim   = rimColor * rimStrength * pow(saturate(1 - N·V + rimLift), rimPower)
 //
 // A COLOR_0 vertex colour multiplies both lit and shade (and alpha), as glTF's
-// vertex colour multiplies the base colour; when rim.vertexAttribute is
-// "_TOON_RIM", rimColor * rimStrength and rimPower come from that VEC4 vertex
-// attribute. Material families carry each member's rim that way (and its
-// colours in a palette texture).
+// vertex colour multiplies the base colour. Material families carry each
+// member's colour in a palette texture and, when their rims differ, its
+// rimColor * rimStrength and rimPower in the palette's lower half
+// (rim.paletteTexture / paletteOffset / paletteScale); files baked before
+// 2026-12-22 carry them per vertex (rim.vertexAttribute "_TOON_RIM").
 //
 // An unlit toon material (KHR_materials_unlit) is `lit` only. shadingShift /
 // shadingToony are the VRMC_materials_mtoon 1.0 equivalents: kept as given by
@@ -40,8 +41,9 @@ namespace toonbake {
 
 inline constexpr const char* kToonExtension = "TOONBAKE_materials_toon";
 inline constexpr const char* kMToonExtension = "VRMC_materials_mtoon";
-// Per-vertex rim of a material family (material_families.cpp): VEC4, rim
-// colour x strength in xyz, power in w; used when rim.vertexAttribute names it.
+// Per-vertex rim (files baked before 2026-12-22; families now use the
+// palette): VEC4, rim colour x strength in xyz, power in w; used when
+// rim.vertexAttribute names it.
 inline constexpr const char* kToonRimSemantic = "_TOON_RIM";
 
 enum class OutlineMode { None, Screen, Hull };  // "none", "screen", "hull"

@@ -35,8 +35,9 @@ struct WorldVertex {
 struct WorldTriangle {
   std::array<WorldVertex, 3> v;
   // What the toon shader sees at the first vertex: base colour x COLOR_0,
-  // shade colour x COLOR_0, rim colour x strength and power (from _TOON_RIM
-  // when the material says so), and the rest of the material's toon extension.
+  // shade colour x COLOR_0, rim colour x strength and power (from the rim
+  // half of a family's palette when the material says so), and the rest of the
+  // material's toon extension.
   std::array<float, 11> color;
   std::string shading;
 };
@@ -57,7 +58,8 @@ std::string shadingIdentity(const Json& toon, bool palette) {
   for (const char* k : {"key", "baseColorFactor", "shadeColorFactor"}) j.erase(k);
   if (palette)
     for (const char* k : {"baseColorTexture", "shadeTexture"}) j.erase(k);
-  for (const char* k : {"color", "strength", "power", "vertexAttribute"}) j["rim"].erase(k);
+  for (const char* k : {"color", "strength", "power", "paletteTexture", "paletteOffset", "paletteScale"})
+    j["rim"].erase(k);
   return j.dump();
 }
 
@@ -107,6 +109,23 @@ std::optional<std::array<float, 4>> paletteTexel(const Scene& s, int texture, co
   return paletteTexel(s, texture, uv, srgb, decoded);
 }
 
+// A family member's rim (colour x strength, power) from the rim half of its
+// palette (rim.paletteTexture at uv + rim.paletteOffset, times rim.paletteScale),
+// as the runtime reads it; nullopt when the material has no rim palette.
+std::optional<std::array<float, 4>> paletteRim(const Scene& s, const Json& toon, const std::array<float, 2>& uv,
+                                               std::map<int, DecodedImage>& decoded) {
+  if (!toon.contains("rim") || !toon["rim"].contains("paletteTexture")) return std::nullopt;
+  const Json& rim = toon["rim"];
+  const auto texel = paletteTexel(s, rim["paletteTexture"]["index"].get<int>(),
+                                  {uv[0] + rim["paletteOffset"][0].get<float>(), uv[1] + rim["paletteOffset"][1].get<float>()},
+                                  true, decoded);
+  EXPECT_TRUE(texel.has_value());
+  if (!texel) return std::nullopt;
+  std::array<float, 4> out{};
+  for (size_t c = 0; c < 4; ++c) out[c] = (*texel)[c] * rim["paletteScale"][c].get<float>();
+  return out;
+}
+
 std::vector<WorldTriangle> worldTriangles(Scene scene) {
   computeWorldTransforms(scene);
   std::vector<WorldTriangle> out;
@@ -138,7 +157,6 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
         const Attribute* nor = p.find("NORMAL");
         const Attribute* col = p.find("COLOR_0");
         const Attribute* uv = p.find("TEXCOORD_0");
-        const Attribute* rimAttr = p.find(kToonRimSemantic);
         std::array<float, 4> base = {1, 1, 1, 1};
         Json toon = Json::object();
         if (p.material >= 0) {
@@ -178,6 +196,7 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
           if (col)
             for (int c = 0; c < col->components && c < 4; ++c)
               tint[size_t(c)] = col->data[idx[0] * size_t(col->components) + size_t(c)];
+          const std::array<float, 2> uv0 = tri.v[0].uv;
           // A family's palette carries the member's base colour; its texture
           // coordinates only pick the texel, so they are not compared.
           if (p.material >= 0)
@@ -194,9 +213,7 @@ std::vector<WorldTriangle> worldTriangles(Scene scene) {
             tri.color[4 + c] =
                 toon.contains("shadeColorFactor") ? toon["shadeColorFactor"][c].get<float>() * tint[c] : 0.0f;
           std::array<float, 4> rim = toonRim(toon);
-          if (rimAttr)
-            rim = {rimAttr->data[idx[0] * 4], rimAttr->data[idx[0] * 4 + 1], rimAttr->data[idx[0] * 4 + 2],
-                   rimAttr->data[idx[0] * 4 + 3]};
+          if (const auto r = paletteRim(scene, toon, uv0, palettes)) rim = *r;
           for (size_t c = 0; c < 4; ++c) tri.color[7 + c] = rim[c];
           out.push_back(tri);
         }
@@ -329,8 +346,10 @@ TEST(Batching, VrLevelDrawsAtMostGltfpackAndTheSameWorldTriangles) {
   EXPECT_LT(d.position, 2e-5);  // metres: float rounding of local coordinates
   EXPECT_LT(d.normal, 2e-5);
   // Base and shade colours moved into palettes: 8-bit sRGB texels, at most
-  // half a step off, which is 4.5e-3 in linear near 1 (rim in _TOON_RIM: exact).
-  EXPECT_LT(d.color, 4.5e-3);
+  // half a step off, which is 4.5e-3 in linear near 1. The rims too (colour
+  // x strength over the family's largest, power over the largest power):
+  // the level's largest rim power is 7.4, half an 8-bit step of it 0.0145.
+  EXPECT_LT(d.color, 0.0146);
   EXPECT_EQ(d.uv, 0.0);      // no atlas on this level: UVs are copied
 }
 
@@ -488,7 +507,12 @@ TEST(Batching, FamiliesCarryMemberColoursInAPaletteTexture) {
   EXPECT_EQ(fam.roughnessFactor, 1.0f);
   const Json& toon = fam.extensions[kToonExtension];
   EXPECT_EQ(toon["key"], canonicalKeyOfJson(toon));
-  EXPECT_EQ(toon["rim"]["vertexAttribute"], kToonRimSemantic);
+  // The members' rims are the palette's lower half, at their colour texel
+  // plus half its height; colour x strength over the largest, power over the largest.
+  EXPECT_EQ(toon["rim"]["paletteTexture"]["index"], fam.baseColorTexture.texture);
+  EXPECT_EQ(toon["rim"]["paletteOffset"], Json::parse("[0.0, 0.5]"));
+  EXPECT_EQ(toon["rim"]["paletteScale"], Json::parse("[0.125, 0.125, 0.125, 5.0]"));
+  EXPECT_EQ(r["rimPalettes"]["families"], 1);
   // One palette texture is the base colour, the toon shade texture and
   // MToon's shadeMultiplyTexture; a second holds metallic/roughness.
   const int palette = fam.baseColorTexture.texture;
@@ -507,9 +531,10 @@ TEST(Batching, FamiliesCarryMemberColoursInAPaletteTexture) {
   EXPECT_EQ(s.materials[1].name, "glow");
   EXPECT_EQ(s.materials[2].name, "bricks");  // a tint of a texture is no palette colour: kept apart
   EXPECT_EQ(s.materials[3].name, "bricks_soot");
-  // Each member's texel (3 members: a 2 x 2 palette, row by row) holds its
-  // colour, sRGB-encoded, and its roughness (G) and metallic (B).
-  const std::array<std::array<float, 2>, 3> centre = {{{0.25f, 0.25f}, {0.75f, 0.25f}, {0.25f, 0.75f}}};
+  // Each member's texel (3 members: 2 x 2 colours, row by row, above 2 x 2
+  // rims: a 2 x 4 palette) holds its colour, sRGB-encoded, and its roughness
+  // (G) and metallic (B).
+  const std::array<std::array<float, 2>, 3> centre = {{{0.25f, 0.125f}, {0.75f, 0.125f}, {0.25f, 0.375f}}};
   const std::array<std::array<float, 4>, 3> colour = {{{1, 0, 0, 1}, {0, 0, 1, 1}, {0, 1, 0, 1}}};
   for (int m = 0; m < 3; ++m) {
     const Primitive& p = s.meshes[size_t(m)].primitives[0];
@@ -528,11 +553,15 @@ TEST(Batching, FamiliesCarryMemberColoursInAPaletteTexture) {
     ASSERT_TRUE(mrTexel.has_value());
     EXPECT_FLOAT_EQ((*mrTexel)[1], float(std::lround(rough * 255)) / 255);  // 8-bit, rounded
     EXPECT_EQ((*mrTexel)[2], 0.0f);
-    const Attribute* rim = p.find(kToonRimSemantic);
-    ASSERT_NE(rim, nullptr);
-    // PBR rule: strength 0.25 (1 - roughness), power 8 - 6 roughness.
-    EXPECT_NEAR(rim->data[0], 0.25f * (1 - rough), 1e-6);
-    EXPECT_NEAR(rim->data[3], 8 - 6 * rough, 1e-5);
+    EXPECT_EQ(p.find(kToonRimSemantic), nullptr);  // no per-vertex rim
+    const auto rimTexel = paletteTexel(s, palette, {centre[size_t(m)][0], centre[size_t(m)][1] + 0.5f}, true);
+    ASSERT_TRUE(rimTexel.has_value());
+    // PBR rule: strength 0.25 (1 - roughness), power 8 - 6 roughness; white
+    // rims, so colour x strength is the strength: 0.125 (scale 1) or 0.025
+    // (0.2 of the scale, sRGB-encoded to 124/255), power 5 (scale 1) or 2.6
+    // (0.52 of the scale, 133/255).
+    EXPECT_NEAR((*rimTexel)[0] * 0.125f, 0.25f * (1 - rough), 0.5 / 255 * 0.125 * 1.2);
+    EXPECT_NEAR((*rimTexel)[3] * 5.0f, 8 - 6 * rough, 0.5 / 255 * 5);
   }
   EXPECT_EQ(s.meshes[3].primitives[0].material, 1);
   EXPECT_EQ(s.meshes[3].primitives[0].find("COLOR_0"), nullptr);

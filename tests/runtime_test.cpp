@@ -403,13 +403,53 @@ TEST(RuntimeRender, QuantizedStreamsAreReadNativelyFromLessGpuMemory) {
       rt::Renderer(asFloat, validated()).render(rt::defaultCamera(asFloat, rt::worldMatrices(asFloat), 1.0f), &f);
   EXPECT_EQ(q.validationMessages, 0u);
   EXPECT_EQ(q.geometryDraws, f.geometryDraws);
-  // 3.50 MB against 5.07 MB for the fixture (`render --stats`, 2026-12-18;
-  // 3.75 against 7.16 while families stored colours as float COLOR_0);
-  // positions of the skinned and animated meshes stay float, so the position
-  // binding does too.
-  EXPECT_LT(double(q.gpuVertexIndexBytes), 0.72 * double(f.gpuVertexIndexBytes));
+  // 3.28 MB against 4.17 MB for the fixture (`render --stats`, 2026-12-22;
+  // 3.50 against 5.07 while families' rims were a per-vertex VEC4 _TOON_RIM,
+  // 16 bytes as float and 4 quantized; 3.75 against 7.16 while their colours
+  // were float COLOR_0); positions of the skinned and animated meshes stay
+  // float, so the position binding does too.
+  EXPECT_LT(double(q.gpuVertexIndexBytes), 0.80 * double(f.gpuVertexIndexBytes));
   const rt::ImageDifference d = rt::compareImages(iq, fl, 8);
   EXPECT_LE(d.pixelsBeyondTolerance, 0.005);
+}
+
+// Material families keep their members' rims in the lower half of the
+// palette (rim.paletteTexture, read through the base colour slot at
+// TEXCOORD_0 + rim.paletteOffset); a rim texture that is not the base colour
+// texture is one clear error, not a silently wrong rim.
+TEST(RuntimeLoader, FamilyRimsComeFromThePaletteAndNoOtherRimTexture) {
+  const rt::BakedScene baked = rt::loadBakedFile(bakedLevel());
+  size_t fromPalette = 0, family = 0;
+  for (size_t i = 0; i < baked.materials.size(); ++i) {
+    const rt::ToonMaterial& m = baked.materials[i];
+    if (!m.rimFromTexture) continue;
+    ++fromPalette;
+    family = i;
+    EXPECT_FALSE(m.rimFromVertex);
+    EXPECT_EQ(m.rimTextureOffset, (std::array<float, 2>{0, 0.5f}));
+    EXPECT_GE(m.baseColorTexture.texture, 0);
+    // The fixture's family: its largest rim colour x strength and power, at
+    // most the PBR rule's 0.5 (strength 0.25 (1 - roughness) + 0.25 metallic)
+    // and 8 (power 8 - 6 roughness).
+    EXPECT_GT(m.rimTextureScale[0], 0.0f);
+    EXPECT_LE(m.rimTextureScale[0], 0.5f);
+    EXPECT_GT(m.rimTextureScale[3], 2.0f);
+    EXPECT_LE(m.rimTextureScale[3], 8.0f);
+  }
+  EXPECT_EQ(fromPalette, 1u);  // the one family of the level
+
+  const std::vector<uint8_t> glb = test::readBytes(bakedLevel());
+  uint32_t jsonLength = 0;
+  std::memcpy(&jsonLength, glb.data() + 12, 4);
+  Json doc = Json::parse(glb.begin() + 20, glb.begin() + 20 + jsonLength);
+  const std::vector<uint8_t> bin(glb.begin() + 20 + jsonLength + 8, glb.end());
+  Json& rim = doc["materials"][family]["extensions"]["TOONBAKE_materials_toon"]["rim"];
+  const int palette = rim["paletteTexture"]["index"].get<int>();
+  rim["paletteTexture"]["index"] = palette == 0 ? 1 : 0;
+  EXPECT_EQ(loadError(writeGlb("rim_texture", doc.dump(), bin)),
+            "rim_texture.glb: /materials/" + std::to_string(family) +
+                "/extensions/TOONBAKE_materials_toon/rim/paletteTexture: the runtime reads a rim texture only when it "
+                "is the untransformed baseColorTexture");
 }
 
 // KHR_texture_transform: with every tiling material on a 16-bit grid (the

@@ -34,8 +34,10 @@ struct MaterialData {
   uvec4 flags;        // x: outline mode (0 none, 1 screen, 2 hull, 3 hull with a width in screen height),
                       // y: alpha mode (0 opaque, 1 mask, 2 blend),
                       // z: 1 = rim colour × strength and power from _TOON_RIM,
+                      //    2 = from the base colour texture at uv + rimTexture.xy (rim.paletteTexture),
                       // w: bit k = texture k has a KHR_texture_transform (uvTransform)
-  vec4 rimVertexScale;  // multiplies _TOON_RIM (rim.vertexAttributeScale: normalized integer storage)
+  vec4 rimVertexScale;  // multiplies _TOON_RIM or the rim texel (rim.vertexAttributeScale / rim.paletteScale)
+  vec4 rimTexture;      // xy: offset from TEXCOORD_0 to the rim texel (rim.paletteOffset), zw: unused
   vec4 uvTransform[8];  // per texture (base, shade, shade occlusion, emissive): two rows of KHR_texture_transform
 };
 

@@ -4,7 +4,8 @@
 //   cel   = floor(saturate(N·L + bandShift) · bands) / bands, edges widened by bandSoftness
 //   rim   = rimColor · strength · pow(saturate(1 − N·V + lift), power)
 // COLOR_0 multiplies lit, shade and alpha; with rim.vertexAttribute the rim's
-// colour × strength and power come from _TOON_RIM (material families, batching).
+// colour × strength and power come from _TOON_RIM, with rim.paletteTexture from the
+// base colour texture at uv + rim.paletteOffset (material families' palettes).
 // VERTEX_CEL quantizes the interpolated per-vertex N·L instead of the fragment's.
 // BLEND_PASS (compile-time) drops the normal target: the blend pass has none.
 // Compiled four times: TEXTURED 0/1 × BLEND_PASS or not, and again with
@@ -74,6 +75,7 @@ void main() {
   vec4 base = m.baseColor;
   vec3 shade = m.shadeColor.rgb;
   vec3 emissive = m.emissive.rgb;
+  vec4 rimTexel = vec4(0.0);
 #if TEXTURED
   // A texture without a transform samples TEXCOORD_0 itself: lavapipe takes
   // exact derivatives of an interpolated input but quad differences of a
@@ -82,6 +84,7 @@ void main() {
   if (m.textures.x != 0u) {
     baseSample = (m.flags.w & 1u) != 0u ? SAMPLE(baseTexture, m.textures.x, slotUv(0)) : SAMPLE(baseTexture, m.textures.x, inUv);
     base *= baseSample;
+    if (m.flags.z == 2u) rimTexel = SAMPLE(baseTexture, m.textures.x, inUv + m.rimTexture.xy);
   }
 #ifdef GPU_DRIVEN
   // The toon conversion's shade texture is mostly the base texture: the same
@@ -123,9 +126,10 @@ void main() {
     float lit = max(cel, m.shadeColor.a);
     vec3 rimColor = m.rimColor.rgb * m.rimColor.a;
     float rimPower = m.rimParams.x;
-    if (m.flags.z != 0u) {  // material family: per-vertex rim
-      rimColor = inToonRim.rgb * m.rimVertexScale.rgb;
-      rimPower = inToonRim.w * m.rimVertexScale.w;
+    if (m.flags.z != 0u) {  // material family: per-member rim
+      vec4 r = m.flags.z == 2u ? rimTexel : inToonRim;
+      rimColor = r.rgb * m.rimVertexScale.rgb;
+      rimPower = r.w * m.rimVertexScale.w;
     }
     float rimTerm = pow(clamp(1.0 - dot(n, v) + m.rimParams.y, 0.0, 1.0), rimPower);
     vec3 rim = rimColor * rimTerm * mix(1.0, lit, m.rimParams.z);

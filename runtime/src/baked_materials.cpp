@@ -83,6 +83,27 @@ void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t t
         m.rimVertexScale[c] = float(scale[c]);
       }
     }
+    if (r.member(*rim, "paletteTexture")) {
+      // This runtime reads a rim texture through the base colour slot (a
+      // palette holds both), so it must be that very texture, untransformed.
+      const TextureSlot rimSlot = readSlot(r, *rim, "paletteTexture", rp, textures, nullptr);
+      if (rimSlot.texture != m.baseColorTexture.texture ||
+          m.baseColorTexture.uvTransform != std::array<float, 6>{1, 0, 0, 0, 1, 0} ||
+          rimSlot.uvTransform != m.baseColorTexture.uvTransform)
+        r.fail(rp + "/paletteTexture", "the runtime reads a rim texture only when it is the untransformed baseColorTexture");
+      m.rimFromTexture = true;
+      if (r.member(*rim, "paletteOffset")) {
+        const auto offset = r.numbers((*rim)["paletteOffset"], rp + "/paletteOffset", 2);
+        m.rimTextureOffset = {offset[0], offset[1]};
+      }
+      if (r.member(*rim, "paletteScale")) {
+        const auto scale = r.numbers((*rim)["paletteScale"], rp + "/paletteScale", 4);
+        for (size_t c = 0; c < 4; ++c) {
+          if (!(scale[c] >= 0)) r.fail(rp + "/paletteScale", "must not be negative");
+          m.rimTextureScale[c] = scale[c];
+        }
+      }
+    }
   }
   if (const Json* o = r.member(t, "outline")) {
     const std::string op = p + "/outline";

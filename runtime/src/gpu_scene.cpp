@@ -325,8 +325,10 @@ void Renderer::Impl::uploadMaterials(const BakedScene& source) {
     g.flags = {uint32_t(m.outlineMode == OutlineMode::Screen ? 1
                         : m.outlineMode == OutlineMode::Hull ? (m.outlineWidthInScreen ? 3 : 2)
                                                              : 0),
-               uint32_t(m.alphaMode), m.rimFromVertex ? 1u : 0u, 0};
-    g.rimVertexScale = {m.rimVertexScale[0], m.rimVertexScale[1], m.rimVertexScale[2], m.rimVertexScale[3]};
+               uint32_t(m.alphaMode), m.rimFromTexture ? 2u : m.rimFromVertex ? 1u : 0u, 0};
+    const std::array<float, 4>& rimScale = m.rimFromTexture ? m.rimTextureScale : m.rimVertexScale;
+    g.rimVertexScale = {rimScale[0], rimScale[1], rimScale[2], rimScale[3]};
+    g.rimTexture = {m.rimTextureOffset[0], m.rimTextureOffset[1], 0, 0};
     const TextureSlot* slots[4] = {&m.baseColorTexture, &m.shadeTexture, &m.shadeOcclusionTexture, &m.emissiveTexture};
     for (size_t k = 0; k < 4; ++k) {
       const std::array<float, 6>& t = slots[k]->uvTransform;

@@ -163,6 +163,11 @@ struct ToonMaterial {
   float rimPower = 8, rimStrength = 0, rimLift = 0, rimLightingMix = 0;
   bool rimFromVertex = false;  // rim.vertexAttribute == "_TOON_RIM"
   std::array<float, 4> rimVertexScale = {1, 1, 1, 1};  // rim.vertexAttributeScale
+  // rim.paletteTexture (material families' palettes): rim colour x strength (rgb) and
+  // power (a) sampled from the base colour texture at TEXCOORD_0 + offset.
+  bool rimFromTexture = false;
+  std::array<float, 2> rimTextureOffset = {0, 0};      // rim.paletteOffset
+  std::array<float, 4> rimTextureScale = {1, 1, 1, 1};  // rim.paletteScale
   OutlineMode outlineMode = OutlineMode::None;
   float outlineWidth = 0;
   bool outlineWidthInScreen = false;  // hull: width is a fraction of screen height (outline.widthSpace "screen")
