@@ -123,7 +123,7 @@ void buildVertexFans(TriangleGrid& g) {
     // triangle's `next`, welded (the same position as the soup vertex).
     const size_t fanFirst = g.fanRim.size();
     bool closed = e - b >= 3;
-    uint32_t t = incident[b];
+    uint32_t t = closed ? incident[b] : 0;  // a vertex no triangle uses has no incident[b] to read
     for (uint32_t step = 0; closed && step < e - b; ++step) {
       uint32_t next = 0, prev = 0;
       corners(t, next, prev);

@@ -98,6 +98,26 @@ TEST(HausdorffBound, ParallelPlanesAndAnOffsetSliver) {
   EXPECT_LE(s.backward, 0.5 * 1.01 + 1e-6 * 150);
 }
 
+// A vertex no triangle uses (here the last one: its incident list is empty
+// and ends the array) has no fan; the bound is that of the used ones. Under
+// ASan this read one element past the incident list (CI, 2026-12-22).
+TEST(HausdorffBound, AVertexNoTriangleUsesHasNoFan) {
+  TriangleSoup plane;
+  addVertex(plane, 0, 0, 0);
+  addVertex(plane, 100, 0, 0);
+  addVertex(plane, 0, 100, 0);
+  addVertex(plane, 100, 100, 0);
+  addVertex(plane, 500, 500, 500);  // unused
+  plane.indices = {0, 1, 2, 2, 1, 3};
+  TriangleSoup lifted = plane;
+  for (size_t i = 2; i < lifted.positions.size(); i += 3) lifted.positions[i] += 0.25f;
+  const TriangleGrid grid = buildTriangleGrid(plane);
+  EXPECT_EQ(grid.fanStart[5], grid.fanStart[4]);  // vertex 4: no fan
+  const HausdorffBound h = hausdorffBound(plane, lifted, 0.01, 1);
+  EXPECT_NEAR(h.upper, 0.25, 1e-7);
+  EXPECT_NEAR(h.lower, 0.25, 1e-7);
+}
+
 // Two parallel squares 0.25 apart, split along opposite diagonals: every
 // triangle of each lies over an edge of the other, where no one triangle of
 // the other is nearest to all of it. The hinge bound (the two triangles
