@@ -50,11 +50,14 @@ struct QuantizeOptions {
   double maxNormalDegrees = 1.0;  // a byte per component must stay within this
   // Texture coordinates outside [0, 1] take a KHR_texture_transform grid only
   // while half a 16-bit step is at most this many texels of the largest
-  // texture they sample. On the fixture 1/64 (the wood and fabric floors
-  // transformed) put 0.45 % of the camera path's pixels beyond 8/255 in
-  // lavapipe, mostly its mip choice from computed coordinates; 1/128 (fabric
-  // only) 0.026 %, as without transforms.
-  double maxUvTexelError = 1.0 / 128;
+  // texture they sample. 1/32 puts every tiling stream of the fixture on a
+  // grid (its widest, 29 units of a 128-texel texture, 0.028 texel) and moves
+  // no pixel on the camera path beyond what 1/128 moved (0.023 % beyond
+  // 8/255 against the original, either way), since the runtime transforms
+  // UVs per vertex (runtime/shaders/toon.vert). It was 1/128 while the
+  // runtime transformed them per fragment: lavapipe's mip choice from
+  // computed coordinates then moved 0.45 % of the pixels at 1/64.
+  double maxUvTexelError = 1.0 / 32;
   double nearMetres = 0.3;        // where a position error is turned into pixels
   ScreenModel screen;             // default display: one Quest 2 eye
   int threads = 0;                // scene/parallel_for.h; the output is the same for any count

@@ -452,12 +452,11 @@ TEST(RuntimeLoader, FamilyRimsComeFromThePaletteAndNoOtherRimTexture) {
                 "is the untransformed baseColorTexture");
 }
 
-// KHR_texture_transform: with every tiling material on a 16-bit grid (the
-// texel budget lifted) the runtime samples through the transforms and draws
-// what the float bake draws.
+// KHR_texture_transform: the default bake puts every tiling material on a
+// 16-bit grid; the runtime samples through the transforms (applied per
+// vertex) and draws what the float bake draws.
 TEST(RuntimeRender, TextureTransformsOfQuantizedUvsDrawTheFloatFrame) {
   BakeOptions transformed;
-  transformed.quantize.maxUvTexelError = 1;
   const fs::path path = levelDir() / ("level_uvgrid_" + std::to_string(getpid()) + ".glb");
   bakeFile(levelDir() / "level.glb", path, transformed);
   BakeOptions floats;
@@ -476,7 +475,9 @@ TEST(RuntimeRender, TextureTransformsOfQuantizedUvsDrawTheFloatFrame) {
   const rt::RenderedImage ia = rt::Renderer(a, validated()).render(rt::defaultCamera(a, rt::worldMatrices(a), 1.0f), &sa);
   const rt::RenderedImage ib = rt::Renderer(b, validated()).render(rt::defaultCamera(b, rt::worldMatrices(b), 1.0f));
   EXPECT_EQ(sa.validationMessages, 0u);
-  EXPECT_LE(rt::compareImages(ia, ib, 8).pixelsBeyondTolerance, 0.005);
+  // 30 of 65,536 pixels differ at all (outline edges, 2026-12-22); 0.5 % was
+  // allowed while the transforms ran per fragment and moved lavapipe's mip choice.
+  EXPECT_LE(rt::compareImages(ia, ib, 8).pixelsBeyondTolerance, 0.001);
 }
 
 // --compress: the runtime decodes EXT_meshopt_compression to the same streams,

@@ -51,14 +51,11 @@ layout(location = 0) out vec4 outColor;
 layout(location = 1) out vec4 outNormal;  // xyz: world normal, w: screen-outline material + 1 (0: none)
 #endif
 
-// TEXCOORD_0 through texture k's KHR_texture_transform (identity when it has none).
-// (Read from the buffer, not from a copy of the material: llvmpipe copies
-// whole structs, and this one is 25 vec4s.)
-vec2 slotUv(int k) {
-  vec3 uv = vec3(inUv, 1.0);
-  return vec2(dot(materials[MATERIAL].uvTransform[2 * k].xyz, uv),
-              dot(materials[MATERIAL].uvTransform[2 * k + 1].xyz, uv));
-}
+// TEXCOORD_0 through texture k's KHR_texture_transform, from the vertex stage
+// (toon.vert says why there).
+layout(location = 9) in vec4 inSlotUv01;
+layout(location = 10) in vec4 inSlotUv23;
+vec2 slotUv(int k) { return k == 0 ? inSlotUv01.xy : k == 1 ? inSlotUv01.zw : k == 2 ? inSlotUv23.xy : inSlotUv23.zw; }
 
 float celSteps(float x, float bands, float softness) {
   float t = x * bands;
@@ -77,9 +74,8 @@ void main() {
   vec3 emissive = m.emissive.rgb;
   vec4 rimTexel = vec4(0.0);
 #if TEXTURED
-  // A texture without a transform samples TEXCOORD_0 itself: lavapipe takes
-  // exact derivatives of an interpolated input but quad differences of a
-  // computed one, so even an identity transform would move its mip choice.
+  // A texture without a transform samples TEXCOORD_0 itself (its slot UV is
+  // the same value; the branch costs less than reading the varying).
   vec4 baseSample = vec4(1.0);
   if (m.textures.x != 0u) {
     baseSample = (m.flags.w & 1u) != 0u ? SAMPLE(baseTexture, m.textures.x, slotUv(0)) : SAMPLE(baseTexture, m.textures.x, inUv);

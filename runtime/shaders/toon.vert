@@ -23,10 +23,23 @@ layout(location = 4) flat out int outView;  // gl_ViewIndex for the fragment sta
 layout(location = 5) out vec4 outColor;
 layout(location = 6) out vec4 outToonRim;
 
+// TEXCOORD_0 through each texture slot's KHR_texture_transform (base, shade,
+// shade occlusion, emissive), per vertex: the transform is affine, so the
+// interpolated result is the transformed interpolated UV, and the fragment
+// stage samples an interpolated input as it does without a transform
+// (lavapipe takes exact derivatives of those but quad differences of a
+// computed one, which moved its mip choice; three.js transforms per vertex too).
+layout(location = 9) out vec4 outSlotUv01;
+layout(location = 10) out vec4 outSlotUv23;
 #ifdef GPU_DRIVEN
 layout(location = 7) flat out uint outMaterial;
 layout(location = 8) flat out uint outDrawFlags;  // ids.y: DRAW_* bits
 #endif
+
+vec2 slotUv(uint material, int k) {
+  vec3 uv = vec3(inUv, 1.0);
+  return vec2(dot(materials[material].uvTransform[2 * k].xyz, uv), dot(materials[material].uvTransform[2 * k + 1].xyz, uv));
+}
 
 void main() {
 #ifdef GPU_DRIVEN
@@ -51,6 +64,8 @@ void main() {
   outWorld = world.xyz;
   outNormal = normalMatrix * inNormal;
   outUv = inUv;
+  outSlotUv01 = vec4(slotUv(ids.x, 0), slotUv(ids.x, 1));
+  outSlotUv23 = vec4(slotUv(ids.x, 2), slotUv(ids.x, 3));
   outColor = inColor;
   outToonRim = inToonRim;
   outNdotL = 0.0;
