@@ -60,9 +60,10 @@ double snapNormalized(std::vector<float>& data, double max, double lo) {
 }
 
 // Largest angle (degrees) between the xyz of each element and its snapped
-// value at `max` steps per unit; zero vectors count as exact.
+// value at `max` steps per unit; zero vectors count as exact. (acos is
+// decreasing: the largest angle is that of the smallest cosine, one acos.)
 double directionErrorDegrees(const Attribute& a, double max) {
-  double worst = 0;
+  double smallestCosine = 1;
   const size_t c = size_t(a.components);
   for (size_t i = 0; i < a.count(); ++i) {
     const float* p = &a.data[i * c];
@@ -72,10 +73,9 @@ double directionErrorDegrees(const Attribute& a, double max) {
     const double lv = glm::length(v), lq = glm::length(q);
     if (!(lv > 0)) continue;
     if (!(lq > 0)) return 180;
-    const double cosine = std::clamp(glm::dot(v, q) / (lv * lq), -1.0, 1.0);
-    worst = std::max(worst, std::acos(cosine) * 180 / M_PI);
+    smallestCosine = std::min(smallestCosine, std::clamp(glm::dot(v, q) / (lv * lq), -1.0, 1.0));
   }
-  return worst;
+  return std::acos(smallestCosine) * 180 / M_PI;
 }
 
 // glTF's zeros: the writer stores an all-zero FLOAT stream as no bytes at all.
@@ -417,7 +417,8 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
         if (const auto it = grid.find(key); it != grid.end()) {
           const std::array<double, 4>& g = it->second;
           for (size_t i = 0; i < a.data.size(); ++i) {
-            const double k = i % 2, o = g[size_t(k)], s = g[size_t(2 + k)];
+            const size_t k = i % 2;
+            const double o = g[k], s = g[2 + k];
             const double original = a.data[i];
             const float q = float(std::round(std::clamp((original - o) / s, 0.0, 1.0) * 65535) / 65535);
             error = std::max(error, std::abs(o + s * double(q) - original));  // in UV units, as sampled
@@ -681,9 +682,10 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
     if ((s == "NORMAL" || s == "_OUTLINE_NORMAL" || s == "TANGENT") && a.components >= 3) {
       o.kind = s;
       if (!allFinite(a.data)) return keptFloat("non-finite values");
-      const bool bytesSuffice = directionErrorDegrees(a, 127) <= options.maxNormalDegrees;
+      const double byteDegrees = directionErrorDegrees(a, 127);
+      const bool bytesSuffice = byteDegrees <= options.maxNormalDegrees;
       const double max = bytesSuffice ? 127 : 32767;
-      const double degrees = directionErrorDegrees(a, max);
+      const double degrees = bytesSuffice ? byteDegrees : directionErrorDegrees(a, max);
       if (degrees > options.maxNormalDegrees)  // e.g. vectors longer than 1 or too short for 16 bits
         return keptFloat(fmt::format("more than {} degrees off in 16 bits", options.maxNormalDegrees));
       snapNormalized(a.data, max, -max);
