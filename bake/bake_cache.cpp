@@ -37,7 +37,10 @@ CacheKey computeCacheKey(const fs::path& input, const std::string& outputName, c
   const std::string display = input.filename().string();
   const ByteVector bytes = readWholeFile(input, display, "");
   Sha256 h;
-  h.update("toonbake-cache-1\n" TOONBAKE_VERSION "\n");
+  // The revision names what a bake writes for the same input and options: it
+  // moves whenever that changes (2: family rims in the palette and the 1/32 UV
+  // budget, 2026-12-22), so a cache filled by an older build is not served.
+  h.update("toonbake-cache-2\n" TOONBAKE_VERSION "\n");
   h.update(options.dump());
   h.update("\n" + outputName + "\n");
   hashFile(h, "input", bytes);

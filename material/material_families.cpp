@@ -138,7 +138,7 @@ std::optional<Candidate> familyCandidate(const Material& m) {
   ext[kToonExtension].erase("baseColorFactor");
   ext[kToonExtension].erase("shadeColorFactor");
   Json& rim = ext[kToonExtension]["rim"];
-  if (!rim.is_object() || rim.contains("vertexAttribute") || rim.contains("texture"))
+  if (!rim.is_object() || rim.contains("vertexAttribute") || rim.contains("paletteTexture"))
     return std::nullopt;  // already a family
   float rimColor[3];
   if (!readVec(rim, "color", 3, rimColor) || !rim.contains("strength") || !rim["strength"].is_number() ||

@@ -450,6 +450,12 @@ TEST(RuntimeLoader, FamilyRimsComeFromThePaletteAndNoOtherRimTexture) {
             "rim_texture.glb: /materials/" + std::to_string(family) +
                 "/extensions/TOONBAKE_materials_toon/rim/paletteTexture: the runtime reads a rim texture only when it "
                 "is the untransformed baseColorTexture");
+  // Without its offset the palette's colours would be read as rims.
+  rim["paletteTexture"]["index"] = palette;
+  rim.erase("paletteOffset");
+  EXPECT_EQ(loadError(writeGlb("rim_offset", doc.dump(), bin)),
+            "rim_offset.glb: /materials/" + std::to_string(family) +
+                "/extensions/TOONBAKE_materials_toon/rim: paletteTexture needs paletteOffset");
 }
 
 // KHR_texture_transform: the default bake puts every tiling material on a

@@ -127,7 +127,8 @@ void main() {
       rimColor = r.rgb * m.rimVertexScale.rgb;
       rimPower = r.w * m.rimVertexScale.w;
     }
-    float rimTerm = pow(clamp(1.0 - dot(n, v) + m.rimParams.y, 0.0, 1.0), rimPower);
+    // pow(0, 0) is undefined in GLSL; a power of 0 means a constant 1.
+    float rimTerm = rimPower > 0.0 ? pow(clamp(1.0 - dot(n, v) + m.rimParams.y, 0.0, 1.0), rimPower) : 1.0;
     vec3 rim = rimColor * rimTerm * mix(1.0, lit, m.rimParams.z);
     color = mix(shade, base.rgb, lit) + rim + emissive;
   }

@@ -92,10 +92,10 @@ void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t t
           rimSlot.uvTransform != m.baseColorTexture.uvTransform)
         r.fail(rp + "/paletteTexture", "the runtime reads a rim texture only when it is the untransformed baseColorTexture");
       m.rimFromTexture = true;
-      if (r.member(*rim, "paletteOffset")) {
-        const auto offset = r.numbers((*rim)["paletteOffset"], rp + "/paletteOffset", 2);
-        m.rimTextureOffset = {offset[0], offset[1]};
-      }
+      // Without its offset a rim palette would read the colour texels as rims.
+      if (!r.member(*rim, "paletteOffset")) r.fail(rp, "paletteTexture needs paletteOffset");
+      const auto offset = r.numbers((*rim)["paletteOffset"], rp + "/paletteOffset", 2);
+      m.rimTextureOffset = {offset[0], offset[1]};
       if (r.member(*rim, "paletteScale")) {
         const auto scale = r.numbers((*rim)["paletteScale"], rp + "/paletteScale", 4);
         for (size_t c = 0; c < 4; ++c) {
