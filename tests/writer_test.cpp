@@ -274,9 +274,20 @@ std::vector<T> readView(const Json& json, const std::vector<uint8_t>& bin, int v
   return out;
 }
 
+// The accessor's own elements (T: its component type), from its byteOffset
+// in its view and at the view's byteStride when there is one.
 template <typename T>
 std::vector<T> readAccessor(const Json& json, const std::vector<uint8_t>& bin, int accessor) {
-  return readView<T>(json, bin, json["accessors"][size_t(accessor)]["bufferView"]);
+  const Json& a = json["accessors"][size_t(accessor)];
+  const Json& v = json["bufferViews"][a["bufferView"].get<size_t>()];
+  const std::map<std::string, size_t> components = {{"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4}, {"MAT4", 16}};
+  const size_t n = components.at(a["type"].get<std::string>()), count = a["count"].get<size_t>();
+  const size_t stride = v.value("byteStride", n * sizeof(T));
+  const size_t start = v.value("byteOffset", size_t(0)) + a.value("byteOffset", size_t(0));
+  EXPECT_LE(start - v.value("byteOffset", size_t(0)) + (count - 1) * stride + n * sizeof(T), v["byteLength"].get<size_t>());
+  std::vector<T> out(count * n);
+  for (size_t i = 0; i < count; ++i) std::memcpy(&out[i * n], bin.data() + start + i * stride, n * sizeof(T));
+  return out;
 }
 
 const Json& primitive(const Json& json, size_t mesh, size_t prim) { return json["meshes"][mesh]["primitives"][prim]; }
@@ -346,12 +357,25 @@ TEST_F(WriterTest, GlbContainer) {
     EXPECT_EQ(v["buffer"], 0);
     EXPECT_LE(offset + size_t(v["byteLength"]), byteLength);
   }
-  // One bufferView per accessor.
-  std::set<int> views;
+  // Vertex streams of one element size share a view with their byteStride
+  // stated (glTF requires it then), each accessor at a whole element of it;
+  // every other accessor (indices, animation, skins) has its own view.
+  std::map<int, int> users;
   for (const Json& a : j["accessors"]) {
     ASSERT_TRUE(a.contains("bufferView"));
-    EXPECT_TRUE(views.insert(int(a["bufferView"])).second);
+    ++users[int(a["bufferView"])];
   }
+  size_t shared = 0;
+  for (const auto& [view, n] : users) {
+    const Json& v = j["bufferViews"][size_t(view)];
+    if (n == 1) continue;
+    ++shared;
+    EXPECT_EQ(v.value("target", 0), 34962) << view;
+    ASSERT_TRUE(v.contains("byteStride")) << view;
+    for (const Json& a : j["accessors"])
+      if (int(a["bufferView"]) == view) EXPECT_EQ(a.value("byteOffset", size_t(0)) % v["byteStride"].get<size_t>(), 0u);
+  }
+  EXPECT_GT(shared, 0u);
 }
 
 TEST_F(WriterTest, AssetAndExtensionLists) {
