@@ -155,8 +155,8 @@ class DocumentBuilder {
   // EXT_meshopt_compression: every view recorded in codecs_ is encoded into
   // a new binary chunk; the views then decode into the fallback buffer.
   void compressViews();
-  // Vertex and index views of one kind (target, byteStride, codec) become one
-  // view, each accessor at its own byteOffset; `images` gets the new indices.
+  // Vertex views of one element size become one view, each accessor at its
+  // own byteOffset; `images` gets the new view indices.
   void packViews(Json& images);
   int writeVertexAttribute(const Attribute& a, const std::string& pointer);
   int writeEncodedAttribute(const Attribute& a, const std::string& pointer);
@@ -721,15 +721,14 @@ size_t estimateBinarySize(const Scene& s) {
 
 // Why pack: a view per accessor cost about 70 bytes of JSON each (200 with
 // EXT_meshopt_compression, 407 views on the fixture) and restarted meshopt's
-// codecs on every small stream. Streams of one kind are laid end to end with
-// no gap (a codec view is decoded as count x stride bytes: an index list of
-// 2-byte indices is a multiple of 6 bytes, a vertex stream count x stride),
-// so each accessor starts on a whole element of its view; views without a
-// codec keep 4-byte alignment. Images and other views without a target stay
-// as they are (Draco files are not packed: their views are named inside
-// the primitives).
+// attribute codec on every small stream. The vertex views the codec takes
+// (addSharedAccessor records them) are laid end to end with no gap: each is
+// count x stride bytes, so every accessor starts on a whole element of its
+// view. Index lists, images and the rest keep a view each (meshopt's triangle
+// codec predicts a list from the indices before it; Draco files are not
+// packed: their views are named inside the primitives).
 void DocumentBuilder::packViews(Json& images) {
-  using Key = std::tuple<int, size_t, std::string, size_t>;
+  using Key = std::tuple<int, size_t, size_t>;  // target, byteStride, element size
   std::map<Key, size_t> groupOf;
   std::vector<std::vector<size_t>> members;  // per new view, the old views in order
   std::vector<size_t> newIndex(bufferViews_.size());
@@ -737,7 +736,7 @@ void DocumentBuilder::packViews(Json& images) {
     const Json& view = bufferViews_[v];
     const ViewCodec& c = codecs_[v];
     if (c.mode && std::strcmp(c.mode, "ATTRIBUTES") == 0) {
-      const Key key{view.value("target", 0), view.value("byteStride", size_t(0)), c.mode, c.stride};
+      const Key key{view.value("target", 0), view.value("byteStride", size_t(0)), c.stride};
       const auto [it, added] = groupOf.emplace(key, members.size());
       if (added) members.emplace_back();
       newIndex[v] = it->second;
@@ -760,7 +759,6 @@ void DocumentBuilder::packViews(Json& images) {
     ViewCodec codec = codecs_[group.front()];
     codec.count = 0;
     for (size_t v : group) {
-      if (!codec.mode) bin.resize(start + align4(bin.size() - start), 0);
       chunkOffset[v] = bin.size() - start;
       const size_t offset = bufferViews_[v].value("byteOffset", size_t(0));
       const size_t length = bufferViews_[v]["byteLength"].get<size_t>();
@@ -784,9 +782,8 @@ void DocumentBuilder::packViews(Json& images) {
     accessor["bufferView"] = newIndex[v];
     if (offset != 0) accessor["byteOffset"] = offset;
   }
-  if (images.is_array())
-    for (Json& image : images)
-      if (image.contains("bufferView")) image["bufferView"] = newIndex[image["bufferView"].get<size_t>()];
+  for (Json& image : images)
+    if (image.contains("bufferView")) image["bufferView"] = newIndex[image["bufferView"].get<size_t>()];
   bufferViews_ = std::move(views);
   codecs_ = std::move(codecs);
   bin_ = std::move(bin);
@@ -930,6 +927,9 @@ Json DocumentBuilder::build() {
     images.push_back(std::move(image));
   }
 
+  // Every view is written by now (materials and what follows add none).
+  if (!dracoWritten_) packViews(images);
+
   Json materials = Json::array();
   for (const Material& m : s.materials) materials.push_back(buildMaterial(m));
 
@@ -990,8 +990,6 @@ Json DocumentBuilder::build() {
   putArray("samplers", samplers);
   putArray("skins", skins);
   putArray("animations", animations);
-  if (!dracoWritten_) packViews(body["images"]);
-  if (body["images"].is_null()) body.erase("images");
   if (options_.meshoptCompression) compressViews();
   putArray("accessors", accessors_);
   putArray("bufferViews", bufferViews_);

@@ -72,15 +72,21 @@ TEST(HausdorffBound, ChordAcrossAFineArcIsBoundedWithinOnePercent) {
   }
 }
 
-// Two parallel planes 0.25 apart; and a long sliver rising off a coarse
-// plane: its far end, 0.5 above, is the farthest of its points.
-TEST(HausdorffBound, ParallelPlanesAndAnOffsetSliver) {
+// A 100 x 100 square at z = 0, two triangles.
+TriangleSoup square() {
   TriangleSoup plane;
   addVertex(plane, 0, 0, 0);
   addVertex(plane, 100, 0, 0);
   addVertex(plane, 0, 100, 0);
   addVertex(plane, 100, 100, 0);
   plane.indices = {0, 1, 2, 2, 1, 3};
+  return plane;
+}
+
+// Two parallel planes 0.25 apart; and a long sliver rising off a coarse
+// plane: its far end, 0.5 above, is the farthest of its points.
+TEST(HausdorffBound, ParallelPlanesAndAnOffsetSliver) {
+  const TriangleSoup plane = square();
   TriangleSoup lifted = plane;
   for (size_t i = 2; i < lifted.positions.size(); i += 3) lifted.positions[i] = 0.25f;
   const HausdorffBound h = hausdorffBound(plane, lifted, 0.01, 1);
@@ -102,13 +108,8 @@ TEST(HausdorffBound, ParallelPlanesAndAnOffsetSliver) {
 // and ends the array) has no fan; the bound is that of the used ones. Under
 // ASan this read one element past the incident list (CI, 2026-12-22).
 TEST(HausdorffBound, AVertexNoTriangleUsesHasNoFan) {
-  TriangleSoup plane;
-  addVertex(plane, 0, 0, 0);
-  addVertex(plane, 100, 0, 0);
-  addVertex(plane, 0, 100, 0);
-  addVertex(plane, 100, 100, 0);
+  TriangleSoup plane = square();
   addVertex(plane, 500, 500, 500);  // unused
-  plane.indices = {0, 1, 2, 2, 1, 3};
   TriangleSoup lifted = plane;
   for (size_t i = 2; i < lifted.positions.size(); i += 3) lifted.positions[i] += 0.25f;
   const TriangleGrid grid = buildTriangleGrid(plane);

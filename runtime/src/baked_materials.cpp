@@ -49,6 +49,18 @@ AlphaMode alphaModeOf(const JsonReader& r, const std::string& s, const std::stri
   r.fail(pointer, "expected one of \"OPAQUE\", \"MASK\", \"BLEND\", got \"" + s + "\"");
 }
 
+// A rim's 4 non-negative multipliers (rim.vertexAttributeScale, rim.paletteScale); absent: left as they are.
+void readRimScale(const JsonReader& r, const Json& rim, const char* key, const std::string& rp,
+                  std::array<float, 4>& out) {
+  if (!r.member(rim, key)) return;
+  const std::string p = rp + "/" + key;
+  const auto scale = r.numbers(rim[key], p, 4);
+  for (size_t c = 0; c < 4; ++c) {
+    if (!(scale[c] >= 0)) r.fail(p, "must not be negative");
+    out[c] = float(scale[c]);
+  }
+}
+
 void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t textures, ToonMaterial& m) {
   r.object(t, p);
   m.fromExtension = true;
@@ -76,33 +88,21 @@ void readToon(const JsonReader& r, const Json& t, const std::string& p, size_t t
     const std::string va = r.string(*rim, "vertexAttribute", rp, "");
     if (!va.empty() && va != "_TOON_RIM") r.fail(rp + "/vertexAttribute", "expected \"_TOON_RIM\", got \"" + va + "\"");
     m.rimFromVertex = va == "_TOON_RIM";
-    if (r.member(*rim, "vertexAttributeScale")) {
-      const auto scale = r.numbers((*rim)["vertexAttributeScale"], rp + "/vertexAttributeScale", 4);
-      for (size_t c = 0; c < 4; ++c) {
-        if (!(scale[c] >= 0)) r.fail(rp + "/vertexAttributeScale", "must not be negative");
-        m.rimVertexScale[c] = float(scale[c]);
-      }
-    }
+    readRimScale(r, *rim, "vertexAttributeScale", rp, m.rimVertexScale);
     if (r.member(*rim, "paletteTexture")) {
       // This runtime reads a rim texture through the base colour slot (a
       // palette holds both), so it must be that very texture, untransformed.
       const TextureSlot rimSlot = readSlot(r, *rim, "paletteTexture", rp, textures, nullptr);
-      if (rimSlot.texture != m.baseColorTexture.texture ||
-          m.baseColorTexture.uvTransform != std::array<float, 6>{1, 0, 0, 0, 1, 0} ||
-          rimSlot.uvTransform != m.baseColorTexture.uvTransform)
+      constexpr std::array<float, 6> identity = {1, 0, 0, 0, 1, 0};
+      if (rimSlot.texture != m.baseColorTexture.texture || m.baseColorTexture.uvTransform != identity ||
+          rimSlot.uvTransform != identity)
         r.fail(rp + "/paletteTexture", "the runtime reads a rim texture only when it is the untransformed baseColorTexture");
       m.rimFromTexture = true;
       // Without its offset a rim palette would read the colour texels as rims.
       if (!r.member(*rim, "paletteOffset")) r.fail(rp, "paletteTexture needs paletteOffset");
       const auto offset = r.numbers((*rim)["paletteOffset"], rp + "/paletteOffset", 2);
       m.rimTextureOffset = {offset[0], offset[1]};
-      if (r.member(*rim, "paletteScale")) {
-        const auto scale = r.numbers((*rim)["paletteScale"], rp + "/paletteScale", 4);
-        for (size_t c = 0; c < 4; ++c) {
-          if (!(scale[c] >= 0)) r.fail(rp + "/paletteScale", "must not be negative");
-          m.rimTextureScale[c] = scale[c];
-        }
-      }
+      readRimScale(r, *rim, "paletteScale", rp, m.rimTextureScale);
     }
   }
   if (const Json* o = r.member(t, "outline")) {
