@@ -24,6 +24,9 @@ namespace {
 
 double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
+constexpr int kMaxSubdivision = 16;  // the lattice's subdivision is clamped to this
+constexpr int kMaxLatticePoints = (kMaxSubdivision + 1) * (kMaxSubdivision + 2) / 2;
+
 }  // namespace
 
 std::vector<double> bandThresholds(const Scene& scene, const Mesh& mesh) {
@@ -64,7 +67,7 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
   if (triangles == 0) return r;
   r.hasNormals = true;
   // Lattice points inside a triangle for subdivision s: (s-1)(s-2)/2 + edge points 3(s-1).
-  int s = std::max(2, subdivision);
+  int s = std::clamp(subdivision, 2, kMaxSubdivision);
   auto pointsFor = [](int k) { return double((k + 1) * (k + 2) / 2 - 3); };
   while (s > 2 && double(triangles) * pointsFor(s) * double(lights.size()) > budget) --s;
   // At s = 2 only edge midpoints remain (3 points); below budget we still do them.
@@ -98,6 +101,23 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
       const double shortest = std::sqrt(triangleDistanceSq(glm::dvec3(0.0), glm::dvec3(N[0][0], N[0][1], N[0][2]),
                                                            glm::dvec3(N[1][0], N[1][1], N[1][2]),
                                                            glm::dvec3(N[2][0], N[2][1], N[2][2])));
+      // The lattice's interpolated normals do not depend on the light:
+      // computed once per triangle, not once per light.
+      struct LatticePoint {
+        double b[3], n[3], len;
+      };
+      LatticePoint lattice[kMaxLatticePoints];
+      int points = 0;
+      for (int i = 0; i <= s; ++i)
+        for (int j = 0; i + j <= s; ++j) {
+          const int k3 = s - i - j;
+          if (i == s || j == s || k3 == s) continue;
+          LatticePoint& q = lattice[points];
+          q.b[0] = double(i) / s, q.b[1] = double(j) / s, q.b[2] = double(k3) / s;
+          for (int k = 0; k < 3; ++k) q.n[k] = q.b[0] * N[0][k] + q.b[1] * N[1][k] + q.b[2] * N[2][k];
+          q.len = std::sqrt(dot3(q.n, q.n));
+          if (q.len > 1e-12) ++points;
+        }
       for (const Direction& L : lights) {
         double v[3];
         for (int c = 0; c < 3; ++c) v[c] = dot3(N[c], L.data());
@@ -122,26 +142,19 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
         double g[3];
         for (int k = 0; k < 3; ++k) g[k] = ga * e1[k] + gb * e2[k];
         const double grad = std::sqrt(dot3(g, g));
-        for (int i = 0; i <= s; ++i)
-          for (int j = 0; i + j <= s; ++j) {
-            const int k3 = s - i - j;
-            if (i == s || j == s || k3 == s) continue;
-            const double b0 = double(i) / s, b1 = double(j) / s, b2 = double(k3) / s;
-            double n[3];
-            for (int k = 0; k < 3; ++k) n[k] = b0 * N[0][k] + b1 * N[1][k] + b2 * N[2][k];
-            const double len = std::sqrt(dot3(n, n));
-            if (!(len > 1e-12)) continue;
-            const double f = dot3(n, L.data()) / len;
-            const double vi = b0 * v[0] + b1 * v[1] + b2 * v[2];
-            ++r.samples;
-            bool nearBoundary = false;
-            for (double th : thresholds) nearBoundary |= std::abs(f - th) <= 0.1;
-            if (!nearBoundary) continue;
-            const double diff = std::abs(f - vi);
-            if (diff <= 1e-9) continue;  // equal up to rounding (e.g. all normals equal)
-            const double disp = grad > 0 ? std::min(diff / grad, longest) : (diff > 0 ? longest : 0.0);
-            r.displacement = std::max(r.displacement, disp);
-          }
+        for (int q = 0; q < points; ++q) {
+          const LatticePoint& pt = lattice[q];
+          const double f = dot3(pt.n, L.data()) / pt.len;
+          const double vi = pt.b[0] * v[0] + pt.b[1] * v[1] + pt.b[2] * v[2];
+          ++r.samples;
+          bool nearBoundary = false;
+          for (double th : thresholds) nearBoundary |= std::abs(f - th) <= 0.1;
+          if (!nearBoundary) continue;
+          const double diff = std::abs(f - vi);
+          if (diff <= 1e-9) continue;  // equal up to rounding (e.g. all normals equal)
+          const double disp = grad > 0 ? std::min(diff / grad, longest) : (diff > 0 ? longest : 0.0);
+          r.displacement = std::max(r.displacement, disp);
+        }
       }
     }
   }

@@ -38,7 +38,7 @@ struct BandError {
 // material uses the toon defaults (3 bands, shift 0). Sorted, unique.
 std::vector<double> bandThresholds(const Scene& scene, const Mesh& mesh);
 
-// subdivision: lattice subdivision (>= 2); reduced automatically so that
+// subdivision: lattice subdivision (2 to 16); reduced automatically so that
 // triangles x points x lights stays under `budget` evaluations.
 BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, const std::vector<double>& thresholds,
                        int subdivision = 4, double budget = 4e7);

@@ -157,8 +157,10 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   std::vector<SimplifyInput> prepared;
   for (const Primitive& p : mesh.primitives) prepared.push_back(prepareSimplify(p));
   double prepareMs = msSince(tPrepare);
-  const TriangleSoup lod0 = triangleSoup(mesh);
-  const auto lod0Surface = prepareSurface(lod0);
+  // LOD0's search grid, built when a first trial is measured: about half of
+  // a level's meshes have none (no trial removes a fifth of the triangles).
+  TriangleSoup lod0;
+  std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter> lod0Surface;
   // The bound's absolute slack: an error of 0.01 px at the nearest viewing
   // distance (3.1e-6 m at 0.3 m on the default display), which moves a switch
   // distance by 0.01 px worth of error. Certifying a 7e-6 m level to 1 %
@@ -205,19 +207,28 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       const auto t0 = std::chrono::steady_clock::now();
       level.mesh.name = mesh.name;
       level.mesh.weights = mesh.weights;
+      std::vector<SimplifiedIndices> parts;
       for (const SimplifyInput& p : prepared) {
-        SimplifiedPrimitive sp = simplifyPrepared(p, 0, target);
-        level.simplifierError = std::max(level.simplifierError, sp.simplifierError);
-        level.zeroAreaRemoved += sp.zeroAreaRemoved;
+        parts.push_back(simplifyIndices(p, 0, target));
+        level.simplifierError = std::max(level.simplifierError, parts.back().simplifierError);
+        level.zeroAreaRemoved += parts.back().zeroAreaRemoved;
+        level.triangles += parts.back().triangles;
+      }
+      reduced = double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0;
+      // Only a level that is measured (and may be kept) is built.
+      for (size_t i = 0; reduced && i < prepared.size(); ++i) {
+        SimplifiedPrimitive sp = finishSimplified(prepared[i], std::move(parts[i]));
         level.mesh.primitives.push_back(std::move(sp.primitive));
         level.sourceVertex.push_back(std::move(sp.sourceVertex));
       }
+      level.vertices = vertexCount(level.mesh);
       const double simplifyMs = msSince(t0) + prepareMs;
       prepareMs = 0;
-      level.triangles = triangleCount(level.mesh);
-      level.vertices = vertexCount(level.mesh);
       const auto t1 = std::chrono::steady_clock::now();
-      reduced = double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0;
+      if (reduced && !lod0Surface) {
+        lod0 = triangleSoup(mesh);
+        lod0Surface = prepareSurface(lod0);
+      }
       // The error is a certified bound (hausdorff_bound.h): never below the
       // true distance, at most 1 % above it.
       if (reduced)

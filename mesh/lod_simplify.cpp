@@ -120,11 +120,11 @@ SimplifyInput prepareSimplify(const Primitive& p) {
   return in;
 }
 
-SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTriangles, double targetError,
-                                     bool lockBorder) {
-  SimplifiedPrimitive r;
+SimplifiedIndices simplifyIndices(const SimplifyInput& in, size_t targetTriangles, double targetError,
+                                  bool lockBorder) {
+  SimplifiedIndices r;
   if (!in.simplifiable) {
-    r.primitive = in.primitive;
+    if (in.primitive.mode == PrimitiveMode::Triangles) r.triangles = in.primitive.elementCount() / 3;
     return r;
   }
   const Primitive& compact = in.primitive;
@@ -142,9 +142,8 @@ SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTrian
                               &resultError));
   r.simplifierError = double(resultError) * double(in.scale);
 
-  // 4. Drop zero-area triangles, order for the vertex cache, compact.
-  std::vector<uint32_t> kept;
-  kept.reserve(out.size());
+  // 4. Drop zero-area triangles (in place: the kept ones move forward).
+  size_t kept = 0;
   for (size_t t = 0; t + 2 < out.size(); t += 3) {
     const uint32_t a = out[t], b = out[t + 1], c = out[t + 2];
     if (a == b || b == c || a == c ||
@@ -152,8 +151,26 @@ SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTrian
       ++r.zeroAreaRemoved;
       continue;
     }
-    kept.insert(kept.end(), {a, b, c});
+    out[kept++] = a, out[kept++] = b, out[kept++] = c;
   }
+  out.resize(kept);
+  r.triangles = kept / 3;
+  r.indices = std::move(out);
+  return r;
+}
+
+SimplifiedPrimitive finishSimplified(const SimplifyInput& in, SimplifiedIndices simplified) {
+  SimplifiedPrimitive r;
+  r.simplifierError = simplified.simplifierError;
+  r.zeroAreaRemoved = simplified.zeroAreaRemoved;
+  if (!in.simplifiable) {
+    r.primitive = in.primitive;
+    return r;
+  }
+  // 5. Order for the vertex cache, compact.
+  const Primitive& compact = in.primitive;
+  const size_t unique = compact.vertexCount();
+  std::vector<uint32_t>& kept = simplified.indices;
   meshopt_optimizeVertexCache(kept.data(), kept.data(), kept.size(), unique);
   std::vector<unsigned int> fetch(unique);
   const size_t used = meshopt_optimizeVertexFetchRemap(fetch.data(), kept.data(), kept.size(), unique);
@@ -164,6 +181,11 @@ SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTrian
   for (size_t m = 0; m < unique; ++m)
     if (fetch[m] != ~0u) r.sourceVertex[fetch[m]] = in.sourceOf[m];
   return r;
+}
+
+SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTriangles, double targetError,
+                                     bool lockBorder) {
+  return finishSimplified(in, simplifyIndices(in, targetTriangles, targetError, lockBorder));
 }
 
 SimplifiedPrimitive simplifyPrimitive(const Primitive& p, size_t targetTriangles, double targetError, bool lockBorder) {

@@ -56,6 +56,21 @@ SimplifyInput prepareSimplify(const Primitive& p);
 SimplifiedPrimitive simplifyPrepared(const SimplifyInput& in, size_t targetTriangles, double targetError,
                                      bool lockBorder = true);
 
+// simplifyPrepared in two steps, for callers that throw most results away
+// (a LOD chain keeps a trial only when it removed enough triangles): the
+// collapse and the zero-area filter first, which gives the triangle count;
+// the vertex cache and fetch order and the new vertex streams, the larger
+// part of the time, only for a result that is kept.
+struct SimplifiedIndices {
+  std::vector<uint32_t> indices;  // over in.primitive's vertices, zero-area triangles removed
+  double simplifierError = 0;
+  size_t zeroAreaRemoved = 0;
+  size_t triangles = 0;  // of the finished primitive (a passed-through input's own)
+};
+SimplifiedIndices simplifyIndices(const SimplifyInput& in, size_t targetTriangles, double targetError,
+                                  bool lockBorder = true);
+SimplifiedPrimitive finishSimplified(const SimplifyInput& in, SimplifiedIndices simplified);
+
 // The triangles of a mesh's triangle primitives as one soup (positions in mesh units).
 TriangleSoup triangleSoup(const Mesh& mesh);
 TriangleSoup triangleSoup(const Primitive& p);

@@ -330,9 +330,19 @@ int DocumentBuilder::writeVertexAttribute(const Attribute& a, const std::string&
   return writeFloatAccessor(a, kArrayBuffer, a.semantic == "POSITION", pointer);
 }
 
-// FNV-1a over the bytes; collisions are settled by comparing the bytes.
+// FNV-1a's step over 8-byte words, then the description byte by byte: a
+// byte-wise hash of every stream was 15 % of the writer's time. Only a lookup
+// key: collisions are settled by comparing the bytes.
 uint64_t contentHash(const std::vector<uint8_t>& bytes, const std::string& description) {
-  return fnv1a64(description.data(), description.size(), fnv1a64(bytes.data(), bytes.size()));
+  uint64_t h = kFnv1aOffset;
+  size_t i = 0;
+  for (; i + 8 <= bytes.size(); i += 8) {
+    uint64_t word;
+    std::memcpy(&word, bytes.data() + i, 8);
+    h = (h ^ word) * 0x100000001b3ull;
+  }
+  h = fnv1a64(bytes.data() + i, bytes.size() - i, h);
+  return fnv1a64(description.data(), description.size(), h);
 }
 
 int DocumentBuilder::addSharedAccessor(const std::vector<uint8_t>& bytes, Json accessor, int target,
@@ -748,7 +758,9 @@ void DocumentBuilder::packViews(Json& images) {
   }
   if (members.size() == bufferViews_.size()) return;
   std::vector<uint8_t> bin;
-  bin.reserve(bin_.size());
+  // Room for the views' alignment too: growing a vector of the whole binary
+  // copies it once more.
+  bin.reserve(bin_.size() + 4 * members.size() + 4);
   Json views = Json::array();
   std::vector<ViewCodec> codecs;
   std::vector<size_t> chunkOffset(bufferViews_.size());  // old view -> its offset in the new view
