@@ -156,6 +156,13 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   const auto tPrepare = std::chrono::steady_clock::now();
   std::vector<SimplifyInput> prepared;
   for (const Primitive& p : mesh.primitives) prepared.push_back(prepareSimplify(p));
+  // The fewest triangles the simplifier reaches with no error limit. No
+  // trial is run once a fifth of the previous level's triangles cannot come
+  // off even so: on the fixture every level after the first, and every trial
+  // of half the meshes (props whose seams and open borders lock their
+  // vertices), came back with the same triangles, 815 of 969 trials.
+  size_t floorTriangles = 0;
+  for (const SimplifyInput& p : prepared) floorTriangles += simplifyIndices(p, 0, HUGE_VAL).triangles;
   double prepareMs = msSince(tPrepare);
   // LOD0's search grid, built when a first trial is measured: about half of
   // a level's meshes have none (no trial removes a fifth of the triangles).
@@ -197,6 +204,13 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       reduced =
           double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0 && level.hausdorff > 0;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
+    }
+    if (reusedTrial < 0 && double(floorTriangles) > 0.8 * double(previousTriangles)) {
+      if (chain.levels.size() < 2)
+        chain.noChainReason = "the simplifier cannot remove a fifth of the triangles: " +
+                              std::to_string(floorTriangles) + " of " + std::to_string(base.triangles) +
+                              " are left with no error limit";
+      break;
     }
     // The first level is tried again once with a calibrated aim when the
     // measured error exceeds meshopt's estimate by more than 1.5x.
@@ -275,7 +289,8 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
     const BandError band = celBandError(k == 0 ? mesh : chain.levels[k].mesh, s.lights, s.bandThresholds);
     chain.levels[k].band = band.hasNormals ? band.displacement : -1;
   }
-  if (chain.levels.size() < 2) chain.noChainReason = "no level below the error threshold within the view range";
+  if (chain.levels.size() < 2 && chain.noChainReason.empty())
+    chain.noChainReason = "no level below the error threshold within the view range";
   return chain;
 }
 

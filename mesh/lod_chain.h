@@ -16,11 +16,15 @@
 // (the radius makes it hold for the nearest point of the bounding sphere,
 // since the runtime measures d to the sphere's centre). A level is kept when
 // it has at most 80 % of the previous level's triangles and s < far; one whose
-// successor switches at or before `near` is dropped (never selected).
+// successor switches at or before `near` is dropped (never selected). No level
+// is tried once 80 % of the previous level's triangles is fewer than the
+// simplifier leaves with no error limit (locked borders and seams): such a
+// trial could only come back too close to the previous level.
 // Refuses (noChainReason, no levels): meshes without triangle primitives,
 // meshes with morph targets (their targets would need the same simplification
 // and their error under every weight; left as they are), meshes where no level
-// is kept (e.g. a 2-triangle quad). Changes nothing in the input.
+// is kept (e.g. a 2-triangle quad, which no trial can reduce). Changes nothing
+// in the input.
 #pragma once
 
 #include <cstdint>

@@ -231,6 +231,9 @@ TEST(CelLod, FlatGridFloorKeepsOnlyItsLockedBorderWithExactVertexCel) {
   const std::vector<int> ids = levelIds(s, 0);
   // Every coarser aim measures 0 error, so only the coarsest is kept: one level.
   ASSERT_EQ(ids.size(), 1u) << report.dump(1);
+  // The first trial already reaches what the simplifier reaches with no error
+  // limit (the border polygon), so no later level is tried.
+  EXPECT_EQ(report["trials"].size(), 1u);
   const Mesh& level = s.meshes[size_t(s.nodes[size_t(ids[0])].mesh)];
   // Border vertices are locked (no gap to an adjoining tile): all 10,201 - 400
   // interior vertices go, the border stays as one polygon (triangles = vertices - 2)
@@ -271,7 +274,11 @@ TEST(CelLod, TwoTriangleQuadGetsNoChain) {
   EXPECT_EQ(s.meshes.size(), 1u);
   EXPECT_TRUE(s.nodes[0].extensions.is_null());
   ASSERT_EQ(report["skipped"].size(), 1u);
-  EXPECT_EQ(report["skipped"][0]["reason"], "no level below the error threshold within the view range");
+  // Its four border vertices are locked: with no error limit the simplifier
+  // still keeps both triangles, so no level is tried at all.
+  EXPECT_EQ(report["skipped"][0]["reason"],
+            "the simplifier cannot remove a fifth of the triangles: 2 of 2 are left with no error limit");
+  EXPECT_EQ(report["trials"].size(), 0u);
 }
 
 TEST(CelLod, UvSeamSphereKeepsItsSeamClosedAndMeetsItsClaims) {
@@ -598,19 +605,18 @@ TEST(CelLod, DenseGameMapZdm2) {
   Scene s = loadAsset(asset("godot-demo-projects/3d/global_illumination/zdm2.glb"));
   const Json report = bakeCelLod(s, rangeOptions(0.3, 1000));
   // 58,772 triangles of mostly flat, already minimal architecture in many
-  // UV islands with open borders (locked): meshoptimizer keeps 83.7 %, 83.3 %
-  // and 82 % at the three aims (up to 0.21 m; seams collapse only along
-  // themselves), none reaches the 80 % a level must, so no chain, and it says so.
+  // UV islands with open borders (locked; seams collapse only along
+  // themselves): even with no error limit meshoptimizer keeps 47,506 (80.8 %),
+  // more than the 80 % a level may have, so no level is tried (until
+  // 2026-12-22 three were, keeping 83.7 %, 83.3 % and 82 % at aims up to
+  // 0.21 m), no chain, and it says so.
   size_t chains = 0;
   for (size_t n = 0; n < s.nodes.size(); ++n) chains += !levelIds(s, int(n)).empty();
   EXPECT_EQ(chains, 0u) << report.dump(1);
   ASSERT_EQ(report["skipped"].size(), 1u);
-  EXPECT_EQ(report["skipped"][0]["reason"], "no level below the error threshold within the view range");
-  ASSERT_EQ(report["trials"].size(), 3u);
-  EXPECT_EQ(report["trials"][0]["triangles"], 49184);
-  EXPECT_EQ(report["trials"][1]["triangles"], 48943);
-  EXPECT_EQ(report["trials"][2]["triangles"], 48217);
-  for (const Json& t : report["trials"]) EXPECT_FALSE(t["kept"].get<bool>());
+  EXPECT_EQ(report["skipped"][0]["reason"],
+            "the simplifier cannot remove a fifth of the triangles: 47506 of 58772 are left with no error limit");
+  EXPECT_EQ(report["trials"].size(), 0u);
   writeForValidator(s, "zdm2", asset("godot-demo-projects/3d/global_illumination/zdm2.glb"));
 }
 
