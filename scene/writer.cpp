@@ -400,6 +400,20 @@ bool coreAllowsEncoding(const std::string& semantic, ComponentType t, bool norma
   return false;
 }
 
+// std::clamp(std::round(v), lo, hi) for integer lo and hi, inline: std::round
+// is a libm call on baseline x86-64, and this loop runs for every component
+// of every vertex (3 % of a bake's time). Clamped to [lo - 1, hi + 1] first,
+// which changes no result and keeps the truncating conversion defined; the
+// difference from the truncated value is exact, so halves round away from
+// zero as std::round does. (-0.5 < v < 0 gives +0 where std::round gives -0:
+// the same integer.)
+double roundClamped(double v, double lo, double hi) {
+  const double x = std::clamp(v, lo - 1, hi + 1);
+  const double t = double(int64_t(x));
+  const double f = x - t;
+  return std::clamp(f >= 0.5 ? t + 1 : f <= -0.5 ? t - 1 : t, lo, hi);
+}
+
 int DocumentBuilder::writeEncodedAttribute(const Attribute& a, const std::string& pointer) {
   const char* type = accessorType(a.components);
   const IntegerRange range = integerRange(a.encoding);
@@ -417,7 +431,7 @@ int DocumentBuilder::writeEncodedAttribute(const Attribute& a, const std::string
   std::vector<double> lo(comps, HUGE_VAL), hi(comps, -HUGE_VAL);
   for (size_t i = 0; i < count; ++i) {
     for (size_t c = 0; c < comps; ++c) {
-      const double q = std::clamp(std::round(double(a.data[i * comps + c]) * scale), range.lo, range.hi);
+      const double q = roundClamped(double(a.data[i * comps + c]) * scale, range.lo, range.hi);
       lo[c] = std::min(lo[c], q);
       hi[c] = std::max(hi[c], q);
       uint8_t* out = &bytes[i * stride + c * range.bytes];
@@ -761,6 +775,7 @@ void DocumentBuilder::packViews(Json& images) {
   // Room for the views' alignment too: growing a vector of the whole binary
   // copies it once more.
   bin.reserve(bin_.size() + 4 * members.size() + 4);
+  adviseHugePages(bin.data(), bin.capacity());
   Json views = Json::array();
   std::vector<ViewCodec> codecs;
   std::vector<size_t> chunkOffset(bufferViews_.size());  // old view -> its offset in the new view

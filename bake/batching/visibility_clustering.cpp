@@ -55,12 +55,12 @@ struct Cluster {
   std::vector<size_t> items;
   std::set<size_t> neighbours;
 };
-double centerDistance2(const Aabb& a, const Aabb& b) {
-  const auto ca = a.center(), cb = b.center();
+double centerDistance2(const glm::dvec3& ca, const glm::dvec3& cb) {
   double d = 0;
   for (int i = 0; i < 3; ++i) d += (ca[i] - cb[i]) * (ca[i] - cb[i]);
   return d;
 }
+double centerDistance2(const Aabb& a, const Aabb& b) { return centerDistance2(a.center(), b.center()); }
 }  // namespace
 
 ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model, double budget,
@@ -101,15 +101,21 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     std::vector<std::pair<uint64_t, size_t>> order;
     for (size_t a : members) order.push_back({morton(a), a});
     std::sort(order.begin(), order.end());
+    // Centres in Morton order, computed once: a group of n items compares
+    // n x n pairs (the centres' arithmetic was most of this loop's time).
+    std::vector<glm::dvec3> centre(order.size());
+    for (size_t p = 0; p < order.size(); ++p) centre[p] = items[order[p].second].bounds.center();
     const size_t window = members.size() <= kExactGroup ? members.size() : size_t(neighbours) * 2;
+    std::vector<std::pair<double, size_t>> near;
     for (size_t p = 0; p < order.size(); ++p) {
       const size_t a = order[p].second;
-      std::vector<std::pair<double, size_t>> near;
+      near.clear();
       const size_t lo = p >= window ? p - window : 0, hi = std::min(order.size(), p + window + 1);
       for (size_t q = lo; q < hi; ++q)
-        if (q != p) near.push_back({centerDistance2(items[a].bounds, items[order[q].second].bounds), order[q].second});
+        if (q != p) near.push_back({centerDistance2(centre[p], centre[q]), order[q].second});
       const size_t k = std::min(near.size(), size_t(neighbours));
-      std::partial_sort(near.begin(), near.begin() + std::ptrdiff_t(k), near.end());
+      // The k nearest, ties by item index (a set: their order does not matter).
+      if (k < near.size()) std::nth_element(near.begin(), near.begin() + std::ptrdiff_t(k), near.end());
       for (size_t j = 0; j < k; ++j) {
         clusters[a].neighbours.insert(near[j].second);
         clusters[near[j].second].neighbours.insert(a);
