@@ -164,8 +164,8 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   size_t floorTriangles = 0;
   for (const SimplifyInput& p : prepared) floorTriangles += simplifyIndices(p, 0, HUGE_VAL).triangles;
   double prepareMs = msSince(tPrepare);
-  // LOD0's search grid, built when a first trial is measured: about half of
-  // a level's meshes have none (no trial removes a fifth of the triangles).
+  // LOD0's search grid, built when a first trial is measured: half of the
+  // fixture's meshes have none (no trial removes a fifth of the triangles).
   TriangleSoup lod0;
   std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter> lod0Surface;
   // The bound's absolute slack: an error of 0.01 px at the nearest viewing
