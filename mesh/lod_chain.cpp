@@ -130,6 +130,7 @@ namespace {
 
 constexpr double kBoundTolerance = 0.01;  // the LOD error: certified within 1 % ...
 constexpr double kInvisiblePx = 0.01;     // ... or 0.01 px at `near`, whichever is larger
+constexpr size_t kFloorFirstTriangles = 16384;  // meshes up to this size get the no-limit run first
 
 double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -160,9 +161,18 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   // trial is run once a fifth of the previous level's triangles cannot come
   // off even so: on the fixture every level after the first, and every trial
   // of half the meshes (props whose seams and open borders lock their
-  // vertices), came back with the same triangles, 815 of 969 trials.
-  size_t floorTriangles = 0;
-  for (const SimplifyInput& p : prepared) floorTriangles += simplifyIndices(p, 0, HUGE_VAL).triangles;
+  // vertices), came back with the same triangles, 815 of 969 trials. The
+  // no-limit run costs about one trial: a small mesh has it first, a large
+  // one only once a trial has failed (a 1M-triangle torus, whose trials all
+  // succeed, took 7 % longer with it).
+  std::optional<size_t> floorTriangles;
+  auto simplifierFloor = [&] {
+    size_t n = 0;
+    for (const SimplifyInput& p : prepared) n += simplifyIndices(p, 0, HUGE_VAL).triangles;
+    return n;
+  };
+  if (base.triangles <= kFloorFirstTriangles) floorTriangles = simplifierFloor();
+  bool trialFailed = false;
   double prepareMs = msSince(tPrepare);
   // LOD0's search grid, built when a first trial is measured: half of the
   // fixture's meshes have none (no trial removes a fifth of the triangles).
@@ -205,10 +215,15 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
           double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0 && level.hausdorff > 0;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
     }
-    if (reusedTrial < 0 && double(floorTriangles) > 0.8 * double(previousTriangles)) {
+    if (reusedTrial < 0 && !floorTriangles && trialFailed) {
+      const auto t = std::chrono::steady_clock::now();
+      floorTriangles = simplifierFloor();
+      prepareMs += msSince(t);  // counted in the next trial's time
+    }
+    if (reusedTrial < 0 && floorTriangles && double(*floorTriangles) > 0.8 * double(previousTriangles)) {
       if (chain.levels.size() < 2)
         chain.noChainReason = "the simplifier cannot remove a fifth of the triangles: " +
-                              std::to_string(floorTriangles) + " of " + std::to_string(base.triangles) +
+                              std::to_string(*floorTriangles) + " of " + std::to_string(base.triangles) +
                               " are left with no error limit";
       break;
     }
@@ -238,6 +253,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       level.vertices = vertexCount(level.mesh);
       const double simplifyMs = msSince(t0) + prepareMs;
       prepareMs = 0;
+      trialFailed = trialFailed || !reduced;
       const auto t1 = std::chrono::steady_clock::now();
       if (reduced && !lod0Surface) {
         lod0 = triangleSoup(mesh);

@@ -19,7 +19,8 @@
 // successor switches at or before `near` is dropped (never selected). No level
 // is tried once 80 % of the previous level's triangles is fewer than the
 // simplifier leaves with no error limit (locked borders and seams): such a
-// trial could only come back too close to the previous level.
+// trial could only come back too close to the previous level. (That limit is
+// found first for small meshes, and for large ones once a trial has failed.)
 // Refuses (noChainReason, no levels): meshes without triangle primitives,
 // meshes with morph targets (their targets would need the same simplification
 // and their error under every weight; left as they are), meshes where no level

@@ -232,8 +232,12 @@ TEST(CelLod, FlatGridFloorKeepsOnlyItsLockedBorderWithExactVertexCel) {
   // Every coarser aim measures 0 error, so only the coarsest is kept: one level.
   ASSERT_EQ(ids.size(), 1u) << report.dump(1);
   // The first trial already reaches what the simplifier reaches with no error
-  // limit (the border polygon), so no later level is tried.
-  EXPECT_EQ(report["trials"].size(), 1u);
+  // limit (the border polygon). A mesh of 20,000 triangles has that no-limit
+  // run only once a trial fails: the second comes back with the same 317
+  // triangles, and no third is tried.
+  ASSERT_EQ(report["trials"].size(), 2u);
+  EXPECT_EQ(report["trials"][1]["triangles"], 317);
+  EXPECT_FALSE(report["trials"][1]["kept"].get<bool>());
   const Mesh& level = s.meshes[size_t(s.nodes[size_t(ids[0])].mesh)];
   // Border vertices are locked (no gap to an adjoining tile): all 10,201 - 400
   // interior vertices go, the border stays as one polygon (triangles = vertices - 2)
@@ -606,17 +610,20 @@ TEST(CelLod, DenseGameMapZdm2) {
   const Json report = bakeCelLod(s, rangeOptions(0.3, 1000));
   // 58,772 triangles of mostly flat, already minimal architecture in many
   // UV islands with open borders (locked; seams collapse only along
-  // themselves): even with no error limit meshoptimizer keeps 47,506 (80.8 %),
-  // more than the 80 % a level may have, so no level is tried (until
-  // 2026-12-22 three were, keeping 83.7 %, 83.3 % and 82 % at aims up to
-  // 0.21 m), no chain, and it says so.
+  // themselves): the first trial keeps 49,184 (83.7 %), and even with no
+  // error limit meshoptimizer keeps 47,506 (80.8 %), more than the 80 % a
+  // level may have, so no further level is tried (until 2026-12-22 two more
+  // were, keeping 83.3 % and 82 % at aims up to 0.21 m), no chain, and it
+  // says so.
   size_t chains = 0;
   for (size_t n = 0; n < s.nodes.size(); ++n) chains += !levelIds(s, int(n)).empty();
   EXPECT_EQ(chains, 0u) << report.dump(1);
   ASSERT_EQ(report["skipped"].size(), 1u);
   EXPECT_EQ(report["skipped"][0]["reason"],
             "the simplifier cannot remove a fifth of the triangles: 47506 of 58772 are left with no error limit");
-  EXPECT_EQ(report["trials"].size(), 0u);
+  ASSERT_EQ(report["trials"].size(), 1u);
+  EXPECT_EQ(report["trials"][0]["triangles"], 49184);
+  EXPECT_FALSE(report["trials"][0]["kept"].get<bool>());
   writeForValidator(s, "zdm2", asset("godot-demo-projects/3d/global_illumination/zdm2.glb"));
 }
 
