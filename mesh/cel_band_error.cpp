@@ -101,23 +101,26 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
       const double shortest = std::sqrt(triangleDistanceSq(glm::dvec3(0.0), glm::dvec3(N[0][0], N[0][1], N[0][2]),
                                                            glm::dvec3(N[1][0], N[1][1], N[1][2]),
                                                            glm::dvec3(N[2][0], N[2][1], N[2][2])));
-      // The lattice's interpolated normals do not depend on the light:
-      // computed once per triangle, not once per light.
+      // The lattice's interpolated normals do not depend on the light: made
+      // once per triangle, when the first light that needs them comes.
       struct LatticePoint {
         double b[3], n[3], len;
       };
       LatticePoint lattice[kMaxLatticePoints];
-      int points = 0;
-      for (int i = 0; i <= s; ++i)
-        for (int j = 0; i + j <= s; ++j) {
-          const int k3 = s - i - j;
-          if (i == s || j == s || k3 == s) continue;
-          LatticePoint& q = lattice[points];
-          q.b[0] = double(i) / s, q.b[1] = double(j) / s, q.b[2] = double(k3) / s;
-          for (int k = 0; k < 3; ++k) q.n[k] = q.b[0] * N[0][k] + q.b[1] * N[1][k] + q.b[2] * N[2][k];
-          q.len = std::sqrt(dot3(q.n, q.n));
-          if (q.len > 1e-12) ++points;
-        }
+      int points = -1;  // not made yet
+      auto makeLattice = [&] {
+        points = 0;
+        for (int i = 0; i <= s; ++i)
+          for (int j = 0; i + j <= s; ++j) {
+            const int k3 = s - i - j;
+            if (i == s || j == s || k3 == s) continue;
+            LatticePoint& q = lattice[points];
+            q.b[0] = double(i) / s, q.b[1] = double(j) / s, q.b[2] = double(k3) / s;
+            for (int k = 0; k < 3; ++k) q.n[k] = q.b[0] * N[0][k] + q.b[1] * N[1][k] + q.b[2] * N[2][k];
+            q.len = std::sqrt(dot3(q.n, q.n));
+            if (q.len > 1e-12) ++points;
+          }
+      };
       for (const Direction& L : lights) {
         double v[3];
         for (int c = 0; c < 3; ++c) v[c] = dot3(N[c], L.data());
@@ -142,6 +145,7 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
         double g[3];
         for (int k = 0; k < 3; ++k) g[k] = ga * e1[k] + gb * e2[k];
         const double grad = std::sqrt(dot3(g, g));
+        if (points < 0) makeLattice();
         for (int q = 0; q < points; ++q) {
           const LatticePoint& pt = lattice[q];
           const double f = dot3(pt.n, L.data()) / pt.len;

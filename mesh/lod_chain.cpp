@@ -215,17 +215,19 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
           double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0 && level.hausdorff > 0;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
     }
-    if (reusedTrial < 0 && !floorTriangles && trialFailed) {
-      const auto t = std::chrono::steady_clock::now();
-      floorTriangles = simplifierFloor();
-      prepareMs += msSince(t);  // counted in the next trial's time
-    }
-    if (reusedTrial < 0 && floorTriangles && double(*floorTriangles) > 0.8 * double(previousTriangles)) {
-      if (chain.levels.size() < 2)
-        chain.noChainReason = "the simplifier cannot remove a fifth of the triangles: " +
-                              std::to_string(*floorTriangles) + " of " + std::to_string(base.triangles) +
-                              " are left with no error limit";
-      break;
+    if (reusedTrial < 0) {
+      if (!floorTriangles && trialFailed) {
+        const auto t = std::chrono::steady_clock::now();
+        floorTriangles = simplifierFloor();
+        prepareMs += msSince(t);  // counted in the next trial's time
+      }
+      if (floorTriangles && double(*floorTriangles) > 0.8 * double(previousTriangles)) {
+        if (chain.levels.size() < 2)
+          chain.noChainReason = "the simplifier cannot remove a fifth of the triangles: " +
+                                std::to_string(*floorTriangles) + " of " + std::to_string(base.triangles) +
+                                " are left with no error limit";
+        break;
+      }
     }
     // The first level is tried again once with a calibrated aim when the
     // measured error exceeds meshopt's estimate by more than 1.5x.

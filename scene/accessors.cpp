@@ -257,8 +257,7 @@ std::vector<float> Accessors::readFloats(int index) const {
     const BufferViewData& view = viewWithData(index, info);
     const size_t stride = view.byteStride ? view.byteStride : info.elementSize;
     const uint8_t* base = view.bytes.data() + info.byteOffset;
-    out.reserve(size_t(info.count) * n);
-    adviseHugePages(out.data(), out.capacity() * sizeof(float));
+    reserveOnHugePages(out, size_t(info.count) * n);
     if (stride == info.elementSize) {
       // Offsets are validated to be multiples of 4 and buffers start aligned,
       // so the view can be read as floats directly: one copy, no zero-fill.
@@ -302,8 +301,7 @@ std::vector<uint32_t> Accessors::readIndices(int index) const {
   if (info.type != "SCALAR" || (info.componentType != 5121 && info.componentType != 5123 && info.componentType != 5125))
     c_.fail(pointer(index), "indices must be SCALAR unsigned byte, short or int");
   std::vector<uint32_t> out;
-  out.reserve(size_t(info.count));
-  adviseHugePages(out.data(), out.capacity() * sizeof(uint32_t));
+  reserveOnHugePages(out, size_t(info.count));
   out.resize(size_t(info.count));
   readRaw(index, [&](size_t i, const uint8_t* src) { out[i] = decodeIndex(src, info.componentType); });
   // Substituted in 32-bit integers: indices above 2^24 must not round through float.

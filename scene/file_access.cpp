@@ -27,8 +27,7 @@ ByteVector readOpenFile(FILE* f, const fs::path& path, const std::string& displa
     throw AssetError(displayName, pointer, "is a directory, not a file: " + path.string());
   const bool sized = stated && S_ISREG(st.st_mode);
   ByteVector bytes;
-  bytes.reserve(sized ? size_t(st.st_size) : 0);
-  adviseHugePages(bytes.data(), bytes.capacity());
+  reserveOnHugePages(bytes, sized ? size_t(st.st_size) : 0);
   bytes.resize(sized ? size_t(st.st_size) : 0);
   size_t used = bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), f);
   bytes.resize(used);

@@ -23,4 +23,11 @@ inline void adviseHugePages(const void* data, size_t bytes) {
   if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
+// v.reserve(n), the new storage advised for huge pages before anything touches it.
+template <class Vector>
+void reserveOnHugePages(Vector& v, size_t n) {
+  v.reserve(n);
+  adviseHugePages(v.data(), v.capacity() * sizeof(*v.data()));
+}
+
 }  // namespace toonbake

@@ -774,8 +774,7 @@ void DocumentBuilder::packViews(Json& images) {
   std::vector<uint8_t> bin;
   // Room for the views' alignment too: growing a vector of the whole binary
   // copies it once more.
-  bin.reserve(bin_.size() + 4 * members.size() + 4);
-  adviseHugePages(bin.data(), bin.capacity());
+  reserveOnHugePages(bin, bin_.size() + 4 * members.size() + 4);
   Json views = Json::array();
   std::vector<ViewCodec> codecs;
   std::vector<size_t> chunkOffset(bufferViews_.size());  // old view -> its offset in the new view
@@ -888,8 +887,7 @@ void DocumentBuilder::compressViews() {
 
 Json DocumentBuilder::build() {
   const Scene& s = scene_;
-  bin_.reserve(estimateBinarySize(s));
-  adviseHugePages(bin_.data(), bin_.capacity());
+  reserveOnHugePages(bin_, estimateBinarySize(s));
 
   Json asset;
   asset["version"] = s.asset.version.empty() ? "2.0" : s.asset.version;

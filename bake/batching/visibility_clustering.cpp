@@ -61,6 +61,12 @@ double centerDistance2(const glm::dvec3& ca, const glm::dvec3& cb) {
   return d;
 }
 double centerDistance2(const Aabb& a, const Aabb& b) { return centerDistance2(a.center(), b.center()); }
+// The k smallest (distance, item) pairs of `near` in its first k places, in
+// no particular order (callers keep them in a set); ties go to the lower item.
+void keepNearest(std::vector<std::pair<double, size_t>>& near, size_t k) {
+  if (k < near.size()) std::nth_element(near.begin(), near.begin() + std::ptrdiff_t(k), near.end());
+  near.resize(std::min(k, near.size()));
+}
 }  // namespace
 
 ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model, double budget,
@@ -113,12 +119,10 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
       const size_t lo = p >= window ? p - window : 0, hi = std::min(order.size(), p + window + 1);
       for (size_t q = lo; q < hi; ++q)
         if (q != p) near.push_back({centerDistance2(centre[p], centre[q]), order[q].second});
-      const size_t k = std::min(near.size(), size_t(neighbours));
-      // The k nearest, ties by item index (a set: their order does not matter).
-      if (k < near.size()) std::nth_element(near.begin(), near.begin() + std::ptrdiff_t(k), near.end());
-      for (size_t j = 0; j < k; ++j) {
-        clusters[a].neighbours.insert(near[j].second);
-        clusters[near[j].second].neighbours.insert(a);
+      keepNearest(near, size_t(neighbours));
+      for (const auto& candidate : near) {
+        clusters[a].neighbours.insert(candidate.second);
+        clusters[candidate.second].neighbours.insert(a);
       }
     }
   }
@@ -189,9 +193,9 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     if (next.size() > size_t(2 * neighbours)) {
       std::vector<std::pair<double, size_t>> near;
       for (size_t n : next) near.push_back({centerDistance2(ca.bounds, clusters[n].bounds), n});
-      std::partial_sort(near.begin(), near.begin() + 2 * neighbours, near.end());
+      keepNearest(near, size_t(2 * neighbours));
       next.clear();
-      for (int j = 0; j < 2 * neighbours; ++j) next.insert(near[size_t(j)].second);
+      for (const auto& candidate : near) next.insert(candidate.second);
     }
     ca.neighbours = next;
     cb.neighbours.clear();
