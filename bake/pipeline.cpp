@@ -24,6 +24,7 @@ class Stopwatch {
 LoadOptions loadOptionsFor(const BakeOptions& options) {
   LoadOptions load;
   load.allowMissingImages = options.toon.enabled && options.toon.allowMissingTextures;
+  load.threads = options.threads;
   return load;
 }
 
@@ -119,7 +120,9 @@ BakeReport bakeFile(const std::filesystem::path& input, const std::filesystem::p
   report.warnings.insert(report.warnings.begin(), loadReport.warnings.begin(), loadReport.warnings.end());
 
   Stopwatch write;
-  const WrittenAsset written = writeAsset(scene, output, options.write);
+  WriteOptions writeOptions = options.write;
+  writeOptions.threads = options.threads;
+  const WrittenAsset written = writeAsset(scene, output, writeOptions);
   report.steps.push_back({"write", write.elapsedMs(), nullptr});
   report.output.extensionsUsed = written.extensionsUsed;
   report.output.extensionsRequired = written.extensionsRequired;

@@ -8,8 +8,10 @@ add_library(toonbake_scene STATIC
   accessors.cpp
   atomic_file.cpp
   binary_data.cpp
+  byte_arena.cpp
   draco_decode.cpp
   draco_encode.cpp
+  encoded_accessor.cpp
   error.cpp
   file_access.cpp
   glb_container.cpp

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -67,6 +68,9 @@ StagedFile::StagedFile(fs::path target, const void* data, size_t size)
     : StagedFile(std::move(target), {std::span<const uint8_t>(static_cast<const uint8_t*>(data), size)}) {}
 
 StagedFile::StagedFile(fs::path target, std::initializer_list<std::span<const uint8_t>> pieces)
+    : StagedFile(std::move(target), std::span<const std::span<const uint8_t>>(pieces.begin(), pieces.size())) {}
+
+StagedFile::StagedFile(fs::path target, std::span<const std::span<const uint8_t>> pieces)
     : target_(std::move(target)) {
   const std::string targetName = target_.string();
   const std::string fileName = target_.filename().string();
@@ -93,18 +97,29 @@ StagedFile::StagedFile(fs::path target, std::initializer_list<std::span<const ui
     throw AssetError(targetName, "", what + " " + temp_.string() + ": " + errnoMessage(err));
   };
 
-  for (const std::span<const uint8_t>& piece : pieces) {
-    const unsigned char* bytes = piece.data();
-    const size_t size = piece.size();
-    size_t written = 0;
-    while (written < size) {
-      ssize_t n = ::write(fd, bytes + written, size - written);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        fail("cannot write", errno);
-      }
-      written += size_t(n);
+  // writev, up to kBatch pieces a call (the writer's binary is ~1 piece
+  // per accessor); `done` bytes of pieces[next] are written already.
+  constexpr size_t kBatch = 256;
+  size_t next = 0, done = 0;
+  while (next < pieces.size()) {
+    iovec batch[kBatch];
+    size_t count = 0;
+    for (size_t i = next; i < pieces.size() && count < kBatch; ++i) {
+      const size_t skip = i == next ? done : 0;
+      batch[count++] = {const_cast<uint8_t*>(pieces[i].data()) + skip, pieces[i].size() - skip};
     }
+    const ssize_t n = ::writev(fd, batch, int(count));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("cannot write", errno);
+    }
+    size_t left = size_t(n);
+    while (next < pieces.size() && left >= pieces[next].size() - done) {
+      left -= pieces[next].size() - done;
+      done = 0;
+      ++next;
+    }
+    done += left;
   }
   if (::fchmod(fd, modeForNewFile(target_)) != 0) fail("cannot set the mode of", errno);
   if (::fsync(fd) != 0) fail("cannot fsync", errno);

@@ -26,6 +26,7 @@ class StagedFile {
   // The file is the concatenation of `pieces` (so a GLB never needs one
   // contiguous copy of header, JSON and binary data).
   StagedFile(std::filesystem::path target, std::initializer_list<std::span<const uint8_t>> pieces);
+  StagedFile(std::filesystem::path target, std::span<const std::span<const uint8_t>> pieces);
   ~StagedFile();
   StagedFile(const StagedFile&) = delete;
   StagedFile& operator=(const StagedFile&) = delete;

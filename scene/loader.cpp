@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <set>
 
 #include "scene/accessors.h"
@@ -11,6 +12,7 @@
 #include "scene/glb_container.h"
 #include "scene/image_type.h"
 #include "scene/json_fields.h"
+#include "scene/parallel_for.h"
 #include "scene/primitive_topology.h"
 #include "scene/scene_ops.h"
 
@@ -109,6 +111,7 @@ class Loader {
   void readTextures(Scene& s);
   void readMaterials(Scene& s);
   void readMeshes(Scene& s);
+  Mesh readMesh(const Json& j, const std::string& p);
   Primitive readPrimitive(const Json& pj, const std::string& p);
   void checkAttributeFormat(const std::string& semantic, int accessor, const std::string& p);
   void readSkins(Scene& s);
@@ -490,32 +493,53 @@ Primitive Loader::readPrimitive(const Json& pj, const std::string& p) {
   return prim;
 }
 
+// Meshes are most of a large file's reading (the accessors' decoding), and
+// each reads only the document and the binary: they are read in parallel,
+// each into its own slot with its own warnings, and taken in document order,
+// so the first bad mesh in the document is the one reported.
 void Loader::readMeshes(Scene& s) {
   const Json& list = readArray(c_, doc_, "", "meshes");
-  for (size_t i = 0; i < list.size(); ++i) {
-    const std::string p = childPointer("/meshes", i);
-    const Json& j = list[i];
-    requireObject(c_, j, p);
-    Mesh mesh;
-    mesh.name = readString(c_, j, p, "name");
-    const Json& prims = readArray(c_, j, p, "primitives", true);
-    if (prims.empty()) c_.fail(childPointer(p, "primitives"), "must not be empty");
-    for (size_t k = 0; k < prims.size(); ++k) {
-      mesh.primitives.push_back(readPrimitive(prims[k], childPointer(childPointer(p, "primitives"), k)));
-      if (mesh.primitives.back().targets.size() != mesh.primitives.front().targets.size())
-        c_.fail(childPointer(childPointer(p, "primitives"), k),
-                "all primitives of a mesh must have the same number of morph targets");
+  std::vector<Mesh> meshes(list.size());
+  std::vector<LoadReport> reports(list.size());
+  std::vector<std::exception_ptr> errors(list.size());
+  parallelFor(list.size(), options_.threads, [&](size_t i) {
+    try {
+      Loader reader(c_, doc_, assetDir_, data_, acc_, reports[i], options_);
+      reader.quantized_ = quantized_;
+      meshes[i] = reader.readMesh(list[i], childPointer("/meshes", i));
+    } catch (...) {
+      errors[i] = std::current_exception();
     }
-    const Json& w = readArray(c_, j, p, "weights");
-    for (size_t k = 0; k < w.size(); ++k) mesh.weights.push_back(readWeight(w, childPointer(p, "weights"), k));
-    if (!w.empty() && w.size() != mesh.primitives.front().targets.size())
-      c_.fail(childPointer(p, "weights"), "has " + std::to_string(w.size()) + " weights for " +
-                                              std::to_string(mesh.primitives.front().targets.size()) +
-                                              " morph targets");
-    mesh.extensions = keptExtensions(j, p);
-    mesh.extras = readExtras(j);
-    s.meshes.push_back(std::move(mesh));
+  });
+  for (size_t i = 0; i < list.size(); ++i) {
+    if (errors[i]) std::rethrow_exception(errors[i]);
+    report_.warnings.insert(report_.warnings.end(), reports[i].warnings.begin(), reports[i].warnings.end());
+    report_.usedDraco = report_.usedDraco || reports[i].usedDraco;
+    s.meshes.push_back(std::move(meshes[i]));
   }
+}
+
+Mesh Loader::readMesh(const Json& j, const std::string& p) {
+  requireObject(c_, j, p);
+  Mesh mesh;
+  mesh.name = readString(c_, j, p, "name");
+  const Json& prims = readArray(c_, j, p, "primitives", true);
+  if (prims.empty()) c_.fail(childPointer(p, "primitives"), "must not be empty");
+  for (size_t k = 0; k < prims.size(); ++k) {
+    mesh.primitives.push_back(readPrimitive(prims[k], childPointer(childPointer(p, "primitives"), k)));
+    if (mesh.primitives.back().targets.size() != mesh.primitives.front().targets.size())
+      c_.fail(childPointer(childPointer(p, "primitives"), k),
+              "all primitives of a mesh must have the same number of morph targets");
+  }
+  const Json& w = readArray(c_, j, p, "weights");
+  for (size_t k = 0; k < w.size(); ++k) mesh.weights.push_back(readWeight(w, childPointer(p, "weights"), k));
+  if (!w.empty() && w.size() != mesh.primitives.front().targets.size())
+    c_.fail(childPointer(p, "weights"), "has " + std::to_string(w.size()) + " weights for " +
+                                            std::to_string(mesh.primitives.front().targets.size()) +
+                                            " morph targets");
+  mesh.extensions = keptExtensions(j, p);
+  mesh.extras = readExtras(j);
+  return mesh;
 }
 
 void Loader::readSkins(Scene& s) {

@@ -18,6 +18,9 @@ struct LoadOptions {
   // and a warning (the material pass then puts a placeholder in), instead of
   // an error. URIs that leave the asset's directory are refused regardless.
   bool allowMissingImages = false;
+  // Threads that read meshes (parallel_for.h's convention); the Scene, its
+  // warnings and the error reported are the same for any count.
+  int threads = 1;
 };
 
 struct LoadReport {

@@ -10,6 +10,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <unordered_map>
 
 #include <unistd.h>
 
@@ -18,10 +19,11 @@
 
 #include "scene/atomic_file.h"
 #include "scene/draco_encode.h"
+#include "scene/encoded_accessor.h"
 #include "scene/error.h"
-#include "scene/huge_pages.h"
-#include "scene/image_type.h"
 #include "scene/fnv1a.h"
+#include "scene/image_type.h"
+#include "scene/parallel_for.h"
 #include "scene/sha256.h"
 #include "scene/version.h"
 
@@ -33,8 +35,6 @@ namespace {
 
 static_assert(std::endian::native == std::endian::little, "binary data is stored with memcpy");
 
-constexpr int kArrayBuffer = 34962;
-constexpr int kElementArrayBuffer = 34963;
 constexpr uint32_t kGlbMagic = 0x46546C67;      // "glTF"
 constexpr uint32_t kGlbChunkJson = 0x4E4F534A;  // "JSON"
 constexpr uint32_t kGlbChunkBin = 0x004E4942;   // "BIN\0"
@@ -72,18 +72,6 @@ Json doubles(const std::array<double, N>& values) {
   Json a = Json::array();
   for (double v : values) a.push_back(v);
   return a;
-}
-
-const char* accessorType(int components) {
-  switch (components) {
-    case 1: return "SCALAR";
-    case 2: return "VEC2";
-    case 3: return "VEC3";
-    case 4: return "VEC4";
-    case 9: return "MAT3";
-    case 16: return "MAT4";
-    default: return nullptr;
-  }
 }
 
 bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
@@ -132,39 +120,63 @@ void collectExtensionNames(const Json& j, std::set<std::string>& names) {
   }
 }
 
+constexpr size_t kNoSlot = SIZE_MAX;
+
+// What the binary's pieces point into, besides the scene.
+struct BinaryStorage {
+  ByteArena arena;
+  std::vector<std::vector<uint8_t>> buffers;
+};
+
+// A primitive's accessors, encoded ahead of placing them (encodePrimitives).
+// Not `ready` when encoding failed: placing encodes again, so the error is
+// raised in document order.
+struct EncodedPrimitive {
+  bool ready = false;
+  size_t firstSlot = 0;                     // of its first attribute, in document order over all primitives
+  std::vector<EncodedAccessor> attributes;  // in Primitive::attributes order
+  std::vector<size_t> sameAs;               // per attribute: an earlier slot with the same source, or kNoSlot
+  std::optional<EncodedAccessor> indices;
+};
+
 class DocumentBuilder {
  public:
   DocumentBuilder(const Scene& scene, const WriteOptions& options) : scene_(scene), options_(options) {}
 
-  // Builds the JSON document; binary data accumulates in bin().
+  // Builds the JSON document; the binary data is then binaryPieces().
   Json build();
-  std::vector<uint8_t>& bin() { return bin_; }
+  // The binary buffer as pieces to write one after another (alignment
+  // padding included): spans into the scene and into takeStorage()'s
+  // buffers, so no copy of the whole binary is made.
+  std::vector<std::span<const uint8_t>> binaryPieces() const;
+  size_t binarySize() const { return compressed_ ? compressed_->size() : binSize_; }
+  BinaryStorage takeStorage() { return {std::move(arena_), std::move(owned_)}; }
   bool dracoWritten() const { return dracoWritten_; }
   size_t fallbackBytes() const { return fallbackBytes_; }
 
  private:
-  // Appends a 4-byte aligned bufferView. target 0: none.
-  int addView(const void* data, size_t size, int target, size_t byteStride = 0);
+  // A new 4-byte aligned bufferView over `bytes`, which must stay where they
+  // are until the file is written (the scene's data or owned_). target 0: none.
+  int addView(std::span<const uint8_t> bytes, int target, size_t byteStride = 0);
   int addAccessor(Json accessor);
-
-  int writeFloatAccessor(const Attribute& a, int target, bool bounds, const std::string& pointer);
+  // Places an encoded accessor: its view (or the existing one with the same
+  // bytes and JSON, for shared streams: LOD levels, duplicated meshes) and
+  // its JSON. Returns the accessor index.
+  int place(EncodedAccessor&& e);
   int writeFloatAccessor(const std::vector<float>& data, int components, int target, bool bounds,
                          const std::string& pointer);
-  int writeJoints(const Attribute& a, const std::string& pointer);
-  int writeIndices(const std::vector<uint32_t>& indices, bool triangles, const std::string& pointer);
+
+  // Encodes every primitive's streams on the writer's threads, a stream equal
+  // to an earlier one (LOD levels, duplicated meshes) only once.
+  std::vector<EncodedPrimitive> encodePrimitives();
   // EXT_meshopt_compression: every view recorded in codecs_ is encoded into
   // a new binary chunk; the views then decode into the fallback buffer.
   void compressViews();
   // Vertex views of one element size become one view, each accessor at its
   // own byteOffset; `images` gets the new view indices.
   void packViews(Json& images);
-  int writeVertexAttribute(const Attribute& a, const std::string& pointer);
-  int writeEncodedAttribute(const Attribute& a, const std::string& pointer);
-  // An accessor over `bytes` in a new view, or the existing one with the same
-  // bytes and description (streams shared by LOD levels, duplicated meshes).
-  int addSharedAccessor(const std::vector<uint8_t>& bytes, Json accessor, int target, size_t byteStride);
 
-  Json buildPrimitive(const Primitive& p, const std::string& pointer);
+  Json buildPrimitive(const Primitive& p, EncodedPrimitive&& encoded, const std::string& pointer);
   std::optional<Json> buildDracoPrimitive(const Primitive& p, const std::string& pointer);
   Json buildMaterial(const Material& m);
   Json buildNode(const Node& n, const std::string& pointer);
@@ -172,30 +184,31 @@ class DocumentBuilder {
 
   const Scene& scene_;
   const WriteOptions& options_;
-  std::vector<uint8_t> bin_;
+  // Per bufferView, its bytes in order (one span; several once packed).
+  std::vector<std::vector<std::span<const uint8_t>>> viewBytes_;
+  size_t binSize_ = 0;                                 // the binary's length: end of the last view
+  ByteArena arena_;                                    // encoded streams, which views point into
+  std::vector<std::vector<uint8_t>> owned_;            // other bytes views point into (Draco, compressed)
+  std::vector<int> slotAccessor_;                      // per attribute slot (encodePrimitives), once placed
+  std::optional<std::span<const uint8_t>> compressed_;  // the whole binary (in owned_), once compressViews ran
   Json bufferViews_ = Json::array();
   Json accessors_ = Json::array();
   std::map<std::vector<float>, int> animationInputs_;  // shared key-time accessors
   std::multimap<uint64_t, int> sharedAccessors_;       // content hash -> accessor
   bool quantizedWritten_ = false;                      // a stream KHR_mesh_quantization allows
-  struct ViewCodec {
-    const char* mode = nullptr;  // "ATTRIBUTES", "TRIANGLES", "INDICES"; nullptr: stored as is
-    size_t count = 0, stride = 0;
-  };
-  std::vector<ViewCodec> codecs_;  // per bufferView
-  size_t fallbackBytes_ = 0;       // length of the fallback buffer the compressed views decode into
+  std::vector<ViewCodec> codecs_;                      // per bufferView
+  size_t fallbackBytes_ = 0;  // length of the fallback buffer the compressed views decode into
   bool dracoWritten_ = false;
 };
 
-int DocumentBuilder::addView(const void* data, size_t size, int target, size_t byteStride) {
-  bin_.resize(align4(bin_.size()), 0);
-  const size_t offset = bin_.size();
-  const auto* bytes = static_cast<const uint8_t*>(data);
-  bin_.insert(bin_.end(), bytes, bytes + size);
+int DocumentBuilder::addView(std::span<const uint8_t> bytes, int target, size_t byteStride) {
+  const size_t offset = align4(binSize_);
+  binSize_ = offset + bytes.size();
+  viewBytes_.push_back({bytes});
   Json view;
   view["buffer"] = 0;
   if (offset != 0) view["byteOffset"] = offset;
-  view["byteLength"] = size;
+  view["byteLength"] = bytes.size();
   if (byteStride != 0) view["byteStride"] = byteStride;
   if (target != 0) view["target"] = target;
   bufferViews_.push_back(std::move(view));
@@ -208,260 +221,136 @@ int DocumentBuilder::addAccessor(Json accessor) {
   return int(accessors_.size() - 1);
 }
 
-int DocumentBuilder::writeFloatAccessor(const std::vector<float>& data, int components, int target, bool bounds,
-                                        const std::string& pointer) {
-  const char* type = accessorType(components);
-  if (!type) throw AssetError("", pointer, fmt::format("no accessor type has {} components", components));
-  const size_t comps = size_t(components);
-  if (data.size() % comps != 0)
-    throw AssetError("", pointer, fmt::format("{} values are not a multiple of {} components", data.size(), comps));
-  const size_t count = data.size() / comps;
-  if (count == 0) throw AssetError("", pointer, "accessor has no elements");
-
-  Json accessor;
-  // glTF defines an accessor without a bufferView as all zeros: write zero
-  // data that way (common for morph-target deltas), which also keeps the
-  // meaning of sources that relied on it.
-  const bool allZero = std::all_of(data.begin(), data.end(), [](float v) { return v == 0.0f; });
-  const bool shared = target == kArrayBuffer && !allZero;
-  if (!allZero && !shared) accessor["bufferView"] = addView(data.data(), data.size() * sizeof(float), target);
-  accessor["componentType"] = int(ComponentType::Float);
-  accessor["count"] = count;
-  accessor["type"] = type;
-  if (bounds) {
-    std::vector<float> lo(data.begin(), data.begin() + std::ptrdiff_t(comps)), hi = lo;
-    for (size_t i = 1; i < count; ++i) {
-      for (size_t c = 0; c < comps; ++c) {
-        const float v = data[i * comps + c];
-        lo[c] = std::min(lo[c], v);
-        hi[c] = std::max(hi[c], v);
-      }
+int DocumentBuilder::place(EncodedAccessor&& e) {
+  if (e.needsQuantization) quantizedWritten_ = true;
+  if (e.bytes.empty()) return addAccessor(std::move(e.accessor));
+  if (e.shared) {
+    for (auto [it, end] = sharedAccessors_.equal_range(e.hash); it != end; ++it) {
+      const Json& existing = accessors_[size_t(it->second)];
+      const size_t view = existing["bufferView"].get<size_t>();
+      const std::span<const uint8_t> bytes = viewBytes_[view].front();
+      Json candidate = existing;
+      candidate.erase("bufferView");
+      if (candidate == e.accessor && bufferViews_[view].value("byteStride", size_t(0)) == e.byteStride &&
+          std::equal(e.bytes.begin(), e.bytes.end(), bytes.begin(), bytes.end()))
+        return it->second;
     }
-    Json max = Json::array(), min = Json::array();
-    for (size_t c = 0; c < comps; ++c) {
-      max.push_back(double(hi[c]));
-      min.push_back(double(lo[c]));
-    }
-    accessor["max"] = std::move(max);
-    accessor["min"] = std::move(min);
-  }
-  if (shared) {
-    const auto* bytes = reinterpret_cast<const uint8_t*>(data.data());
-    return addSharedAccessor(std::vector<uint8_t>(bytes, bytes + data.size() * sizeof(float)), std::move(accessor),
-                             target, 0);
-  }
-  return addAccessor(std::move(accessor));
-}
-
-int DocumentBuilder::writeFloatAccessor(const Attribute& a, int target, bool bounds, const std::string& pointer) {
-  return writeFloatAccessor(a.data, a.components, target, bounds, pointer);
-}
-
-// JOINTS_n: UNSIGNED_BYTE when every value fits, else UNSIGNED_SHORT.
-ComponentType jointsComponentType(const Attribute& a, const std::string& pointer) {
-  float maxValue = 0;
-  for (float v : a.data) {
-    const float r = std::round(v);
-    if (!(r >= 0 && r <= 65535)) throw AssetError("", pointer, fmt::format("joint index {} out of range", v));
-    maxValue = std::max(maxValue, r);
-  }
-  return maxValue < 256 ? ComponentType::UnsignedByte : ComponentType::UnsignedShort;
-}
-
-int DocumentBuilder::writeJoints(const Attribute& a, const std::string& pointer) {
-  const char* type = accessorType(a.components);
-  if (!type || a.components > 4) throw AssetError("", pointer, fmt::format("JOINTS with {} components", a.components));
-  const size_t comps = size_t(a.components);
-  const size_t count = a.count();
-  if (count == 0 || a.data.size() % comps != 0) throw AssetError("", pointer, "accessor has no elements");
-  const ComponentType componentType = jointsComponentType(a, pointer);
-  const size_t componentSize = componentType == ComponentType::UnsignedByte ? 1 : 2;
-  const size_t elementSize = comps * componentSize;
-  // Vertex attribute elements must start on 4-byte boundaries.
-  const size_t stride = align4(elementSize);
-
-  std::vector<uint8_t> bytes(count * stride, 0);
-  for (size_t i = 0; i < count; ++i) {
-    for (size_t c = 0; c < comps; ++c) {
-      const auto v = uint16_t(std::round(a.data[i * comps + c]));
-      uint8_t* out = &bytes[i * stride + c * componentSize];
-      if (componentSize == 1) {
-        *out = uint8_t(v);
-      } else {
-        std::memcpy(out, &v, 2);
-      }
-    }
-  }
-  // The last element keeps its padding: glTF would allow the view to end at
-  // the last element, but three.js r187's GLTFLoader reads a strided view as
-  // count x byteStride bytes and throws on a shorter one (docs/readers.md).
-
-  Json accessor;
-  accessor["bufferView"] = addView(bytes.data(), bytes.size(), kArrayBuffer, stride != elementSize ? stride : 0);
-  accessor["componentType"] = int(componentType);
-  accessor["count"] = count;
-  accessor["type"] = type;
-  return addAccessor(std::move(accessor));
-}
-
-int DocumentBuilder::writeIndices(const std::vector<uint32_t>& indices, bool triangles, const std::string& pointer) {
-  if (indices.empty()) throw AssetError("", pointer, "primitive has an empty index list");
-  const uint32_t maxIndex = *std::max_element(indices.begin(), indices.end());
-  Json accessor;
-  if (maxIndex < 65535) {  // 65535 is the primitive restart value
-    std::vector<uint16_t> shorts(indices.begin(), indices.end());
-    accessor["bufferView"] = addView(shorts.data(), shorts.size() * 2, kElementArrayBuffer);
-    accessor["componentType"] = int(ComponentType::UnsignedShort);
-  } else {
-    accessor["bufferView"] = addView(indices.data(), indices.size() * 4, kElementArrayBuffer);
-    accessor["componentType"] = int(ComponentType::UnsignedInt);
-  }
-  accessor["count"] = indices.size();
-  accessor["type"] = "SCALAR";
-  const size_t view = accessor["bufferView"].get<size_t>();
-  codecs_[view] = {triangles && indices.size() % 3 == 0 ? "TRIANGLES" : "INDICES", indices.size(),
-                   maxIndex < 65535 ? size_t(2) : size_t(4)};
-  return addAccessor(std::move(accessor));
-}
-
-int DocumentBuilder::writeVertexAttribute(const Attribute& a, const std::string& pointer) {
-  if (startsWith(a.semantic, "JOINTS_")) return writeJoints(a, pointer);
-  if (a.encoding != ComponentType::Float) return writeEncodedAttribute(a, pointer);
-  return writeFloatAccessor(a, kArrayBuffer, a.semantic == "POSITION", pointer);
-}
-
-// FNV-1a's step over 8-byte words, then the description byte by byte: a
-// byte-wise hash of every stream was 15 % of the writer's time. Only a lookup
-// key: collisions are settled by comparing the bytes.
-uint64_t contentHash(const std::vector<uint8_t>& bytes, const std::string& description) {
-  uint64_t h = kFnv1aOffset;
-  size_t i = 0;
-  for (; i + 8 <= bytes.size(); i += 8) {
-    uint64_t word;
-    std::memcpy(&word, bytes.data() + i, 8);
-    h = (h ^ word) * 0x100000001b3ull;
-  }
-  h = fnv1a64(bytes.data() + i, bytes.size() - i, h);
-  return fnv1a64(description.data(), description.size(), h);
-}
-
-int DocumentBuilder::addSharedAccessor(const std::vector<uint8_t>& bytes, Json accessor, int target,
-                                       size_t byteStride) {
-  const std::string description = accessor.dump() + fmt::format("/{}/{}", target, byteStride);
-  const uint64_t hash = contentHash(bytes, description);
-  for (auto [it, end] = sharedAccessors_.equal_range(hash); it != end; ++it) {
-    const Json& existing = accessors_[size_t(it->second)];
-    const Json& view = bufferViews_[existing["bufferView"].get<size_t>()];
-    const size_t offset = view.value("byteOffset", size_t(0));
-    Json candidate = existing;
-    candidate.erase("bufferView");
-    if (candidate == accessor && view["byteLength"].get<size_t>() == bytes.size() &&
-        view.value("byteStride", size_t(0)) == byteStride &&
-        std::equal(bytes.begin(), bytes.end(), bin_.begin() + std::ptrdiff_t(offset)))
-      return it->second;
   }
   Json withView;
-  withView["bufferView"] = addView(bytes.data(), bytes.size(), target, byteStride);
-  const size_t count = accessor["count"].get<size_t>();
-  const size_t stride = byteStride != 0 ? byteStride : bytes.size() / count;
-  // meshopt's attribute codec takes elements of 4..256 bytes, a multiple of 4.
-  if (target == kArrayBuffer && stride % 4 == 0 && stride <= 256)
-    codecs_.back() = {"ATTRIBUTES", count, stride};
-  for (auto& [key, value] : accessor.items()) withView[key] = std::move(value);
+  withView["bufferView"] = addView(e.bytes, e.target, e.byteStride);
+  codecs_.back() = e.codec;
+  for (auto& [key, value] : e.accessor.items()) withView[key] = std::move(value);
   const int index = addAccessor(std::move(withView));
-  sharedAccessors_.emplace(hash, index);
+  if (e.shared) sharedAccessors_.emplace(e.hash, index);
   return index;
 }
 
-struct IntegerRange {
-  double lo, hi;  // representable values
-  size_t bytes;
-};
+int DocumentBuilder::writeFloatAccessor(const std::vector<float>& data, int components, int target, bool bounds,
+                                        const std::string& pointer) {
+  return place(encodeFloatAccessor(data, components, target, bounds, pointer));
+}
 
-IntegerRange integerRange(ComponentType t) {
-  switch (t) {
-    case ComponentType::Byte: return {-127, 127, 1};  // -128 is not used: normalized -1 is -127
-    case ComponentType::UnsignedByte: return {0, 255, 1};
-    case ComponentType::Short: return {-32767, 32767, 2};
-    case ComponentType::UnsignedShort: return {0, 65535, 2};
-    default: return {0, 0, 0};
+// What encodes to the same shared stream for certain (placing still compares
+// the bytes, so a stream this misses is shared all the same).
+bool sameSource(const Attribute& a, const Attribute& b) {
+  return a.semantic == b.semantic && a.components == b.components && a.encoding == b.encoding &&
+         a.encodingNormalized == b.encodingNormalized && a.data.size() == b.data.size() &&
+         std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)) == 0;
+}
+
+// Streams that place() shares: not JOINTS_n, and floats only when not all zero.
+bool sharedWhenPlaced(const Attribute& a) {
+  if (a.semantic.rfind("JOINTS_", 0) == 0) return false;
+  return a.encoding != ComponentType::Float ||
+         !std::all_of(a.data.begin(), a.data.end(), [](float v) { return v == 0.0f; });
+}
+
+uint64_t sourceHash(const Attribute& a) {
+  uint64_t h = fnv1a64(a.semantic.data(), a.semantic.size());
+  const uint32_t shape[3] = {uint32_t(a.components), uint32_t(a.encoding), uint32_t(a.encodingNormalized)};
+  h = fnv1a64(shape, sizeof(shape), h);
+  const auto* bytes = reinterpret_cast<const uint8_t*>(a.data.data());
+  const size_t size = a.data.size() * sizeof(float);
+  size_t i = 0;
+  for (; i + 8 <= size; i += 8) {
+    uint64_t word;
+    std::memcpy(&word, bytes + i, 8);
+    h = (h ^ word) * 0x100000001b3ull;
   }
+  return fnv1a64(bytes + i, size - i, h);
 }
 
-// Whether core glTF already allows this encoding for the semantic, so only
-// other combinations need KHR_mesh_quantization (application-specific
-// "_" semantics have no type rules at all).
-bool coreAllowsEncoding(const std::string& semantic, ComponentType t, bool normalized) {
-  if (semantic.rfind('_', 0) == 0) return true;
-  const bool unsignedNormalized =
-      normalized && (t == ComponentType::UnsignedByte || t == ComponentType::UnsignedShort);
-  if (startsWith(semantic, "TEXCOORD_") || startsWith(semantic, "COLOR_") || startsWith(semantic, "WEIGHTS_"))
-    return unsignedNormalized;
-  return false;
-}
+std::vector<EncodedPrimitive> DocumentBuilder::encodePrimitives() {
+  std::vector<const Primitive*> primitives;
+  std::vector<std::string> pointers;
+  for (size_t mi = 0; mi < scene_.meshes.size(); ++mi)
+    for (size_t pi = 0; pi < scene_.meshes[mi].primitives.size(); ++pi) {
+      primitives.push_back(&scene_.meshes[mi].primitives[pi]);
+      pointers.push_back(fmt::format("/meshes/{}/primitives/{}", mi, pi));
+    }
+  std::vector<EncodedPrimitive> encoded(primitives.size());
+  size_t slots = 0;
+  for (size_t k = 0; k < primitives.size(); ++k) {
+    encoded[k].firstSlot = slots;
+    encoded[k].sameAs.assign(primitives[k]->attributes.size(), kNoSlot);
+    slots += primitives[k]->attributes.size();
+  }
+  slotAccessor_.assign(slots, -1);
+  // Draco primitives are encoded by buildDracoPrimitive (its fallback encodes in place).
+  if (options_.draco) return encoded;
 
-// std::clamp(std::round(v), lo, hi) for integer lo and hi, inline: std::round
-// is a libm call on baseline x86-64, and this loop runs for every component
-// of every vertex (3 % of a bake's time). Clamped to [lo - 1, hi + 1] first,
-// which changes no result and keeps the truncating conversion defined; the
-// difference from the truncated value is exact, so halves round away from
-// zero as std::round does. (-0.5 < v < 0 gives +0 where std::round gives -0:
-// the same integer.)
-double roundClamped(double v, double lo, double hi) {
-  const double x = std::clamp(v, lo - 1, hi + 1);
-  const double t = double(int64_t(x));
-  const double f = x - t;
-  return std::clamp(f >= 0.5 ? t + 1 : f <= -0.5 ? t - 1 : t, lo, hi);
-}
-
-int DocumentBuilder::writeEncodedAttribute(const Attribute& a, const std::string& pointer) {
-  const char* type = accessorType(a.components);
-  const IntegerRange range = integerRange(a.encoding);
-  if (!type || a.components > 4 || range.bytes == 0)
-    throw AssetError("", pointer, fmt::format("no integer encoding of {} components as type {}", a.components,
-                                              int(a.encoding)));
-  const size_t comps = size_t(a.components);
-  const size_t count = a.count();
-  if (count == 0 || a.data.size() % comps != 0) throw AssetError("", pointer, "accessor has no elements");
-  const size_t elementSize = comps * range.bytes;
-  const size_t stride = align4(elementSize);  // vertex attribute elements start on 4-byte boundaries
-  const double scale = a.encodingNormalized ? range.hi : 1.0;
-
-  std::vector<uint8_t> bytes(count * stride, 0);
-  std::vector<double> lo(comps, HUGE_VAL), hi(comps, -HUGE_VAL);
-  for (size_t i = 0; i < count; ++i) {
-    for (size_t c = 0; c < comps; ++c) {
-      const double q = roundClamped(double(a.data[i * comps + c]) * scale, range.lo, range.hi);
-      lo[c] = std::min(lo[c], q);
-      hi[c] = std::max(hi[c], q);
-      uint8_t* out = &bytes[i * stride + c * range.bytes];
-      if (range.bytes == 1) {
-        *out = range.lo == 0 ? uint8_t(q) : uint8_t(int8_t(q));  // (no signed cast of 128..255)
-      } else {
-        const uint16_t v = range.lo == 0 ? uint16_t(q) : uint16_t(int16_t(q));
-        std::memcpy(out, &v, 2);
+  // Which streams repeat an earlier one: hashed in parallel, matched in order.
+  std::vector<uint64_t> hashes(slots, 0);
+  std::vector<char> shared(slots, 0);
+  parallelFor(primitives.size(), options_.threads, [&](size_t k) {
+    const std::vector<Attribute>& attributes = primitives[k]->attributes;
+    for (size_t i = 0; i < attributes.size(); ++i) {
+      const size_t slot = encoded[k].firstSlot + i;
+      shared[slot] = sharedWhenPlaced(attributes[i]);
+      if (shared[slot]) hashes[slot] = sourceHash(attributes[i]);
+    }
+  });
+  std::unordered_map<uint64_t, std::vector<std::pair<size_t, const Attribute*>>> firstOf;
+  size_t arenaBytes = 0;
+  for (size_t k = 0; k < primitives.size(); ++k) {
+    const Primitive& p = *primitives[k];
+    for (size_t i = 0; i < p.attributes.size(); ++i) {
+      const size_t slot = encoded[k].firstSlot + i;
+      if (shared[slot]) {
+        auto& candidates = firstOf[hashes[slot]];
+        for (const auto& [earlier, attribute] : candidates)
+          if (sameSource(*attribute, p.attributes[i])) {
+            encoded[k].sameAs[i] = earlier;
+            break;
+          }
+        if (encoded[k].sameAs[i] != kNoSlot) continue;
+        candidates.emplace_back(slot, &p.attributes[i]);
       }
+      arenaBytes += encodedArenaBytes(p.attributes[i]);
     }
+    if (p.hasIndices) arenaBytes += encodedArenaBytes(p.indices);
   }
-  // count x stride bytes, the last element padded too (see above).
+  arena_.reserve(arenaBytes);
 
-  Json accessor;
-  accessor["componentType"] = int(a.encoding);
-  if (a.encodingNormalized) accessor["normalized"] = true;
-  accessor["count"] = count;
-  accessor["type"] = type;
-  if (a.semantic == "POSITION") {
-    // Bounds in the stored integers (glTF: min/max are in the component type, also when normalized).
-    Json max = Json::array(), min = Json::array();
-    for (size_t c = 0; c < comps; ++c) {
-      max.push_back(int64_t(hi[c]));
-      min.push_back(int64_t(lo[c]));
+  parallelFor(primitives.size(), options_.threads, [&](size_t k) {
+    const Primitive& p = *primitives[k];
+    EncodedPrimitive& out = encoded[k];
+    try {
+      out.attributes.resize(p.attributes.size());
+      for (size_t i = 0; i < p.attributes.size(); ++i) {
+        if (out.sameAs[i] != kNoSlot) continue;
+        const Attribute& a = p.attributes[i];
+        out.attributes[i] = encodeVertexAttribute(a, arena_, pointers[k] + "/attributes/" + a.semantic);
+      }
+      if (p.hasIndices)
+        out.indices = encodeIndices(p.indices, p.mode == PrimitiveMode::Triangles, arena_, pointers[k] + "/indices");
+      out.ready = true;
+    } catch (...) {
+      out.attributes.clear();
+      out.indices.reset();
     }
-    accessor["max"] = std::move(max);
-    accessor["min"] = std::move(min);
-  }
-  if (!coreAllowsEncoding(a.semantic, a.encoding, a.encodingNormalized)) quantizedWritten_ = true;
-  return addSharedAccessor(bytes, std::move(accessor), kArrayBuffer, stride != elementSize ? stride : 0);
+  });
+  return encoded;
 }
 
 std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, const std::string& pointer) {
@@ -484,7 +373,7 @@ std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, con
     const std::string attributePointer = pointer + "/attributes/" + a.semantic;
     // Draco attributes hold 1..4 components: a primitive with a matrix-shaped
     // custom attribute stays uncompressed (the plain writer handles it).
-    if (!accessorType(a.components) || a.components > 4) return std::nullopt;
+    if (!accessorTypeName(a.components) || a.components > 4) return std::nullopt;
     DracoInputAttribute input;
     input.attribute = &a;
     if (startsWith(a.semantic, "JOINTS_")) input.componentType = jointsComponentType(a, attributePointer);
@@ -515,7 +404,7 @@ std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, con
     Json accessor;
     accessor["componentType"] = int(inputs[i].componentType);
     accessor["count"] = encoded.pointCount;
-    accessor["type"] = accessorType(a.components);
+    accessor["type"] = accessorTypeName(a.components);
     if (a.semantic == "POSITION" && encoded.hasPositionBounds) {
       Json max = Json::array(), min = Json::array();
       for (size_t c = 0; c < std::min<size_t>(size_t(a.components), 3); ++c) {
@@ -541,7 +430,8 @@ std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, con
 
   Json extensions = extensionsCopy(p.extensions);
   Json draco;
-  draco["bufferView"] = addView(encoded.bytes.data(), encoded.bytes.size(), 0);
+  owned_.push_back(std::move(encoded.bytes));
+  draco["bufferView"] = addView(owned_.back(), 0);
   draco["attributes"] = std::move(dracoAttributes);
   extensions["KHR_draco_mesh_compression"] = std::move(draco);
   putExtensionsAndExtras(prim, extensions, p.extras);
@@ -549,16 +439,29 @@ std::optional<Json> DocumentBuilder::buildDracoPrimitive(const Primitive& p, con
   return prim;
 }
 
-Json DocumentBuilder::buildPrimitive(const Primitive& p, const std::string& pointer) {
+Json DocumentBuilder::buildPrimitive(const Primitive& p, EncodedPrimitive&& encoded, const std::string& pointer) {
   if (std::optional<Json> draco = buildDracoPrimitive(p, pointer)) return std::move(*draco);
 
   Json prim;
   Json attributes = Json::object();
-  for (const Attribute& a : p.attributes)
-    attributes[a.semantic] = writeVertexAttribute(a, pointer + "/attributes/" + a.semantic);
+  for (size_t i = 0; i < p.attributes.size(); ++i) {
+    const Attribute& a = p.attributes[i];
+    const size_t sameAs = encoded.ready ? encoded.sameAs[i] : kNoSlot;
+    int& accessor = slotAccessor_[encoded.firstSlot + i];
+    if (sameAs != kNoSlot && slotAccessor_[sameAs] >= 0) {
+      accessor = slotAccessor_[sameAs];  // what placing the same bytes again would find
+    } else if (encoded.ready && sameAs == kNoSlot) {
+      accessor = place(std::move(encoded.attributes[i]));
+    } else {
+      accessor = place(encodeVertexAttribute(a, arena_, pointer + "/attributes/" + a.semantic));
+    }
+    attributes[a.semantic] = accessor;
+  }
   prim["attributes"] = std::move(attributes);
   if (p.hasIndices)
-    prim["indices"] = writeIndices(p.indices, p.mode == PrimitiveMode::Triangles, pointer + "/indices");
+    prim["indices"] = place(encoded.ready ? std::move(*encoded.indices)
+                                          : encodeIndices(p.indices, p.mode == PrimitiveMode::Triangles, arena_,
+                                                          pointer + "/indices"));
   if (p.material >= 0) prim["material"] = p.material;
   if (p.mode != PrimitiveMode::Triangles) prim["mode"] = int(p.mode);
   if (!p.targets.empty()) {
@@ -566,7 +469,7 @@ Json DocumentBuilder::buildPrimitive(const Primitive& p, const std::string& poin
     for (size_t t = 0; t < p.targets.size(); ++t) {
       Json target = Json::object();
       for (const Attribute& a : p.targets[t].attributes)
-        target[a.semantic] = writeFloatAccessor(a, kArrayBuffer, a.semantic == "POSITION",
+        target[a.semantic] = writeFloatAccessor(a.data, a.components, kArrayBuffer, a.semantic == "POSITION",
                                                 fmt::format("{}/targets/{}/{}", pointer, t, a.semantic));
       targets.push_back(std::move(target));
     }
@@ -637,7 +540,8 @@ Json DocumentBuilder::buildNode(const Node& n, const std::string& pointer) {
     Json attributes = Json::object();
     for (const Attribute& a : n.instanceAttributes)
       attributes[a.semantic] =
-          writeFloatAccessor(a, 0, false, pointer + "/extensions/EXT_mesh_gpu_instancing/attributes/" + a.semantic);
+          writeFloatAccessor(a.data, a.components, 0, false,
+                             pointer + "/extensions/EXT_mesh_gpu_instancing/attributes/" + a.semantic);
     objectMember(extensions, "EXT_mesh_gpu_instancing")["attributes"] = std::move(attributes);
   }
   putExtensionsAndExtras(j, extensions, n.extras);
@@ -673,7 +577,7 @@ Json DocumentBuilder::buildAnimation(const Animation& a, const std::string& poin
     }
     sampler["input"] = found->second;
     if (!s.interpolation.empty() && s.interpolation != "LINEAR") sampler["interpolation"] = s.interpolation;
-    sampler["output"] = writeFloatAccessor(s.output, 0, false, samplerPointer + "/output");
+    sampler["output"] = writeFloatAccessor(s.output.data, s.output.components, 0, false, samplerPointer + "/output");
     putExtensionsAndExtras(sampler, s.extensions, s.extras);
     samplers.push_back(std::move(sampler));
   }
@@ -722,31 +626,10 @@ Json buildLight(const Light& l) {
   return j;
 }
 
-// An upper estimate of the binary payload, so the buffer grows once instead
-// of doubling (which would briefly hold up to twice the output in memory).
-size_t estimateBinarySize(const Scene& s) {
-  size_t bytes = 0;
-  auto attrs = [&](const std::vector<Attribute>& list) {
-    for (const Attribute& a : list) bytes += a.data.size() * 4 + 4;
-  };
-  for (const Mesh& m : s.meshes)
-    for (const Primitive& p : m.primitives) {
-      attrs(p.attributes);
-      for (const MorphTarget& t : p.targets) attrs(t.attributes);
-      bytes += p.indices.size() * 4 + 4;
-    }
-  for (const Node& n : s.nodes) attrs(n.instanceAttributes);
-  for (const Image& i : s.images) bytes += i.data.size() + 4;
-  for (const Skin& k : s.skins) bytes += k.inverseBindMatrices.size() * 4 + 4;
-  for (const Animation& a : s.animations)
-    for (const AnimationSampler& smp : a.samplers) bytes += (smp.input.size() + smp.output.data.size()) * 4 + 8;
-  return bytes;
-}
-
 // Why pack: a view per accessor cost about 70 bytes of JSON each (200 with
 // EXT_meshopt_compression, 407 views on the fixture) and restarted meshopt's
 // attribute codec on every small stream. The vertex views the codec takes
-// (addSharedAccessor records them) are laid end to end with no gap: each is
+// (place() records them) are laid end to end with no gap: each is
 // count x stride bytes, so every accessor starts on a whole element of its
 // view. Index lists, images and the rest keep a view each (meshopt's triangle
 // codec predicts a list from the indices before it; Draco files are not
@@ -771,30 +654,32 @@ void DocumentBuilder::packViews(Json& images) {
     }
   }
   if (members.size() == bufferViews_.size()) return;
-  std::vector<uint8_t> bin;
-  // Room for the views' alignment too: growing a vector of the whole binary
-  // copies it once more.
-  reserveOnHugePages(bin, bin_.size() + 4 * members.size() + 4);
+  // Only the layout changes: the bytes stay where they are (binaryPieces).
+  size_t binSize = 0;
+  std::vector<std::vector<std::span<const uint8_t>>> viewBytes;
   Json views = Json::array();
   std::vector<ViewCodec> codecs;
   std::vector<size_t> chunkOffset(bufferViews_.size());  // old view -> its offset in the new view
   for (const std::vector<size_t>& group : members) {
-    bin.resize(align4(bin.size()), 0);
-    const size_t start = bin.size();
+    const size_t start = align4(binSize);
+    size_t length = 0;
     const Json& first = bufferViews_[group.front()];
     ViewCodec codec = codecs_[group.front()];
     codec.count = 0;
+    std::vector<std::span<const uint8_t>>& bytes = viewBytes.emplace_back();
     for (size_t v : group) {
-      chunkOffset[v] = bin.size() - start;
-      const size_t offset = bufferViews_[v].value("byteOffset", size_t(0));
-      const size_t length = bufferViews_[v]["byteLength"].get<size_t>();
-      bin.insert(bin.end(), bin_.begin() + std::ptrdiff_t(offset), bin_.begin() + std::ptrdiff_t(offset + length));
+      chunkOffset[v] = length;
+      for (std::span<const uint8_t> piece : viewBytes_[v]) {
+        bytes.push_back(piece);
+        length += piece.size();
+      }
       codec.count += codecs_[v].count;
     }
+    binSize = start + length;
     Json view;
     view["buffer"] = 0;
     if (start != 0) view["byteOffset"] = start;
-    view["byteLength"] = bin.size() - start;
+    view["byteLength"] = length;
     // Two accessors of one vertex view need its byteStride stated (glTF).
     if (first.contains("byteStride") || group.size() > 1) view["byteStride"] = first.value("byteStride", codec.stride);
     if (first.contains("target")) view["target"] = first["target"];
@@ -812,19 +697,46 @@ void DocumentBuilder::packViews(Json& images) {
     if (image.contains("bufferView")) image["bufferView"] = newIndex[image["bufferView"].get<size_t>()];
   bufferViews_ = std::move(views);
   codecs_ = std::move(codecs);
-  bin_ = std::move(bin);
+  viewBytes_ = std::move(viewBytes);
+  binSize_ = binSize;
+}
+
+std::vector<std::span<const uint8_t>> DocumentBuilder::binaryPieces() const {
+  if (compressed_) return {*compressed_};
+  static constexpr uint8_t kZeros[4] = {};
+  std::vector<std::span<const uint8_t>> pieces;
+  size_t size = 0;
+  for (const std::vector<std::span<const uint8_t>>& view : viewBytes_) {
+    if (size % 4 != 0) {
+      pieces.emplace_back(kZeros, 4 - size % 4);
+      size = align4(size);
+    }
+    for (std::span<const uint8_t> piece : view) {
+      if (piece.empty()) continue;
+      pieces.push_back(piece);
+      size += piece.size();
+    }
+  }
+  return pieces;
 }
 
 void DocumentBuilder::compressViews() {
   std::vector<uint8_t> out;
-  out.reserve(bin_.size() / 2);
+  out.reserve(binSize_ / 2);
   std::vector<unsigned char> encoded;
   std::vector<uint32_t> indices;
+  std::vector<uint8_t> gathered;  // a packed view's pieces, end to end
   for (size_t v = 0; v < bufferViews_.size(); ++v) {
     Json& view = bufferViews_[v];
-    const size_t offset = view.value("byteOffset", size_t(0));
     const size_t length = view["byteLength"].get<size_t>();
-    const uint8_t* bytes = bin_.data() + offset;
+    const uint8_t* bytes = nullptr;
+    if (viewBytes_[v].size() == 1) {
+      bytes = viewBytes_[v].front().data();
+    } else {
+      gathered.clear();
+      for (std::span<const uint8_t> piece : viewBytes_[v]) gathered.insert(gathered.end(), piece.begin(), piece.end());
+      bytes = gathered.data();
+    }
     const ViewCodec& codec = codecs_[v];
     out.resize(align4(out.size()), 0);
     if (!codec.mode) {
@@ -882,12 +794,13 @@ void DocumentBuilder::compressViews() {
       if (view.contains(key)) ordered[key] = std::move(view[key]);
     view = std::move(ordered);
   }
-  bin_ = std::move(out);
+  owned_.push_back(std::move(out));
+  compressed_ = owned_.back();
 }
 
 Json DocumentBuilder::build() {
   const Scene& s = scene_;
-  reserveOnHugePages(bin_, estimateBinarySize(s));
+  std::vector<EncodedPrimitive> encoded = encodePrimitives();
 
   Json asset;
   asset["version"] = s.asset.version.empty() ? "2.0" : s.asset.version;
@@ -898,13 +811,15 @@ Json DocumentBuilder::build() {
 
   // Binary data order: meshes, skins, animations, instancing, images.
   Json meshes = Json::array();
+  size_t next = 0;  // into `encoded`
   for (size_t mi = 0; mi < s.meshes.size(); ++mi) {
     const Mesh& m = s.meshes[mi];
     Json mesh = Json::object();
     if (!m.name.empty()) mesh["name"] = m.name;
     Json primitives = Json::array();
     for (size_t pi = 0; pi < m.primitives.size(); ++pi)
-      primitives.push_back(buildPrimitive(m.primitives[pi], fmt::format("/meshes/{}/primitives/{}", mi, pi)));
+      primitives.push_back(buildPrimitive(m.primitives[pi], std::move(encoded[next++]),
+                                          fmt::format("/meshes/{}/primitives/{}", mi, pi)));
     mesh["primitives"] = std::move(primitives);
     if (!m.weights.empty()) mesh["weights"] = shortFloats(m.weights);
     putExtensionsAndExtras(mesh, m.extensions, m.extras);
@@ -941,7 +856,7 @@ Json DocumentBuilder::build() {
     if (!im.data.empty()) {
       const std::string mimeType = im.mimeType.empty() ? sniffImageType(im.data) : im.mimeType;
       if (mimeType.empty()) throw AssetError("", pointer, "cannot determine the image MIME type");
-      image["bufferView"] = addView(im.data.data(), im.data.size(), 0);
+      image["bufferView"] = addView(im.data, 0);
       image["mimeType"] = mimeType;
     } else if (!im.uri.empty()) {
       image["uri"] = im.uri;
@@ -1078,28 +993,40 @@ namespace {
 
 // The output in the pieces it is written from: for GLB the header, JSON
 // chunk and BIN chunk header in `head` and the padded payload in `bin`; for
-// .gltf the JSON text in `head` and the .bin file in `bin`.
+// .gltf the JSON text in `head` and the .bin file in `bin`. `bin` points into
+// the scene and into `storage`.
 struct EncodedParts {
   std::vector<uint8_t> head;
-  std::vector<uint8_t> bin;
+  std::vector<std::span<const uint8_t>> bin;
+  BinaryStorage storage;
   std::vector<std::string> extensionsUsed, extensionsRequired;
 };
+
+std::vector<uint8_t> concatenate(const std::vector<std::span<const uint8_t>>& pieces) {
+  size_t size = 0;
+  for (std::span<const uint8_t> piece : pieces) size += piece.size();
+  std::vector<uint8_t> out;
+  out.reserve(size);
+  for (std::span<const uint8_t> piece : pieces) out.insert(out.end(), piece.begin(), piece.end());
+  return out;
+}
 
 EncodedParts encodeParts(const Scene& scene, OutputFormat format, const std::string& binFileName,
                          const WriteOptions& options) {
   DocumentBuilder builder(scene, options);
   Json root = builder.build();
   EncodedParts out;
-  out.bin = std::move(builder.bin());
+  out.bin = builder.binaryPieces();
+  out.storage = builder.takeStorage();
+  const size_t binSize = builder.binarySize();
   for (auto [key, list] :
        {std::pair{"extensionsUsed", &out.extensionsUsed}, {"extensionsRequired", &out.extensionsRequired}})
     if (root.contains(key)) *list = root[key].get<std::vector<std::string>>();
-  std::vector<uint8_t>& bin = out.bin;
 
-  if (!bin.empty()) {
+  if (binSize != 0) {
     Json buffer;
     if (format == OutputFormat::Gltf) buffer["uri"] = percentEncode(binFileName);
-    buffer["byteLength"] = bin.size();
+    buffer["byteLength"] = binSize;
     Json buffers = Json::array({std::move(buffer)});
     if (builder.fallbackBytes() > 0) {
       // EXT_meshopt_compression's fallback: no data, the views decode into it.
@@ -1121,8 +1048,8 @@ EncodedParts encodeParts(const Scene& scene, OutputFormat format, const std::str
   std::string json = root.dump(-1, ' ', false, Json::error_handler_t::replace);
   root = Json();
   json.resize(align4(json.size()), ' ');
-  const size_t binChunk = align4(bin.size());
-  const size_t total = 12 + 8 + json.size() + (bin.empty() ? 0 : 8 + binChunk);
+  const size_t binChunk = align4(binSize);
+  const size_t total = 12 + 8 + json.size() + (binSize == 0 ? 0 : 8 + binChunk);
   if (total > std::numeric_limits<uint32_t>::max())
     throw AssetError("", "", fmt::format("GLB would be {} bytes, more than the format's 4 GiB limit", total));
 
@@ -1134,10 +1061,11 @@ EncodedParts encodeParts(const Scene& scene, OutputFormat format, const std::str
   appendU32(head, uint32_t(json.size()));
   appendU32(head, kGlbChunkJson);
   head.insert(head.end(), json.begin(), json.end());
-  if (!bin.empty()) {
+  if (binSize != 0) {
     appendU32(head, uint32_t(binChunk));
     appendU32(head, kGlbChunkBin);
-    bin.resize(binChunk, 0);
+    static constexpr uint8_t kZeros[4] = {};
+    if (binChunk != binSize) out.bin.emplace_back(kZeros, binChunk - binSize);
   }
   return out;
 }
@@ -1148,12 +1076,12 @@ EncodedAsset encodeAsset(const Scene& scene, OutputFormat format, const std::str
                          const WriteOptions& options) {
   EncodedParts parts = encodeParts(scene, format, binFileName, options);
   EncodedAsset out;
+  out.document = std::move(parts.head);
   if (format == OutputFormat::Gltf) {
-    out.document = std::move(parts.head);
-    out.bin = std::move(parts.bin);
+    out.bin = concatenate(parts.bin);
   } else {
-    out.document = std::move(parts.head);
-    out.document.insert(out.document.end(), parts.bin.begin(), parts.bin.end());
+    const std::vector<uint8_t> bin = concatenate(parts.bin);
+    out.document.insert(out.document.end(), bin.begin(), bin.end());
   }
   return out;
 }
@@ -1214,12 +1142,13 @@ WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const Write
   written.extensionsRequired = std::move(encoded.extensionsRequired);
   try {
     if (format == OutputFormat::Glb || encoded.bin.empty()) {
-      StagedFile file(outPath, {std::span<const uint8_t>(encoded.head), std::span<const uint8_t>(encoded.bin)});
+      std::vector<std::span<const uint8_t>> pieces{std::span<const uint8_t>(encoded.head)};
+      pieces.insert(pieces.end(), encoded.bin.begin(), encoded.bin.end());
+      StagedFile file(outPath, pieces);
       file.commit();
       if (options.hashFiles) {
         Sha256 hash;
-        hash.update(std::span<const uint8_t>(encoded.head));
-        hash.update(std::span<const uint8_t>(encoded.bin));
+        for (std::span<const uint8_t> piece : pieces) hash.update(piece);
         written.sha256 = {hash.hexDigest()};
       }
       return written;
@@ -1228,7 +1157,7 @@ WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const Write
     // permissions) cannot leave a new .bin beside an old .gltf. If the .gltf's
     // rename still fails after the .bin's, the old .bin is put back, so the
     // old pair stays whole (it is kept under a hard link until then).
-    StagedFile bin(binPath, encoded.bin.data(), encoded.bin.size());
+    StagedFile bin(binPath, encoded.bin);
     StagedFile document(outPath, encoded.head.data(), encoded.head.size());
     const PreviousFile previousBin(binPath);
     bin.commit();
@@ -1243,7 +1172,11 @@ WrittenAsset writeAsset(const Scene& scene, const fs::path& outPath, const Write
     throw AssetError(outName, "", e.file() + ": " + e.message());
   }
   written.files.push_back(binPath);
-  if (options.hashFiles) written.sha256 = {sha256Hex(encoded.head), sha256Hex(encoded.bin)};
+  if (options.hashFiles) {
+    Sha256 binHash;
+    for (std::span<const uint8_t> piece : encoded.bin) binHash.update(piece);
+    written.sha256 = {sha256Hex(encoded.head), binHash.hexDigest()};
+  }
   return written;
 }
 

@@ -2,9 +2,10 @@
 //
 // Deterministic: the same Scene and options give byte-identical output (fixed
 // key order, no timestamps, no hash-order iteration). Properties equal to their
-// glTF default are omitted. Geometry is written as FLOAT (JOINTS_n as unsigned
-// byte/short), one tightly packed, 4-byte aligned bufferView per accessor in a
-// single buffer; images are always embedded through bufferViews.
+// glTF default are omitted. Geometry is written as FLOAT or in the integer
+// encoding its Attribute names (JOINTS_n as unsigned byte/short), equal vertex
+// streams once, vertex views of one element size packed into one, in a single
+// buffer; images are always embedded through bufferViews.
 // extensionsUsed / extensionsRequired are recomputed from what is written.
 //
 // Refuses (AssetError): accessors with no elements, component counts with no
@@ -40,6 +41,9 @@ struct WriteOptions {
   // WrittenAsset::sha256 of each file written (what the batch cache records);
   // off, the bytes are not hashed (a fifth of a large --no-lod bake's write).
   bool hashFiles = false;
+  // Threads that encode the primitives' streams (parallel_for.h's convention;
+  // the output is the same for any count).
+  int threads = 0;
 };
 
 struct EncodedAsset {

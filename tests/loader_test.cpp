@@ -2,6 +2,7 @@
 // the compressed third-party assets, with exact expected values.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -221,6 +222,61 @@ TEST(LoaderGeometry, IndicesPastTheVertexCountAreRefused) {
                  {"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],
     "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}]})";
   EXPECT_EQ(loadError(dir, doc), "asset.gltf: /meshes/0/primitives/0/indices: index 2 is 3, past the 3 vertices");
+}
+
+// 30 meshes over one triangle; every fifth carries an extension that names an
+// accessor (dropped with a warning), and `bad` meshes hold an index past the
+// vertex count. Meshes are read in parallel: the Scene, the warnings and the
+// reported error must be those of reading them in order.
+std::string manyMeshesDoc(const std::vector<int>& bad) {
+  std::vector<uint8_t> b = trianglePositions();
+  append<uint16_t>(b, {0, 1, 2, 0, 1, 3});
+  std::string meshes;
+  for (int m = 0; m < 30; ++m) {
+    const bool isBad = std::find(bad.begin(), bad.end(), m) != bad.end();
+    meshes += std::string(m ? "," : "") + R"({"name":"m)" + std::to_string(m) +
+              R"(","primitives":[{"attributes":{"POSITION":0},"indices":)" + (isBad ? "2" : "1") + "}]" +
+              (m % 5 == 0 ? R"(,"extensions":{"EXT_vendor_ref":{"accessor":0}})" : "") + "}";
+  }
+  return R"({"asset":{"version":"2.0"},"extensionsUsed":["EXT_vendor_ref"],
+    "buffers":[{"uri":"data:application/octet-stream;base64,)" + base64(b) + R"(","byteLength":48}],
+    "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":12}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+                 {"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"},
+                 {"bufferView":1,"byteOffset":6,"componentType":5123,"count":3,"type":"SCALAR"}],
+    "meshes":[)" + meshes + "]}";
+}
+
+TEST(LoaderMeshes, ReadInParallelAsInDocumentOrder) {
+  const fs::path dir = test::freshDir("loader_parallel_meshes");
+  test::writeText(dir / "good.gltf", manyMeshesDoc({}));
+  test::writeText(dir / "bad.gltf", manyMeshesDoc({23, 11, 17}));
+  for (int threads : {1, 2, 4, 0}) {
+    LoadOptions options;
+    options.threads = threads;
+    LoadReport report;
+    const Scene s = loadAsset(dir / "good.gltf", &report, options);
+    ASSERT_EQ(s.meshes.size(), 30u) << threads;
+    for (size_t m = 0; m < 30; ++m) {
+      EXPECT_EQ(s.meshes[m].name, "m" + std::to_string(m)) << threads;
+      EXPECT_EQ(s.meshes[m].primitives[0].indices, (std::vector<uint32_t>{0, 1, 2})) << threads;
+    }
+    const std::vector<std::string> expected = {
+        "/meshes/0/extensions/EXT_vendor_ref: dropped (it references accessors or buffer views)",
+        "/meshes/5/extensions/EXT_vendor_ref: dropped (it references accessors or buffer views)",
+        "/meshes/10/extensions/EXT_vendor_ref: dropped (it references accessors or buffer views)",
+        "/meshes/15/extensions/EXT_vendor_ref: dropped (it references accessors or buffer views)",
+        "/meshes/20/extensions/EXT_vendor_ref: dropped (it references accessors or buffer views)",
+        "/meshes/25/extensions/EXT_vendor_ref: dropped (it references accessors or buffer views)"};
+    EXPECT_EQ(report.warnings, expected) << threads;
+    try {
+      loadAsset(dir / "bad.gltf", nullptr, options);
+      FAIL() << "expected AssetError";
+    } catch (const AssetError& e) {
+      EXPECT_STREQ(e.what(), "bad.gltf: /meshes/11/primitives/0/indices: index 2 is 3, past the 3 vertices")
+          << threads;
+    }
+  }
 }
 
 TEST(LoaderGeometry, NanPositionsAreRefused) {
