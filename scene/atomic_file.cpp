@@ -70,8 +70,7 @@ StagedFile::StagedFile(fs::path target, const void* data, size_t size)
 StagedFile::StagedFile(fs::path target, std::initializer_list<std::span<const uint8_t>> pieces)
     : StagedFile(std::move(target), std::span<const std::span<const uint8_t>>(pieces.begin(), pieces.size())) {}
 
-StagedFile::StagedFile(fs::path target, std::span<const std::span<const uint8_t>> pieces)
-    : target_(std::move(target)) {
+StagedFile::StagedFile(fs::path target, std::span<const std::span<const uint8_t>> pieces) : target_(std::move(target)) {
   const std::string targetName = target_.string();
   const std::string fileName = target_.filename().string();
   if (fileName.empty() || fileName == "." || fileName == "..") throw AssetError(targetName, "", "not a file name");

@@ -76,8 +76,7 @@ IntegerRange integerRange(ComponentType t) {
 // "_" semantics have no type rules at all).
 bool coreAllowsEncoding(const std::string& semantic, ComponentType t, bool normalized) {
   if (semantic.rfind('_', 0) == 0) return true;
-  const bool unsignedNormalized =
-      normalized && (t == ComponentType::UnsignedByte || t == ComponentType::UnsignedShort);
+  const bool unsignedNormalized = normalized && (t == ComponentType::UnsignedByte || t == ComponentType::UnsignedShort);
   if (startsWith(semantic, "TEXCOORD_") || startsWith(semantic, "COLOR_") || startsWith(semantic, "WEIGHTS_"))
     return unsignedNormalized;
   return false;
@@ -194,8 +193,8 @@ EncodedAccessor encodeIntegerAttribute(const Attribute& a, ByteArena& arena, con
   const char* type = accessorTypeName(a.components);
   const IntegerRange range = integerRange(a.encoding);
   if (!type || a.components > 4 || range.bytes == 0)
-    throw AssetError("", pointer, fmt::format("no integer encoding of {} components as type {}", a.components,
-                                              int(a.encoding)));
+    throw AssetError("", pointer,
+                     fmt::format("no integer encoding of {} components as type {}", a.components, int(a.encoding)));
   const size_t comps = size_t(a.components);
   const size_t count = a.count();
   if (count == 0 || a.data.size() % comps != 0) throw AssetError("", pointer, "accessor has no elements");

@@ -34,14 +34,14 @@ struct ViewCodec {
 };
 
 struct EncodedAccessor {
-  Json accessor;                    // every member but bufferView, in output order
-  std::span<const uint8_t> bytes;   // the view's bytes, in the arena or in the scene; empty: no view
-  int target = 0;                   // bufferView target; 0: none
-  size_t byteStride = 0;            // 0: tightly packed
-  bool shared = false;              // one view for every accessor with equal bytes and JSON
-  uint64_t hash = 0;                // of bytes and JSON, when shared
-  ViewCodec codec;                  // the view's codec
-  bool needsQuantization = false;   // an encoding only KHR_mesh_quantization allows
+  Json accessor;                   // every member but bufferView, in output order
+  std::span<const uint8_t> bytes;  // the view's bytes, in the arena or in the scene; empty: no view
+  int target = 0;                  // bufferView target; 0: none
+  size_t byteStride = 0;           // 0: tightly packed
+  bool shared = false;             // one view for every accessor with equal bytes and JSON
+  uint64_t hash = 0;               // of bytes and JSON, when shared
+  ViewCodec codec;                 // the view's codec
+  bool needsQuantization = false;  // an encoding only KHR_mesh_quantization allows
 };
 
 // FLOAT; all-zero data gets no view (glTF reads an accessor without one as

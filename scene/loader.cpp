@@ -535,8 +535,7 @@ Mesh Loader::readMesh(const Json& j, const std::string& p) {
   for (size_t k = 0; k < w.size(); ++k) mesh.weights.push_back(readWeight(w, childPointer(p, "weights"), k));
   if (!w.empty() && w.size() != mesh.primitives.front().targets.size())
     c_.fail(childPointer(p, "weights"), "has " + std::to_string(w.size()) + " weights for " +
-                                            std::to_string(mesh.primitives.front().targets.size()) +
-                                            " morph targets");
+                                            std::to_string(mesh.primitives.front().targets.size()) + " morph targets");
   mesh.extensions = keptExtensions(j, p);
   mesh.extras = readExtras(j);
   return mesh;

@@ -186,10 +186,10 @@ class DocumentBuilder {
   const WriteOptions& options_;
   // Per bufferView, its bytes in order (one span; several once packed).
   std::vector<std::vector<std::span<const uint8_t>>> viewBytes_;
-  size_t binSize_ = 0;                                 // the binary's length: end of the last view
-  ByteArena arena_;                                    // encoded streams, which views point into
-  std::vector<std::vector<uint8_t>> owned_;            // other bytes views point into (Draco, compressed)
-  std::vector<int> slotAccessor_;                      // per attribute slot (encodePrimitives), once placed
+  size_t binSize_ = 0;                                  // the binary's length: end of the last view
+  ByteArena arena_;                                     // encoded streams, which views point into
+  std::vector<std::vector<uint8_t>> owned_;             // other bytes views point into (Draco, compressed)
+  std::vector<int> slotAccessor_;                       // per attribute slot (encodePrimitives), once placed
   std::optional<std::span<const uint8_t>> compressed_;  // the whole binary (in owned_), once compressViews ran
   Json bufferViews_ = Json::array();
   Json accessors_ = Json::array();
@@ -197,7 +197,7 @@ class DocumentBuilder {
   std::multimap<uint64_t, int> sharedAccessors_;       // content hash -> accessor
   bool quantizedWritten_ = false;                      // a stream KHR_mesh_quantization allows
   std::vector<ViewCodec> codecs_;                      // per bufferView
-  size_t fallbackBytes_ = 0;  // length of the fallback buffer the compressed views decode into
+  size_t fallbackBytes_ = 0;                           // length of the fallback buffer the compressed views decode into
   bool dracoWritten_ = false;
 };
 
@@ -459,9 +459,9 @@ Json DocumentBuilder::buildPrimitive(const Primitive& p, EncodedPrimitive&& enco
   }
   prim["attributes"] = std::move(attributes);
   if (p.hasIndices)
-    prim["indices"] = place(encoded.ready ? std::move(*encoded.indices)
-                                          : encodeIndices(p.indices, p.mode == PrimitiveMode::Triangles, arena_,
-                                                          pointer + "/indices"));
+    prim["indices"] = place(
+        encoded.ready ? std::move(*encoded.indices)
+                      : encodeIndices(p.indices, p.mode == PrimitiveMode::Triangles, arena_, pointer + "/indices"));
   if (p.material >= 0) prim["material"] = p.material;
   if (p.mode != PrimitiveMode::Triangles) prim["mode"] = int(p.mode);
   if (!p.targets.empty()) {
@@ -539,9 +539,8 @@ Json DocumentBuilder::buildNode(const Node& n, const std::string& pointer) {
   if (!n.instanceAttributes.empty()) {
     Json attributes = Json::object();
     for (const Attribute& a : n.instanceAttributes)
-      attributes[a.semantic] =
-          writeFloatAccessor(a.data, a.components, 0, false,
-                             pointer + "/extensions/EXT_mesh_gpu_instancing/attributes/" + a.semantic);
+      attributes[a.semantic] = writeFloatAccessor(
+          a.data, a.components, 0, false, pointer + "/extensions/EXT_mesh_gpu_instancing/attributes/" + a.semantic);
     objectMember(extensions, "EXT_mesh_gpu_instancing")["attributes"] = std::move(attributes);
   }
   putExtensionsAndExtras(j, extensions, n.extras);
@@ -751,8 +750,8 @@ void DocumentBuilder::compressViews() {
       std::vector<uint8_t> padded(bytes, bytes + length);
       padded.resize(decodedLength, 0);
       encoded.resize(meshopt_encodeVertexBufferBound(codec.count, codec.stride));
-      encoded.resize(meshopt_encodeVertexBuffer(encoded.data(), encoded.size(), padded.data(), codec.count,
-                                                codec.stride));
+      encoded.resize(
+          meshopt_encodeVertexBuffer(encoded.data(), encoded.size(), padded.data(), codec.count, codec.stride));
     } else {
       indices.resize(codec.count);
       for (size_t i = 0; i < codec.count; ++i) {

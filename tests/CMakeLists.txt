@@ -56,6 +56,8 @@ toonbake_test(validator_suite_test validator_suite_test.cpp)
 # Writer: JSON/GLB layout, atomic output, Draco round trip (decodes with draco::Decoder).
 toonbake_test(writer_test writer_test.cpp)
 target_link_libraries(writer_test PRIVATE draco::draco)
+# Batching's clustering: the exact nearest-neighbour sweep, thread-count invariance.
+toonbake_test(visibility_clustering_test visibility_clustering_test.cpp)
 # The writer's stream encodings, its arena and its parallel encoding (any thread count, same file).
 toonbake_test(encoded_accessor_test encoded_accessor_test.cpp)
 

@@ -6,8 +6,8 @@
 
 #include <cstring>
 #include <filesystem>
-#include <set>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -57,8 +57,8 @@ TEST(ByteArena, HandsOutZeroedAlignedDistinctBytesThatAMoveKeeps) {
 
 TEST(EncodedAccessor, NormalizedShortPositionsArePaddedToFourBytesWithIntegerBounds) {
   ByteArena arena;
-  const Attribute a = makeAttribute("POSITION", 3, {1.0f, -1.0f, 0.5f, 0.0f, 16384.0f / 32767.0f, -0.25f},
-                                    ComponentType::Short, true);
+  const Attribute a =
+      makeAttribute("POSITION", 3, {1.0f, -1.0f, 0.5f, 0.0f, 16384.0f / 32767.0f, -0.25f}, ComponentType::Short, true);
   const EncodedAccessor e = encodeIntegerAttribute(a, arena, "/p");
   // 32767, -32767, round(16383.5) = 16384; 0, 16384, round(-8191.75) = -8192; 2 padding bytes each.
   const std::vector<uint8_t> expected = {0xFF, 0x7F, 0x01, 0x80, 0x00, 0x40, 0, 0,
@@ -148,8 +148,8 @@ Scene repeatingScene() {
     for (int p = 0; p < 3; ++p) {
       Primitive prim;
       const bool quantized = (m + p) % 2 == 0;
-      prim.attributes.push_back(makeAttribute("POSITION", 3, positions,
-                                              quantized ? ComponentType::Short : ComponentType::Float, quantized));
+      prim.attributes.push_back(
+          makeAttribute("POSITION", 3, positions, quantized ? ComponentType::Short : ComponentType::Float, quantized));
       prim.attributes.push_back(makeAttribute("NORMAL", 3, normals, ComponentType::Byte, true));
       prim.attributes.push_back(makeAttribute("_OUTLINE_NORMAL", 3, normals, ComponentType::Byte, true));
       prim.attributes.push_back(makeAttribute("_ZERO", 1, std::vector<float>(300, 0.0f)));
@@ -201,9 +201,9 @@ TEST(WriterEncoding, SameFileForEveryThreadCountAndRepeatedStreamsStoredOnce) {
 TEST(WriterEncoding, TheFirstBadStreamInDocumentOrderIsReported) {
   for (int threads : {1, 2, 4}) {
     Scene s = repeatingScene();
-    s.meshes[30].primitives[2].attributes[1].components = 5;   // no accessor type
-    s.meshes[9].primitives[0].attributes[2].components = 5;    // the first one in document order
-    s.meshes[20].primitives[1].indices.clear();                 // empty index list
+    s.meshes[30].primitives[2].attributes[1].components = 5;  // no accessor type
+    s.meshes[9].primitives[0].attributes[2].components = 5;   // the first one in document order
+    s.meshes[20].primitives[1].indices.clear();               // empty index list
     WriteOptions options;
     options.threads = threads;
     try {

@@ -239,12 +239,14 @@ std::string manyMeshesDoc(const std::vector<int>& bad) {
               (m % 5 == 0 ? R"(,"extensions":{"EXT_vendor_ref":{"accessor":0}})" : "") + "}";
   }
   return R"({"asset":{"version":"2.0"},"extensionsUsed":["EXT_vendor_ref"],
-    "buffers":[{"uri":"data:application/octet-stream;base64,)" + base64(b) + R"(","byteLength":48}],
+    "buffers":[{"uri":"data:application/octet-stream;base64,)" +
+         base64(b) + R"(","byteLength":48}],
     "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":12}],
     "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
                  {"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"},
                  {"bufferView":1,"byteOffset":6,"componentType":5123,"count":3,"type":"SCALAR"}],
-    "meshes":[)" + meshes + "]}";
+    "meshes":[)" +
+         meshes + "]}";
 }
 
 TEST(LoaderMeshes, ReadInParallelAsInDocumentOrder) {
@@ -273,8 +275,7 @@ TEST(LoaderMeshes, ReadInParallelAsInDocumentOrder) {
       loadAsset(dir / "bad.gltf", nullptr, options);
       FAIL() << "expected AssetError";
     } catch (const AssetError& e) {
-      EXPECT_STREQ(e.what(), "bad.gltf: /meshes/11/primitives/0/indices: index 2 is 3, past the 3 vertices")
-          << threads;
+      EXPECT_STREQ(e.what(), "bad.gltf: /meshes/11/primitives/0/indices: index 2 is 3, past the 3 vertices") << threads;
     }
   }
 }

@@ -67,8 +67,46 @@ void keepNearest(std::vector<std::pair<double, size_t>>& near, size_t k) {
   if (k < near.size()) std::nth_element(near.begin(), near.begin() + std::ptrdiff_t(k), near.end());
   near.resize(std::min(k, near.size()));
 }
+
 }  // namespace
 
+// Swept out from each point along x: a point farther in x alone than the
+// k-th best so far cannot be nearer (the distance sums x's square first, and
+// adding squares never makes it smaller). Comparing all n x n pairs was most
+// of the clustering's time at fixture scale 10.
+std::vector<std::vector<std::pair<double, size_t>>> nearestByCentre(const std::vector<glm::dvec3>& centre,
+                                                                    const std::vector<size_t>& id, size_t k) {
+  const size_t n = centre.size();
+  std::vector<size_t> byX(n), rank(n);
+  for (size_t p = 0; p < n; ++p) byX[p] = p;
+  std::sort(byX.begin(), byX.end(),
+            [&](size_t a, size_t b) { return std::pair(centre[a][0], a) < std::pair(centre[b][0], b); });
+  for (size_t r = 0; r < n; ++r) rank[byX[r]] = r;
+  std::vector<std::vector<std::pair<double, size_t>>> nearest(n);
+  for (size_t p = 0; p < n; ++p) {
+    std::vector<std::pair<double, size_t>>& best = nearest[p];  // a max-heap of at most k
+    auto visit = [&](size_t q) {
+      const double dx = centre[q][0] - centre[p][0];
+      if (best.size() == k && dx * dx > best.front().first) return false;
+      const std::pair<double, size_t> candidate{centerDistance2(centre[p], centre[q]), id[q]};
+      if (best.size() < k) {
+        best.push_back(candidate);
+        std::push_heap(best.begin(), best.end());
+      } else if (candidate < best.front()) {
+        std::pop_heap(best.begin(), best.end());
+        best.back() = candidate;
+        std::push_heap(best.begin(), best.end());
+      }
+      return true;
+    };
+    if (k == 0) continue;
+    for (size_t r = rank[p]; r-- > 0;)
+      if (!visit(byX[r])) break;
+    for (size_t r = rank[p] + 1; r < n; ++r)
+      if (!visit(byX[r])) break;
+  }
+  return nearest;
+}
 ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model, double budget,
                                      size_t maxVertices, int neighbours, int threads) {
   std::vector<Cluster> clusters(items.size());
@@ -111,15 +149,26 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     // n x n pairs (the centres' arithmetic was most of this loop's time).
     std::vector<glm::dvec3> centre(order.size());
     for (size_t p = 0; p < order.size(); ++p) centre[p] = items[order[p].second].bounds.center();
-    const size_t window = members.size() <= kExactGroup ? members.size() : size_t(neighbours) * 2;
+    const bool exact = members.size() <= kExactGroup;
+    std::vector<std::vector<std::pair<double, size_t>>> nearest;
+    if (exact) {
+      std::vector<size_t> id(order.size());
+      for (size_t p = 0; p < order.size(); ++p) id[p] = order[p].second;
+      nearest = nearestByCentre(centre, id, size_t(neighbours));
+    }
+    const size_t window = size_t(neighbours) * 2;
     std::vector<std::pair<double, size_t>> near;
     for (size_t p = 0; p < order.size(); ++p) {
       const size_t a = order[p].second;
       near.clear();
-      const size_t lo = p >= window ? p - window : 0, hi = std::min(order.size(), p + window + 1);
-      for (size_t q = lo; q < hi; ++q)
-        if (q != p) near.push_back({centerDistance2(centre[p], centre[q]), order[q].second});
-      keepNearest(near, size_t(neighbours));
+      if (exact) {
+        near = std::move(nearest[p]);
+      } else {
+        const size_t lo = p >= window ? p - window : 0, hi = std::min(order.size(), p + window + 1);
+        for (size_t q = lo; q < hi; ++q)
+          if (q != p) near.push_back({centerDistance2(centre[p], centre[q]), order[q].second});
+        keepNearest(near, size_t(neighbours));
+      }
       for (const auto& candidate : near) {
         clusters[a].neighbours.insert(candidate.second);
         clusters[candidate.second].neighbours.insert(a);
@@ -127,8 +176,14 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     }
   }
 
-  // (cost growth, a, b, version a, version b): smallest growth first.
-  using Candidate = std::tuple<double, size_t, size_t, int, int>;
+  // (cost growth, a, b, version a, version b, exact): smallest growth first.
+  // Candidates queued after a merge carry a lower bound of their growth, and
+  // get the exact one only when they reach the top: most are outdated by a
+  // later merge before that, and the exact growth (a visibility test of the
+  // merged bounds) was most of this loop's time. Every bound is at most its
+  // exact growth, so an exact candidate on top is the one the eager order
+  // (exact growth for every candidate) would take: the same merges.
+  using Candidate = std::tuple<double, size_t, size_t, int, int, bool>;
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
   // Views that see either part see the merged bounds too: only the others are tested.
   auto mergedViews = [&](size_t a, size_t b, const Aabb& merged) {
@@ -142,12 +197,20 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     const size_t tris = clusters[a].triangles + clusters[b].triangles;
     return double(tris) * model.fraction(mergedViews(a, b, merged)) - clusters[a].cost - clusters[b].cost;
   };
+  // The views that see either part see the merged bounds too, so their
+  // fraction bounds the merged one from below (and rounding keeps it so:
+  // the same operations on a smaller or equal fraction).
+  auto growthBound = [&](size_t a, size_t b) {
+    ViewSet known = clusters[a].views;
+    for (size_t w = 0; w < known.size(); ++w) known[w] |= clusters[b].views[w];
+    const size_t tris = clusters[a].triangles + clusters[b].triangles;
+    return double(tris) * model.fraction(known) - clusters[a].cost - clusters[b].cost;
+  };
   auto fits = [&](size_t a, size_t b) { return clusters[a].vertices + clusters[b].vertices <= maxVertices; };
   auto push = [&](size_t a, size_t b) {
     if (a > b) std::swap(a, b);
     if (!fits(a, b)) return;
-    Aabb merged;
-    queue.push({growth(a, b, merged), a, b, clusters[a].version, clusters[b].version});
+    queue.push({growthBound(a, b), a, b, clusters[a].version, clusters[b].version, false});
   };
   // The first candidates' growth in parallel, queued in the same order.
   std::vector<std::pair<size_t, size_t>> firstPairs;
@@ -160,13 +223,18 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     firstGrowth[k] = growth(firstPairs[k].first, firstPairs[k].second, merged);
   });
   for (size_t k = 0; k < firstPairs.size(); ++k)
-    queue.push({firstGrowth[k], firstPairs[k].first, firstPairs[k].second, 0, 0});
+    queue.push({firstGrowth[k], firstPairs[k].first, firstPairs[k].second, 0, 0, true});
 
   ClusteringResult result;
   while (!queue.empty()) {
-    const auto [g, a, b, va, vb] = queue.top();
+    const auto [g, a, b, va, vb, exact] = queue.top();
     queue.pop();
     if (!clusters[a].alive || !clusters[b].alive || clusters[a].version != va || clusters[b].version != vb) continue;
+    if (!exact) {
+      Aabb merged;
+      queue.push({growth(a, b, merged), a, b, va, vb, true});
+      continue;
+    }
     if (result.costUsed + std::max(g, 0.0) > budget) break;
     // Merge b into a.
     Cluster& ca = clusters[a];

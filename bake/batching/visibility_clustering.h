@@ -18,6 +18,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "bake/batching/baked_transform.h"
@@ -53,6 +54,12 @@ struct ClusteringResult {
   std::vector<std::vector<size_t>> clusters;  // item indices, ascending; ordered by first item
   double costUsed = 0;                        // growth in expected triangles per frame
 };
+
+// For each point, its k nearest other points: the k smallest (squared
+// centre distance, id) pairs, so ties go to the lower id; in no particular
+// order. Exact (what comparing every pair would pick).
+std::vector<std::vector<std::pair<double, size_t>>> nearestByCentre(const std::vector<glm::dvec3>& centre,
+                                                                    const std::vector<size_t>& id, size_t k);
 
 // threads (scene/parallel_for.h): for the views of every item and of every
 // first candidate merge; the result is the same for any count.
