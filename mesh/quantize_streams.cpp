@@ -231,8 +231,7 @@ void foldIntoInstances(Node& n, const Dequantization& d) {
 void moveNodeLocalExtensions(Node& n, const Dequantization& d) {
   if (!n.extensions.is_object()) return;
   auto inGrid = [&](Json& point) {
-    for (size_t k = 0; k < 3 && k < point.size(); ++k)
-      point[k] = (point[k].get<double>() - d.offset[int(k)]) / d.scale;
+    for (size_t k = 0; k < 3 && k < point.size(); ++k) point[k] = (point[k].get<double>() - d.offset[int(k)]) / d.scale;
   };
   if (n.extensions.contains("TOONBAKE_cluster")) {
     Json& bounds = n.extensions["TOONBAKE_cluster"]["bounds"];
@@ -300,7 +299,7 @@ uint32_t largestTextureSide(const Scene& scene, const std::vector<int>& textures
   return side;
 }
 
-void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
+void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError, int threads) {
   f.encoding = "UNSIGNED_SHORT normalized (KHR_texture_transform where outside [0, 1])";
   struct Range {
     std::array<double, 2> lo{HUGE_VAL, HUGE_VAL}, hi{-HUGE_VAL, -HUGE_VAL};
@@ -308,35 +307,55 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
   };
   std::map<std::pair<int, int>, Range> ranges;  // (material, set)
   const bool pointers = animatesThroughPointers(scene);
-  for (const Mesh& mesh : scene.meshes)
-    for (const Primitive& p : mesh.primitives)
-      for (const Attribute& a : p.attributes) {
-        // (All-zero sets count too: the transform a material gets applies to them as well.)
-        if (!a.semantic.starts_with("TEXCOORD_") || a.components != 2) continue;
-        Range& r = ranges[{p.material, std::atoi(a.semantic.c_str() + 9)}];
-        if (!allFinite(a.data)) r.refused = "non-finite values";
-        if (p.extensions.is_object() && p.extensions.contains("KHR_materials_variants")) {
-          r.refused = "KHR_materials_variants may pick another material";
-          // The materials a variant picks would apply their grid to these UVs too.
-          const Json& mappings = p.extensions["KHR_materials_variants"].value("mappings", Json::array());
-          for (const Json& mapping : mappings)
-            if (mapping.is_object() && mapping.contains("material") && mapping["material"].is_number_integer())
-              ranges[{mapping["material"].get<int>(), std::atoi(a.semantic.c_str() + 9)}].refused =
-                  "KHR_materials_variants may pick another material";
-        }
-        for (size_t i = 0; i < a.data.size(); ++i) {
-          r.lo[i % 2] = std::min(r.lo[i % 2], double(a.data[i]));
-          r.hi[i % 2] = std::max(r.hi[i % 2], double(a.data[i]));
-        }
-      }
+  // Every stream, and each one's own range and finiteness in parallel (the
+  // values are most of the time here), merged in stream order below: min
+  // and max keep the first of equal values, so merging per-stream results
+  // in order gives the bits the one loop over all values gave.
+  std::vector<std::pair<Primitive*, Attribute*>> streams;
+  for (Mesh& mesh : scene.meshes)
+    for (Primitive& p : mesh.primitives)
+      for (Attribute& a : p.attributes)
+        if (a.semantic.starts_with("TEXCOORD_")) streams.push_back({&p, &a});
+  std::vector<Range> own(streams.size());
+  std::vector<char> finite(streams.size(), 1);
+  parallelFor(streams.size(), threads, [&](size_t k) {
+    const Attribute& a = *streams[k].second;
+    if (a.components != 2) return;
+    finite[k] = allFinite(a.data);
+    for (size_t i = 0; i < a.data.size(); ++i) {
+      own[k].lo[i % 2] = std::min(own[k].lo[i % 2], double(a.data[i]));
+      own[k].hi[i % 2] = std::max(own[k].hi[i % 2], double(a.data[i]));
+    }
+  });
+  for (size_t k = 0; k < streams.size(); ++k) {
+    const Primitive& p = *streams[k].first;
+    const Attribute& a = *streams[k].second;
+    // (All-zero sets count too: the transform a material gets applies to them as well.)
+    if (a.components != 2) continue;
+    Range& r = ranges[{p.material, std::atoi(a.semantic.c_str() + 9)}];
+    if (!finite[k]) r.refused = "non-finite values";
+    if (p.extensions.is_object() && p.extensions.contains("KHR_materials_variants")) {
+      r.refused = "KHR_materials_variants may pick another material";
+      // The materials a variant picks would apply their grid to these UVs too.
+      const Json& mappings = p.extensions["KHR_materials_variants"].value("mappings", Json::array());
+      for (const Json& mapping : mappings)
+        if (mapping.is_object() && mapping.contains("material") && mapping["material"].is_number_integer())
+          ranges[{mapping["material"].get<int>(), std::atoi(a.semantic.c_str() + 9)}].refused =
+              "KHR_materials_variants may pick another material";
+    }
+    for (size_t c = 0; c < 2; ++c) {
+      r.lo[c] = std::min(r.lo[c], own[k].lo[c]);
+      r.hi[c] = std::max(r.hi[c], own[k].hi[c]);
+    }
+  }
   std::map<std::pair<int, int>, std::array<double, 4>> grid;  // offset.xy, scale.xy; absent: as is
   for (auto& [key, r] : ranges) {
     const auto [material, set] = key;
     const bool unit = r.lo[0] >= 0 && r.lo[1] >= 0 && r.hi[0] <= 1 && r.hi[1] <= 1;
     if (!r.refused.empty() || unit) continue;
     std::vector<Json*> infos;
-    Material* m = material >= 0 && size_t(material) < scene.materials.size() ? &scene.materials[size_t(material)]
-                                                                           : nullptr;
+    Material* m =
+        material >= 0 && size_t(material) < scene.materials.size() ? &scene.materials[size_t(material)] : nullptr;
     if (!m) {
       r.refused = "values outside [0, 1] and no material to carry a transform";
       continue;
@@ -378,8 +397,7 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
     const uint32_t side = largestTextureSide(scene, textures);
     const double halfStep = std::max(r.hi[0] - r.lo[0], r.hi[1] - r.lo[1]) / 65535 / 2;
     if (side == 0 || halfStep * side > maxTexelError) {
-      r.refused = fmt::format("values outside [0, 1] over a range 16 bits hold to more than {} texel",
-                              maxTexelError);
+      r.refused = fmt::format("values outside [0, 1] over a range 16 bits hold to more than {} texel", maxTexelError);
       continue;
     }
     std::array<double, 4> g;
@@ -402,35 +420,51 @@ void quantizeTexcoords(Scene& scene, KindFigures& f, double maxTexelError) {
       if (std::find(list->begin(), list->end(), "KHR_texture_transform") == list->end())
         list->push_back("KHR_texture_transform");
 
-  for (Mesh& mesh : scene.meshes)
-    for (Primitive& p : mesh.primitives)
-      for (Attribute& a : p.attributes) {
-        if (!a.semantic.starts_with("TEXCOORD_")) continue;
-        const size_t before = a.data.size() * 4;
-        const auto key = std::pair{p.material, std::atoi(a.semantic.c_str() + 9)};
-        const Range& r = ranges[key];
-        if (a.components != 2 || !r.refused.empty()) {
-          f.keptAsFloat(r.refused.empty() ? "not VEC2" : r.refused, before);
-          continue;
-        }
-        double error = 0;
-        if (const auto it = grid.find(key); it != grid.end()) {
-          const std::array<double, 4>& g = it->second;
-          for (size_t i = 0; i < a.data.size(); ++i) {
-            const size_t k = i % 2;
-            const double o = g[k], s = g[2 + k];
-            const double original = a.data[i];
-            const float q = float(std::round(std::clamp((original - o) / s, 0.0, 1.0) * 65535) / 65535);
-            error = std::max(error, std::abs(o + s * double(q) - original));  // in UV units, as sampled
-            a.data[i] = q;
-          }
-        } else {
-          error = snapNormalized(a.data, 65535, 0);
-        }
-        a.encoding = ComponentType::UnsignedShort;
-        a.encodingNormalized = true;
-        f.encoded(before, encodedBytes(a.count(), 2, 2), error);
+  // Each stream on its own, in parallel; the figures added up in stream order.
+  struct Outcome {
+    const std::string* floatReason = nullptr;  // kept as float, why
+    size_t before = 0;
+    double error = 0;
+  };
+  static const std::string kNotVec2 = "not VEC2";
+  std::vector<Outcome> outcomes(streams.size());
+  parallelFor(streams.size(), threads, [&](size_t stream) {
+    const Primitive& p = *streams[stream].first;
+    Attribute& a = *streams[stream].second;
+    Outcome& outcome = outcomes[stream];
+    const size_t before = a.data.size() * 4;
+    outcome.before = before;
+    const auto key = std::pair{p.material, std::atoi(a.semantic.c_str() + 9)};
+    const auto found = ranges.find(key);
+    const std::string* refused =
+        found != ranges.end() && !found->second.refused.empty() ? &found->second.refused : nullptr;
+    if (a.components != 2 || refused) {
+      outcome.floatReason = refused ? refused : &kNotVec2;
+      return;
+    }
+    double error = 0;
+    if (const auto it = grid.find(key); it != grid.end()) {
+      const std::array<double, 4>& g = it->second;
+      for (size_t i = 0; i < a.data.size(); ++i) {
+        const size_t k = i % 2;
+        const double o = g[k], s = g[2 + k];
+        const double original = a.data[i];
+        const float q = float(std::round(std::clamp((original - o) / s, 0.0, 1.0) * 65535) / 65535);
+        error = std::max(error, std::abs(o + s * double(q) - original));  // in UV units, as sampled
+        a.data[i] = q;
       }
+    } else {
+      error = snapNormalized(a.data, 65535, 0);
+    }
+    a.encoding = ComponentType::UnsignedShort;
+    a.encodingNormalized = true;
+    outcome.error = error;
+  });
+  for (size_t k = 0; k < streams.size(); ++k) {
+    const Outcome& o = outcomes[k];
+    if (o.floatReason) f.keptAsFloat(*o.floatReason, o.before);
+    else f.encoded(o.before, encodedBytes(streams[k].second->count(), 2, 2), o.error);
+  }
 }
 
 // _TOON_RIM as normalized bytes of value / scale, the scale per material
@@ -519,7 +553,8 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
   std::set<int> animated, joints;
   for (const Animation& a : scene.animations)
     for (const AnimationChannel& c : a.channels)
-      if (c.node >= 0 && (c.path == "translation" || c.path == "rotation" || c.path == "scale")) animated.insert(c.node);
+      if (c.node >= 0 && (c.path == "translation" || c.path == "rotation" || c.path == "scale"))
+        animated.insert(c.node);
   for (const Skin& s : scene.skins) joints.insert(s.joints.begin(), s.joints.end());
   const bool pointers = animatesThroughPointers(scene);
   const bool rootExtensions = hasRootExtensions(scene);
@@ -600,7 +635,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
     const dvec3 half = (box.max - box.min) * 0.5;
     d.scale = std::max({half.x, half.y, half.z});
     if (!(d.scale > 0)) d.scale = 1;  // one point (or none): every value is the centre
-    double err = 0;  // largest distance a point moved, mesh units
+    double err = 0;                   // largest distance a point moved, mesh units
     for (int m : meshes)
       for (Primitive& p : scene.meshes[size_t(m)].primitives) {
         Attribute& pos = *p.find("POSITION");
@@ -733,7 +768,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
   }
 
   quantizeToonRim(scene, kinds["_TOON_RIM"]);
-  quantizeTexcoords(scene, kinds["TEXCOORD"], options.maxUvTexelError);
+  quantizeTexcoords(scene, kinds["TEXCOORD"], options.maxUvTexelError, options.threads);
 
   Json streams = Json::array();
   size_t before = 0, after = 0;

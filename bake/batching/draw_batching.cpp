@@ -7,6 +7,7 @@
 #include "bake/batching/frame_cost.h"
 #include "material/toon_materials.h"
 #include "scene/inspect.h"
+#include "scene/parallel_for.h"
 #include "scene/scene_ops.h"
 
 namespace toonbake {
@@ -138,9 +139,9 @@ int removeEmptiedNodes(Scene& scene, const std::vector<bool>& hadMesh) {
   return removed;
 }
 
-Json figures(const Scene& scene, const std::vector<CameraPose>& path) {
+Json figures(const Scene& scene, const std::vector<CameraPose>& path, int threads) {
   const InspectFigures f = inspectScene(scene);
-  const FrameCost cost = estimateFrameCost(scene, path);
+  const FrameCost cost = estimateFrameCost(scene, path, threads);
   return {{"drawCalls", f.drawCalls},
           {"materials", f.materials},
           {"pipelines", f.pipelines},
@@ -160,8 +161,8 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   std::vector<bool> meshUsedBefore(scene.meshes.size(), false);
   for (const Node& n : scene.nodes)
     if (n.mesh >= 0 && size_t(n.mesh) < meshUsedBefore.size()) meshUsedBefore[size_t(n.mesh)] = true;
-  const std::vector<CameraPose> path = eyeHeightCameraPath(scene, kFrameCostViews);
-  report["before"] = figures(scene, path);
+  const std::vector<CameraPose> path = eyeHeightCameraPath(scene, kFrameCostViews, options.threads);
+  report["before"] = figures(scene, path, options.threads);
 
   if (options.materialFamilies) report["materialFamilies"] = mergeMaterialFamilies(scene);
   if (options.atlases) report["atlases"] = buildTextureAtlases(scene, options.atlas);
@@ -175,13 +176,18 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   report["notStatic"] = left;
 
   // The budget: a fraction of the unbatched scene's expected triangles per frame.
-  const VisibilityModel visibility(drawnSceneBounds(scene));
-  double expected = 0;
-  forEachDrawnNode(scene, [&](int n) {
-    const Node& node = scene.nodes[size_t(n)];
-    if (node.mesh >= 0)
-      expected += double(drawnTriangles(scene, node)) * visibility.visibleFraction(drawnNodeBounds(scene, node));
+  const DrawnNodes drawn = drawnNodesWithBounds(scene, options.threads);
+  Aabb sceneBounds;
+  for (const Aabb& b : drawn.bounds) sceneBounds.add(b);
+  const VisibilityModel visibility(sceneBounds);
+  // Each node's share in parallel, added up in node order.
+  std::vector<double> share(drawn.nodes.size());
+  parallelFor(drawn.nodes.size(), options.threads, [&](size_t i) {
+    const Node& node = scene.nodes[size_t(drawn.nodes[i])];
+    share[i] = double(drawnTriangles(scene, node)) * visibility.visibleFraction(drawn.bounds[i]);
   });
+  double expected = 0;
+  for (double s : share) expected += s;
   BatchingContext context{mobility, std::vector<bool>(scene.nodes.size(), false), visibility,
                           options.frameCostBudget * expected, options.threads};
   report["expectedTrianglesPerFrame"] = {
@@ -201,7 +207,7 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   }
   report["meshesRemoved"] = removeUnusedMeshes(scene, meshUsedBefore);
   report["nodesRemoved"] = removeEmptiedNodes(scene, hadMesh);
-  report["after"] = figures(scene, path);
+  report["after"] = figures(scene, path, options.threads);
   return report;
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "bake/batching/baked_transform.h"
+#include "scene/parallel_for.h"
 #include "scene/scene_ops.h"
 
 namespace toonbake {
@@ -58,14 +59,28 @@ Aabb drawnNodeBounds(const Scene& scene, const Node& node) {
   return all;
 }
 
-Aabb drawnSceneBounds(const Scene& scene) {
-  Aabb box;
+DrawnNodes drawnNodesWithBounds(const Scene& scene, int threads) {
+  DrawnNodes drawn;
   forEachDrawnNode(scene, [&](int n) {
-    const Node& node = scene.nodes[size_t(n)];
-    if (node.mesh >= 0) box.add(drawnNodeBounds(scene, node));
+    if (scene.nodes[size_t(n)].mesh >= 0) drawn.nodes.push_back(n);
   });
+  drawn.bounds.resize(drawn.nodes.size());
+  parallelFor(drawn.nodes.size(), threads,
+              [&](size_t i) { drawn.bounds[i] = drawnNodeBounds(scene, scene.nodes[size_t(drawn.nodes[i])]); });
+  return drawn;
+}
+
+namespace {
+// Added in node order, as one loop over the nodes did (min and max keep the
+// first of equal values).
+Aabb unionOf(const std::vector<Aabb>& boxes) {
+  Aabb box;
+  for (const Aabb& b : boxes) box.add(b);
   return box;
 }
+}  // namespace
+
+Aabb drawnSceneBounds(const Scene& scene, int threads) { return unionOf(drawnNodesWithBounds(scene, threads).bounds); }
 
 Frustum makeFrustum(const CameraPose& c, double farDistance) {
   const glm::dvec3 up(0, 1, 0);
@@ -98,9 +113,9 @@ bool Frustum::intersects(const Aabb& b) const {
   return true;
 }
 
-std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views) {
+std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views, int threads) {
   std::vector<CameraPose> path;
-  const Aabb box = drawnSceneBounds(scene);
+  const Aabb box = drawnSceneBounds(scene, threads);
   if (box.empty() || views <= 0) return path;
   const double cx = (box.min[0] + box.max[0]) / 2, cz = (box.min[2] + box.max[2]) / 2;
   const double rx = (box.max[0] - box.min[0]) / 2 * 0.8, rz = (box.max[2] - box.min[2]) / 2 * 0.8;
@@ -118,11 +133,12 @@ std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views) {
   return path;
 }
 
-FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& path) {
+FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& path, int threads) {
   FrameCost cost;
   cost.views = int(path.size());
   if (path.empty()) return cost;
-  const Aabb box = drawnSceneBounds(scene);
+  const DrawnNodes nodes = drawnNodesWithBounds(scene, threads);
+  const Aabb box = unionOf(nodes.bounds);
   const double far = glm::length(box.size());
   struct Drawn {
     Aabb bounds;
@@ -130,12 +146,10 @@ FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& p
     size_t draws;
   };
   std::vector<Drawn> drawn;
-  forEachDrawnNode(scene, [&](int n) {
-    const Node& node = scene.nodes[size_t(n)];
-    if (node.mesh < 0) return;
-    drawn.push_back(
-        {drawnNodeBounds(scene, node), drawnTriangles(scene, node), scene.meshes[size_t(node.mesh)].primitives.size()});
-  });
+  for (size_t i = 0; i < nodes.nodes.size(); ++i) {
+    const Node& node = scene.nodes[size_t(nodes.nodes[i])];
+    drawn.push_back({nodes.bounds[i], drawnTriangles(scene, node), scene.meshes[size_t(node.mesh)].primitives.size()});
+  }
   double tris = 0, draws = 0;
   for (const CameraPose& c : path) {
     const Frustum frustum = makeFrustum(c, far);

@@ -29,7 +29,9 @@ struct CameraPose {
   glm::dvec3 forward{0.0};  // unit, horizontal
 };
 
-std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views);
+// threads (scene/parallel_for.h), here and below: for the drawn nodes'
+// bounds (every vertex position read); the result is the same for any count.
+std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views, int threads = 1);
 
 // The six planes of a pose's frustum (90° vertical FOV, default display
 // aspect, near 0.01 m, far `farDistance`).
@@ -46,7 +48,13 @@ Frustum makeFrustum(const CameraPose& pose, double farDistance);
 // World bounds of a drawn node (TOONBAKE_cluster bounds when present, else
 // its mesh's POSITION bounds, over all instances) and of the drawn scene.
 Aabb drawnNodeBounds(const Scene& scene, const Node& node);
-Aabb drawnSceneBounds(const Scene& scene);
+Aabb drawnSceneBounds(const Scene& scene, int threads = 1);
+// The drawn nodes that have a mesh, in forEachDrawnNode order, with their bounds.
+struct DrawnNodes {
+  std::vector<int> nodes;
+  std::vector<Aabb> bounds;
+};
+DrawnNodes drawnNodesWithBounds(const Scene& scene, int threads = 1);
 
 struct FrameCost {
   double meanTriangles = 0;  // submitted per frame, mean over the path
@@ -55,6 +63,6 @@ struct FrameCost {
 };
 
 // Requires Node::world to be current.
-FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& path);
+FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& path, int threads = 1);
 
 }  // namespace toonbake

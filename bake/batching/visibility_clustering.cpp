@@ -177,10 +177,10 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
   }
 
   // (cost growth, a, b, version a, version b, exact): smallest growth first.
-  // Candidates queued after a merge carry a lower bound of their growth, and
-  // get the exact one only when they reach the top: most are outdated by a
-  // later merge before that, and the exact growth (a visibility test of the
-  // merged bounds) was most of this loop's time. Every bound is at most its
+  // Candidates are queued with a lower bound of their growth, and get the
+  // exact one only when they reach the top: most are outdated by a merge
+  // before that, and the exact growth (a visibility test of the merged
+  // bounds) was most of the clustering's time. Every bound is at most its
   // exact growth, so an exact candidate on top is the one the eager order
   // (exact growth for every candidate) would take: the same merges.
   using Candidate = std::tuple<double, size_t, size_t, int, int, bool>;
@@ -212,18 +212,9 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     if (!fits(a, b)) return;
     queue.push({growthBound(a, b), a, b, clusters[a].version, clusters[b].version, false});
   };
-  // The first candidates' growth in parallel, queued in the same order.
-  std::vector<std::pair<size_t, size_t>> firstPairs;
   for (size_t a = 0; a < clusters.size(); ++a)
     for (size_t b : clusters[a].neighbours)
-      if (a < b && fits(a, b)) firstPairs.push_back({a, b});
-  std::vector<double> firstGrowth(firstPairs.size());
-  parallelFor(firstPairs.size(), threads, [&](size_t k) {
-    Aabb merged;
-    firstGrowth[k] = growth(firstPairs[k].first, firstPairs[k].second, merged);
-  });
-  for (size_t k = 0; k < firstPairs.size(); ++k)
-    queue.push({firstGrowth[k], firstPairs[k].first, firstPairs[k].second, 0, 0, true});
+      if (a < b) push(a, b);
 
   ClusteringResult result;
   while (!queue.empty()) {

@@ -61,8 +61,8 @@ struct ClusteringResult {
 std::vector<std::vector<std::pair<double, size_t>>> nearestByCentre(const std::vector<glm::dvec3>& centre,
                                                                     const std::vector<size_t>& id, size_t k);
 
-// threads (scene/parallel_for.h): for the views of every item and of every
-// first candidate merge; the result is the same for any count.
+// threads (scene/parallel_for.h): for the views of every item; the result
+// is the same for any count.
 ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, const VisibilityModel& model,
                                      double budgetTriangles, size_t maxVertices = 65535, int neighbours = 8,
                                      int threads = 1);
