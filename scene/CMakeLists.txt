@@ -19,6 +19,7 @@ add_library(toonbake_scene STATIC
   inspect.cpp
   json_fields.cpp
   loader.cpp
+  parse_json_document.cpp
   primitive_topology.cpp
   referenced_files.cpp
   scene_ops.cpp

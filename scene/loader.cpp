@@ -13,6 +13,7 @@
 #include "scene/image_type.h"
 #include "scene/json_fields.h"
 #include "scene/parallel_for.h"
+#include "scene/parse_json_document.h"
 #include "scene/primitive_topology.h"
 #include "scene/scene_ops.h"
 
@@ -875,7 +876,7 @@ Scene parseAsset(std::span<const uint8_t> bytes, const std::string& displayName,
   checkNesting(c, text);
   Json doc;
   try {
-    doc = Json::parse(text.begin(), text.end());
+    doc = parseJsonDocument(text, options.threads);
   } catch (const Json::exception& e) {
     c.fail("", std::string("invalid JSON: ") + e.what());
   }

@@ -914,7 +914,12 @@ Json DocumentBuilder::build() {
   }
 
   // Everything but asset and the extension lists, in output order.
+  // Room for every member first: an ordered_map grows as a vector of
+  // (const key, value) pairs, which are copied, not moved, when it grows
+  // (every array written so far, deep).
+  constexpr size_t kRootMembers = 24;
   Json body = Json::object();
+  body.get_ref<Json::object_t&>().reserve(kRootMembers);
   if (s.defaultScene >= 0) body["scene"] = s.defaultScene;
   auto putArray = [&](const char* key, Json& array) {
     if (!array.empty()) body[key] = std::move(array);
@@ -955,7 +960,8 @@ Json DocumentBuilder::build() {
   if (quantizedWritten_) used.insert("KHR_mesh_quantization"), required.insert("KHR_mesh_quantization");
   if (fallbackBytes_ > 0) required.insert("EXT_meshopt_compression");
 
-  Json root;
+  Json root = Json::object();
+  root.get_ref<Json::object_t&>().reserve(kRootMembers);
   root["asset"] = std::move(asset);
   if (!used.empty()) root["extensionsUsed"] = Json(std::vector<std::string>(used.begin(), used.end()));
   if (!required.empty()) root["extensionsRequired"] = Json(std::vector<std::string>(required.begin(), required.end()));

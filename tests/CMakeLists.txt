@@ -56,6 +56,9 @@ toonbake_test(validator_suite_test validator_suite_test.cpp)
 # Writer: JSON/GLB layout, atomic output, Draco round trip (decodes with draco::Decoder).
 toonbake_test(writer_test writer_test.cpp)
 target_link_libraries(writer_test PRIVATE draco::draco)
+# The loader's parallel JSON parse: the same Json, or the same error, as Json::parse.
+toonbake_test(parse_json_document_test parse_json_document_test.cpp)
+target_link_libraries(parse_json_document_test PRIVATE toonbake_fixtures)
 # Batching's clustering: the exact nearest-neighbour sweep, thread-count invariance.
 toonbake_test(visibility_clustering_test visibility_clustering_test.cpp)
 # The writer's stream encodings, its arena and its parallel encoding (any thread count, same file).
