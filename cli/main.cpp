@@ -1,5 +1,7 @@
 // toonbake command line: a thin front end over bake/ and fixtures/.
 // Exit codes: 0 ok, 1 the input could not be processed, 2 usage error.
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -73,8 +75,20 @@ size_t inputBytes(const std::filesystem::path& in) {
   }
 }
 
+// One bake, then the process exits: the heap grows in 32 MiB steps and keeps
+// what is freed (up to 256 MiB) for the next allocation instead of giving it
+// back to the kernel. Memory given back and grown again is faulted in anew
+// page by page, which on these VMs costs more than the work done in it
+// (fixture scale 10 --no-lod: 0.363 -> 0.333 s, peak RSS +3 MiB;
+// docs/benchmarks.md). Not for batch, a process that should give memory back.
+void keepHeapForOneBake() {
+  mallopt(M_TOP_PAD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
+
 int runBake(const std::string& in, const std::string& out, const std::string& reportPath, const BakeOptions& options,
             bool quiet, const std::string& lodReportPath) {
+  keepHeapForOneBake();
   // A bake killed earlier in the output's folder left temporaries (and maybe a .gltf + .bin pair half
   // renamed): clear them first, as batch does for its whole output tree.
   removeStaleTemporaries(std::filesystem::path(out).parent_path(), /*recursive=*/false);
