@@ -80,10 +80,15 @@ size_t inputBytes(const std::filesystem::path& in) {
 // back to the kernel. Memory given back and grown again is faulted in anew
 // page by page, which on these VMs costs more than the work done in it
 // (fixture scale 10 --no-lod: 0.363 -> 0.333 s, peak RSS +3 MiB;
-// docs/benchmarks.md). Not for batch, a process that should give memory back.
+// docs/benchmarks.md). Setting these turns off glibc's sliding mmap
+// threshold, so it is fixed at that threshold's ceiling: blocks up to 32 MiB
+// come from the heap and are reused too (at 128 KiB, the cel-LOD trials'
+// buffers were mapped and unmapped one by one). Not for batch, a process
+// that should give memory back.
 void keepHeapForOneBake() {
   mallopt(M_TOP_PAD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
 }
 
 int runBake(const std::string& in, const std::string& out, const std::string& reportPath, const BakeOptions& options,
