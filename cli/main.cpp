@@ -19,8 +19,8 @@
 #include "fixtures/vr_level.h"
 #include "scene/atomic_file.h"
 #include "scene/error.h"
-#include "scene/inspect.h"
 #include "scene/file_access.h"
+#include "scene/inspect.h"
 #include "scene/loader.h"
 #include "scene/referenced_files.h"
 #include "scene/scene_ops.h"
@@ -40,7 +40,8 @@ int runInspect(const std::string& file, bool json, int cameraPathViews) {
   Json j = figuresToJson(f);
   if (cameraPathViews > 0) {
     computeWorldTransforms(scene);
-    const FrameCost cost = estimateFrameCost(scene, eyeHeightCameraPath(scene, cameraPathViews));
+    const DrawnNodes drawn = drawnNodesWithBounds(scene);
+    const FrameCost cost = estimateFrameCost(scene, drawn, eyeHeightCameraPath(drawn.all(), cameraPathViews));
     j["cameraPath"] = {
         {"views", cost.views}, {"meanTriangles", cost.meanTriangles}, {"meanDrawCalls", cost.meanDrawCalls}};
   }

@@ -29,19 +29,9 @@ size_t align4(size_t n) { return (n + 3) & ~size_t(3); }
 
 bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
 
-// FNV-1a's step over 8-byte words, then the description byte by byte: a
-// byte-wise hash of every stream was 15 % of the writer's time. Only a lookup
-// key: collisions are settled by comparing the bytes.
+// Only a lookup key: collisions are settled by comparing the bytes.
 uint64_t contentHash(std::span<const uint8_t> bytes, const std::string& description) {
-  uint64_t h = kFnv1aOffset;
-  size_t i = 0;
-  for (; i + 8 <= bytes.size(); i += 8) {
-    uint64_t word;
-    std::memcpy(&word, bytes.data() + i, 8);
-    h = (h ^ word) * 0x100000001b3ull;
-  }
-  h = fnv1a64(bytes.data() + i, bytes.size() - i, h);
-  return fnv1a64(description.data(), description.size(), h);
+  return fnv1a64(description.data(), description.size(), fnv1a64Words(bytes.data(), bytes.size()));
 }
 
 // Makes `e` a shared vertex stream: its hash, and meshopt's attribute codec
@@ -98,6 +88,31 @@ double roundClamped(double v, double lo, double hi) {
 
 }  // namespace
 
+namespace {
+
+// min and max, per component, as JSON numbers of type Out.
+template <class Out, class T>
+void putBounds(Json& accessor, const std::vector<T>& lo, const std::vector<T>& hi) {
+  Json max = Json::array(), min = Json::array();
+  for (size_t c = 0; c < lo.size(); ++c) {
+    max.push_back(Out(hi[c]));
+    min.push_back(Out(lo[c]));
+  }
+  accessor["max"] = std::move(max);
+  accessor["min"] = std::move(min);
+}
+
+bool allZero(const std::vector<float>& data) {
+  return std::all_of(data.begin(), data.end(), [](float v) { return v == 0.0f; });
+}
+
+}  // namespace
+
+bool encodesSharedStream(const Attribute& a) {
+  if (startsWith(a.semantic, "JOINTS_")) return false;
+  return a.encoding != ComponentType::Float || !allZero(a.data);
+}
+
 EncodedAccessor encodeFloatAccessor(const std::vector<float>& data, int components, int target, bool bounds,
                                     const std::string& pointer) {
   const char* type = accessorTypeName(components);
@@ -123,19 +138,12 @@ EncodedAccessor encodeFloatAccessor(const std::vector<float>& data, int componen
         hi[c] = std::max(hi[c], v);
       }
     }
-    Json max = Json::array(), min = Json::array();
-    for (size_t c = 0; c < comps; ++c) {
-      max.push_back(double(hi[c]));
-      min.push_back(double(lo[c]));
-    }
-    accessor["max"] = std::move(max);
-    accessor["min"] = std::move(min);
+    putBounds<double>(accessor, lo, hi);
   }
   // glTF defines an accessor without a bufferView as all zeros: write zero
   // data that way (common for morph-target deltas), which also keeps the
   // meaning of sources that relied on it.
-  const bool allZero = std::all_of(data.begin(), data.end(), [](float v) { return v == 0.0f; });
-  if (allZero) return e;
+  if (allZero(data)) return e;
   e.bytes = std::span(reinterpret_cast<const uint8_t*>(data.data()), data.size() * sizeof(float));
   if (target == kArrayBuffer) shareVertexStream(e);
   return e;
@@ -231,13 +239,7 @@ EncodedAccessor encodeIntegerAttribute(const Attribute& a, ByteArena& arena, con
   accessor["type"] = type;
   if (a.semantic == "POSITION") {
     // Bounds in the stored integers (glTF: min/max are in the component type, also when normalized).
-    Json max = Json::array(), min = Json::array();
-    for (size_t c = 0; c < comps; ++c) {
-      max.push_back(int64_t(hi[c]));
-      min.push_back(int64_t(lo[c]));
-    }
-    accessor["max"] = std::move(max);
-    accessor["min"] = std::move(min);
+    putBounds<int64_t>(accessor, lo, hi);
   }
   e.needsQuantization = !coreAllowsEncoding(a.semantic, a.encoding, a.encodingNormalized);
   shareVertexStream(e);

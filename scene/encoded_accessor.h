@@ -54,6 +54,9 @@ EncodedAccessor encodeJoints(const Attribute& a, ByteArena& arena, const std::st
 // A stream with an integer Attribute::encoding, whose data already holds the
 // integers' values exactly; POSITION gets min/max in the stored integers.
 EncodedAccessor encodeIntegerAttribute(const Attribute& a, ByteArena& arena, const std::string& pointer);
+// Whether encodeVertexAttribute(a) gives a shared stream: not JOINTS_n, and
+// a FLOAT stream only when it is not all zeros (those get no view).
+bool encodesSharedStream(const Attribute& a);
 // Dispatches on the semantic and encoding (POSITION floats get min/max).
 EncodedAccessor encodeVertexAttribute(const Attribute& a, ByteArena& arena, const std::string& pointer);
 // An upper bound of the arena bytes encodeVertexAttribute takes (16-byte units).

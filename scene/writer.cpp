@@ -258,26 +258,11 @@ bool sameSource(const Attribute& a, const Attribute& b) {
          std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)) == 0;
 }
 
-// Streams that place() shares: not JOINTS_n, and floats only when not all zero.
-bool sharedWhenPlaced(const Attribute& a) {
-  if (a.semantic.rfind("JOINTS_", 0) == 0) return false;
-  return a.encoding != ComponentType::Float ||
-         !std::all_of(a.data.begin(), a.data.end(), [](float v) { return v == 0.0f; });
-}
-
 uint64_t sourceHash(const Attribute& a) {
   uint64_t h = fnv1a64(a.semantic.data(), a.semantic.size());
   const uint32_t shape[3] = {uint32_t(a.components), uint32_t(a.encoding), uint32_t(a.encodingNormalized)};
   h = fnv1a64(shape, sizeof(shape), h);
-  const auto* bytes = reinterpret_cast<const uint8_t*>(a.data.data());
-  const size_t size = a.data.size() * sizeof(float);
-  size_t i = 0;
-  for (; i + 8 <= size; i += 8) {
-    uint64_t word;
-    std::memcpy(&word, bytes + i, 8);
-    h = (h ^ word) * 0x100000001b3ull;
-  }
-  return fnv1a64(bytes + i, size - i, h);
+  return fnv1a64Words(a.data.data(), a.data.size() * sizeof(float), h);
 }
 
 std::vector<EncodedPrimitive> DocumentBuilder::encodePrimitives() {
@@ -306,7 +291,7 @@ std::vector<EncodedPrimitive> DocumentBuilder::encodePrimitives() {
     const std::vector<Attribute>& attributes = primitives[k]->attributes;
     for (size_t i = 0; i < attributes.size(); ++i) {
       const size_t slot = encoded[k].firstSlot + i;
-      shared[slot] = sharedWhenPlaced(attributes[i]);
+      shared[slot] = encodesSharedStream(attributes[i]);
       if (shared[slot]) hashes[slot] = sourceHash(attributes[i]);
     }
   });

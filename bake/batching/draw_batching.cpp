@@ -139,9 +139,9 @@ int removeEmptiedNodes(Scene& scene, const std::vector<bool>& hadMesh) {
   return removed;
 }
 
-Json figures(const Scene& scene, const std::vector<CameraPose>& path, int threads) {
+Json figures(const Scene& scene, const DrawnNodes& drawn, const std::vector<CameraPose>& path) {
   const InspectFigures f = inspectScene(scene);
-  const FrameCost cost = estimateFrameCost(scene, path, threads);
+  const FrameCost cost = estimateFrameCost(scene, drawn, path);
   return {{"drawCalls", f.drawCalls},
           {"materials", f.materials},
           {"pipelines", f.pipelines},
@@ -161,8 +161,9 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   std::vector<bool> meshUsedBefore(scene.meshes.size(), false);
   for (const Node& n : scene.nodes)
     if (n.mesh >= 0 && size_t(n.mesh) < meshUsedBefore.size()) meshUsedBefore[size_t(n.mesh)] = true;
-  const std::vector<CameraPose> path = eyeHeightCameraPath(scene, kFrameCostViews, options.threads);
-  report["before"] = figures(scene, path, options.threads);
+  const DrawnNodes drawnBefore = drawnNodesWithBounds(scene, options.threads);
+  const std::vector<CameraPose> path = eyeHeightCameraPath(drawnBefore.all(), kFrameCostViews);
+  report["before"] = figures(scene, drawnBefore, path);
 
   if (options.materialFamilies) report["materialFamilies"] = mergeMaterialFamilies(scene);
   if (options.atlases) report["atlases"] = buildTextureAtlases(scene, options.atlas);
@@ -175,11 +176,11 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   for (const auto& [reason, count] : notStatic) left[reason] = count;
   report["notStatic"] = left;
 
-  // The budget: a fraction of the unbatched scene's expected triangles per frame.
-  const DrawnNodes drawn = drawnNodesWithBounds(scene, options.threads);
-  Aabb sceneBounds;
-  for (const Aabb& b : drawn.bounds) sceneBounds.add(b);
-  const VisibilityModel visibility(sceneBounds);
+  // The budget: a fraction of the unbatched scene's expected triangles per
+  // frame. The drawn nodes and their bounds are those read above: families
+  // and atlases change materials and texture coordinates only.
+  const DrawnNodes& drawn = drawnBefore;
+  const VisibilityModel visibility(drawn.all());
   // Each node's share in parallel, added up in node order.
   std::vector<double> share(drawn.nodes.size());
   parallelFor(drawn.nodes.size(), options.threads, [&](size_t i) {
@@ -207,7 +208,7 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   }
   report["meshesRemoved"] = removeUnusedMeshes(scene, meshUsedBefore);
   report["nodesRemoved"] = removeEmptiedNodes(scene, hadMesh);
-  report["after"] = figures(scene, path, options.threads);
+  report["after"] = figures(scene, drawnNodesWithBounds(scene, options.threads), path);
   return report;
 }
 

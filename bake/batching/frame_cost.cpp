@@ -70,17 +70,11 @@ DrawnNodes drawnNodesWithBounds(const Scene& scene, int threads) {
   return drawn;
 }
 
-namespace {
-// Added in node order, as one loop over the nodes did (min and max keep the
-// first of equal values).
-Aabb unionOf(const std::vector<Aabb>& boxes) {
+Aabb DrawnNodes::all() const {
   Aabb box;
-  for (const Aabb& b : boxes) box.add(b);
+  for (const Aabb& b : bounds) box.add(b);
   return box;
 }
-}  // namespace
-
-Aabb drawnSceneBounds(const Scene& scene, int threads) { return unionOf(drawnNodesWithBounds(scene, threads).bounds); }
 
 Frustum makeFrustum(const CameraPose& c, double farDistance) {
   const glm::dvec3 up(0, 1, 0);
@@ -113,9 +107,8 @@ bool Frustum::intersects(const Aabb& b) const {
   return true;
 }
 
-std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views, int threads) {
+std::vector<CameraPose> eyeHeightCameraPath(const Aabb& box, int views) {
   std::vector<CameraPose> path;
-  const Aabb box = drawnSceneBounds(scene, threads);
   if (box.empty() || views <= 0) return path;
   const double cx = (box.min[0] + box.max[0]) / 2, cz = (box.min[2] + box.max[2]) / 2;
   const double rx = (box.max[0] - box.min[0]) / 2 * 0.8, rz = (box.max[2] - box.min[2]) / 2 * 0.8;
@@ -133,13 +126,11 @@ std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views, int t
   return path;
 }
 
-FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& path, int threads) {
+FrameCost estimateFrameCost(const Scene& scene, const DrawnNodes& nodes, const std::vector<CameraPose>& path) {
   FrameCost cost;
   cost.views = int(path.size());
   if (path.empty()) return cost;
-  const DrawnNodes nodes = drawnNodesWithBounds(scene, threads);
-  const Aabb box = unionOf(nodes.bounds);
-  const double far = glm::length(box.size());
+  const double far = glm::length(nodes.all().size());
   struct Drawn {
     Aabb bounds;
     size_t triangles;

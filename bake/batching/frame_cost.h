@@ -29,10 +29,6 @@ struct CameraPose {
   glm::dvec3 forward{0.0};  // unit, horizontal
 };
 
-// threads (scene/parallel_for.h), here and below: for the drawn nodes'
-// bounds (every vertex position read); the result is the same for any count.
-std::vector<CameraPose> eyeHeightCameraPath(const Scene& scene, int views, int threads = 1);
-
 // The six planes of a pose's frustum (90° vertical FOV, default display
 // aspect, near 0.01 m, far `farDistance`).
 struct Frustum {
@@ -46,15 +42,22 @@ struct Frustum {
 Frustum makeFrustum(const CameraPose& pose, double farDistance);
 
 // World bounds of a drawn node (TOONBAKE_cluster bounds when present, else
-// its mesh's POSITION bounds, over all instances) and of the drawn scene.
+// its mesh's POSITION bounds, over all instances).
 Aabb drawnNodeBounds(const Scene& scene, const Node& node);
-Aabb drawnSceneBounds(const Scene& scene, int threads = 1);
-// The drawn nodes that have a mesh, in forEachDrawnNode order, with their bounds.
+// The drawn nodes that have a mesh, in forEachDrawnNode order, with their
+// bounds, read on `threads` (scene/parallel_for.h; every vertex position is
+// read, and the result is the same for any count). Read once and passed to
+// the path, the frame cost and the batching's budget.
 struct DrawnNodes {
   std::vector<int> nodes;
   std::vector<Aabb> bounds;
+  // The drawn scene's bounds: the nodes' added in order (min and max keep
+  // the first of equal values, as one loop over the nodes did).
+  Aabb all() const;
 };
 DrawnNodes drawnNodesWithBounds(const Scene& scene, int threads = 1);
+
+std::vector<CameraPose> eyeHeightCameraPath(const Aabb& drawnSceneBounds, int views);
 
 struct FrameCost {
   double meanTriangles = 0;  // submitted per frame, mean over the path
@@ -62,7 +65,7 @@ struct FrameCost {
   int views = 0;
 };
 
-// Requires Node::world to be current.
-FrameCost estimateFrameCost(const Scene& scene, const std::vector<CameraPose>& path, int threads = 1);
+// `drawn`: drawnNodesWithBounds(scene), which requires Node::world to be current.
+FrameCost estimateFrameCost(const Scene& scene, const DrawnNodes& drawn, const std::vector<CameraPose>& path);
 
 }  // namespace toonbake

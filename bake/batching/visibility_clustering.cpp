@@ -185,27 +185,28 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
   // (exact growth for every candidate) would take: the same merges.
   using Candidate = std::tuple<double, size_t, size_t, int, int, bool>;
   std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
-  // Views that see either part see the merged bounds too: only the others are tested.
+  // Views that see either part see the merged bounds too: only the others
+  // are tested. Their fraction also bounds the merged one from below (and
+  // rounding keeps it so: the same operations on a smaller or equal fraction).
+  auto eitherViews = [&](size_t a, size_t b) {
+    ViewSet views = clusters[a].views;
+    for (size_t w = 0; w < views.size(); ++w) views[w] |= clusters[b].views[w];
+    return views;
+  };
   auto mergedViews = [&](size_t a, size_t b, const Aabb& merged) {
-    ViewSet known = clusters[a].views;
-    for (size_t w = 0; w < known.size(); ++w) known[w] |= clusters[b].views[w];
+    const ViewSet known = eitherViews(a, b);
     return model.visibleViews(merged, &known);
   };
-  auto growth = [&](size_t a, size_t b, Aabb& merged) {
-    merged = clusters[a].bounds;
+  auto growthWith = [&](size_t a, size_t b, const ViewSet& views) {
+    const size_t tris = clusters[a].triangles + clusters[b].triangles;
+    return double(tris) * model.fraction(views) - clusters[a].cost - clusters[b].cost;
+  };
+  auto growth = [&](size_t a, size_t b) {
+    Aabb merged = clusters[a].bounds;
     merged.add(clusters[b].bounds);
-    const size_t tris = clusters[a].triangles + clusters[b].triangles;
-    return double(tris) * model.fraction(mergedViews(a, b, merged)) - clusters[a].cost - clusters[b].cost;
+    return growthWith(a, b, mergedViews(a, b, merged));
   };
-  // The views that see either part see the merged bounds too, so their
-  // fraction bounds the merged one from below (and rounding keeps it so:
-  // the same operations on a smaller or equal fraction).
-  auto growthBound = [&](size_t a, size_t b) {
-    ViewSet known = clusters[a].views;
-    for (size_t w = 0; w < known.size(); ++w) known[w] |= clusters[b].views[w];
-    const size_t tris = clusters[a].triangles + clusters[b].triangles;
-    return double(tris) * model.fraction(known) - clusters[a].cost - clusters[b].cost;
-  };
+  auto growthBound = [&](size_t a, size_t b) { return growthWith(a, b, eitherViews(a, b)); };
   auto fits = [&](size_t a, size_t b) { return clusters[a].vertices + clusters[b].vertices <= maxVertices; };
   auto push = [&](size_t a, size_t b) {
     if (a > b) std::swap(a, b);
@@ -222,8 +223,7 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
     queue.pop();
     if (!clusters[a].alive || !clusters[b].alive || clusters[a].version != va || clusters[b].version != vb) continue;
     if (!exact) {
-      Aabb merged;
-      queue.push({growth(a, b, merged), a, b, va, vb, true});
+      queue.push({growth(a, b), a, b, va, vb, true});
       continue;
     }
     if (result.costUsed + std::max(g, 0.0) > budget) break;
