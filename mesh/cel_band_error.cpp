@@ -145,6 +145,18 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
         double g[3];
         for (int k = 0; k < 3; ++k) g[k] = ga * e1[k] + gb * e2[k];
         const double grad = std::sqrt(dot3(g, g));
+        // At a lattice point f - v = dot(n, L) (1 / |n| - 1), so |f - v| is
+        // at most 1 - |n| <= 1 - shortest: when even that displacement does
+        // not pass the maximum so far, no point of this light can raise it
+        // (smooth meshes, whose corner normals nearly agree, skip most
+        // lights so). The slack covers the rounding of f and v.
+        if (grad > 0) {
+          const double most = std::min((1 - shortest + 1e-12) / grad, longest);
+          if (most < r.displacement) {
+            r.samples += size_t(pointsFor(s));
+            continue;
+          }
+        }
         if (points < 0) makeLattice();
         for (int q = 0; q < points; ++q) {
           const LatticePoint& pt = lattice[q];

@@ -62,8 +62,9 @@ struct Search {
   // A bound at or below this settles a node: the dearer bounds are not tried.
   double settled() const { return lower * (1 + tolerance) + absolute; }
 
-  Corner corner(const dvec3& p) {
-    Corner c{p, nearestTriangle(to, p, enough)};
+  // hints: the triangles found for the corners p lies between.
+  Corner corner(const dvec3& p, std::initializer_list<uint32_t> hints) {
+    Corner c{p, nearestTriangle(to, p, enough, hints)};
     ++points;
     // A distance at most `enough` may be to a triangle that is not the
     // nearest; it is below the lower bound in force and changes no maximum.
@@ -90,7 +91,7 @@ struct Search {
     for (int k = 0; k < 4; ++k) {
       if (k == 3) {
         if (n.upper <= settled()) return n;
-        m = corner((a.p + b.p + c.p) / 3.0);
+        m = corner((a.p + b.p + c.p) / 3.0, {a.nearest.triangle, b.nearest.triangle, c.nearest.triangle});
       }
       // d(pts[k], S) is at most the distance to the triangle found for it.
       double reach = 0;
@@ -275,9 +276,13 @@ TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0,
     bool flush = true;
     for (int k = 0; k < 3 && flush; ++k) flush = root.c[k].nearest.distanceSq <= absolute * absolute;
     for (int k = 0; k < 3 && flush; ++k)
-      flush = search.corner((root.c[k].p + root.c[(k + 1) % 3].p) / 2.0).nearest.distanceSq <= absolute * absolute;
+      flush = search.corner((root.c[k].p + root.c[(k + 1) % 3].p) / 2.0,
+                            {root.c[k].nearest.triangle, root.c[(k + 1) % 3].nearest.triangle})
+                  .nearest.distanceSq <= absolute * absolute;
     if (flush) {
-      const Corner m = search.corner((tri[0] + tri[1] + tri[2]) / 3.0);
+      const Corner m = search.corner((tri[0] + tri[1] + tri[2]) / 3.0, {root.c[0].nearest.triangle,
+                                                                         root.c[1].nearest.triangle,
+                                                                         root.c[2].nearest.triangle});
       if (m.nearest.distanceSq <= absolute * absolute) {
         out.flush = 1;
         out.upper = out.lower = search.lower;
@@ -317,8 +322,9 @@ TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0,
     std::pop_heap(heap.begin(), heap.end(), byUpper);
     const Node n = heap.back();
     heap.pop_back();
-    const Corner ab = search.corner((n.c[0].p + n.c[1].p) / 2.0), bc = search.corner((n.c[1].p + n.c[2].p) / 2.0),
-                 ca = search.corner((n.c[2].p + n.c[0].p) / 2.0);
+    const Corner ab = search.corner((n.c[0].p + n.c[1].p) / 2.0, {n.c[0].nearest.triangle, n.c[1].nearest.triangle}),
+                 bc = search.corner((n.c[1].p + n.c[2].p) / 2.0, {n.c[1].nearest.triangle, n.c[2].nearest.triangle}),
+                 ca = search.corner((n.c[2].p + n.c[0].p) / 2.0, {n.c[2].nearest.triangle, n.c[0].nearest.triangle});
     for (const Node& child : {search.bound(n.c[0], ab, ca), search.bound(ab, n.c[1], bc), search.bound(ca, bc, n.c[2]),
                               search.bound(ab, bc, ca)}) {
       heap.push_back(child);

@@ -199,6 +199,23 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
   g.origin = lo;
   const size_t cells = size_t(g.dims[0]) * size_t(g.dims[1]) * size_t(g.dims[2]);
   g.start.assign(cells + 1, 0);
+  g.corners.resize(3 * s.triangleCount());
+  for (size_t i = 0; i < 3 * s.triangleCount(); ++i) g.corners[i] = soupVertex(s, s.indices[i]);
+  g.planes.resize(s.triangleCount());
+  for (size_t t = 0; t < s.triangleCount(); ++t) {
+    const dvec3* tri = g.triangle(t);
+    const dvec3 n = glm::cross(tri[1] - tri[0], tri[2] - tri[0]);
+    const double len = glm::length(n);
+    // A zero-area triangle (or one whose normal underflows) has no plane: 0, which rejects nothing.
+    g.planes[t] = len > 0 && std::isfinite(len) ? glm::dvec4(n / len, -glm::dot(n / len, tri[0])) : glm::dvec4(0.0);
+  }
+  // The plane distance's rounding: a few ulps of the coordinates' magnitude,
+  // far below any distance that matters (a billionth of a cell).
+  const double magnitude = std::max(glm::length(lo), glm::length(hi));
+  g.planeSlack = 1e-9 * g.cell + 1e-14 * magnitude;
+  // A triangle goes into the cells of its box that its plane passes through
+  // (a long slanted triangle's box holds many cells it never touches). The
+  // test is conservative: a cell the triangle touches is always kept.
   auto forCells = [&](size_t t, auto&& fn) {
     dvec3 tlo(HUGE_VAL), thi(-HUGE_VAL);
     for (size_t c = 0; c < 3; ++c) {
@@ -208,12 +225,18 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
     const int x0 = g.clampCell(tlo[0], 0), x1 = g.clampCell(thi[0], 0);
     const int y0 = g.clampCell(tlo[1], 1), y1 = g.clampCell(thi[1], 1);
     const int z0 = g.clampCell(tlo[2], 2), z1 = g.clampCell(thi[2], 2);
+    const glm::dvec4& plane = g.planes[t];
+    const dvec3 n(plane);
+    // Half a cell widened by a millionth (the binning's rounding), projected
+    // on the normal, plus the plane's own rounding.
+    const double reach = 0.5 * g.cell * (1 + 1e-6) * (std::abs(n.x) + std::abs(n.y) + std::abs(n.z)) + g.planeSlack;
     for (int z = z0; z <= z1; ++z)
       for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) fn(g.cellIndex(x, y, z));
+        for (int x = x0; x <= x1; ++x) {
+          const dvec3 centre = g.origin + (dvec3(x, y, z) + 0.5) * g.cell;
+          if (std::abs(glm::dot(n, centre) + plane.w) <= reach) fn(g.cellIndex(x, y, z));
+        }
   };
-  g.corners.resize(3 * s.triangleCount());
-  for (size_t i = 0; i < 3 * s.triangleCount(); ++i) g.corners[i] = soupVertex(s, s.indices[i]);
   g.boxes.resize(6 * s.triangleCount());
   for (size_t t = 0; t < s.triangleCount(); ++t)
     for (size_t k = 0; k < 3; ++k) {
@@ -232,6 +255,21 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
   return g;
 }
 
+namespace {
+
+// Squared distance from p to the slab of cells `index` along `axis`, the
+// slab widened by a millionth of a cell on each side: a triangle is binned
+// by floor((v - origin) / cell), whose rounding may put a corner a few ulps
+// outside the slab computed here.
+double axisGap(const TriangleGrid& g, const dvec3& p, int axis, int index) {
+  const double margin = 1e-6 * g.cell;
+  const double lo = g.origin[axis] + double(index) * g.cell - margin, hi = lo + g.cell + 2 * margin;
+  const double d = p[axis] < lo ? lo - p[axis] : (p[axis] > hi ? p[axis] - hi : 0.0);
+  return d * d;
+}
+
+}  // namespace
+
 // Distance from p to the nearest triangle of the grid's soup: rings of cells
 // around p's cell until the nearest unvisited cell is farther than the best.
 // A directed Hausdorff distance is a max over samples, so a sample only
@@ -239,23 +277,39 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
 // the first triangle within `enough` and returns that (<= enough) distance.
 // The max comes out bit-identical to exact searches, in a fraction of the time
 // (most samples lie on or next to the other surface).
-NearestTriangle nearestTriangle(const TriangleGrid& g, const dvec3& p, double enough) {
+NearestTriangle nearestTriangle(const TriangleGrid& g, const dvec3& p, double enough,
+                                std::initializer_list<uint32_t> hints) {
   const double enoughSq = enough * enough;
   const TriangleSoup& s = *g.soup;
   if (s.indices.empty()) return {};
-  const int cx = g.clampCell(p[0], 0), cy = g.clampCell(p[1], 1), cz = g.clampCell(p[2], 2);
   double best = HUGE_VAL;
   uint32_t bestTriangle = UINT32_MAX;
+  for (uint32_t t : hints) {
+    if (t >= s.triangleCount() || t == bestTriangle) continue;
+    const dvec3* tri = g.triangle(t);
+    const double d = triangleDistanceSq(p, tri[0], tri[1], tri[2]);
+    if (d < best) best = d, bestTriangle = t;
+    if (best <= enoughSq) return {best, bestTriangle};
+  }
+  const int cx = g.clampCell(p[0], 0), cy = g.clampCell(p[1], 1), cz = g.clampCell(p[2], 2);
   for (int r = 0;; ++r) {
     const int x0 = cx - r, x1 = cx + r, y0 = cy - r, y1 = cy + r, z0 = cz - r, z1 = cz + r;
     // Only the shell of Chebyshev radius r: whole faces at z0/z1 and y0/y1,
     // the two x columns in between.
-    for (int z = std::max(z0, 0); z <= std::min(z1, g.dims[2] - 1); ++z)
+    for (int z = std::max(z0, 0); z <= std::min(z1, g.dims[2] - 1); ++z) {
+      const double dz = axisGap(g, p, 2, z);
+      if (dz >= best) continue;
       for (int y = std::max(y0, 0); y <= std::min(y1, g.dims[1] - 1); ++y) {
+        const double dyz = dz + axisGap(g, p, 1, y);
+        if (dyz >= best) continue;
         const bool face = z == z0 || z == z1 || y == y0 || y == y1;
         const int step = face ? 1 : std::max(1, x1 - x0);
         for (int x = x0; x <= x1; x += step) {
           if (x < 0 || x >= g.dims[0]) continue;
+          // A cell no nearer than the best so far holds no nearer triangle:
+          // a triangle's nearest point to p lies in its box, so in one of
+          // its cells, and that cell is no farther than the point.
+          if (dyz + axisGap(g, p, 0, x) >= best) continue;
           const size_t c = g.cellIndex(x, y, z);
           for (uint32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
             const size_t t = g.items[k];
@@ -266,6 +320,12 @@ NearestTriangle nearestTriangle(const TriangleGrid& g, const dvec3& p, double en
               boxDist += d * d;
             }
             if (boxDist >= best) continue;
+            // The distance to the triangle's plane bounds it from below too
+            // (tighter than the box for a slanted triangle), less the slack
+            // its rounding needs.
+            const glm::dvec4& plane = g.planes[t];
+            const double h = std::abs(plane.x * p[0] + plane.y * p[1] + plane.z * p[2] + plane.w) - g.planeSlack;
+            if (h > 0 && h * h >= best) continue;
             const dvec3* tri = g.triangle(t);
             const double d = triangleDistanceSq(p, tri[0], tri[1], tri[2]);
             if (d < best) best = d, bestTriangle = uint32_t(t);
@@ -273,6 +333,7 @@ NearestTriangle nearestTriangle(const TriangleGrid& g, const dvec3& p, double en
           }
         }
       }
+    }
     // Lower bound on the distance to any cell outside rings 0..r.
     double bound = HUGE_VAL;
     const std::array<int, 3> lo = {x0, y0, z0}, hi = {x1, y1, z1}, cellOf = {cx, cy, cz};

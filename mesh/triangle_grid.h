@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 #include "scene/math.h"
@@ -42,6 +43,10 @@ struct TriangleGrid {
   // without the index and float conversions (a fifth of a search's time).
   std::vector<glm::dvec3> corners;
   const glm::dvec3* triangle(size_t t) const { return &corners[3 * t]; }
+  // Per triangle its plane: unit normal and offset (dot(n, p) + w is the
+  // signed distance); zero for a zero-area triangle.
+  std::vector<glm::dvec4> planes;
+  double planeSlack = 0;  // subtracted from a plane distance before it rejects a triangle (rounding)
   double meanTriangleArea = 0;
   // Vertex fans, for bounds over a region around a vertex: vertices welded by
   // exact position (weld[v] = the first vertex at that position); for each
@@ -78,6 +83,12 @@ struct NearestTriangle {
 // triangle within `enough` (then the answer is some triangle that close, not
 // necessarily the nearest): a running maximum over many points only needs
 // to know that a point is no farther than the maximum so far.
-NearestTriangle nearestTriangle(const TriangleGrid& g, const glm::dvec3& p, double enough);
+// hints: triangles tried before the grid (those found for nearby points):
+// one within `enough` answers at once, and the nearest of them prunes the
+// grid's triangles by their boxes. The distance found is the same with or
+// without hints; only which of several triangles at `enough` or at the same
+// distance is returned may differ.
+NearestTriangle nearestTriangle(const TriangleGrid& g, const glm::dvec3& p, double enough,
+                                std::initializer_list<uint32_t> hints = {});
 
 }  // namespace toonbake

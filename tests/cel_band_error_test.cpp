@@ -1,0 +1,87 @@
+// The cel band error (mesh/cel_band_error.h) skips a light whose largest
+// possible displacement on a triangle, 1 - |shortest interpolated normal|
+// over the gradient of N·L, cannot pass the maximum found so far. Skipping
+// must not change the maximum: the same mesh with its triangles in reverse
+// order, where other lights are skipped, gives the same bits.
+#include "mesh/cel_band_error.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace toonbake {
+namespace {
+
+// A UV sphere with smooth normals (a coarse band of rings, then fine ones:
+// triangles of many sizes) and a few quads whose corner normals disagree
+// strongly (where the displacement is largest).
+Mesh sphereWithCreases() {
+  Primitive p;
+  p.hasIndices = true;
+  Attribute pos{"POSITION", 3, {}}, nrm{"NORMAL", 3, {}};
+  const int rings = 24, segments = 32;
+  for (int r = 0; r <= rings; ++r) {
+    const double t = r < 6 ? 0.5 * r / 6 : 0.5 + 2.64 * (r - 6) / (rings - 6);  // coarse cap, then fine
+    const double v = std::min(t, 3.14159265358979);
+    for (int s = 0; s <= segments; ++s) {
+      const double u = 2 * 3.14159265358979 * s / segments;
+      const float n[3] = {float(std::sin(v) * std::cos(u)), float(std::cos(v)), float(std::sin(v) * std::sin(u))};
+      pos.data.insert(pos.data.end(), {2 * n[0], 2 * n[1], 2 * n[2]});
+      nrm.data.insert(nrm.data.end(), {n[0], n[1], n[2]});
+    }
+  }
+  for (uint32_t r = 0; r < uint32_t(rings); ++r)
+    for (uint32_t s = 0; s < uint32_t(segments); ++s) {
+      const uint32_t a = r * (segments + 1) + s, b = a + 1, c = a + segments + 1, d = c + 1;
+      p.indices.insert(p.indices.end(), {a, c, b, b, c, d});
+    }
+  for (int q = 0; q < 4; ++q) {
+    const uint32_t base = uint32_t(pos.data.size() / 3);
+    const float x = 3.0f + float(q);
+    pos.data.insert(pos.data.end(), {x, 0, 0, x + 0.5f, 0, 0, x, 0.5f, 0});
+    nrm.data.insert(nrm.data.end(), {0, 0, 1, 0.7071f, 0, 0.7071f, 0, 0.6f + 0.1f * float(q), 0.8f - 0.1f * float(q)});
+    p.indices.insert(p.indices.end(), {base, base + 1, base + 2});
+  }
+  p.attributes = {pos, nrm};
+  Mesh m;
+  m.primitives.push_back(std::move(p));
+  return m;
+}
+
+Mesh reversed(Mesh m) {
+  std::vector<uint32_t>& idx = m.primitives[0].indices;
+  std::vector<uint32_t> out;
+  for (size_t t = idx.size() / 3; t-- > 0;) out.insert(out.end(), {idx[3 * t], idx[3 * t + 1], idx[3 * t + 2]});
+  idx = out;
+  return m;
+}
+
+TEST(CelBandError, TheMaximumDoesNotDependOnTriangleOrder) {
+  const Mesh m = sphereWithCreases();
+  const std::vector<Direction> lights = sphereDirections(32);
+  for (int subdivision : {2, 4, 8}) {
+    const BandError forward = celBandError(m, lights, {1.0 / 3, 2.0 / 3}, subdivision, 1e12);
+    const BandError backward = celBandError(reversed(m), lights, {1.0 / 3, 2.0 / 3}, subdivision, 1e12);
+    ASSERT_TRUE(forward.hasNormals);
+    EXPECT_GT(forward.displacement, 0.01);
+    EXPECT_EQ(forward.displacement, backward.displacement) << "subdivision " << subdivision;
+    // Every lattice point of every light is counted, evaluated or skipped.
+    EXPECT_EQ(forward.samples, backward.samples);
+  }
+}
+
+// Only the sphere: smooth everywhere, its displacement is small but not zero.
+TEST(CelBandError, ASmoothSphereMovesItsBandsLittle) {
+  Mesh m = sphereWithCreases();
+  m.primitives[0].indices.resize(m.primitives[0].indices.size() - 12);
+  const BandError smooth = celBandError(m, sphereDirections(32), {1.0 / 3, 2.0 / 3}, 4, 1e12);
+  const BandError creased = celBandError(sphereWithCreases(), sphereDirections(32), {1.0 / 3, 2.0 / 3}, 4, 1e12);
+  EXPECT_GT(smooth.displacement, 0);
+  EXPECT_LT(smooth.displacement, creased.displacement);
+  EXPECT_EQ(celBandError(reversed(m), sphereDirections(32), {1.0 / 3, 2.0 / 3}, 4, 1e12).displacement,
+            smooth.displacement);
+}
+
+}  // namespace
+}  // namespace toonbake
