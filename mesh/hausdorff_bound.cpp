@@ -242,12 +242,39 @@ double latticeMax(const dvec3 (&tri)[3], const TriangleGrid& to, double spacing,
 
 // The root node of a triangle: corners from the per-vertex searches, the
 // centroid searched here.
-Node rootNode(const TriangleSoup& from, size_t t, const std::vector<NearestTriangle>& vertexNearest, Search& search) {
+// The triangle of the other surface with exactly these three corners
+// (welded vertices of `to`, any order), or UINT32_MAX.
+uint32_t sameTriangle(const TriangleGrid& to, const uint32_t (&w)[3]) {
+  uint32_t want[3] = {w[0], w[1], w[2]};
+  std::sort(want, want + 3);
+  const std::vector<uint32_t>& idx = to.soup->indices;
+  for (uint32_t i = to.incidentStart[w[0]]; i < to.incidentStart[w[0] + 1]; ++i) {
+    const size_t t = to.incident[i];
+    uint32_t have[3] = {to.weld[idx[3 * t]], to.weld[idx[3 * t + 1]], to.weld[idx[3 * t + 2]]};
+    std::sort(have, have + 3);
+    if (have[0] == want[0] && have[1] == want[1] && have[2] == want[2]) return uint32_t(t);
+  }
+  return UINT32_MAX;
+}
+
+// onOther[v]: the welded vertex of `to` at v's position (UINT32_MAX: none).
+// A triangle the simplification left as it was lies on the other surface:
+// its corners' candidate is that triangle, at distance 0, which settles it
+// at once.
+Node rootNode(const TriangleSoup& from, size_t t, const std::vector<NearestTriangle>& vertexNearest,
+              const std::vector<uint32_t>& onOther, Search& search) {
   Corner c[3];
+  uint32_t w[3];
+  bool allOn = true;
   for (size_t k = 0; k < 3; ++k) {
     const uint32_t v = from.indices[3 * t + k];
     c[k] = Corner{soupVertex(from, v), vertexNearest[v]};
+    w[k] = onOther[v];
+    allOn = allOn && w[k] != UINT32_MAX;
   }
+  if (allOn)
+    if (const uint32_t same = sameTriangle(search.to, w); same != UINT32_MAX)
+      for (Corner& corner : c) corner.nearest = NearestTriangle{0.0, same};
   return search.bound(c[0], c[1], c[2]);
 }
 
@@ -370,10 +397,20 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
   std::vector<NearestTriangle> vertexNearest(vertexCount);
   const size_t vertexBlocks = (vertexCount + kBlock - 1) / kBlock;
   std::vector<double> blockLower(std::max(vertexBlocks, (triangles + kBlock - 1) / kBlock), 0.0);
+  // A vertex at exactly the position of one of the other surface's (every
+  // level vertex is an LOD0 vertex bit for bit, and most LOD0 vertices stay
+  // in the level) is at distance 0 from that vertex's triangles: no search.
+  std::vector<uint32_t> onOther(vertexCount, UINT32_MAX);
   parallelFor(vertexBlocks, threads, [&](size_t blk) {
     double m = 0;
     for (size_t v = blk * kBlock; v < std::min(vertexCount, (blk + 1) * kBlock); ++v)
       if (referenced[v]) {
+        const uint32_t w = weldedVertexAt(to, &from.positions[3 * v]);
+        if (w != UINT32_MAX && to.incidentStart[w] < to.incidentStart[w + 1]) {
+          onOther[v] = w;
+          vertexNearest[v] = NearestTriangle{0.0, to.incident[to.incidentStart[w]]};
+          continue;
+        }
         vertexNearest[v] = nearestTriangle(to, soupVertex(from, uint32_t(v)), 0);
         m = std::max(m, vertexNearest[v].distanceSq);
       }
@@ -391,7 +428,7 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
     Search search{to, 0.5 * vertexLower, tolerance, absolute};
     search.lower = vertexLower;
     for (size_t t = blk * kBlock; t < std::min(triangles, (blk + 1) * kBlock); ++t)
-      roots[t] = rootNode(from, t, vertexNearest, search);
+      roots[t] = rootNode(from, t, vertexNearest, onOther, search);
     blockLower[blk] = search.lower;
     blockPoints[blk] = search.points;
   });

@@ -76,7 +76,8 @@ void buildVertexFans(TriangleGrid& g) {
   // Open addressing over the positions' bits (no allocation per vertex).
   size_t capacity = 16;
   while (capacity < 2 * vertices) capacity *= 2;
-  std::vector<uint32_t> slots(capacity, UINT32_MAX);
+  std::vector<uint32_t>& slots = g.weldSlots;
+  slots.assign(capacity, UINT32_MAX);
   const PositionBitsHash hash;
   for (size_t v = 0; v < vertices; ++v) {
     std::array<uint32_t, 3> bits;
@@ -93,11 +94,13 @@ void buildVertexFans(TriangleGrid& g) {
       }
     }
   }
-  std::vector<uint32_t> count(vertices + 1, 0);
+  std::vector<uint32_t>& count = g.incidentStart;
+  count.assign(vertices + 1, 0);
   for (size_t t = 0; t < triangles; ++t)
     for (size_t k = 0; k < 3; ++k) ++count[g.weld[s.indices[3 * t + k]] + 1];
   for (size_t v = 0; v < vertices; ++v) count[v + 1] += count[v];
-  std::vector<uint32_t> incident(count[vertices]);
+  std::vector<uint32_t>& incident = g.incident;
+  incident.assign(count[vertices], 0);
   std::vector<uint32_t> fill(count.begin(), count.end() - 1);
   for (size_t t = 0; t < triangles; ++t)
     for (size_t k = 0; k < 3; ++k) incident[fill[g.weld[s.indices[3 * t + k]]]++] = uint32_t(t);
@@ -170,6 +173,19 @@ void buildVertexFans(TriangleGrid& g) {
 }
 
 }  // namespace
+
+uint32_t weldedVertexAt(const TriangleGrid& g, const float* position) {
+  const size_t capacity = g.weldSlots.size();
+  if (capacity == 0) return UINT32_MAX;
+  std::array<uint32_t, 3> bits;
+  std::memcpy(bits.data(), position, sizeof bits);
+  const std::vector<float>& positions = g.soup->positions;
+  for (size_t i = PositionBitsHash()(bits) & (capacity - 1);; i = (i + 1) & (capacity - 1)) {
+    const uint32_t v = g.weldSlots[i];
+    if (v == UINT32_MAX) return UINT32_MAX;
+    if (std::memcmp(&positions[3 * size_t(v)], bits.data(), sizeof bits) == 0) return v;
+  }
+}
 
 TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
   TriangleGrid g;

@@ -58,6 +58,11 @@ struct TriangleGrid {
   // rim[i + 1]) (fanStart is CSR over welded vertices; an empty range: no
   // such fan, e.g. a border or non-manifold vertex).
   std::vector<uint32_t> weld;
+  std::vector<uint32_t> weldSlots;  // open addressing over the positions' bits: weldedVertexAt
+  // The triangles at each welded vertex (CSR over vertices; empty ranges
+  // for vertices welded into another and for unused ones).
+  std::vector<uint32_t> incidentStart;
+  std::vector<uint32_t> incident;
   std::vector<uint32_t> fanStart;
   std::vector<uint32_t> fanRim;
   std::vector<glm::dvec3> fanAxis;
@@ -72,6 +77,11 @@ struct TriangleGrid {
 };
 
 TriangleGrid buildTriangleGrid(const TriangleSoup& s);
+
+// The welded vertex of the grid's soup at exactly this position (3 floats,
+// compared bit for bit), or UINT32_MAX: how a level's vertex, which is an
+// LOD0 vertex bit for bit, finds itself on the other surface.
+uint32_t weldedVertexAt(const TriangleGrid& g, const float* position);
 
 struct NearestTriangle {
   double distanceSq = HUGE_VAL;

@@ -104,6 +104,38 @@ TEST(HausdorffBound, ParallelPlanesAndAnOffsetSliver) {
   EXPECT_LE(s.backward, 0.5 * 1.01 + 1e-6 * 150);
 }
 
+// A 20 x 20 grid with one vertex raised 0.5 against the same grid flat: all
+// but the six triangles around that vertex are the same in both, bit for bit
+// (as most of a level is its LOD0's), and settle by the shortcut (a vertex at
+// a vertex of the other surface is at distance 0, a triangle equal to one of
+// the other's is on it). The farthest point is the raised vertex, 0.5 above
+// the flat grid; the bound must find it however little else it searches.
+TEST(HausdorffBound, TrianglesBothSurfacesShareSettleAndTheChangeIsFound) {
+  TriangleSoup flat;
+  const int n = 20;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) addVertex(flat, i, j, 0);
+  for (uint32_t j = 0; j < uint32_t(n); ++j)
+    for (uint32_t i = 0; i < uint32_t(n); ++i) {
+      const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      flat.indices.insert(flat.indices.end(), {a, b, d, a, d, c});
+    }
+  TriangleSoup bump = flat;
+  bump.positions[3 * (10 * (n + 1) + 10) + 2] = 0.5f;
+  for (const HausdorffBound& h : {hausdorffBound(bump, flat, 0.01, 1), hausdorffBound(flat, bump, 0.01, 2)}) {
+    EXPECT_GE(h.upper, 0.5);
+    EXPECT_LE(h.upper, 0.5 * 1.01);
+    EXPECT_NEAR(h.lower, 0.5, 1e-12);
+    // Every vertex is searched or matched, and only the six changed
+    // triangles in each direction need more than their root bound.
+    EXPECT_LE(h.cells, 2 * size_t(2 * n * n) + 2 * 6 * 64);
+  }
+  // The flat grid against itself: everything shared, distance 0.
+  const HausdorffBound same = hausdorffBound(flat, flat, 0.01, 1);
+  EXPECT_EQ(same.upper, 0);
+  EXPECT_EQ(same.lower, 0);
+}
+
 // A vertex no triangle uses (here the last one: its incident list is empty
 // and ends the array) has no fan; the bound is that of the used ones. Under
 // ASan this read one element past the incident list (CI, 2026-12-22).
