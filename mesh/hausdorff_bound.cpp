@@ -33,6 +33,7 @@ struct Corner {
 struct Node {
   Corner c[3];
   double upper = 0;  // max over the node of the distance to the surface, bounded above
+  uint32_t inner = UINT32_MAX;  // the triangle found for the centroid, if searched: a hint for the children
 };
 
 // Sutherland-Hodgman: the convex polygon poly[0, size) clipped to
@@ -92,6 +93,7 @@ struct Search {
       if (k == 3) {
         if (n.upper <= settled()) return n;
         m = corner((a.p + b.p + c.p) / 3.0, {a.nearest.triangle, b.nearest.triangle, c.nearest.triangle});
+        n.inner = m.nearest.triangle;
       }
       // d(pts[k], S) is at most the distance to the triangle found for it.
       double reach = 0;
@@ -349,9 +351,12 @@ TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0,
     std::pop_heap(heap.begin(), heap.end(), byUpper);
     const Node n = heap.back();
     heap.pop_back();
-    const Corner ab = search.corner((n.c[0].p + n.c[1].p) / 2.0, {n.c[0].nearest.triangle, n.c[1].nearest.triangle}),
-                 bc = search.corner((n.c[1].p + n.c[2].p) / 2.0, {n.c[1].nearest.triangle, n.c[2].nearest.triangle}),
-                 ca = search.corner((n.c[2].p + n.c[0].p) / 2.0, {n.c[2].nearest.triangle, n.c[0].nearest.triangle});
+    const Corner ab = search.corner((n.c[0].p + n.c[1].p) / 2.0,
+                                    {n.inner, n.c[0].nearest.triangle, n.c[1].nearest.triangle}),
+                 bc = search.corner((n.c[1].p + n.c[2].p) / 2.0,
+                                    {n.inner, n.c[1].nearest.triangle, n.c[2].nearest.triangle}),
+                 ca = search.corner((n.c[2].p + n.c[0].p) / 2.0,
+                                    {n.inner, n.c[2].nearest.triangle, n.c[0].nearest.triangle});
     for (const Node& child : {search.bound(n.c[0], ab, ca), search.bound(ab, n.c[1], bc), search.bound(ca, bc, n.c[2]),
                               search.bound(ab, bc, ca)}) {
       heap.push_back(child);
