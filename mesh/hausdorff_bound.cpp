@@ -388,7 +388,7 @@ struct Directed {
 //    maximum are refined, and the lower bound that settles the rest comes
 //    from the refinement of the farthest ones.
 Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double tolerance, double absolute,
-                       double diagonal, int threads) {
+                       double diagonal, int threads, double seed) {
   Directed d;
   const size_t triangles = from.triangleCount();
   if (triangles == 0) return d;
@@ -421,7 +421,7 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
       }
     blockLower[blk] = std::sqrt(m);
   });
-  double vertexLower = 0;
+  double vertexLower = seed;
   for (size_t b = 0; b < vertexBlocks; ++b) vertexLower = std::max(vertexLower, blockLower[b]);
   d.points = std::count(referenced.begin(), referenced.end(), uint8_t(1));
 
@@ -498,8 +498,13 @@ HausdorffBound bound(const PreparedSurface& a, const TriangleSoup& b, double tol
   const double diagonal = boxDiagonal(*a.soup, b);
   const double absolute = std::max(1e-6 * diagonal, absoluteGiven);
   const TriangleGrid gridB = buildTriangleGrid(b);
-  const Directed f = directedBound(*a.soup, gridB, tolerance, absolute, diagonal, threads);
-  const Directed r = directedBound(b, a.grid, tolerance, absolute, diagonal, threads);
+  // The symmetric distance is the larger direction's, so the second
+  // direction need only be bounded to the tolerance of the first one's lower
+  // bound where it is below it: its nodes settle against that, and its
+  // searches stop early at half of it (before, the level's side started from
+  // 0, every level vertex being on LOD0, and searched every centroid exactly).
+  const Directed f = directedBound(*a.soup, gridB, tolerance, absolute, diagonal, threads, 0);
+  const Directed r = directedBound(b, a.grid, tolerance, absolute, diagonal, threads, f.lower);
   HausdorffBound h;
   h.forward = f.upper;
   h.backward = r.upper;

@@ -26,6 +26,9 @@
 // once; then only the triangles whose first bound could exceed the maximum
 // are refined, largest bound first, so the lower bound that settles all the
 // others comes from the farthest ones (hausdorff_bound.cpp, directedBound).
+// The second direction (b's points) settles against the first direction's
+// lower bound as well, and its searches stop early at half of it: a side far
+// below the other is not measured to its own tolerance.
 // Deterministic for any thread count: the searches are exact or stop at a
 // threshold fixed before they start, and refinement runs in waves of a fixed
 // size against the lower bound at the start of the wave.
@@ -40,8 +43,11 @@ namespace toonbake {
 struct HausdorffBound {
   double upper = 0;     // >= the true symmetric Hausdorff distance
   double lower = 0;     // <= it: the farthest exactly measured point
-  double forward = 0;   // upper bound for a's points to b
-  double backward = 0;  // upper bound for b's points to a
+  double forward = 0;   // upper bound for a's points to b, within the tolerance of its own distance
+  // Upper bound for b's points to a, measured second: where it is below the
+  // forward lower bound it is only bounded to the tolerance of that (the
+  // symmetric distance needs no more), so it need not be tight.
+  double backward = 0;
   size_t points = 0;    // point-to-surface distances evaluated, both directions
   size_t cells = 0;     // (sub-)triangles bounded, both directions
   size_t unrefined = 0;  // triangles not settled within their budget: sampled on a bounded-gap lattice instead

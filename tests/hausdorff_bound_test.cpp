@@ -99,9 +99,20 @@ TEST(HausdorffBound, ParallelPlanesAndAnOffsetSliver) {
   addVertex(sliver, 95, 50, 0.5);
   addVertex(sliver, 5, 50.01, 0);
   sliver.indices = {0, 1, 2};
-  const HausdorffBound s = hausdorffBound(plane, sliver, 0.01, 1);
-  EXPECT_GE(s.backward, 0.5 * (1 - 1e-6));
-  EXPECT_LE(s.backward, 0.5 * 1.01 + 1e-6 * 150);
+  // The sliver's side is measured first (a's points to b): bounded to 1 %
+  // of its own distance. The plane's side, far larger, is the symmetric one.
+  const HausdorffBound s = hausdorffBound(sliver, plane, 0.01, 1);
+  EXPECT_GE(s.forward, 0.5 * (1 - 1e-6));
+  EXPECT_LE(s.forward, 0.5 * 1.01 + 1e-6 * 150);
+  EXPECT_GE(s.upper, s.backward);
+  EXPECT_GT(s.backward, 40);  // the plane's far corners, tens of units from the sliver
+  // Measured the other way round, the sliver's side comes second and need
+  // only be bounded to the tolerance of the plane's side: it is still an
+  // upper bound, no longer a tight one.
+  const HausdorffBound r = hausdorffBound(plane, sliver, 0.01, 1);
+  EXPECT_GE(r.backward, 0.5 * (1 - 1e-6));
+  EXPECT_LE(r.backward, r.forward * 1.01 + 1e-6 * 150);
+  EXPECT_NEAR(r.upper, s.upper, 0.01 * s.upper);
 }
 
 // A 20 x 20 grid with one vertex raised 0.5 against the same grid flat: all
