@@ -408,6 +408,10 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
   std::vector<uint32_t> onOther(vertexCount, UINT32_MAX);
   parallelFor(vertexBlocks, threads, [&](size_t blk) {
     double m = 0;
+    // The previous vertex's triangle starts each search (consecutive
+    // vertices are mostly neighbours): its distance prunes the grid's
+    // triangles; the nearest distance found is the same.
+    uint32_t previous = UINT32_MAX;
     for (size_t v = blk * kBlock; v < std::min(vertexCount, (blk + 1) * kBlock); ++v)
       if (referenced[v]) {
         const uint32_t w = weldedVertexAt(to, &from.positions[3 * v]);
@@ -416,7 +420,8 @@ Directed directedBound(const TriangleSoup& from, const TriangleGrid& to, double 
           vertexNearest[v] = NearestTriangle{0.0, to.incident[to.incidentStart[w]]};
           continue;
         }
-        vertexNearest[v] = nearestTriangle(to, soupVertex(from, uint32_t(v)), 0);
+        vertexNearest[v] = nearestTriangle(to, soupVertex(from, uint32_t(v)), 0, {previous});
+        previous = vertexNearest[v].triangle;
         m = std::max(m, vertexNearest[v].distanceSq);
       }
     blockLower[blk] = std::sqrt(m);
