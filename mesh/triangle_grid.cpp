@@ -108,6 +108,7 @@ void buildVertexFans(TriangleGrid& g) {
   g.fanRim.clear();
   g.fanRim.reserve(incident.size());
   g.fanAxis.assign(vertices, dvec3(0.0));
+  std::vector<uint32_t> nexts, prevs;
   for (size_t v = 0; v < vertices; ++v) {
     const uint32_t b = count[v], e = count[v + 1];
     // Each incident triangle as (v, next, previous) in its winding: the
@@ -126,21 +127,24 @@ void buildVertexFans(TriangleGrid& g) {
     // triangle's `next`, welded (the same position as the soup vertex).
     const size_t fanFirst = g.fanRim.size();
     bool closed = e - b >= 3;
-    uint32_t t = closed ? incident[b] : 0;  // a vertex no triangle uses has no incident[b] to read
+    // Each incident triangle's (next, previous), looked up once (the walk
+    // compares them k times each).
+    if (closed) {
+      nexts.resize(e - b), prevs.resize(e - b);
+      for (uint32_t i = b; i < e; ++i) corners(incident[i], nexts[i - b], prevs[i - b]);
+    }
+    uint32_t at = 0;  // the walk's triangle: incident[b + at]
     for (uint32_t step = 0; closed && step < e - b; ++step) {
-      uint32_t next = 0, prev = 0;
-      corners(t, next, prev);
-      g.fanRim.push_back(next);
+      const uint32_t prev = prevs[at];
+      g.fanRim.push_back(nexts[at]);
       uint32_t found = UINT32_MAX;
-      for (uint32_t i = b; i < e && closed; ++i) {
-        uint32_t n2 = 0, p2 = 0;
-        corners(incident[i], n2, p2);
-        if (n2 != prev) continue;
+      for (uint32_t i = 0; i < e - b && closed; ++i) {
+        if (nexts[i] != prev) continue;
         closed = found == UINT32_MAX;
-        found = incident[i];
+        found = i;
       }
-      closed = closed && found != UINT32_MAX && (found == incident[b]) == (step + 1 == e - b);
-      t = found;
+      closed = closed && found != UINT32_MAX && (incident[b + found] == incident[b]) == (step + 1 == e - b);
+      at = found;
     }
     // The axis; the fan is kept when it projects one to one around it.
     bool oneToOne = closed;
@@ -262,11 +266,21 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
       g.boxes[6 * t + k] = std::min({a, b, c});
       g.boxes[6 * t + 3 + k] = std::max({a, b, c});
     }
-  for (size_t t = 0; t < s.triangleCount(); ++t) forCells(t, [&](size_t c) { ++g.start[c + 1]; });
+  // The plane tests run once: each triangle's cells are kept for the fill.
+  std::vector<uint32_t> cellsOf, cellsStart(s.triangleCount() + 1, 0);
+  cellsOf.reserve(2 * s.triangleCount());
+  for (size_t t = 0; t < s.triangleCount(); ++t) {
+    forCells(t, [&](size_t c) {
+      ++g.start[c + 1];
+      cellsOf.push_back(uint32_t(c));
+    });
+    cellsStart[t + 1] = uint32_t(cellsOf.size());
+  }
   for (size_t c = 0; c < cells; ++c) g.start[c + 1] += g.start[c];
   g.items.resize(g.start[cells]);
   std::vector<uint32_t> fill(g.start.begin(), g.start.end() - 1);
-  for (size_t t = 0; t < s.triangleCount(); ++t) forCells(t, [&](size_t c) { g.items[fill[c]++] = uint32_t(t); });
+  for (size_t t = 0; t < s.triangleCount(); ++t)
+    for (uint32_t i = cellsStart[t]; i < cellsStart[t + 1]; ++i) g.items[fill[cellsOf[i]]++] = uint32_t(t);
   buildVertexFans(g);
   return g;
 }
