@@ -71,23 +71,33 @@ void appendTransformed(const Primitive& src, const Mat4& m, Primitive& dst) {
       continue;
     }
     const float* d = in->data.data();
+    // The transformed streams are written in place (one resize, no
+    // per-vertex insert).
+    auto grow = [&](size_t components) {
+      const size_t at = out.data.size();
+      out.data.resize(at + n * components);
+      return out.data.data() + at;
+    };
     if (out.semantic == "POSITION") {
-      for (size_t v = 0; v < n; ++v) {
+      float* w = grow(3);
+      for (size_t v = 0; v < n; ++v, w += 3) {
         const glm::dvec3 p = transformPoint(g, glm::dvec3(glm::make_vec3(d + v * 3)));
-        out.data.insert(out.data.end(), {float(p.x), float(p.y), float(p.z)});
+        w[0] = float(p.x), w[1] = float(p.y), w[2] = float(p.z);
       }
     } else if (out.semantic == "NORMAL" || out.semantic == "_OUTLINE_NORMAL") {
-      for (size_t v = 0; v < n; ++v) {
+      float* w = grow(3);
+      for (size_t v = 0; v < n; ++v, w += 3) {
         glm::dvec3 r = nm * glm::dvec3(glm::make_vec3(d + v * 3));
         // A zero outline normal means "none computed": keep it zero.
         normalize3(r);
-        out.data.insert(out.data.end(), {float(r.x), float(r.y), float(r.z)});
+        w[0] = float(r.x), w[1] = float(r.y), w[2] = float(r.z);
       }
     } else if (out.semantic == "TANGENT" && in->components == 4) {
-      for (size_t v = 0; v < n; ++v) {
+      float* w = grow(4);
+      for (size_t v = 0; v < n; ++v, w += 4) {
         glm::dvec3 r = linear * glm::dvec3(glm::make_vec3(d + v * 4));
         normalize3(r);
-        out.data.insert(out.data.end(), {float(r.x), float(r.y), float(r.z), float(d[v * 4 + 3] * handedness)});
+        w[0] = float(r.x), w[1] = float(r.y), w[2] = float(r.z), w[3] = float(d[v * 4 + 3] * handedness);
       }
     } else if (in->components == out.components) {
       out.data.insert(out.data.end(), in->data.begin(), in->data.end());
