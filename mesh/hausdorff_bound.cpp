@@ -242,8 +242,6 @@ double latticeMax(const dvec3 (&tri)[3], const TriangleGrid& to, double spacing,
   return m;
 }
 
-// The root node of a triangle: corners from the per-vertex searches, the
-// centroid searched here.
 // The triangle of the other surface with exactly these three corners
 // (welded vertices of `to`, any order), or UINT32_MAX.
 uint32_t sameTriangle(const TriangleGrid& to, const uint32_t (&w)[3]) {
@@ -259,8 +257,10 @@ uint32_t sameTriangle(const TriangleGrid& to, const uint32_t (&w)[3]) {
   return UINT32_MAX;
 }
 
-// onOther[v]: the welded vertex of `to` at v's position (UINT32_MAX: none).
-// A triangle the simplification left as it was lies on the other surface:
+// The root node of a triangle: corners from the per-vertex searches, the
+// centroid searched here if they do not settle it. onOther[v]: the welded
+// vertex of `to` at v's position (UINT32_MAX: none). A triangle the
+// simplification left as it was lies on the other surface:
 // its corners' candidate is that triangle, at distance 0, which settles it
 // at once.
 Node rootNode(const TriangleSoup& from, size_t t, const std::vector<NearestTriangle>& vertexNearest,
