@@ -42,39 +42,23 @@ size_t vertexCount(const Mesh& mesh) {
 }
 
 Mesh indexLod0Streams(const Mesh& lod0, const LodLevel& level) {
-  // The level's own (compacted) streams are not copied: they are replaced.
-  Mesh out;
-  out.name = level.mesh.name;
-  out.weights = level.mesh.weights;
-  out.extensions = level.mesh.extensions;
-  out.extras = level.mesh.extras;
-  out.primitives.reserve(level.mesh.primitives.size());
-  for (size_t i = 0; i < level.mesh.primitives.size(); ++i) {
-    const Primitive& mine = level.mesh.primitives[i];
-    if (i >= lod0.primitives.size()) {
-      out.primitives.push_back(mine);
-      continue;
-    }
+  Mesh out = level.mesh;
+  for (size_t i = 0; i < out.primitives.size() && i < lod0.primitives.size(); ++i) {
+    Primitive& p = out.primitives[i];
     const std::vector<uint32_t>& source =
         i < level.sourceVertex.size() ? level.sourceVertex[i] : std::vector<uint32_t>{};
     const Primitive& base = lod0.primitives[i];
     if (source.empty()) {
-      out.primitives.push_back(base);
+      p = base;
       continue;
     }
+    for (uint32_t& index : p.indices) index = source[index];
     // The chain may have been built for another mesh of the same geometry:
-    // everything but the index list (mode, indices, targets) is this mesh's.
-    Primitive p;
-    p.mode = mine.mode;
-    p.hasIndices = mine.hasIndices;
-    p.indices.resize(mine.indices.size());
-    for (size_t k = 0; k < mine.indices.size(); ++k) p.indices[k] = source[mine.indices[k]];
-    p.targets = mine.targets;
+    // everything but the index list is this mesh's.
     p.attributes = base.attributes;
     p.material = base.material;
     p.extensions = base.extensions;
     p.extras = base.extras;
-    out.primitives.push_back(std::move(p));
   }
   return out;
 }

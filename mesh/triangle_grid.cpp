@@ -66,6 +66,18 @@ double triangleDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b, const 
 
 namespace {
 
+// The weld table's slot for this position (3 floats, by their bits): the
+// slot holding the first vertex at it, or the empty slot where it goes.
+size_t weldSlot(const TriangleGrid& g, const float* position) {
+  std::array<uint32_t, 3> bits;
+  std::memcpy(bits.data(), position, sizeof bits);
+  const size_t mask = g.weldSlots.size() - 1;
+  for (size_t i = PositionBitsHash()(bits) & mask;; i = (i + 1) & mask) {
+    const uint32_t v = g.weldSlots[i];
+    if (v == UINT32_MAX || std::memcmp(&g.soup->positions[3 * size_t(v)], bits.data(), sizeof bits) == 0) return i;
+  }
+}
+
 // See TriangleGrid::weld / fanStart. Positions are welded exactly (a hash of
 // their bits): seams that split a vertex for its UVs or normals still close
 // the fan around it.
@@ -76,23 +88,11 @@ void buildVertexFans(TriangleGrid& g) {
   // Open addressing over the positions' bits (no allocation per vertex).
   size_t capacity = 16;
   while (capacity < 2 * vertices) capacity *= 2;
-  std::vector<uint32_t>& slots = g.weldSlots;
-  slots.assign(capacity, UINT32_MAX);
-  const PositionBitsHash hash;
+  g.weldSlots.assign(capacity, UINT32_MAX);
   for (size_t v = 0; v < vertices; ++v) {
-    std::array<uint32_t, 3> bits;
-    std::memcpy(bits.data(), &s.positions[3 * v], sizeof bits);
-    for (size_t i = hash(bits) & (capacity - 1);; i = (i + 1) & (capacity - 1)) {
-      if (slots[i] == UINT32_MAX) {
-        slots[i] = uint32_t(v);
-        g.weld[v] = uint32_t(v);
-        break;
-      }
-      if (std::memcmp(&s.positions[3 * size_t(slots[i])], bits.data(), sizeof bits) == 0) {
-        g.weld[v] = slots[i];
-        break;
-      }
-    }
+    uint32_t& slot = g.weldSlots[weldSlot(g, &s.positions[3 * v])];
+    if (slot == UINT32_MAX) slot = uint32_t(v);
+    g.weld[v] = slot;
   }
   std::vector<uint32_t>& count = g.incidentStart;
   count.assign(vertices + 1, 0);
@@ -179,16 +179,7 @@ void buildVertexFans(TriangleGrid& g) {
 }  // namespace
 
 uint32_t weldedVertexAt(const TriangleGrid& g, const float* position) {
-  const size_t capacity = g.weldSlots.size();
-  if (capacity == 0) return UINT32_MAX;
-  std::array<uint32_t, 3> bits;
-  std::memcpy(bits.data(), position, sizeof bits);
-  const std::vector<float>& positions = g.soup->positions;
-  for (size_t i = PositionBitsHash()(bits) & (capacity - 1);; i = (i + 1) & (capacity - 1)) {
-    const uint32_t v = g.weldSlots[i];
-    if (v == UINT32_MAX) return UINT32_MAX;
-    if (std::memcmp(&positions[3 * size_t(v)], bits.data(), sizeof bits) == 0) return v;
-  }
+  return g.weldSlots.empty() ? UINT32_MAX : g.weldSlots[weldSlot(g, position)];
 }
 
 TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
@@ -236,15 +227,20 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
   // A triangle goes into the cells of its box that its plane passes through
   // (a long slanted triangle's box holds many cells it never touches). The
   // test is conservative: a cell the triangle touches is always kept.
-  auto forCells = [&](size_t t, auto&& fn) {
-    dvec3 tlo(HUGE_VAL), thi(-HUGE_VAL);
-    for (size_t c = 0; c < 3; ++c) {
-      const dvec3 v = soupVertex(s, s.indices[3 * t + c]);
-      tlo = glm::min(tlo, v), thi = glm::max(thi, v);
+  g.boxes.resize(6 * s.triangleCount());
+  for (size_t t = 0; t < s.triangleCount(); ++t)
+    for (size_t k = 0; k < 3; ++k) {
+      const double a = s.positions[3 * size_t(s.indices[3 * t]) + k],
+                   b = s.positions[3 * size_t(s.indices[3 * t + 1]) + k],
+                   c = s.positions[3 * size_t(s.indices[3 * t + 2]) + k];
+      g.boxes[6 * t + k] = std::min({a, b, c});
+      g.boxes[6 * t + 3 + k] = std::max({a, b, c});
     }
-    const int x0 = g.clampCell(tlo[0], 0), x1 = g.clampCell(thi[0], 0);
-    const int y0 = g.clampCell(tlo[1], 1), y1 = g.clampCell(thi[1], 1);
-    const int z0 = g.clampCell(tlo[2], 2), z1 = g.clampCell(thi[2], 2);
+  auto forCells = [&](size_t t, auto&& fn) {
+    const double* box = &g.boxes[6 * t];
+    const int x0 = g.clampCell(box[0], 0), x1 = g.clampCell(box[3], 0);
+    const int y0 = g.clampCell(box[1], 1), y1 = g.clampCell(box[4], 1);
+    const int z0 = g.clampCell(box[2], 2), z1 = g.clampCell(box[5], 2);
     const glm::dvec4& plane = g.planes[t];
     const dvec3 n(plane);
     // Half a cell widened by a millionth (the binning's rounding), projected
@@ -257,15 +253,6 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
           if (std::abs(glm::dot(n, centre) + plane.w) <= reach) fn(g.cellIndex(x, y, z));
         }
   };
-  g.boxes.resize(6 * s.triangleCount());
-  for (size_t t = 0; t < s.triangleCount(); ++t)
-    for (size_t k = 0; k < 3; ++k) {
-      const double a = s.positions[3 * size_t(s.indices[3 * t]) + k],
-                   b = s.positions[3 * size_t(s.indices[3 * t + 1]) + k],
-                   c = s.positions[3 * size_t(s.indices[3 * t + 2]) + k];
-      g.boxes[6 * t + k] = std::min({a, b, c});
-      g.boxes[6 * t + 3 + k] = std::max({a, b, c});
-    }
   // The plane tests run once: each triangle's cells are kept for the fill.
   std::vector<uint32_t> cellsOf, cellsStart(s.triangleCount() + 1, 0);
   cellsOf.reserve(2 * s.triangleCount());

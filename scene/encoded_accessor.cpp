@@ -86,10 +86,6 @@ double roundClamped(double v, double lo, double hi) {
   return std::clamp(f >= 0.5 ? t + 1 : f <= -0.5 ? t - 1 : t, lo, hi);
 }
 
-}  // namespace
-
-namespace {
-
 // min and max, per component, as JSON numbers of type Out.
 template <class Out, class T>
 void putBounds(Json& accessor, const std::vector<T>& lo, const std::vector<T>& hi) {

@@ -118,11 +118,7 @@ Json parseJsonDocument(std::string_view text, int threads) {
   });
   for (char ok : parsed)
     if (!ok) return whole();  // throws what parsing the whole text throws
-  Json root = Json::object();
-  // Room for every member first: an ordered_map grows as a vector of
-  // (const key, value) pairs, and a pair with a const key is copied, not
-  // moved, when the vector grows: every value parsed so far, deep.
-  root.get_ref<Json::object_t&>().reserve(members->size());
+  Json root = objectWithRoomFor(members->size());
   for (size_t i = 0; i < members->size(); ++i) root[(*members)[i].key] = std::move(values[i]);
   return root;
 }

@@ -23,6 +23,16 @@
 namespace toonbake {
 
 using Json = nlohmann::ordered_json;
+
+// An empty JSON object with room for `members`. An ordered_json object grows
+// as a vector of (const key, value) pairs, which the vector copies, not
+// moves, when it grows: every member added so far, deep. Objects that take
+// large members (a document's root) reserve first.
+inline Json objectWithRoomFor(size_t members) {
+  Json object = Json::object();
+  object.get_ref<Json::object_t&>().reserve(members);
+  return object;
+}
 using Mat4 = std::array<double, 16>;  // column-major, as glTF stores it
 
 inline constexpr Mat4 kIdentity = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};

@@ -898,13 +898,10 @@ Json DocumentBuilder::build() {
     objectMember(rootExtensions, "KHR_lights_punctual")["lights"] = std::move(lights);
   }
 
-  // Everything but asset and the extension lists, in output order.
-  // Room for every member first: an ordered_map grows as a vector of
-  // (const key, value) pairs, which are copied, not moved, when it grows
-  // (every array written so far, deep).
+  // Everything but asset and the extension lists, in output order, with
+  // room for every member first (objectWithRoomFor).
   constexpr size_t kRootMembers = 24;
-  Json body = Json::object();
-  body.get_ref<Json::object_t&>().reserve(kRootMembers);
+  Json body = objectWithRoomFor(kRootMembers);
   if (s.defaultScene >= 0) body["scene"] = s.defaultScene;
   auto putArray = [&](const char* key, Json& array) {
     if (!array.empty()) body[key] = std::move(array);
@@ -945,8 +942,7 @@ Json DocumentBuilder::build() {
   if (quantizedWritten_) used.insert("KHR_mesh_quantization"), required.insert("KHR_mesh_quantization");
   if (fallbackBytes_ > 0) required.insert("EXT_meshopt_compression");
 
-  Json root = Json::object();
-  root.get_ref<Json::object_t&>().reserve(kRootMembers);
+  Json root = objectWithRoomFor(kRootMembers);
   root["asset"] = std::move(asset);
   if (!used.empty()) root["extensionsUsed"] = Json(std::vector<std::string>(used.begin(), used.end()));
   if (!required.empty()) root["extensionsRequired"] = Json(std::vector<std::string>(required.begin(), required.end()));

@@ -11,15 +11,12 @@
 #include "mesh/lod_simplify.h"
 #include "scene/loader.h"
 #include "tests/test_util.h"
+#include "tests/triangle_soups.h"
 
 namespace toonbake {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-void addVertex(TriangleSoup& s, double x, double y, double z) {
-  s.positions.insert(s.positions.end(), {float(x), float(y), float(z)});
-}
 
 // A strip of `segments` quads on the circle of radius r between angles
 // -half and +half (in the xy plane), extruded along z over [0, length]; a
@@ -122,15 +119,8 @@ TEST(HausdorffBound, ParallelPlanesAndAnOffsetSliver) {
 // the other's is on it). The farthest point is the raised vertex, 0.5 above
 // the flat grid; the bound must find it however little else it searches.
 TEST(HausdorffBound, TrianglesBothSurfacesShareSettleAndTheChangeIsFound) {
-  TriangleSoup flat;
   const int n = 20;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) addVertex(flat, i, j, 0);
-  for (uint32_t j = 0; j < uint32_t(n); ++j)
-    for (uint32_t i = 0; i < uint32_t(n); ++i) {
-      const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-      flat.indices.insert(flat.indices.end(), {a, b, d, a, d, c});
-    }
+  const TriangleSoup flat = heightFieldSoup(n, n, [](double, double) { return 0.0; });
   TriangleSoup bump = flat;
   bump.positions[3 * (10 * (n + 1) + 10) + 2] = 0.5f;
   for (const HausdorffBound& h : {hausdorffBound(bump, flat, 0.01, 1), hausdorffBound(flat, bump, 0.01, 2)}) {

@@ -9,29 +9,16 @@
 
 #include <cmath>
 
+#include "tests/triangle_soups.h"
+
 namespace toonbake {
 namespace {
-
-void addVertex(TriangleSoup& s, double x, double y, double z) {
-  s.positions.insert(s.positions.end(), {float(x), float(y), float(z)});
-}
 
 // A 40 x 40 height field z = 0.3 sin(x) cos(y) over [0, 10]^2, 12 slivers
 // from one corner of the box to the other, and a triangle with one corner
 // repeated (zero area: it counts as its edges).
 TriangleSoup bumpySurfaceWithSlivers() {
-  TriangleSoup s;
-  const int n = 40;
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      const double x = 10.0 * i / n, y = 10.0 * j / n;
-      addVertex(s, x, y, 0.3 * std::sin(x) * std::cos(y));
-    }
-  for (uint32_t j = 0; j < uint32_t(n); ++j)
-    for (uint32_t i = 0; i < uint32_t(n); ++i) {
-      const uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
-      s.indices.insert(s.indices.end(), {a, b, d, a, d, c});
-    }
+  TriangleSoup s = heightFieldSoup(40, 10.0, [](double x, double y) { return 0.3 * std::sin(x) * std::cos(y); });
   for (int k = 0; k < 12; ++k) {
     const uint32_t base = uint32_t(s.positions.size() / 3);
     const double o = 0.7 * k;

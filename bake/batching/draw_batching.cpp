@@ -179,13 +179,12 @@ Json batchDrawCalls(Scene& scene, const BatchingOptions& options) {
   // The budget: a fraction of the unbatched scene's expected triangles per
   // frame. The drawn nodes and their bounds are those read above: families
   // and atlases change materials and texture coordinates only.
-  const DrawnNodes& drawn = drawnBefore;
-  const VisibilityModel visibility(drawn.all());
+  const VisibilityModel visibility(drawnBefore.all());
   // Each node's share in parallel, added up in node order.
-  std::vector<double> share(drawn.nodes.size());
-  parallelFor(drawn.nodes.size(), options.threads, [&](size_t i) {
-    const Node& node = scene.nodes[size_t(drawn.nodes[i])];
-    share[i] = double(drawnTriangles(scene, node)) * visibility.visibleFraction(drawn.bounds[i]);
+  std::vector<double> share(drawnBefore.nodes.size());
+  parallelFor(drawnBefore.nodes.size(), options.threads, [&](size_t i) {
+    const Node& node = scene.nodes[size_t(drawnBefore.nodes[i])];
+    share[i] = double(drawnTriangles(scene, node)) * visibility.visibleFraction(drawnBefore.bounds[i]);
   });
   double expected = 0;
   for (double s : share) expected += s;
