@@ -1,7 +1,5 @@
 // toonbake command line: a thin front end over bake/ and fixtures/.
 // Exit codes: 0 ok, 1 the input could not be processed, 2 usage error.
-#include <malloc.h>
-
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -14,6 +12,7 @@
 #include "bake/pipeline.h"
 #include "cli/bake_flags.h"
 #include "cli/batch_command.h"
+#include "cli/one_bake_heap.h"
 #include "cli/render_command.h"
 #include "fixtures/asset_yard.h"
 #include "fixtures/vr_level.h"
@@ -74,22 +73,6 @@ size_t inputBytes(const std::filesystem::path& in) {
   } catch (const std::exception&) {
     return 0;
   }
-}
-
-// One bake, then the process exits: the heap grows in 32 MiB steps and keeps
-// what is freed (up to 256 MiB) for the next allocation instead of giving it
-// back to the kernel. Memory given back and grown again is faulted in anew
-// page by page, which on these VMs costs more than the work done in it
-// (fixture scale 10 --no-lod: 0.363 -> 0.333 s, peak RSS +3 MiB;
-// docs/benchmarks.md). Setting these turns off glibc's sliding mmap
-// threshold, so it is fixed at that threshold's ceiling: blocks up to 32 MiB
-// come from the heap and are reused too (at 128 KiB, the cel-LOD trials'
-// buffers were mapped and unmapped one by one). Not for batch, a process
-// that should give memory back.
-void keepHeapForOneBake() {
-  mallopt(M_TOP_PAD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
 }
 
 int runBake(const std::string& in, const std::string& out, const std::string& reportPath, const BakeOptions& options,
@@ -204,6 +187,7 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
+    if (*bake) restartWithHugePageHeap(argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;

@@ -81,7 +81,7 @@ add_test(NAME RoundTripValidator
     ${TOONBAKE_TEST_OUT}/roundtrip/manifest.tsv ${TOONBAKE_TEST_OUT}/roundtrip_draco/manifest.tsv)
 set_tests_properties(RoundTripValidator PROPERTIES FIXTURES_REQUIRED roundtrip_files TIMEOUT 600)
 
-toonbake_test(cli_test cli_test.cpp)
+toonbake_test(cli_test cli_test.cpp ../cli/one_bake_heap.cpp)
 add_dependencies(cli_test toonbake)
 
 # tinygltf as an independent reader of our output, with its Draco decoder

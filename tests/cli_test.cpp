@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "cli/one_bake_heap.h"
 #include "scene/scene.h"
 #include "tests/test_util.h"
 
@@ -147,6 +148,27 @@ TEST(Cli, BakeIsDeterministicAndAtomic) {
   EXPECT_EQ(run("bake -q " + quoted(dir / "level.glb") + " -o " + quoted(dir / "no/such/dir/x.glb"), &out), 1);
   EXPECT_FALSE(fs::exists(dir / "no"));
   EXPECT_EQ(out.rfind("toonbake: error: ", 0), 0u) << out;
+}
+
+TEST(Cli, BakeRestartsWithAHugePageHeapUnlessTheCallerChoseAnother) {
+  EXPECT_EQ(hugePageTunables(nullptr), "glibc.malloc.hugetlb=1");
+  EXPECT_EQ(hugePageTunables(""), "glibc.malloc.hugetlb=1");
+  EXPECT_EQ(hugePageTunables("glibc.malloc.arena_max=2"), "glibc.malloc.arena_max=2:glibc.malloc.hugetlb=1");
+  EXPECT_EQ(hugePageTunables("glibc.malloc.hugetlb=0"), "");
+  EXPECT_EQ(hugePageTunables("glibc.malloc.arena_max=2:glibc.malloc.hugetlb=2"), "");
+  // The heap changes the time, never the bytes: restarted (the default), the
+  // caller's own tunable, and no restart give the same file.
+  const fs::path dir = test::freshDir("cli_heap");
+  ASSERT_EQ(run("fixture vr-level -o " + quoted(dir / "level.glb")), 0);
+  ASSERT_EQ(run("bake -q " + quoted(dir / "level.glb") + " -o " + quoted(dir / "restarted.glb")), 0);
+  ASSERT_EQ(test::runCommand("GLIBC_TUNABLES=glibc.malloc.hugetlb=0 " + kCli + " bake -q " + quoted(dir / "level.glb") +
+                                 " -o " + quoted(dir / "callers.glb")),
+            0);
+  ASSERT_EQ(test::runCommand("TOONBAKE_HEAP_RESTARTED=1 " + kCli + " bake -q " + quoted(dir / "level.glb") + " -o " +
+                                 quoted(dir / "plain.glb")),
+            0);
+  EXPECT_EQ(test::readBytes(dir / "restarted.glb"), test::readBytes(dir / "callers.glb"));
+  EXPECT_EQ(test::readBytes(dir / "restarted.glb"), test::readBytes(dir / "plain.glb"));
 }
 
 TEST(Cli, BakeReportHoldsInputOutputFiguresAndTimings) {
