@@ -5,23 +5,14 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <string>
+
+#include "scene/sanitizer.h"
 
 namespace toonbake {
 
 namespace {
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kSanitized = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
-#else
-constexpr bool kSanitized = false;
-#endif
 
 constexpr const char* kTunable = "glibc.malloc.hugetlb";
 // Set for the restarted process: never restart twice (a secure-exec process
@@ -43,16 +34,17 @@ std::string hugePageTunables(const char* current) {
 }
 
 void restartWithHugePageHeap(char** argv) {
-  if (kSanitized || std::getenv(kRestarted)) return;
+  if (kUnderSanitizer || std::getenv(kRestarted)) return;
+  // A copy: setenv may free what getenv returned.
   const char* current = std::getenv("GLIBC_TUNABLES");
+  const std::optional<std::string> before = current ? std::optional<std::string>(current) : std::nullopt;
   const std::string value = hugePageTunables(current);
   if (value.empty() || !thpOnlyWhenAdvised()) return;
-  const std::string before = current ? current : "";
   setenv("GLIBC_TUNABLES", value.c_str(), 1);
   setenv(kRestarted, "1", 1);
   execv("/proc/self/exe", argv);
   // No exec (no /proc, say): go on as we are.
-  if (current) setenv("GLIBC_TUNABLES", before.c_str(), 1);
+  if (before) setenv("GLIBC_TUNABLES", before->c_str(), 1);
   else unsetenv("GLIBC_TUNABLES");
   unsetenv(kRestarted);
 }

@@ -14,6 +14,7 @@
 #include "mesh/lod_simplify.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
+#include "scene/sanitizer.h"
 #include "scene/scene_ops.h"
 #include "scene/writer.h"
 #include "tests/test_util.h"
@@ -570,18 +571,6 @@ TEST(CelLod, SkinnedCharactersKeepSkinAndNeverBlendWeights) {
     writeForValidator(s, std::filesystem::path(rel).stem().string(), asset(rel));
   }
 }
-
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr bool kUnderSanitizer = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-constexpr bool kUnderSanitizer = true;
-#else
-constexpr bool kUnderSanitizer = false;
-#endif
-#else
-constexpr bool kUnderSanitizer = false;
-#endif
 
 TEST(CelLod, HardEdgesOf2CylinderEngineSurvive) {
   if (test::assetsDir().empty()) GTEST_SKIP() << "../shared/assets not found";
