@@ -5,6 +5,7 @@
 #include <cstring>
 #include <optional>
 
+#include "mesh/flat_change_bound.h"
 #include "mesh/hausdorff_bound.h"
 #include "mesh/lod_simplify.h"
 #include "scene/fnv1a.h"
@@ -257,15 +258,21 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       prepareMs = 0;
       trialFailed = trialFailed || !reduced;
       const auto t1 = std::chrono::steady_clock::now();
-      if (reduced && !lod0Surface) {
-        lod0 = triangleSoup(mesh);
-        lod0Surface = prepareSurface(lod0);
+      // The error is a certified bound: never below the true distance, at
+      // most 1 % or the slack above it. A level that only re-triangulated
+      // flat regions is bounded by its planes (flat_change_bound.h), the
+      // others by searches (hausdorff_bound.h).
+      if (reduced) {
+        if (lod0.indices.empty()) lod0 = triangleSoup(mesh);
+        const TriangleSoup levelSoup = triangleSoup(level.mesh);
+        const std::optional<FlatChangeBound> flat = flatChangeBound(lod0, levelSoup, invisibleUnits);
+        if (flat) {
+          level.hausdorff = flat->bound;
+        } else {
+          if (!lod0Surface) lod0Surface = prepareSurface(lod0);
+          level.hausdorff = hausdorffBound(*lod0Surface, levelSoup, kBoundTolerance, s.threads, invisibleUnits).upper;
+        }
       }
-      // The error is a certified bound (hausdorff_bound.h): never below the
-      // true distance, at most 1 % above it.
-      if (reduced)
-        level.hausdorff =
-            hausdorffBound(*lod0Surface, triangleSoup(level.mesh), kBoundTolerance, s.threads, invisibleUnits).upper;
       const double measureMs = msSince(t1);
       level.milliseconds = simplifyMs + measureMs;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
