@@ -90,32 +90,35 @@ struct Changed {
 };
 
 // A group's vertices binned on a 2D grid in its plane, for finding the ones
-// that lie on an edge.
+// that lie on an edge. One object for every group of a pair (its arrays
+// reused); a group of few vertices gets one cell.
 class PlaneBins {
  public:
-  PlaneBins(const std::vector<uint32_t>& ids, const std::vector<dvec3>& at, const dvec3& normal) {
+  void rebuild(const std::vector<uint32_t>& ids, const std::vector<dvec3>& at, const dvec3& normal) {
     const dvec3 helper = std::abs(normal.x) < 0.6 ? dvec3(1, 0, 0) : dvec3(0, 1, 0);
     e1_ = glm::normalize(glm::cross(normal, helper));
     e2_ = glm::cross(normal, e1_);
     origin_ = at[ids.front()];
-    std::vector<std::array<double, 2>> uv(ids.size());
+    uv_.resize(ids.size());
     lo_ = {HUGE_VAL, HUGE_VAL};
     std::array<double, 2> hi = {-HUGE_VAL, -HUGE_VAL};
     for (size_t i = 0; i < ids.size(); ++i) {
-      uv[i] = project(at[ids[i]]);
-      for (int k = 0; k < 2; ++k) lo_[k] = std::min(lo_[k], uv[i][k]), hi[k] = std::max(hi[k], uv[i][k]);
+      uv_[i] = project(at[ids[i]]);
+      for (size_t k = 0; k < 2; ++k) lo_[k] = std::min(lo_[k], uv_[i][k]), hi[k] = std::max(hi[k], uv_[i][k]);
     }
     const double wx = hi[0] - lo_[0], wy = hi[1] - lo_[1];
-    cell_ = std::max({std::sqrt(wx * wy / double(ids.size())), std::max(wx, wy) / 1024, 1e-30});
-    nx_ = std::min<size_t>(1024, size_t(wx / cell_) + 1);
-    ny_ = std::min<size_t>(1024, size_t(wy / cell_) + 1);
+    const double cell = ids.size() <= 32 ? 2 * std::max(wx, wy) + 1
+                                         : std::max({std::sqrt(wx * wy / double(ids.size())), std::max(wx, wy) / 1024, 1e-30});
+    perCell_ = 1 / cell;
+    nx_ = std::min<size_t>(1024, size_t(wx * perCell_) + 1);
+    ny_ = std::min<size_t>(1024, size_t(wy * perCell_) + 1);
     start_.assign(nx_ * ny_ + 1, 0);
-    std::vector<size_t> cellOf(ids.size());
-    for (size_t i = 0; i < ids.size(); ++i) ++start_[(cellOf[i] = cellAt(uv[i])) + 1];
+    cellOf_.resize(ids.size());
+    for (size_t i = 0; i < ids.size(); ++i) ++start_[(cellOf_[i] = index(uv_[i][1], 1) * nx_ + index(uv_[i][0], 0)) + 1];
     std::partial_sum(start_.begin(), start_.end(), start_.begin());
     members_.resize(ids.size());
-    std::vector<size_t> fill(start_.begin(), start_.end() - 1);
-    for (size_t i = 0; i < ids.size(); ++i) members_[fill[cellOf[i]]++] = ids[i];
+    fill_.assign(start_.begin(), start_.end() - 1);
+    for (size_t i = 0; i < ids.size(); ++i) members_[fill_[cellOf_[i]]++] = ids[i];
   }
   // Calls f(id) for every vertex in the cells that segment pq, widened by
   // `reach`, touches (some more than once): the segment in pieces no longer
@@ -123,15 +126,14 @@ class PlaneBins {
   template <class F>
   void near(const dvec3& p, const dvec3& q, double reach, F&& f) const {
     const auto a = project(p), b = project(q);
-    const size_t pieces = size_t(std::hypot(b[0] - a[0], b[1] - a[1]) / cell_) + 1;
+    const size_t pieces = size_t(std::hypot(b[0] - a[0], b[1] - a[1]) * perCell_) + 1;
     for (size_t s = 0; s < pieces; ++s) {
       const double t0 = double(s) / double(pieces), t1 = double(s + 1) / double(pieces);
       std::array<size_t, 2> from, to;
-      for (int k = 0; k < 2; ++k) {
-        const double x0 = a[size_t(k)] + t0 * (b[size_t(k)] - a[size_t(k)]);
-        const double x1 = a[size_t(k)] + t1 * (b[size_t(k)] - a[size_t(k)]);
-        from[size_t(k)] = index(std::min(x0, x1) - reach, k);
-        to[size_t(k)] = index(std::max(x0, x1) + reach, k);
+      for (size_t k = 0; k < 2; ++k) {
+        const double x0 = a[k] + t0 * (b[k] - a[k]), x1 = a[k] + t1 * (b[k] - a[k]);
+        from[k] = index(std::min(x0, x1) - reach, k);
+        to[k] = index(std::max(x0, x1) + reach, k);
       }
       for (size_t y = from[1]; y <= to[1]; ++y)
         for (size_t x = from[0]; x <= to[0]; ++x) {
@@ -145,18 +147,20 @@ class PlaneBins {
   std::array<double, 2> project(const dvec3& p) const {
     return {glm::dot(p - origin_, e1_), glm::dot(p - origin_, e2_)};
   }
-  size_t index(double coordinate, int k) const {
-    const double f = std::floor((coordinate - lo_[size_t(k)]) / cell_);
+  // The cell column (k = 0) or row (k = 1) of a coordinate, clamped to the
+  // grid (truncation is the floor for the positive ones).
+  size_t index(double coordinate, size_t k) const {
+    const double f = (coordinate - lo_[k]) * perCell_;
     const size_t n = k == 0 ? nx_ : ny_;
     return f <= 0 ? 0 : std::min(n - 1, size_t(f));
   }
-  size_t cellAt(const std::array<double, 2>& uv) const { return index(uv[1], 1) * nx_ + index(uv[0], 0); }
 
   dvec3 e1_{0.0}, e2_{0.0}, origin_{0.0};
   std::array<double, 2> lo_{};
-  double cell_ = 1;
+  double perCell_ = 1;
   size_t nx_ = 1, ny_ = 1;
-  std::vector<size_t> start_;
+  std::vector<std::array<double, 2>> uv_;
+  std::vector<size_t> start_, cellOf_, fill_;
   std::vector<uint32_t> members_;
 };
 
@@ -273,12 +277,12 @@ std::optional<FlatChangeBound> flatChangeBound(const TriangleSoup& a, const Tria
   KeyTable<int32_t> net(3 * n);
   std::vector<dvec3> normals(groupStart.size() - 1);
   std::vector<uint32_t> ids;
+  std::vector<uint32_t> seenIn(at.size(), UINT32_MAX);  // the last group a vertex was listed for
   auto groupIds = [&](size_t g) {
     ids.clear();
     for (uint32_t i = groupStart[g]; i < groupStart[g + 1]; ++i)
-      ids.insert(ids.end(), changed[members[i]].corners.begin(), changed[members[i]].corners.end());
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      for (uint32_t v : changed[members[i]].corners)
+        if (seenIn[v] != g) seenIn[v] = uint32_t(g), ids.push_back(v);
   };
   for (size_t g = 0; g + 1 < groupStart.size(); ++g) {
     dvec3 normal(0.0);
@@ -318,14 +322,14 @@ std::optional<FlatChangeBound> flatChangeBound(const TriangleSoup& a, const Tria
     uint32_t id;
   };
   std::vector<Hit> hits;
-  std::optional<PlaneBins> bins;
+  PlaneBins bins;
   for (size_t i = 0; i < open.size(); ++i) {
     const uint32_t from = open[i].edge[0], to = open[i].edge[1], g = open[i].edge[2];
-    if (i == 0 || open[i - 1].edge[2] != g) groupIds(g), bins.emplace(ids, at, normals[g]);
+    if (i == 0 || open[i - 1].edge[2] != g) groupIds(g), bins.rebuild(ids, at, normals[g]);
     const dvec3 p = at[from], d = at[to] - p;
     const double lengthSq = glm::dot(d, d);
     hits.clear();
-    bins->near(p, at[to], splitReach, [&](uint32_t v) {
+    bins.near(p, at[to], splitReach, [&](uint32_t v) {
       if (v == from || v == to) return;
       const dvec3 q = at[v] - p;
       const double t = glm::dot(q, d) / lengthSq;
