@@ -22,60 +22,48 @@ size_t hashKey(const Key& k) {
                 (uint64_t(k[2]) * 0x165667B19E3779F9ull));
 }
 
-// Open addressing from a key to a value, growing at half load.
+// Open addressing from a key to a value, growing at half load: the slots
+// hold positions in a dense list of entries (in insertion order), which is
+// what visiting every entry walks.
 template <class V>
 class KeyTable {
  public:
-  explicit KeyTable(size_t entries) { reset(entries); }
+  explicit KeyTable(size_t entries) {
+    entries_.reserve(entries);
+    resize(entries);
+  }
   V& operator[](const Key& k) {
-    if (2 * (size_ + 1) > keys_.size()) grow();
-    const size_t i = slot(k);
-    if (!used_[i]) used_[i] = 1, keys_[i] = k, values_[i] = V{}, ++size_;
-    return values_[i];
+    if (2 * (entries_.size() + 1) > slots_.size()) resize(slots_.size());  // twice the slots
+    uint32_t& slot = slots_[slotOf(k)];
+    if (slot == 0) entries_.push_back({k, V{}}), slot = uint32_t(entries_.size());
+    return entries_[slot - 1].second;
   }
   const V* find(const Key& k) const {
-    const size_t i = slot(k);
-    return used_[i] ? &values_[i] : nullptr;
+    const uint32_t slot = slots_[slotOf(k)];
+    return slot ? &entries_[slot - 1].second : nullptr;
   }
-  template <class F>
-  void forEach(F&& f) const {
-    for (size_t i = 0; i < keys_.size(); ++i)
-      if (used_[i]) f(keys_[i], values_[i]);
-  }
-  template <class F>
-  bool all(F&& f) const {
-    for (size_t i = 0; i < keys_.size(); ++i)
-      if (used_[i] && !f(values_[i])) return false;
-    return true;
-  }
+  const std::vector<std::pair<Key, V>>& entries() const { return entries_; }
 
  private:
-  void reset(size_t entries) {
-    size_t capacity = 16;
-    while (capacity < 2 * entries) capacity *= 2;
-    keys_.assign(capacity, Key{});
-    values_.assign(capacity, V{});
-    used_.assign(capacity, 0);
-    size_ = 0;
-  }
-  size_t slot(const Key& k) const {
-    const size_t mask = keys_.size() - 1;
+  size_t slotOf(const Key& k) const {
+    const size_t mask = slots_.size() - 1;
     size_t i = hashKey(k) & mask;
-    while (used_[i] && keys_[i] != k) i = (i + 1) & mask;
+    while (slots_[i] != 0 && entries_[slots_[i] - 1].first != k) i = (i + 1) & mask;
     return i;
   }
-  void grow() {
-    std::vector<Key> keys = std::move(keys_);
-    std::vector<V> values = std::move(values_);
-    std::vector<uint8_t> used = std::move(used_);
-    reset(keys.size());
-    for (size_t i = 0; i < keys.size(); ++i)
-      if (used[i]) (*this)[keys[i]] = values[i];
+  void resize(size_t entries) {
+    size_t capacity = 16;
+    while (capacity < 2 * entries) capacity *= 2;
+    slots_.assign(capacity, 0);
+    const size_t mask = capacity - 1;
+    for (size_t e = 0; e < entries_.size(); ++e) {
+      size_t i = hashKey(entries_[e].first) & mask;
+      while (slots_[i] != 0) i = (i + 1) & mask;
+      slots_[i] = uint32_t(e + 1);
+    }
   }
-  std::vector<Key> keys_;
-  std::vector<V> values_;
-  std::vector<uint8_t> used_;
-  size_t size_ = 0;
+  std::vector<uint32_t> slots_;  // 0: empty; else 1 + the entry's position
+  std::vector<std::pair<Key, V>> entries_;
 };
 
 uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t t) {
@@ -310,9 +298,8 @@ std::optional<FlatChangeBound> flatChangeBound(const TriangleSoup& a, const Tria
     int32_t count;
   };
   std::vector<Open> open;
-  net.forEach([&](const Key& k, int32_t count) {
+  for (const auto& [k, count] : net.entries())
     if (count != 0) open.push_back({k, count});
-  });
   std::sort(open.begin(), open.end(), [](const Open& x, const Open& y) {
     return std::tie(x.edge[2], x.edge[0], x.edge[1]) < std::tie(y.edge[2], y.edge[0], y.edge[1]);
   });
@@ -352,7 +339,8 @@ std::optional<FlatChangeBound> flatChangeBound(const TriangleSoup& a, const Tria
     for (const Hit& h : hits) add(last, h.id), last = h.id;
     add(last, to);
   }
-  if (!split.all([](int32_t count) { return count == 0; })) return std::nullopt;
+  for (const auto& entry : split.entries())
+    if (entry.second != 0) return std::nullopt;
   // Plus the rounding of the heights and offsets (double arithmetic on
   // float positions: relative 1e-16; 1e-12 of the extent is far above it).
   out.bound = thickest + 2 * farthestSplit + 1e-12 * (1 + extent);
