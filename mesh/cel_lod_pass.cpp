@@ -419,8 +419,19 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
   }
   buildChains(scene, jobs, o.threads);
 
-  // 3. Level meshes and nodes, in mesh order.
-  for (ChainJob& job : jobs) {
+  // 3. Level meshes and nodes, in mesh order. Each level's mesh (an index
+  // list over its LOD0's streams, which it copies) is made first, in
+  // parallel, for every level of every chain; a level no node selects is
+  // dropped unused.
+  std::vector<std::vector<Mesh>> levelMeshesOf(jobs.size());
+  parallelFor(jobs.size(), o.threads, [&](size_t j) {
+    const ChainJob& job = jobs[j];
+    const LodChain& chain = job.sameChainAs >= 0 ? jobs[size_t(job.sameChainAs)].chain : job.chain;
+    for (size_t k = 1; chain.levels.size() >= 2 && k < chain.levels.size(); ++k)
+      levelMeshesOf[j].push_back(indexLod0Streams(scene.meshes[job.mesh], chain.levels[k]));
+  });
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    ChainJob& job = jobs[j];
     const size_t m = job.mesh;
     const std::vector<NodeFrame>& frames = job.frames;
     const LodChainSettings& settings = job.settings;
@@ -515,7 +526,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
         if (i == 0) continue;
         auto [it, added] = levelMesh.try_emplace(kept[i], int(scene.meshes.size()));
         if (added) {
-          Mesh copy = indexLod0Streams(scene.meshes[m], chain.levels[kept[i]]);
+          Mesh copy = std::move(levelMeshesOf[j][kept[i] - 1]);
           copy.name = meshName.empty() ? "" : fmt::format("{}_LOD{}", meshName, kept[i]);
           copy.extensions = scene.meshes[m].extensions;
           copy.extras = scene.meshes[m].extras;
