@@ -10,6 +10,7 @@ add_library(toonbake_mesh STATIC
   flat_change_bound.cpp
   hausdorff_bound.cpp
   triangle_grid.cpp
+  vertical_bound.cpp
   lod_chain.cpp
   lod_simplify.cpp
   outline_normal_storage.cpp

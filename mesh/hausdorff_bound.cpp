@@ -6,6 +6,8 @@
 #include <numeric>
 #include <vector>
 
+#include "mesh/convex_clip.h"
+#include "mesh/vertical_bound.h"
 #include "scene/parallel_for.h"
 
 namespace toonbake {
@@ -35,23 +37,6 @@ struct Node {
   double upper = 0;  // max over the node of the distance to the surface, bounded above
   uint32_t inner = UINT32_MAX;  // the triangle found for the centroid, if searched: a hint for the children
 };
-
-// Sutherland-Hodgman: the convex polygon poly[0, size) clipped to
-// dot(p - origin, normal) >= 0, in place; returns its new size (a triangle
-// clipped twice has at most 5 corners; poly holds 8).
-int clipToHalfSpace(dvec3 (&poly)[8], int size, const dvec3& origin, const dvec3& normal) {
-  dvec3 out[8];
-  int outSize = 0;
-  for (int a = 0; a < size; ++a) {
-    const dvec3& p = poly[a];
-    const dvec3& q = poly[(a + 1) % size];
-    const double sp = glm::dot(p - origin, normal), sq = glm::dot(q - origin, normal);
-    if (sp >= 0) out[outSize++] = p;
-    if ((sp >= 0) != (sq >= 0)) out[outSize++] = p + (sp / (sp - sq)) * (q - p);
-  }
-  for (int a = 0; a < outSize; ++a) poly[a] = out[a];
-  return outSize;
-}
 
 struct Search {
   const TriangleGrid& to;
@@ -320,6 +305,18 @@ TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0,
       }
     }
   }
+  // A coarse triangle over a finely tessellated curved patch: the distance
+  // along its normal (vertical_bound.h) often settles it at once, where the
+  // bounds below would cut it to the patch's triangles' size first.
+  if (heap.front().upper > search.settled() && area > 4 * meanArea)
+    if (const std::optional<VerticalBound> v =
+            verticalBound(tri, to, root.upper,
+                          {root.inner, root.c[0].nearest.triangle, root.c[1].nearest.triangle, root.c[2].nearest.triangle});
+        v && v->upper < heap.front().upper) {
+      heap.front().upper = v->upper;
+      search.corner(v->farthest, {root.inner, root.c[0].nearest.triangle, root.c[1].nearest.triangle,
+                                  root.c[2].nearest.triangle});
+    }
   while (true) {
     const Node& top = heap.front();
     if (top.upper <= search.settled()) break;

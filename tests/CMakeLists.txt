@@ -219,5 +219,6 @@ endforeach()
 toonbake_test(hausdorff_bound_test hausdorff_bound_test.cpp)
 # Its shortcut for levels that only re-triangulated flat regions.
 toonbake_test(flat_change_bound_test flat_change_bound_test.cpp)
+toonbake_test(vertical_bound_test vertical_bound_test.cpp)
 toonbake_test(triangle_grid_test triangle_grid_test.cpp)
 toonbake_test(cel_band_error_test cel_band_error_test.cpp)
