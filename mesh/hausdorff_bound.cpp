@@ -260,8 +260,26 @@ Node rootNode(const TriangleSoup& from, size_t t, const std::vector<NearestTrian
     allOn = allOn && w[k] != UINT32_MAX;
   }
   if (allOn)
-    if (const uint32_t same = sameTriangle(search.to, w); same != UINT32_MAX)
+    if (const uint32_t same = sameTriangle(search.to, w); same != UINT32_MAX) {
       for (Corner& corner : c) corner.nearest = NearestTriangle{0.0, same};
+      return search.bound(c[0], c[1], c[2]);
+    }
+  // A corner on a vertex of the other surface is at distance 0 from each of
+  // that vertex's triangles; the candidate it brings is the one nearest to
+  // the triangle's inside next to that corner (the other surface's triangle
+  // under it there), not the vertex's first triangle.
+  const dvec3 centroid = (c[0].p + c[1].p + c[2].p) / 3.0;
+  for (size_t k = 0; k < 3; ++k) {
+    if (w[k] == UINT32_MAX) continue;
+    const dvec3 inside = c[k].p + 0.25 * (centroid - c[k].p);
+    double best = HUGE_VAL;
+    for (uint32_t i = search.to.incidentStart[w[k]]; i < search.to.incidentStart[w[k] + 1]; ++i) {
+      const uint32_t candidate = search.to.incident[i];
+      const dvec3* tri = search.to.triangle(candidate);
+      const double d = triangleDistanceSq(inside, tri[0], tri[1], tri[2]);
+      if (d < best) best = d, c[k].nearest.triangle = candidate;
+    }
+  }
   return search.bound(c[0], c[1], c[2]);
 }
 
