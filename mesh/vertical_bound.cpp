@@ -2,7 +2,6 @@
 #include "mesh/vertical_bound.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <vector>
 
@@ -82,9 +81,12 @@ std::optional<VerticalBound> verticalBound(const dvec3 (&t)[3], const TriangleGr
     }
     return a0 <= hi1 && a1 >= lo1 && b0 <= hi2 && b1 >= lo2;
   };
-  thread_local std::vector<uint32_t> seenIn;
+  // Per triangle of S the last walk that saw it and the last that used it
+  // (stamps: no clearing between calls).
+  thread_local std::vector<uint32_t> seenIn, usedIn;
   thread_local uint32_t walk = 0;
-  if (seenIn.size() != soup.triangleCount() || ++walk == 0) seenIn.assign(soup.triangleCount(), 0), walk = 1;
+  if (seenIn.size() != soup.triangleCount() || ++walk == 0)
+    seenIn.assign(soup.triangleCount(), 0), usedIn.assign(soup.triangleCount(), 0), walk = 1;
   std::vector<uint32_t> near, queue;
   for (uint32_t seed : seeds)
     if (seed < soup.triangleCount() && seenIn[seed] != walk) {
@@ -95,6 +97,7 @@ std::optional<VerticalBound> verticalBound(const dvec3 (&t)[3], const TriangleGr
     const uint32_t tri = queue.back();
     queue.pop_back();
     near.push_back(tri);
+    usedIn[tri] = walk;
     if (near.size() > maxTriangles) return std::nullopt;
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t v = s.weld[soup.indices[3 * size_t(tri) + k]];
@@ -106,36 +109,37 @@ std::optional<VerticalBound> verticalBound(const dvec3 (&t)[3], const TriangleGr
       }
     }
   }
-  std::sort(near.begin(), near.end());
   if (near.empty()) return std::nullopt;
   const dvec3 lo = glm::min(glm::min(t[0], t[1]), t[2]), hi = glm::max(glm::max(t[0], t[1]), t[2]);
 
-  // Coverage: the boundary chain of the triangles used (welded vertex ids,
-  // u -> v counted +1 as (u, v) with u < v, -1 reversed) must not enter T's
-  // projection (deeper than a margin: the strip of that width along T's
-  // edges may be uncovered, and its points are at most the margin from
-  // covered ones, added to the bound), and T's centroid must lie in one of
-  // their prisms.
-  std::vector<std::array<uint32_t, 3>> edges;  // (min id, max id, +1 / -1 as 0 / 1)
-  edges.reserve(3 * near.size());
+  // Coverage: the boundary chain of the triangles used (their edges by
+  // welded vertex, u -> v counted +1 and v -> u -1, that do not cancel) must
+  // not enter T's projection (deeper than a margin: the strip of that width
+  // along T's edges may be uncovered, and its points are at most the margin
+  // from covered ones, added to the bound), and T's centroid must lie in one
+  // of their prisms. Each edge's count from the used triangles at its first
+  // vertex, tested once (from the smallest such triangle).
+  auto corner = [&](uint32_t tri, size_t k) { return s.weld[soup.indices[3 * size_t(tri) + k % 3]]; };
+  const double margin = 1e-9 * extent;
   for (uint32_t tri : near)
     for (size_t k = 0; k < 3; ++k) {
-      const uint32_t u = s.weld[soup.indices[3 * size_t(tri) + k]], v = s.weld[soup.indices[3 * size_t(tri) + (k + 1) % 3]];
-      edges.push_back({std::min(u, v), std::max(u, v), u < v ? 0u : 1u});
+      const uint32_t u = corner(tri, k), v = corner(tri, k + 1);
+      int count = 0;
+      bool first = true;
+      for (uint32_t i = s.incidentStart[u]; i < s.incidentStart[u + 1]; ++i) {
+        const uint32_t other = s.incident[i];
+        if (usedIn[other] != walk) continue;
+        bool onEdge = false;
+        for (size_t j = 0; j < 3; ++j) {
+          const uint32_t a = corner(other, j), b = corner(other, j + 1);
+          if (a == u && b == v) ++count, onEdge = true;
+          else if (a == v && b == u) --count, onEdge = true;
+        }
+        if (onEdge && other < tri) first = false;
+      }
+      if (first && count != 0 && segmentEntersTriangle(soupVertex(soup, u), soupVertex(soup, v), t, n, margin))
+        return std::nullopt;
     }
-  std::sort(edges.begin(), edges.end());
-  const double margin = 1e-9 * extent;
-  for (size_t i = 0; i < edges.size();) {
-    size_t j = i;
-    int count = 0;
-    for (; j < edges.size() && edges[j][0] == edges[i][0] && edges[j][1] == edges[i][1]; ++j)
-      count += edges[j][2] == 0 ? 1 : -1;
-    if (count != 0) {
-      const dvec3 a = soupVertex(soup, edges[i][0]), b = soupVertex(soup, edges[i][1]);
-      if (segmentEntersTriangle(a, b, t, n, margin)) return std::nullopt;
-    }
-    i = j;
-  }
 
   // Per triangle of S its prism's piece of T, and |s| at the piece's corners.
   VerticalBound out;
