@@ -545,16 +545,14 @@ void quantizeToonRim(Scene& scene, KindFigures& f) {
       }
 }
 
-}  // namespace
-
-namespace {
-
 constexpr size_t kNoEarlier = SIZE_MAX;
 
 // For each stream, the first earlier stream that quantizes the same way (the
 // same semantic, shape, values bit for bit and, for weights, the same second
 // set), or kNoEarlier. Candidates by a hash of the shape and 16 sampled
-// values; equal ones confirmed by comparing every byte.
+// values; in a bucket of more than 4 different streams also by a hash of all
+// values (so that many streams alike in their samples compare no more than
+// their hashes); equal ones confirmed by comparing every byte.
 std::vector<size_t> earlierEqualStreams(const std::vector<std::pair<Attribute*, const Primitive*>>& streams) {
   auto sameInput = [&](size_t i, size_t j) {
     const Attribute& a = *streams[i].first;
@@ -563,6 +561,14 @@ std::vector<size_t> earlierEqualStreams(const std::vector<std::pair<Attribute*, 
            a.encoding == b.encoding && a.encodingNormalized == b.encodingNormalized &&
            (streams[i].second->find("WEIGHTS_1") != nullptr) == (streams[j].second->find("WEIGHTS_1") != nullptr) &&
            (a.data.empty() || std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)) == 0);
+  };
+  std::vector<uint64_t> fullHash(streams.size(), 0);  // 0: not computed
+  auto contentHash = [&](size_t i) {
+    if (fullHash[i] == 0) {
+      const std::vector<float>& d = streams[i].first->data;
+      fullHash[i] = fnv1a64Words(d.data(), d.size() * sizeof(float)) | 1;
+    }
+    return fullHash[i];
   };
   std::vector<size_t> sameAs(streams.size(), kNoEarlier);
   std::unordered_map<uint64_t, std::vector<size_t>> firstOf;
@@ -573,8 +579,9 @@ std::vector<size_t> earlierEqualStreams(const std::vector<std::pair<Attribute*, 
     h = fnv1a64(shape, sizeof shape, h);
     for (size_t k = 0; k < 16 && !a.data.empty(); ++k) h = fnv1a64(&a.data[k * (a.data.size() - 1) / 15], 4, h);
     std::vector<size_t>& candidates = firstOf[h];
+    const bool crowded = candidates.size() > 4;
     for (size_t j : candidates)
-      if (sameInput(i, j)) {
+      if ((!crowded || contentHash(i) == contentHash(j)) && sameInput(i, j)) {
         sameAs[i] = j;
         break;
       }

@@ -208,19 +208,25 @@ EncodedAccessor encodeIntegerAttribute(const Attribute& a, ByteArena& arena, con
 
   const std::span<uint8_t> bytes = arena.allocate(count * stride);  // zeroed: the padding stays 0
   std::vector<double> lo(comps, HUGE_VAL), hi(comps, -HUGE_VAL);
-  for (size_t i = 0; i < count; ++i) {
-    for (size_t c = 0; c < comps; ++c) {
-      const double q = roundClamped(double(a.data[i * comps + c]) * scale, range.lo, range.hi);
-      lo[c] = std::min(lo[c], q);
-      hi[c] = std::max(hi[c], q);
-      uint8_t* out = &bytes[i * stride + c * range.bytes];
-      if (range.bytes == 1) {
-        *out = range.lo == 0 ? uint8_t(q) : uint8_t(int8_t(q));  // (no signed cast of 128..255)
-      } else {
-        const uint16_t v = range.lo == 0 ? uint16_t(q) : uint16_t(int16_t(q));
-        std::memcpy(out, &v, 2);
+  // One loop per stored type, the bounds tracked only where they are
+  // written (POSITION): the per-component branches were most of the
+  // writer's time on a quantized bake.
+  const bool bounds = a.semantic == "POSITION";
+  auto store = [&]<class Stored>(Stored) {
+    for (size_t i = 0; i < count; ++i)
+      for (size_t c = 0; c < comps; ++c) {
+        const double q = roundClamped(double(a.data[i * comps + c]) * scale, range.lo, range.hi);
+        if (bounds) lo[c] = std::min(lo[c], q), hi[c] = std::max(hi[c], q);
+        const Stored v = Stored(q);  // (no signed cast of 128..255: unsigned types hold them)
+        std::memcpy(&bytes[i * stride + c * sizeof(Stored)], &v, sizeof(Stored));
       }
-    }
+  };
+  if (range.bytes == 1) {
+    if (range.lo == 0) store(uint8_t{});
+    else store(int8_t{});
+  } else {
+    if (range.lo == 0) store(uint16_t{});
+    else store(int16_t{});
   }
   // count x stride bytes, the last element padded too (see encodeJoints).
 
