@@ -115,12 +115,25 @@ std::optional<VerticalBound> verticalBound(const dvec3 (&t)[3], const TriangleGr
   // Coverage: the boundary chain of the triangles used (their edges by
   // welded vertex, u -> v counted +1 and v -> u -1, that do not cancel) must
   // not enter T's projection (deeper than a margin: the strip of that width
-  // along T's edges may be uncovered, and its points are at most the margin
+  // along T's edges may be uncovered, and its points are at most reachIn
   // from covered ones, added to the bound), and T's centroid must lie in one
   // of their prisms. Each edge's count from the used triangles at its first
   // vertex, tested once (from the smallest such triangle).
   auto corner = [&](uint32_t tri, size_t k) { return s.weld[soup.indices[3 * size_t(tri) + k % 3]]; };
   const double margin = 1e-9 * extent;
+  // T shrunk by the margin (each edge moved in by it) keeps the centroid,
+  // and every point of T is within `reachIn` of it: margin / sin(half the
+  // corner's angle) at a corner.
+  double reachIn = 0;
+  for (int k = 0; k < 3; ++k) {
+    const dvec3 u = glm::normalize(t[(k + 1) % 3] - t[k]), v = glm::normalize(t[(k + 2) % 3] - t[k]);
+    const double halfSine = std::sin(0.5 * std::acos(std::clamp(glm::dot(u, v), -1.0, 1.0)));
+    if (!(halfSine > 1e-6)) return std::nullopt;
+    reachIn = std::max(reachIn, margin / halfSine);
+    const dvec3 edge = t[(k + 1) % 3] - t[k];
+    const double height = area2 / glm::length(edge);  // of the opposite corner over this edge
+    if (!(height > 3 * margin)) return std::nullopt;
+  }
   for (uint32_t tri : near)
     for (size_t k = 0; k < 3; ++k) {
       const uint32_t u = corner(tri, k), v = corner(tri, k + 1);
@@ -167,9 +180,9 @@ std::optional<VerticalBound> verticalBound(const dvec3 (&t)[3], const TriangleGr
     }
   }
   if (!centroidCovered || out.upper < 0) return std::nullopt;
-  // The margin, and the clipped corners' rounding (double arithmetic on the
+  // The strip along T's edges (reachIn), and the clipped corners' rounding (double arithmetic on the
   // order of the extent: far below 1e-12 of it).
-  out.upper += margin + 1e-12 * (extent + glm::length(centroid) + glm::length(hi - lo));
+  out.upper += reachIn + 1e-12 * (extent + glm::length(centroid) + glm::length(hi - lo));
   return out;
 }
 

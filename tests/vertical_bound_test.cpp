@@ -100,9 +100,10 @@ TEST(VerticalBound, AHoleABorderOverhungOrATriangleFacingAwayIsNotCovered) {
     const TriangleGrid grid = buildTriangleGrid(flat);
     const std::optional<VerticalBound> v = boundOver(t, grid, 1.0);
     ASSERT_TRUE(v.has_value());
-    // 0.2 plus the coverage margin (1e-9 of the extent).
-    EXPECT_GE(v->upper, 0.2);
-    EXPECT_LE(v->upper, 0.2 + 1e-8);
+    // 0.2 plus the reach of the coverage margin (1e-9 of the extent, over
+    // the sine of half the 45-degree corners: 2.4e-8).
+    EXPECT_GE(v->upper, 0.2 + 2.3e-8);
+    EXPECT_LE(v->upper, 0.2 + 2.5e-8);
   }
   // Two triangles of cell (3, 3) removed: a hole under t.
   TriangleSoup hole = flat;
