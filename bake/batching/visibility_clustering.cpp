@@ -126,7 +126,11 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
   // the 4k items next to it in Morton (Z-curve) order of the centres, so a
   // group of 50k primitives costs O(n k), not O(n^2).
   constexpr size_t kExactGroup = 4096;
-  for (const auto& [group, members] : byGroup) {
+  // Groups in parallel: a group's candidates join only its own clusters.
+  std::vector<const std::vector<size_t>*> groups;
+  for (const auto& entry : byGroup) groups.push_back(&entry.second);
+  parallelFor(groups.size(), threads, [&](size_t g) {
+    const std::vector<size_t>& members = *groups[g];
     Aabb span;
     for (size_t a : members) span.add(items[a].bounds.center());
     auto morton = [&](size_t a) {
@@ -174,7 +178,7 @@ ClusteringResult clusterByVisibility(const std::vector<ClusterItem>& items, cons
         clusters[candidate.second].neighbours.insert(a);
       }
     }
-  }
+  });
 
   // (cost growth, a, b, version a, version b, exact): smallest growth first.
   // Candidates are queued with a lower bound of their growth, and get the
