@@ -6,6 +6,7 @@ add_library(toonbake_mesh STATIC
   cel_lod_pass.cpp
   cel_band_error.cpp
   cel_ndotl.cpp
+  similar_copy.cpp
   hausdorff.cpp
   flat_change_bound.cpp
   hausdorff_bound.cpp

@@ -6,12 +6,14 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
 #include <fmt/format.h>
 
 #include "mesh/cel_ndotl.h"
+#include "mesh/similar_copy.h"
 #include "scene/math.h"
 #include "scene/parallel_for.h"
 #include "scene/scene_ops.h"
@@ -197,6 +199,8 @@ struct ChainJob {
   Direction keyLocal{};
   LodChain chain;
   int sameChainAs = -1;  // the job whose chain this one copies (same chain input)
+  int copyOf = -1;     // the job whose chain this one carries (its mesh a similar copy of that one's)
+  SimilarCopy copy;    // the similarity's scale and deviation
 };
 
 // The drawn nodes of each mesh that may get a chain. Nodes already part of an
@@ -275,7 +279,7 @@ bool planChain(const Scene& scene, size_t m, const std::vector<int>& users, cons
     skipped.push_back({{"mesh", m}, {"meshName", scene.meshes[m].name}, {"reason", "zero scale or no positions"}});
     return false;
   }
-  job = {m, std::move(frames), std::move(settings), keyLit, keyLocal, {}};
+  job = {m, std::move(frames), std::move(settings), keyLit, keyLocal, {}, -1, -1, {}};
   return true;
 }
 
@@ -287,6 +291,14 @@ bool planChain(const Scene& scene, size_t m, const std::vector<int>& users, cons
 // building it again (sameChainAs: it reads that job's chain). Each result
 // goes to its own slot: the output does not depend on the thread count.
 // Nothing is appended to scene.meshes until every chain is built.
+// How far a similar copy's vertices may be from the original's moved (mesh
+// units): a quarter of the bound's slack, or a millionth of the mesh's
+// radius (float rounding of the positions batching baked: ~1e-6 m on a
+// part a few metres from its cluster's centre), whichever is larger.
+double carryTolerance(const LodChainSettings& s) {
+  return std::max(0.25 * invisibleUnits(s), 1e-6 * s.radiusMetres / s.metresPerUnit);
+}
+
 void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
   // The inputs' hashes in parallel (every attribute's bits: 16 ms of the
   // fixture at scale 10 on one thread), matched in job order.
@@ -307,6 +319,40 @@ void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
     same.push_back(i);
     order.push_back(i);
   }
+  // Similar copies (similar_copy.h): a mesh that is an earlier chain's mesh
+  // turned, moved and scaled uniformly gets that chain carried over instead
+  // of its own (carryChain), when the settings the chain's choices read
+  // agree (all but the key light and the radius: the levels are selected per
+  // node from the carried errors anyway).
+  std::vector<uint64_t> shapeHash(jobs.size(), 0);
+  parallelFor(order.size(), threads, [&](size_t k) { shapeHash[order[k]] = similarShapeHash(scene.meshes[jobs[order[k]].mesh]); });
+  auto carriable = [&](const LodChainSettings& a, const LodChainSettings& b) {
+    return a.nearMetres == b.nearMetres && a.farMetres == b.farMetres && a.metresPerUnit == b.metresPerUnit &&
+           a.pxThreshold == b.pxThreshold &&
+           a.bandPxThreshold == b.bandPxThreshold && a.maxLevels == b.maxLevels &&
+           a.screen.heightPx == b.screen.heightPx && a.screen.fovYRadians == b.screen.fovYRadians &&
+           a.bandThresholds == b.bandThresholds;
+  };
+  std::unordered_map<uint64_t, std::vector<size_t>> byShape;
+  std::vector<size_t> own, carried;
+  for (size_t i : order) {
+    for (size_t j : byShape[shapeHash[i]]) {
+      if (!carriable(jobs[j].settings, jobs[i].settings)) continue;
+      if (const std::optional<SimilarCopy> copy =
+              similarCopy(scene.meshes[jobs[j].mesh], scene.meshes[jobs[i].mesh], carryTolerance(jobs[i].settings))) {
+        jobs[i].copyOf = int(j);
+        jobs[i].copy = *copy;
+        break;
+      }
+    }
+    if (jobs[i].copyOf >= 0) {
+      carried.push_back(i);
+      continue;
+    }
+    byShape[shapeHash[i]].push_back(i);
+    own.push_back(i);
+  }
+  order = std::move(own);
   std::vector<size_t> size(jobs.size());
   for (size_t i : order) size[i] = triangleCount(scene.meshes[jobs[i].mesh]);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return size[a] > size[b]; });
@@ -315,6 +361,24 @@ void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
     ChainJob& job = jobs[order[i]];
     job.settings.threads = innerThreads;
     job.chain = buildLodChain(scene.meshes[job.mesh], job.settings);
+  });
+  // A carried chain whose deviation would move a level's error by more than
+  // the bound's own tolerance (half a percent, or half the slack) is built
+  // after all.
+  parallelFor(carried.size(), threads, [&](size_t k) {
+    ChainJob& job = jobs[carried[k]];
+    const LodChain& from = jobs[size_t(job.copyOf)].chain;
+    bool close = true;
+    for (size_t l = 1; l < from.levels.size(); ++l)
+      close = close && 2 * job.copy.deviation <=
+                           std::max(0.005 * job.copy.scale * from.levels[l].hausdorff, 0.5 * invisibleUnits(job.settings));
+    if (close) {
+      job.chain = carryChain(from, scene.meshes[job.mesh], job.copy.scale, job.copy.deviation, job.settings);
+    } else {
+      job.copyOf = -1;
+      job.settings.threads = 1;
+      job.chain = buildLodChain(scene.meshes[job.mesh], job.settings);
+    }
   });
 }
 
@@ -411,7 +475,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
   // 1. Per mesh, what its chain is built for; 2. the chains, in parallel.
   std::vector<ChainJob> jobs;
   const size_t originalMeshes = scene.meshes.size();
-  size_t chainCount = 0, levelMeshes = 0, levelNodes = 0, chainsCopied = 0;
+  size_t chainCount = 0, levelMeshes = 0, levelNodes = 0, chainsCopied = 0, chainsCarried = 0;
   for (size_t m = 0; m < originalMeshes; ++m) {
     if (users[m].empty()) continue;
     ChainJob job;
@@ -441,8 +505,12 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
     // lists no trials: it tried nothing.
     const bool shared = job.sameChainAs >= 0;
     const LodChain& chain = shared ? jobs[size_t(job.sameChainAs)].chain : job.chain;
-    const int sharedFrom = shared ? int(jobs[size_t(job.sameChainAs)].mesh) : -1;
+    // A carried chain (a similar copy's) names the mesh it came from too.
+    const int sharedFrom = shared ? int(jobs[size_t(job.sameChainAs)].mesh)
+                           : job.copyOf >= 0 ? int(jobs[size_t(job.copyOf)].mesh)
+                                                  : -1;
     const std::string meshName = scene.meshes[m].name;
+    if (job.copyOf >= 0) ++chainsCarried;
     if (shared) ++chainsCopied;
     else
       for (const LodTrial& t : chain.trials)
@@ -559,6 +627,9 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
                         {"radiusMetres", f.radiusMetres},
                         {"bandLights", keyLit ? "static key light" : "32 directions"},
                         {"chainOfMesh", sharedFrom >= 0 ? Json(sharedFrom) : Json(nullptr)},
+                        {"similarCopy", job.copyOf >= 0 ? Json{{"scale", job.copy.scale},
+                                                                {"deviation", job.copy.deviation * f.metresPerUnit}}
+                                                          : Json(nullptr)},
                         {"levels", table}});
     }
   }
@@ -569,6 +640,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
                        {"levelMeshes", levelMeshes},
                        {"levelNodes", levelNodes},
                        {"meshesWithACopiedChain", chainsCopied},
+                       {"meshesWithACarriedChain", chainsCarried},
                        {"celNdotlVertices", ndotlVertices}};
   return details;
 }

@@ -183,7 +183,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   // distance (3.1e-6 m at 0.3 m on the default display), which moves a switch
   // distance by 0.01 px worth of error. Certifying a 7e-6 m level to 1 %
   // cost 100x its simplification (the fixture's tentacles) for nothing seen.
-  const double invisibleUnits = s.screen.errorFor(kInvisiblePx, s.nearMetres) / s.metresPerUnit;
+  const double invisibleUnits = toonbake::invisibleUnits(s);
   // meshopt's estimate runs below the measured error (about 3x on smooth
   // surfaces): later aims are divided by the ratio the last trial showed.
   double calibration = 1;
@@ -317,6 +317,32 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   if (chain.levels.size() < 2 && chain.noChainReason.empty())
     chain.noChainReason = "no level below the error threshold within the view range";
   return chain;
+}
+
+double invisibleUnits(const LodChainSettings& s) {
+  return s.screen.errorFor(kInvisiblePx, s.nearMetres) / s.metresPerUnit;
+}
+
+LodChain carryChain(const LodChain& chain, const Mesh& copy, double scale, double deviation, const LodChainSettings& s) {
+  LodChain out;
+  out.noChainReason = chain.noChainReason;
+  out.levels = chain.levels;
+  for (size_t k = 0; k < out.levels.size(); ++k) {
+    LodLevel& level = out.levels[k];
+    level.milliseconds = 0;
+    // The level's own copy of the original's streams is not read again:
+    // indexLod0Streams takes the copy's.
+    for (Primitive& p : level.mesh.primitives) p.attributes.clear();
+    // (1 + 1e-12): the rotation, built in double, is orthonormal to ~1e-15,
+    // and the scale is a quotient of two lengths.
+    if (k > 0) level.hausdorff = level.hausdorff * scale * (1 + 1e-12) + 2 * deviation;
+  }
+  for (size_t k = 0; out.levels.size() > 1 && k < out.levels.size(); ++k) {
+    const BandError band =
+        celBandError(k == 0 ? copy : indexLod0Streams(copy, out.levels[k]), s.lights, s.bandThresholds);
+    out.levels[k].band = band.hasNormals ? band.displacement : -1;
+  }
+  return out;
 }
 
 }  // namespace toonbake

@@ -100,6 +100,19 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& settings);
 uint64_t chainInputHash(const Mesh& mesh, const LodChainSettings& settings);
 bool sameChainInput(const Mesh& a, const LodChainSettings& sa, const Mesh& b, const LodChainSettings& sb);
 
+// The chain of a mesh carried to its similar copy (similar_copy.h): the
+// same levels as index lists over the copy's streams, each level's Hausdorff
+// error the original's times the scale plus twice the copy's deviation
+// (certified: the copy's level and LOD0 are each within the deviation of the
+// original's under the similarity), band errors measured on the copy (its
+// normals, its light directions); no trials listed (it tried nothing).
+LodChain carryChain(const LodChain& chain, const Mesh& copy, double scale, double deviation,
+                    const LodChainSettings& settings);
+
+// The error too small to matter (0.01 px at the near distance), mesh units:
+// the Hausdorff bound's absolute slack.
+double invisibleUnits(const LodChainSettings& settings);
+
 // The level as index lists over LOD0's own vertex streams: every level vertex
 // is an LOD0 vertex bit for bit, so the file need not store it twice (the
 // writer shares equal streams). Primitives passed through keep LOD0's as is.

@@ -11,6 +11,7 @@
 #include "mesh/cel_band_error.h"
 #include "mesh/cel_lod_pass.h"
 #include "mesh/hausdorff.h"
+#include "mesh/hausdorff_bound.h"
 #include "mesh/lod_simplify.h"
 #include "scene/inspect.h"
 #include "scene/loader.h"
@@ -467,7 +468,7 @@ TEST(CelLod, ChainsOfManyMeshesAreTheSameForAnyThreadCount) {
 // Two meshes of the same geometry (as batching leaves copies of one part in
 // many clusters) with different materials, and a third that differs in one
 // vertex bit: the copy gets the first mesh's chain without building it, and
-// its levels keep its own material; the third builds its own.
+// its levels keep its own material; the third carries it as a similar copy.
 TEST(CelLod, MeshesOfEqualGeometryShareOneChainAndKeepTheirMaterials) {
   Scene s = sceneWithMesh(uvSphere(96, 48));
   s.materials.resize(3);
@@ -485,14 +486,19 @@ TEST(CelLod, MeshesOfEqualGeometryShareOneChainAndKeepTheirMaterials) {
   const Json report = bakeCelLod(s, rangeOptions(0.3, 30));
   EXPECT_EQ(report["totals"]["chains"].get<int>(), 3);
   EXPECT_EQ(report["totals"]["meshesWithACopiedChain"].get<int>(), 1);
+  // The one a single ulp apart is not the same chain input, but a similar
+  // copy (scale 1, deviation one ulp): it carries the chain (since
+  // 2026-12-25; it built its own before).
+  EXPECT_EQ(report["totals"]["meshesWithACarriedChain"].get<int>(), 1);
   std::map<int, int> trialsOf;
   for (const Json& t : report["trials"]) ++trialsOf[t["mesh"].get<int>()];
   EXPECT_GT(trialsOf[0], 0);
   EXPECT_EQ(trialsOf.count(1), 0u);  // nothing tried for the copy
-  EXPECT_EQ(trialsOf[2], trialsOf[0]);
+  EXPECT_EQ(trialsOf.count(2), 0u);
   for (const Json& c : report["chains"]) {
     const int mesh = c["mesh"].get<int>();
-    EXPECT_EQ(c["chainOfMesh"], mesh == 1 ? Json(0) : Json(nullptr)) << mesh;
+    EXPECT_EQ(c["chainOfMesh"], mesh == 0 ? Json(nullptr) : Json(0)) << mesh;
+    EXPECT_EQ(c["similarCopy"].is_null(), mesh != 2) << mesh;
   }
   const std::vector<int> first = levelIds(s, 0), second = levelIds(s, 1);
   ASSERT_FALSE(first.empty());
@@ -505,6 +511,67 @@ TEST(CelLod, MeshesOfEqualGeometryShareOneChainAndKeepTheirMaterials) {
     EXPECT_EQ(b.primitives[0].material, 1);
     EXPECT_EQ(b.name, "copy_LOD" + std::to_string(i + 1));
     EXPECT_EQ(lodOf(s, 0)["levels"][i + 1]["hausdorffError"], lodOf(s, 1)["levels"][i + 1]["hausdorffError"]);
+  }
+}
+
+// A sphere turned 30 degrees, scaled by 1.3 and moved (as batching bakes a
+// copy's node transform into its vertices) carries the first one's chain:
+// the same index lists, errors 1.3 times the original's (plus twice the
+// float rounding), at or above the bound measured on the copy itself. A
+// mirrored copy and one with a vertex moved by 1 mm build their own.
+TEST(CelLod, ASimilarCopyCarriesTheChainOfTheMeshItCopies) {
+  Scene s = sceneWithMesh(uvSphere(96, 48));
+  const double angle = 30 * M_PI / 180, scale = 1.3;
+  const glm::dvec3 axis = glm::normalize(glm::dvec3(1, 2, 3)), move(5, -2, 1);
+  auto turn = [&](glm::dvec3 v) {
+    return v * std::cos(angle) + glm::cross(axis, v) * std::sin(angle) + axis * glm::dot(axis, v) * (1 - std::cos(angle));
+  };
+  Mesh similar = s.meshes[0], mirrored = s.meshes[0], nudged = s.meshes[0];
+  for (Attribute& a : similar.primitives[0].attributes)
+    for (size_t v = 0; a.components == 3 && v < a.count(); ++v) {
+      const glm::dvec3 x(a.data[3 * v], a.data[3 * v + 1], a.data[3 * v + 2]);
+      const glm::dvec3 y = a.semantic == "POSITION" ? scale * turn(x) + move : turn(x);
+      for (int k = 0; k < 3; ++k) a.data[3 * v + size_t(k)] = float(y[k]);
+    }
+  for (Attribute& a : mirrored.primitives[0].attributes)
+    for (size_t v = 0; a.components == 3 && v < a.count(); ++v) a.data[3 * v] = -a.data[3 * v];
+  nudged.primitives[0].attributes[0].data[3 * 100 + 1] += 0.001f;
+  for (Mesh* m : {&similar, &mirrored, &nudged}) s.meshes.push_back(*m);
+  for (int k = 1; k < 4; ++k) addNodeInARow(s, k);
+  const Json report = bakeCelLod(s, rangeOptions(0.3, 30));
+  EXPECT_EQ(report["totals"]["chains"].get<int>(), 4);
+  EXPECT_EQ(report["totals"]["meshesWithACarriedChain"].get<int>(), 1);
+  std::map<int, int> trialsOf;
+  for (const Json& t : report["trials"]) ++trialsOf[t["mesh"].get<int>()];
+  EXPECT_EQ(trialsOf.count(1), 0u);  // nothing tried for the similar copy
+  EXPECT_GT(trialsOf[2], 0);
+  EXPECT_GT(trialsOf[3], 0);
+  for (const Json& c : report["chains"]) {
+    const int mesh = c["mesh"].get<int>();
+    EXPECT_EQ(c["chainOfMesh"], mesh == 1 ? Json(0) : Json(nullptr)) << mesh;
+    if (mesh != 1) {
+      EXPECT_TRUE(c["similarCopy"].is_null()) << mesh;
+      continue;
+    }
+    EXPECT_NEAR(c["similarCopy"]["scale"].get<double>(), scale, 1e-6);
+    EXPECT_LT(c["similarCopy"]["deviation"].get<double>(), 1e-6);
+  }
+  const std::vector<int> first = levelIds(s, 0), second = levelIds(s, 1);
+  ASSERT_FALSE(first.empty());
+  ASSERT_EQ(first.size(), second.size());
+  const TriangleSoup copyLod0 = triangleSoup(s.meshes[1]);
+  for (size_t i = 0; i < first.size(); ++i) {
+    const Mesh& a = s.meshes[size_t(s.nodes[size_t(first[i])].mesh)];
+    const Mesh& b = s.meshes[size_t(s.nodes[size_t(second[i])].mesh)];
+    EXPECT_EQ(a.primitives[0].indices, b.primitives[0].indices);
+    const double original = lodOf(s, 0)["levels"][i + 1]["hausdorffError"].get<double>();
+    const double carried = lodOf(s, 1)["levels"][i + 1]["hausdorffError"].get<double>();
+    EXPECT_NEAR(carried, scale * original, 1e-6);
+    // Measured on the copy itself: the carried error is a bound (at or
+    // above the measured lower end) and as tight (within 1 % of its upper).
+    const HausdorffBound measured = hausdorffBound(copyLod0, triangleSoup(b), 0.01, 1);
+    EXPECT_GE(carried, measured.lower);
+    EXPECT_LE(carried, measured.upper * 1.01);
   }
 }
 
