@@ -220,5 +220,7 @@ toonbake_test(hausdorff_bound_test hausdorff_bound_test.cpp)
 # Its shortcut for levels that only re-triangulated flat regions.
 toonbake_test(flat_change_bound_test flat_change_bound_test.cpp)
 toonbake_test(vertical_bound_test vertical_bound_test.cpp)
+# Meshes that are one mesh turned, moved and scaled: they carry one LOD chain.
+toonbake_test(similar_copy_test similar_copy_test.cpp)
 toonbake_test(triangle_grid_test triangle_grid_test.cpp)
 toonbake_test(cel_band_error_test cel_band_error_test.cpp)
