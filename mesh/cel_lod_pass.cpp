@@ -291,14 +291,6 @@ bool planChain(const Scene& scene, size_t m, const std::vector<int>& users, cons
 // building it again (sameChainAs: it reads that job's chain). Each result
 // goes to its own slot: the output does not depend on the thread count.
 // Nothing is appended to scene.meshes until every chain is built.
-// How far a similar copy's vertices may be from the original's moved (mesh
-// units): a quarter of the bound's slack, or a millionth of the mesh's
-// radius (float rounding of the positions batching baked: ~1e-6 m on a
-// part a few metres from its cluster's centre), whichever is larger.
-double carryTolerance(const LodChainSettings& s) {
-  return std::max(0.25 * invisibleUnits(s), 1e-6 * s.radiusMetres / s.metresPerUnit);
-}
-
 void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
   // The inputs' hashes in parallel (every attribute's bits: 16 ms of the
   // fixture at scale 10 on one thread), matched in job order.
@@ -321,23 +313,15 @@ void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
   }
   // Similar copies (similar_copy.h): a mesh that is an earlier chain's mesh
   // turned, moved and scaled uniformly gets that chain carried over instead
-  // of its own (carryChain), when the settings the chain's choices read
-  // agree (all but the key light and the radius: the levels are selected per
-  // node from the carried errors anyway).
+  // of its own (lod_chain.h, carryChain).
   std::vector<uint64_t> shapeHash(jobs.size(), 0);
-  parallelFor(order.size(), threads, [&](size_t k) { shapeHash[order[k]] = similarShapeHash(scene.meshes[jobs[order[k]].mesh]); });
-  auto carriable = [&](const LodChainSettings& a, const LodChainSettings& b) {
-    return a.nearMetres == b.nearMetres && a.farMetres == b.farMetres && a.metresPerUnit == b.metresPerUnit &&
-           a.pxThreshold == b.pxThreshold &&
-           a.bandPxThreshold == b.bandPxThreshold && a.maxLevels == b.maxLevels &&
-           a.screen.heightPx == b.screen.heightPx && a.screen.fovYRadians == b.screen.fovYRadians &&
-           a.bandThresholds == b.bandThresholds;
-  };
+  parallelFor(order.size(), threads,
+              [&](size_t k) { shapeHash[order[k]] = similarShapeHash(scene.meshes[jobs[order[k]].mesh]); });
   std::unordered_map<uint64_t, std::vector<size_t>> byShape;
   std::vector<size_t> own, carried;
   for (size_t i : order) {
     for (size_t j : byShape[shapeHash[i]]) {
-      if (!carriable(jobs[j].settings, jobs[i].settings)) continue;
+      if (!sameChainChoices(jobs[j].settings, jobs[i].settings)) continue;
       if (const std::optional<SimilarCopy> copy =
               similarCopy(scene.meshes[jobs[j].mesh], scene.meshes[jobs[i].mesh], carryTolerance(jobs[i].settings))) {
         jobs[i].copyOf = int(j);
@@ -362,18 +346,12 @@ void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
     job.settings.threads = innerThreads;
     job.chain = buildLodChain(scene.meshes[job.mesh], job.settings);
   });
-  // A carried chain whose deviation would move a level's error by more than
-  // the bound's own tolerance (half a percent, or half the slack) is built
-  // after all.
+  // A chain that cannot be carried closely enough is built after all.
   parallelFor(carried.size(), threads, [&](size_t k) {
     ChainJob& job = jobs[carried[k]];
-    const LodChain& from = jobs[size_t(job.copyOf)].chain;
-    bool close = true;
-    for (size_t l = 1; l < from.levels.size(); ++l)
-      close = close && 2 * job.copy.deviation <=
-                           std::max(0.005 * job.copy.scale * from.levels[l].hausdorff, 0.5 * invisibleUnits(job.settings));
-    if (close) {
-      job.chain = carryChain(from, scene.meshes[job.mesh], job.copy.scale, job.copy.deviation, job.settings);
+    if (std::optional<LodChain> chain = carryChain(jobs[size_t(job.copyOf)].chain, scene.meshes[job.mesh],
+                                                   job.copy.scale, job.copy.deviation, job.settings)) {
+      job.chain = std::move(*chain);
     } else {
       job.copyOf = -1;
       job.settings.threads = 1;

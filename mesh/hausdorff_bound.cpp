@@ -326,15 +326,15 @@ TriangleBound refineOne(const Node& root, const TriangleGrid& to, double lower0,
   // A coarse triangle over a finely tessellated curved patch: the distance
   // along its normal (vertical_bound.h) often settles it at once, where the
   // bounds below would cut it to the patch's triangles' size first.
-  if (heap.front().upper > search.settled() && area > 4 * meanArea)
-    if (const std::optional<VerticalBound> v =
-            verticalBound(tri, to, root.upper,
-                          {root.inner, root.c[0].nearest.triangle, root.c[1].nearest.triangle, root.c[2].nearest.triangle});
+  if (heap.front().upper > search.settled() && area > 4 * meanArea) {
+    const std::initializer_list<uint32_t> near = {root.inner, root.c[0].nearest.triangle, root.c[1].nearest.triangle,
+                                                  root.c[2].nearest.triangle};
+    if (const std::optional<VerticalBound> v = verticalBound(tri, to, root.upper, near);
         v && v->upper < heap.front().upper) {
       heap.front().upper = v->upper;
-      search.corner(v->farthest, {root.inner, root.c[0].nearest.triangle, root.c[1].nearest.triangle,
-                                  root.c[2].nearest.triangle});
+      search.corner(v->farthest, near);
     }
+  }
   while (true) {
     const Node& top = heap.front();
     if (top.upper <= search.settled()) break;

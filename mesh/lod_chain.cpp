@@ -183,7 +183,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
   // distance (3.1e-6 m at 0.3 m on the default display), which moves a switch
   // distance by 0.01 px worth of error. Certifying a 7e-6 m level to 1 %
   // cost 100x its simplification (the fixture's tentacles) for nothing seen.
-  const double invisibleUnits = toonbake::invisibleUnits(s);
+  const double slack = invisibleUnits(s);
   // meshopt's estimate runs below the measured error (about 3x on smooth
   // surfaces): later aims are divided by the ratio the last trial showed.
   double calibration = 1;
@@ -265,12 +265,12 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       if (reduced) {
         if (lod0.indices.empty()) lod0 = triangleSoup(mesh);
         const TriangleSoup levelSoup = triangleSoup(level.mesh);
-        const std::optional<FlatChangeBound> flat = flatChangeBound(lod0, levelSoup, invisibleUnits);
+        const std::optional<FlatChangeBound> flat = flatChangeBound(lod0, levelSoup, slack);
         if (flat) {
           level.hausdorff = flat->bound;
         } else {
           if (!lod0Surface) lod0Surface = prepareSurface(lod0);
-          level.hausdorff = hausdorffBound(*lod0Surface, levelSoup, kBoundTolerance, s.threads, invisibleUnits).upper;
+          level.hausdorff = hausdorffBound(*lod0Surface, levelSoup, kBoundTolerance, s.threads, slack).upper;
         }
       }
       const double measureMs = msSince(t1);
@@ -323,7 +323,22 @@ double invisibleUnits(const LodChainSettings& s) {
   return s.screen.errorFor(kInvisiblePx, s.nearMetres) / s.metresPerUnit;
 }
 
-LodChain carryChain(const LodChain& chain, const Mesh& copy, double scale, double deviation, const LodChainSettings& s) {
+bool sameChainChoices(const LodChainSettings& a, const LodChainSettings& b) {
+  return a.nearMetres == b.nearMetres && a.farMetres == b.farMetres && a.metresPerUnit == b.metresPerUnit &&
+         a.pxThreshold == b.pxThreshold && a.bandPxThreshold == b.bandPxThreshold && a.maxLevels == b.maxLevels &&
+         a.screen.heightPx == b.screen.heightPx && a.screen.fovYRadians == b.screen.fovYRadians &&
+         a.bandThresholds == b.bandThresholds;
+}
+
+double carryTolerance(const LodChainSettings& s) {
+  return std::max(0.25 * invisibleUnits(s), 1e-6 * s.radiusMetres / s.metresPerUnit);
+}
+
+std::optional<LodChain> carryChain(const LodChain& chain, const Mesh& copy, double scale, double deviation,
+                                   const LodChainSettings& s) {
+  for (size_t k = 1; k < chain.levels.size(); ++k)
+    if (2 * deviation > std::max(0.5 * kBoundTolerance * scale * chain.levels[k].hausdorff, 0.5 * invisibleUnits(s)))
+      return std::nullopt;
   LodChain out;
   out.noChainReason = chain.noChainReason;
   out.levels = chain.levels;

@@ -30,6 +30,7 @@
 
 #include <cstdint>
 #include <string>
+#include <optional>
 #include <vector>
 
 #include "mesh/cel_band_error.h"
@@ -100,14 +101,26 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& settings);
 uint64_t chainInputHash(const Mesh& mesh, const LodChainSettings& settings);
 bool sameChainInput(const Mesh& a, const LodChainSettings& sa, const Mesh& b, const LodChainSettings& sb);
 
-// The chain of a mesh carried to its similar copy (similar_copy.h): the
-// same levels as index lists over the copy's streams, each level's Hausdorff
-// error the original's times the scale plus twice the copy's deviation
-// (certified: the copy's level and LOD0 are each within the deviation of the
-// original's under the similarity), band errors measured on the copy (its
-// normals, its light directions); no trials listed (it tried nothing).
-LodChain carryChain(const LodChain& chain, const Mesh& copy, double scale, double deviation,
-                    const LodChainSettings& settings);
+// Carrying a chain to a similar copy (similar_copy.h) instead of building
+// one. The copy's settings must agree with the original's in everything the
+// chain's choices read (all but the key light, which only the band errors
+// read, and the radius: the levels are selected per node from the carried
+// errors anyway); its vertices may be carryTolerance from the original's
+// image (a quarter of the bound's slack, or a millionth of the radius: the
+// float rounding of the positions batching baked).
+bool sameChainChoices(const LodChainSettings& a, const LodChainSettings& b);
+double carryTolerance(const LodChainSettings& settings);
+
+// The chain carried to the copy: the same levels as index lists over the
+// copy's streams, each level's Hausdorff error the original's times the
+// scale plus twice the copy's deviation (certified: the copy's level and
+// LOD0 are each within the deviation of the original's under the
+// similarity), band errors measured on the copy (its normals, its light
+// directions); no trials listed (it tried nothing). nullopt when that would
+// move a level's error by more than half a percent (or half the slack): the
+// copy builds its own chain then.
+std::optional<LodChain> carryChain(const LodChain& chain, const Mesh& copy, double scale, double deviation,
+                                   const LodChainSettings& settings);
 
 // The error too small to matter (0.01 px at the near distance), mesh units:
 // the Hausdorff bound's absolute slack.

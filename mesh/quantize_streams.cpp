@@ -3,15 +3,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <map>
 #include <numeric>
 #include <set>
-#include <unordered_map>
 
 #include <fmt/format.h>
 
-#include "scene/fnv1a.h"
+#include "scene/equal_streams.h"
 #include "scene/image_type.h"
 #include "scene/math.h"
 #include "scene/parallel_for.h"
@@ -545,51 +543,6 @@ void quantizeToonRim(Scene& scene, KindFigures& f) {
       }
 }
 
-constexpr size_t kNoEarlier = SIZE_MAX;
-
-// For each stream, the first earlier stream that quantizes the same way (the
-// same semantic, shape, values bit for bit and, for weights, the same second
-// set), or kNoEarlier. Candidates by a hash of the shape and 16 sampled
-// values; in a bucket of more than 4 different streams also by a hash of all
-// values (so that many streams alike in their samples compare no more than
-// their hashes); equal ones confirmed by comparing every byte.
-std::vector<size_t> earlierEqualStreams(const std::vector<std::pair<Attribute*, const Primitive*>>& streams) {
-  auto sameInput = [&](size_t i, size_t j) {
-    const Attribute& a = *streams[i].first;
-    const Attribute& b = *streams[j].first;
-    return a.semantic == b.semantic && a.components == b.components && a.data.size() == b.data.size() &&
-           a.encoding == b.encoding && a.encodingNormalized == b.encodingNormalized &&
-           (streams[i].second->find("WEIGHTS_1") != nullptr) == (streams[j].second->find("WEIGHTS_1") != nullptr) &&
-           (a.data.empty() || std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)) == 0);
-  };
-  std::vector<uint64_t> fullHash(streams.size(), 0);  // 0: not computed
-  auto contentHash = [&](size_t i) {
-    if (fullHash[i] == 0) {
-      const std::vector<float>& d = streams[i].first->data;
-      fullHash[i] = fnv1a64Words(d.data(), d.size() * sizeof(float)) | 1;
-    }
-    return fullHash[i];
-  };
-  std::vector<size_t> sameAs(streams.size(), kNoEarlier);
-  std::unordered_map<uint64_t, std::vector<size_t>> firstOf;
-  for (size_t i = 0; i < streams.size(); ++i) {
-    const Attribute& a = *streams[i].first;
-    uint64_t h = fnv1a64(a.semantic.data(), a.semantic.size());
-    const uint64_t shape[2] = {uint64_t(a.components), uint64_t(a.data.size())};
-    h = fnv1a64(shape, sizeof shape, h);
-    for (size_t k = 0; k < 16 && !a.data.empty(); ++k) h = fnv1a64(&a.data[k * (a.data.size() - 1) / 15], 4, h);
-    std::vector<size_t>& candidates = firstOf[h];
-    const bool crowded = candidates.size() > 4;
-    for (size_t j : candidates)
-      if ((!crowded || contentHash(i) == contentHash(j)) && sameInput(i, j)) {
-        sameAs[i] = j;
-        break;
-      }
-    if (sameAs[i] == kNoEarlier) candidates.push_back(i);
-  }
-  return sameAs;
-}
-
 }  // namespace
 
 Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
@@ -752,11 +705,18 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
       for (Attribute& a : p.attributes) streamsToQuantize.push_back({&a, &p});
   std::vector<StreamOutcome> outcomes(streamsToQuantize.size());
   // LOD level meshes carry copies of their LOD0's streams (lod_chain.h,
-  // indexLod0Streams): a stream equal to an earlier one is quantized once
-  // and its result copied (fixture x10: 35 -> 13 ms for this step).
-  const std::vector<size_t> sameAs = earlierEqualStreams(streamsToQuantize);
+  // indexLod0Streams): a stream equal to an earlier one (weights: with the
+  // same second set beside it) is quantized once and its result copied
+  // (fixture x10: 35 -> 13 ms for this step).
+  std::vector<const Attribute*> inputs;
+  std::vector<uint64_t> hasSecondWeights;
+  for (const auto& [a, p] : streamsToQuantize) {
+    inputs.push_back(a);
+    hasSecondWeights.push_back(p->find("WEIGHTS_1") != nullptr);
+  }
+  const std::vector<size_t> sameAs = earlierEqualStreams(inputs, hasSecondWeights, options.threads);
   parallelFor(streamsToQuantize.size(), options.threads, [&](size_t i) {
-    if (sameAs[i] != kNoEarlier) return;
+    if (sameAs[i] != kNoEarlierStream) return;
     Attribute& a = *streamsToQuantize[i].first;
     const Primitive& p = *streamsToQuantize[i].second;
     StreamOutcome& o = outcomes[i];
@@ -804,7 +764,7 @@ Json quantizeStreams(Scene& scene, const QuantizeOptions& options) {
     }
   });
   parallelFor(sameAs.size(), options.threads, [&](size_t i) {
-    if (sameAs[i] == kNoEarlier) return;
+    if (sameAs[i] == kNoEarlierStream) return;
     Attribute& a = *streamsToQuantize[i].first;
     const Attribute& original = *streamsToQuantize[sameAs[i]].first;
     a.data = original.data;

@@ -12,6 +12,7 @@ add_library(toonbake_scene STATIC
   draco_decode.cpp
   draco_encode.cpp
   encoded_accessor.cpp
+  equal_streams.cpp
   error.cpp
   file_access.cpp
   glb_container.cpp

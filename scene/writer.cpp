@@ -10,7 +10,6 @@
 #include <map>
 #include <optional>
 #include <set>
-#include <unordered_map>
 
 #include <unistd.h>
 
@@ -20,8 +19,8 @@
 #include "scene/atomic_file.h"
 #include "scene/draco_encode.h"
 #include "scene/encoded_accessor.h"
+#include "scene/equal_streams.h"
 #include "scene/error.h"
-#include "scene/fnv1a.h"
 #include "scene/image_type.h"
 #include "scene/parallel_for.h"
 #include "scene/sha256.h"
@@ -250,21 +249,6 @@ int DocumentBuilder::writeFloatAccessor(const std::vector<float>& data, int comp
   return place(encodeFloatAccessor(data, components, target, bounds, pointer));
 }
 
-// What encodes to the same shared stream for certain (placing still compares
-// the bytes, so a stream this misses is shared all the same).
-bool sameSource(const Attribute& a, const Attribute& b) {
-  return a.semantic == b.semantic && a.components == b.components && a.encoding == b.encoding &&
-         a.encodingNormalized == b.encodingNormalized && a.data.size() == b.data.size() &&
-         std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)) == 0;
-}
-
-uint64_t sourceHash(const Attribute& a) {
-  uint64_t h = fnv1a64(a.semantic.data(), a.semantic.size());
-  const uint32_t shape[3] = {uint32_t(a.components), uint32_t(a.encoding), uint32_t(a.encodingNormalized)};
-  h = fnv1a64(shape, sizeof(shape), h);
-  return fnv1a64Words(a.data.data(), a.data.size() * sizeof(float), h);
-}
-
 std::vector<EncodedPrimitive> DocumentBuilder::encodePrimitives() {
   std::vector<const Primitive*> primitives;
   std::vector<std::string> pointers;
@@ -284,32 +268,22 @@ std::vector<EncodedPrimitive> DocumentBuilder::encodePrimitives() {
   // Draco primitives are encoded by buildDracoPrimitive (its fallback encodes in place).
   if (options_.draco) return encoded;
 
-  // Which streams repeat an earlier one: hashed in parallel, matched in order.
-  std::vector<uint64_t> hashes(slots, 0);
-  std::vector<char> shared(slots, 0);
-  parallelFor(primitives.size(), options_.threads, [&](size_t k) {
-    const std::vector<Attribute>& attributes = primitives[k]->attributes;
-    for (size_t i = 0; i < attributes.size(); ++i) {
-      const size_t slot = encoded[k].firstSlot + i;
-      shared[slot] = encodesSharedStream(attributes[i]);
-      if (shared[slot]) hashes[slot] = sourceHash(attributes[i]);
-    }
-  });
-  std::unordered_map<uint64_t, std::vector<std::pair<size_t, const Attribute*>>> firstOf;
+  // Which streams repeat an earlier one (for certain: placing still compares
+  // the bytes, so a stream this misses is shared all the same).
+  std::vector<const Attribute*> streams(slots, nullptr);
+  for (size_t k = 0; k < primitives.size(); ++k)
+    for (size_t i = 0; i < primitives[k]->attributes.size(); ++i)
+      if (encodesSharedStream(primitives[k]->attributes[i]))
+        streams[encoded[k].firstSlot + i] = &primitives[k]->attributes[i];
+  const std::vector<size_t> earlier = earlierEqualStreams(streams, {}, options_.threads);
   size_t arenaBytes = 0;
   for (size_t k = 0; k < primitives.size(); ++k) {
     const Primitive& p = *primitives[k];
     for (size_t i = 0; i < p.attributes.size(); ++i) {
       const size_t slot = encoded[k].firstSlot + i;
-      if (shared[slot]) {
-        auto& candidates = firstOf[hashes[slot]];
-        for (const auto& [earlier, attribute] : candidates)
-          if (sameSource(*attribute, p.attributes[i])) {
-            encoded[k].sameAs[i] = earlier;
-            break;
-          }
-        if (encoded[k].sameAs[i] != kNoSlot) continue;
-        candidates.emplace_back(slot, &p.attributes[i]);
+      if (earlier[slot] != kNoEarlierStream) {
+        encoded[k].sameAs[i] = earlier[slot];
+        continue;
       }
       arenaBytes += encodedArenaBytes(p.attributes[i]);
     }
