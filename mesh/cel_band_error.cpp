@@ -71,12 +71,53 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
   auto pointsFor = [](int k) { return double((k + 1) * (k + 2) / 2 - 3); };
   while (s > 2 && double(triangles) * pointsFor(s) * double(lights.size()) > budget) --s;
   // At s = 2 only edge midpoints remain (3 points); below budget we still do them.
-  for (const Primitive& p : mesh.primitives) {
+  // A displacement is capped at its triangle's longest edge, so triangles
+  // are visited longest first: once the longest edge left is no longer than
+  // the maximum found, no triangle left can raise it (the same maximum, for
+  // the work of the few long triangles; their samples are counted).
+  struct Visit {
+    double longestSq;
+    uint32_t primitive;
+    uint32_t first;  // index of the triangle's first corner
+  };
+  std::vector<Visit> visits;
+  visits.reserve(triangles);
+  for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
+    const Primitive& p = mesh.primitives[pi];
     const Attribute* pos = p.find("POSITION");
     const Attribute* nrm = p.find("NORMAL");
     if (p.mode != PrimitiveMode::Triangles || !pos || !nrm || pos->components != 3 || nrm->components != 3) continue;
     const size_t count = p.elementCount() / 3 * 3;
     for (size_t t = 0; t < count; t += 3) {
+      double P[3][3];
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t i = p.hasIndices ? p.indices[t + size_t(c)] : uint32_t(t + size_t(c));
+        for (int k = 0; k < 3; ++k) P[c][k] = pos->data[3 * size_t(i) + size_t(k)];
+      }
+      double l = 0;
+      for (int c = 0; c < 3; ++c) {
+        double e[3];
+        for (int k = 0; k < 3; ++k) e[k] = P[(c + 1) % 3][k] - P[c][k];
+        l = std::max(l, dot3(e, e));
+      }
+      visits.push_back({l, uint32_t(pi), uint32_t(t)});
+    }
+  }
+  std::sort(visits.begin(), visits.end(), [](const Visit& a, const Visit& b) {
+    return a.longestSq > b.longestSq ||
+           (a.longestSq == b.longestSq && (a.primitive < b.primitive || (a.primitive == b.primitive && a.first < b.first)));
+  });
+  const size_t perTriangle = size_t(pointsFor(s)) * lights.size();
+  for (size_t at = 0; at < visits.size(); ++at) {
+    if (std::sqrt(visits[at].longestSq) <= r.displacement) {
+      r.samples += (visits.size() - at) * perTriangle;
+      break;
+    }
+    const Primitive& p = mesh.primitives[visits[at].primitive];
+    const Attribute* pos = p.find("POSITION");
+    const Attribute* nrm = p.find("NORMAL");
+    const size_t t = visits[at].first;
+    {
       uint32_t idx[3];
       for (int c = 0; c < 3; ++c) idx[c] = p.hasIndices ? p.indices[t + size_t(c)] : uint32_t(t + size_t(c));
       double P[3][3], N[3][3];
@@ -95,7 +136,10 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
       const double a11 = dot3(e1, e1), a12 = dot3(e1, e2), a22 = dot3(e2, e2);
       const double det = a11 * a22 - a12 * a12;
       const double longest = std::sqrt(std::max({a11, a22, dot3(e3, e3)}));
-      if (!(det > 1e-24 * longest * longest * longest * longest)) continue;  // zero area: covers no pixel
+      if (!(det > 1e-24 * longest * longest * longest * longest)) {  // zero area: covers no pixel
+        r.samples += perTriangle;
+        continue;
+      }
       // The shortest interpolated normal over the triangle: |sum b_i N_i| is
       // the distance from the origin to the triangle (N0, N1, N2).
       const double shortest = std::sqrt(triangleDistanceSq(glm::dvec3(0.0), glm::dvec3(N[0][0], N[0][1], N[0][2]),

@@ -2,7 +2,9 @@
 // possible displacement on a triangle, 1 - |shortest interpolated normal|
 // over the gradient of N·L, cannot pass the maximum found so far. Skipping
 // must not change the maximum: the same mesh with its triangles in reverse
-// order, where other lights are skipped, gives the same bits.
+// order, where other lights are skipped, gives the same bits. Triangles are
+// visited longest edge first and the rest skipped once no edge left is
+// longer than the maximum: a mesh split in two gives the larger part's bits.
 #include "mesh/cel_band_error.h"
 
 #include <gtest/gtest.h>
@@ -68,6 +70,29 @@ TEST(CelBandError, TheMaximumDoesNotDependOnTriangleOrder) {
     EXPECT_EQ(forward.displacement, backward.displacement) << "subdivision " << subdivision;
     // Every lattice point of every light is counted, evaluated or skipped.
     EXPECT_EQ(forward.samples, backward.samples);
+  }
+}
+
+// The first part keeps the creased quads (the largest displacement, capped
+// near their edges' length), the second only the sphere's small triangles,
+// all skipped once the quads are visited first in the whole mesh.
+TEST(CelBandError, AMeshGivesTheLargerOfItsPartsDisplacements) {
+  const Mesh whole = sphereWithCreases();
+  const std::vector<uint32_t>& idx = whole.primitives[0].indices;
+  const size_t sphere = idx.size() - 12;  // the creased quads are the last 4 triangles
+  Mesh fine = whole, creases = whole;
+  fine.primitives[0].indices.assign(idx.begin() + ptrdiff_t(sphere / 2), idx.begin() + ptrdiff_t(sphere));
+  creases.primitives[0].indices.erase(creases.primitives[0].indices.begin() + ptrdiff_t(sphere / 2),
+                                      creases.primitives[0].indices.begin() + ptrdiff_t(sphere));
+  const std::vector<Direction> lights = sphereDirections(32);
+  for (int subdivision : {2, 4, 8}) {
+    const BandError all = celBandError(whole, lights, {1.0 / 3, 2.0 / 3}, subdivision, 1e12);
+    const BandError a = celBandError(creases, lights, {1.0 / 3, 2.0 / 3}, subdivision, 1e12);
+    const BandError b = celBandError(fine, lights, {1.0 / 3, 2.0 / 3}, subdivision, 1e12);
+    EXPECT_GT(a.displacement, b.displacement) << "subdivision " << subdivision;
+    EXPECT_GT(b.displacement, 0) << "subdivision " << subdivision;
+    EXPECT_EQ(all.displacement, std::max(a.displacement, b.displacement)) << "subdivision " << subdivision;
+    EXPECT_EQ(all.samples, a.samples + b.samples) << "subdivision " << subdivision;
   }
 }
 
