@@ -68,18 +68,44 @@ std::optional<VerticalBound> verticalBound(const dvec3 (&t)[3], const TriangleGr
   // projection), within `reach` of T's plane, whose projection's box meets
   // T's; found by walking S's triangles from the seeds across shared
   // vertices, only through used ones.
+  // T's corners in plane coordinates, for the overlap test below.
+  glm::dvec2 tp[3];
+  for (int k = 0; k < 3; ++k) tp[k] = {glm::dot(t[k] - t[0], e1), glm::dot(t[k] - t[0], e2)};
   auto usable = [&](uint32_t tri) {
     const glm::dvec4& plane = s.planes[tri];
     if (!(glm::dot(dvec3(plane), n) > 0.1)) return false;
     const dvec3* c = s.triangle(tri);
     double a0 = HUGE_VAL, a1 = -HUGE_VAL, b0 = HUGE_VAL, b1 = -HUGE_VAL;
+    glm::dvec2 cp[3];
     for (int k = 0; k < 3; ++k) {
       const dvec3 d = c[k] - t[0];
       if (std::abs(glm::dot(d, n)) > layer) return false;
       const double a = glm::dot(d, e1), b = glm::dot(d, e2);
+      cp[k] = {a, b};
       a0 = std::min(a0, a), a1 = std::max(a1, a), b0 = std::min(b0, b), b1 = std::max(b1, b);
     }
-    return a0 <= hi1 && a1 >= lo1 && b0 <= hi2 && b1 >= lo2;
+    if (!(a0 <= hi1 && a1 >= lo1 && b0 <= hi2 && b1 >= lo2)) return false;
+    // The projections themselves overlap (within `widen`): no edge of
+    // either separates them. A triangle that only meets T's box has an
+    // empty piece of T in its prism and adds nothing to the bound; one
+    // beside T whose edge enters T by more than the boundary test's margin
+    // overlaps it and is kept, so the coverage test below stays certain.
+    auto separates = [&](const glm::dvec2* p, const glm::dvec2* q) {
+      for (int k = 0; k < 3; ++k) {
+        const glm::dvec2 e = p[(k + 1) % 3] - p[k];
+        glm::dvec2 axis(-e.y, e.x);
+        const double len = glm::length(axis);
+        if (!(len > 0)) continue;
+        axis /= len;
+        const double side = glm::dot(p[(k + 2) % 3] - p[k], axis);
+        if (side < 0) axis = -axis;
+        double qmax = -HUGE_VAL;
+        for (int j = 0; j < 3; ++j) qmax = std::max(qmax, glm::dot(q[j] - p[k], axis));
+        if (qmax < -widen) return true;  // q lies wholly outside p's edge k
+      }
+      return false;
+    };
+    return !separates(tp, cp) && !separates(cp, tp);
   };
   // Per triangle of S the last walk that saw it and the last that used it
   // (stamps: no clearing between calls).
@@ -134,25 +160,33 @@ std::optional<VerticalBound> verticalBound(const dvec3 (&t)[3], const TriangleGr
     const double height = area2 / glm::length(edge);  // of the opposite corner over this edge
     if (!(height > 3 * margin)) return std::nullopt;
   }
+  // The used triangles' edges sorted by welded vertex pair: an edge's
+  // count is the sum of its orientations, and it is tested once, in the
+  // orientation of the first (lowest) triangle that has it.
+  struct EdgeUse {
+    uint32_t lo, hi, tri;
+    int sign;
+    uint32_t k;
+  };
+  thread_local std::vector<EdgeUse> edges;
+  edges.clear();
   for (uint32_t tri : near)
-    for (size_t k = 0; k < 3; ++k) {
+    for (uint32_t k = 0; k < 3; ++k) {
       const uint32_t u = corner(tri, k), v = corner(tri, k + 1);
-      int count = 0;
-      bool first = true;
-      for (uint32_t i = s.incidentStart[u]; i < s.incidentStart[u + 1]; ++i) {
-        const uint32_t other = s.incident[i];
-        if (usedIn[other] != walk) continue;
-        bool onEdge = false;
-        for (size_t j = 0; j < 3; ++j) {
-          const uint32_t a = corner(other, j), b = corner(other, j + 1);
-          if (a == u && b == v) ++count, onEdge = true;
-          else if (a == v && b == u) --count, onEdge = true;
-        }
-        if (onEdge && other < tri) first = false;
-      }
-      if (first && count != 0 && segmentEntersTriangle(soupVertex(soup, u), soupVertex(soup, v), t, n, margin))
-        return std::nullopt;
+      edges.push_back({std::min(u, v), std::max(u, v), tri, u <= v ? 1 : -1, k});
     }
+  std::sort(edges.begin(), edges.end(), [](const EdgeUse& a, const EdgeUse& b) {
+    return a.lo != b.lo ? a.lo < b.lo : a.hi != b.hi ? a.hi < b.hi : a.tri < b.tri;
+  });
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    int count = 0;
+    for (; j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi; ++j) count += edges[j].sign;
+    const uint32_t u = corner(edges[i].tri, edges[i].k), v = corner(edges[i].tri, edges[i].k + 1);
+    if (count != 0 && segmentEntersTriangle(soupVertex(soup, u), soupVertex(soup, v), t, n, margin))
+      return std::nullopt;
+    i = j;
+  }
 
   // Per triangle of S its prism's piece of T, and |s| at the piece's corners.
   VerticalBound out;

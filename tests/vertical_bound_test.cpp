@@ -1,7 +1,9 @@
 // The bound along a triangle's normal (mesh/vertical_bound.h): at or above
 // the densely sampled maximum and within a fraction of a percent of it on a
 // sphere's chord; nothing where the surface under the triangle does not
-// cover it (a hole, a border it overhangs, a triangle facing away).
+// cover it (a hole, a border it overhangs, a triangle facing away). Only
+// the surface's triangles under the triangle itself are walked, not all of
+// those under its bounding box.
 #include "mesh/vertical_bound.h"
 
 #include <gtest/gtest.h>
@@ -117,6 +119,35 @@ TEST(VerticalBound, AHoleABorderOverhungOrATriangleFacingAwayIsNotCovered) {
   // Overhanging the border at x = 10.
   const glm::dvec3 over[3] = {{5, 1, 0.2}, {11, 1, 0.2}, {5, 9, 0.2}};
   EXPECT_FALSE(boundOver(over, buildTriangleGrid(flat), 1.0).has_value());
+}
+
+// A right triangle over a 20 x 20 grid: the box of its projection (along
+// its first edge) holds about 650 of the grid's triangles, the triangle
+// itself lies over about half of them. With at most 500 triangles allowed,
+// it is bounded (the walk keeps to the triangles under it), and a hole
+// inside its box but off the triangle changes nothing.
+TEST(VerticalBound, OnlyTheTrianglesUnderTheTriangleAreWalked) {
+  const TriangleSoup flat = heightFieldSoup(20, 20.0, [](double, double) { return 0.0; });
+  const glm::dvec3 t[3] = {{1, 1, 0.1}, {19, 1, 0.1}, {1, 19, 0.1}};
+  auto bounded = [&](const TriangleSoup& s) {
+    const TriangleGrid grid = buildTriangleGrid(s);
+    const glm::dvec3 centre = (t[0] + t[1] + t[2]) / 3.0;
+    return verticalBound(t, grid, 1.0,
+                         {nearestTriangle(grid, centre, 0).triangle, nearestTriangle(grid, t[0], 0).triangle,
+                          nearestTriangle(grid, t[1], 0).triangle, nearestTriangle(grid, t[2], 0).triangle},
+                         500);
+  };
+  const std::optional<VerticalBound> v = bounded(flat);
+  ASSERT_TRUE(v.has_value());
+  EXPECT_GE(v->upper, 0.1);
+  EXPECT_LE(v->upper, 0.1 + 1e-7);  // and the coverage margin's reach
+  // Cell (16, 16), beyond the hypotenuse, removed.
+  TriangleSoup hole = flat;
+  const size_t cell = 2 * (16 * 20 + 16);
+  hole.indices.erase(hole.indices.begin() + ptrdiff_t(3 * cell), hole.indices.begin() + ptrdiff_t(3 * cell + 6));
+  const std::optional<VerticalBound> w = bounded(hole);
+  ASSERT_TRUE(w.has_value());
+  EXPECT_EQ(w->upper, v->upper);
 }
 
 }  // namespace
