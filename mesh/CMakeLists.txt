@@ -7,6 +7,7 @@ add_library(toonbake_mesh STATIC
   cel_band_error.cpp
   cel_ndotl.cpp
   similar_copy.cpp
+  similar_part.cpp
   hausdorff.cpp
   flat_change_bound.cpp
   hausdorff_bound.cpp

@@ -14,6 +14,7 @@
 
 #include "mesh/cel_ndotl.h"
 #include "mesh/similar_copy.h"
+#include "mesh/similar_part.h"
 #include "scene/math.h"
 #include "scene/parallel_for.h"
 #include "scene/scene_ops.h"
@@ -201,6 +202,8 @@ struct ChainJob {
   int sameChainAs = -1;  // the job whose chain this one copies (same chain input)
   int copyOf = -1;     // the job whose chain this one carries (its mesh a similar copy of that one's)
   SimilarCopy copy;    // the similarity's scale and deviation
+  int partOf = -1;     // the job whose chain this one carries to a part of its mesh (similar_part.h)
+  SimilarPart part;
 };
 
 // The drawn nodes of each mesh that may get a chain. Nodes already part of an
@@ -279,7 +282,7 @@ bool planChain(const Scene& scene, size_t m, const std::vector<int>& users, cons
     skipped.push_back({{"mesh", m}, {"meshName", scene.meshes[m].name}, {"reason", "zero scale or no positions"}});
     return false;
   }
-  job = {m, std::move(frames), std::move(settings), keyLit, keyLocal, {}, -1, -1, {}};
+  job = {m, std::move(frames), std::move(settings), keyLit, keyLocal, {}, -1, -1, {}, -1, {}};
   return true;
 }
 
@@ -336,9 +339,37 @@ void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
     byShape[shapeHash[i]].push_back(i);
     own.push_back(i);
   }
-  order = std::move(own);
+  // Similar parts (similar_part.h): a mesh holding a similar copy of all of
+  // an earlier chain's mesh, at least half its triangles and at least
+  // kPartTriangles (a smaller chain costs less than the search), among
+  // triangles of its own, carries that chain and simplifies only its own
+  // triangles (lod_chain.h, carryChainToPart).
+  constexpr size_t kPartTriangles = 4096;
   std::vector<size_t> size(jobs.size());
-  for (size_t i : order) size[i] = triangleCount(scene.meshes[jobs[i].mesh]);
+  for (size_t i : own) size[i] = triangleCount(scene.meshes[jobs[i].mesh]);
+  // Smaller meshes first: each mesh's candidates are decided before it.
+  std::stable_sort(own.begin(), own.end(), [&](size_t a, size_t b) { return size[a] < size[b]; });
+  std::vector<MeshComponents> components(jobs.size());
+  parallelFor(own.size(), threads, [&](size_t k) {
+    if (size[own[k]] >= kPartTriangles) components[own[k]] = meshComponents(scene.meshes[jobs[own[k]].mesh]);
+  });
+  order.clear();
+  std::vector<size_t> parts;
+  for (size_t i : own) {
+    for (size_t j : order) {
+      if (size[j] < kPartTriangles || !(2 * size[j] >= size[i] && size[j] < size[i]) ||
+          !sameChainChoices(jobs[j].settings, jobs[i].settings))
+        continue;
+      if (std::optional<SimilarPart> part = similarPart(scene.meshes[jobs[j].mesh], components[j],
+                                                        scene.meshes[jobs[i].mesh], components[i],
+                                                        carryTolerance(jobs[i].settings))) {
+        jobs[i].partOf = int(j);
+        jobs[i].part = std::move(*part);
+        break;
+      }
+    }
+    (jobs[i].partOf >= 0 ? parts : order).push_back(i);
+  }
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return size[a] > size[b]; });
   const int innerThreads = order.size() > 1 ? 1 : threads;
   parallelFor(order.size(), order.size() > 1 ? threads : 1, [&](size_t i) {
@@ -347,6 +378,18 @@ void buildChains(const Scene& scene, std::vector<ChainJob>& jobs, int threads) {
     job.chain = buildLodChain(scene.meshes[job.mesh], job.settings);
   });
   // A chain that cannot be carried closely enough is built after all.
+  parallelFor(parts.size(), threads, [&](size_t k) {
+    ChainJob& job = jobs[parts[k]];
+    job.settings.threads = 1;
+    const ChainJob& from = jobs[size_t(job.partOf)];
+    if (std::optional<LodChain> chain = carryChainToPart(from.chain, scene.meshes[from.mesh], scene.meshes[job.mesh],
+                                                         job.part, job.settings)) {
+      job.chain = std::move(*chain);
+    } else {
+      job.partOf = -1;
+      job.chain = buildLodChain(scene.meshes[job.mesh], job.settings);
+    }
+  });
   parallelFor(carried.size(), threads, [&](size_t k) {
     ChainJob& job = jobs[carried[k]];
     if (std::optional<LodChain> chain = carryChain(jobs[size_t(job.copyOf)].chain, scene.meshes[job.mesh],
@@ -453,7 +496,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
   // 1. Per mesh, what its chain is built for; 2. the chains, in parallel.
   std::vector<ChainJob> jobs;
   const size_t originalMeshes = scene.meshes.size();
-  size_t chainCount = 0, levelMeshes = 0, levelNodes = 0, chainsCopied = 0, chainsCarried = 0;
+  size_t chainCount = 0, levelMeshes = 0, levelNodes = 0, chainsCopied = 0, chainsCarried = 0, partsCarried = 0;
   for (size_t m = 0; m < originalMeshes; ++m) {
     if (users[m].empty()) continue;
     ChainJob job;
@@ -484,11 +527,13 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
     const bool shared = job.sameChainAs >= 0;
     const LodChain& chain = shared ? jobs[size_t(job.sameChainAs)].chain : job.chain;
     // A carried chain (a similar copy's) names the mesh it came from too.
-    const int sharedFrom = shared ? int(jobs[size_t(job.sameChainAs)].mesh)
+    const int sharedFrom = shared              ? int(jobs[size_t(job.sameChainAs)].mesh)
                            : job.copyOf >= 0 ? int(jobs[size_t(job.copyOf)].mesh)
-                                                  : -1;
+                           : job.partOf >= 0 ? int(jobs[size_t(job.partOf)].mesh)
+                                             : -1;
     const std::string meshName = scene.meshes[m].name;
     if (job.copyOf >= 0) ++chainsCarried;
+    if (job.partOf >= 0) ++partsCarried;
     if (shared) ++chainsCopied;
     else
       for (const LodTrial& t : chain.trials)
@@ -607,7 +652,11 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
                         {"chainOfMesh", sharedFrom >= 0 ? Json(sharedFrom) : Json(nullptr)},
                         {"similarCopy", job.copyOf >= 0 ? Json{{"scale", job.copy.scale},
                                                                 {"deviation", job.copy.deviation * f.metresPerUnit}}
-                                                          : Json(nullptr)},
+                                        : job.partOf >= 0
+                                            ? Json{{"scale", job.part.copy.scale},
+                                                   {"deviation", job.part.copy.deviation * f.metresPerUnit},
+                                                   {"extraTriangles", job.part.extraTriangles}}
+                                            : Json(nullptr)},
                         {"levels", table}});
     }
   }
@@ -619,6 +668,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
                        {"levelNodes", levelNodes},
                        {"meshesWithACopiedChain", chainsCopied},
                        {"meshesWithACarriedChain", chainsCarried},
+                       {"meshesWithACarriedPart", partsCarried},
                        {"celNdotlVertices", ndotlVertices}};
   return details;
 }

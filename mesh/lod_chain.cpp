@@ -8,6 +8,7 @@
 #include "mesh/flat_change_bound.h"
 #include "mesh/hausdorff_bound.h"
 #include "mesh/lod_simplify.h"
+#include "mesh/similar_part.h"
 #include "scene/fnv1a.h"
 
 namespace toonbake {
@@ -137,6 +138,18 @@ double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
+// A level's error against LOD0, a certified bound: never below the true
+// distance, at most 1 % or the slack above it. A level that only
+// re-triangulated flat regions is bounded by its planes
+// (flat_change_bound.h), the others by searches (hausdorff_bound.h; LOD0's
+// search grid built on the first search and kept in `surface`).
+double certifiedError(const TriangleSoup& lod0, std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter>& surface,
+                      const TriangleSoup& level, double slack, int threads) {
+  if (const std::optional<FlatChangeBound> flat = flatChangeBound(lod0, level, slack)) return flat->bound;
+  if (!surface) surface = prepareSurface(lod0);
+  return hausdorffBound(*surface, level, kBoundTolerance, threads, slack).upper;
+}
+
 }  // namespace
 
 LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
@@ -258,20 +271,9 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       prepareMs = 0;
       trialFailed = trialFailed || !reduced;
       const auto t1 = std::chrono::steady_clock::now();
-      // The error is a certified bound: never below the true distance, at
-      // most 1 % or the slack above it. A level that only re-triangulated
-      // flat regions is bounded by its planes (flat_change_bound.h), the
-      // others by searches (hausdorff_bound.h).
       if (reduced) {
         if (lod0.indices.empty()) lod0 = triangleSoup(mesh);
-        const TriangleSoup levelSoup = triangleSoup(level.mesh);
-        const std::optional<FlatChangeBound> flat = flatChangeBound(lod0, levelSoup, slack);
-        if (flat) {
-          level.hausdorff = flat->bound;
-        } else {
-          if (!lod0Surface) lod0Surface = prepareSurface(lod0);
-          level.hausdorff = hausdorffBound(*lod0Surface, levelSoup, kBoundTolerance, s.threads, slack).upper;
-        }
+        level.hausdorff = certifiedError(lod0, lod0Surface, triangleSoup(level.mesh), slack, s.threads);
       }
       const double measureMs = msSince(t1);
       level.milliseconds = simplifyMs + measureMs;
@@ -355,6 +357,146 @@ std::optional<LodChain> carryChain(const LodChain& chain, const Mesh& copy, doub
   for (size_t k = 0; out.levels.size() > 1 && k < out.levels.size(); ++k) {
     const BandError band =
         celBandError(k == 0 ? copy : indexLod0Streams(copy, out.levels[k]), s.lights, s.bandThresholds);
+    out.levels[k].band = band.hasNormals ? band.displacement : -1;
+  }
+  return out;
+}
+
+std::optional<LodChain> carryChainToPart(const LodChain& chain, const Mesh& original, const Mesh& mesh,
+                                         const SimilarPart& part, const LodChainSettings& s) {
+  const double scale = part.copy.scale, deviation = part.copy.deviation;
+  if (chain.levels.size() < 2) return std::nullopt;
+  for (size_t k = 1; k < chain.levels.size(); ++k)
+    if (2 * deviation > std::max(0.5 * kBoundTolerance * scale * chain.levels[k].hausdorff, 0.5 * invisibleUnits(s)))
+      return std::nullopt;
+  const double slack = invisibleUnits(s);
+  // The extra triangles as a mesh of their own, over the vertices they use
+  // (extraVertex: its vertex -> the mesh's): simplified and measured alone.
+  Mesh extra;
+  extra.weights = mesh.weights;
+  std::vector<size_t> extraOf;  // extra's primitive -> the mesh's
+  std::vector<std::vector<uint32_t>> extraVertex;
+  for (size_t i = 0; i < mesh.primitives.size(); ++i) {
+    if (part.extra[i].empty()) continue;
+    const Primitive& from = mesh.primitives[i];
+    std::vector<uint32_t> slot(from.vertexCount(), UINT32_MAX), used;
+    Primitive x;
+    x.mode = from.mode;
+    x.hasIndices = true;
+    x.material = from.material;
+    for (uint32_t v : part.extra[i]) {
+      if (slot[v] == UINT32_MAX) slot[v] = uint32_t(used.size()), used.push_back(v);
+      x.indices.push_back(slot[v]);
+    }
+    for (const Attribute& a : from.attributes) {
+      Attribute b = a;
+      const size_t c = size_t(a.components);
+      b.data.resize(used.size() * c);
+      for (size_t k = 0; k < used.size(); ++k)
+        std::copy_n(a.data.begin() + ptrdiff_t(c * used[k]), c, b.data.begin() + ptrdiff_t(c * k));
+      x.attributes.push_back(std::move(b));
+    }
+    extra.primitives.push_back(std::move(x));
+    extraOf.push_back(i);
+    extraVertex.push_back(std::move(used));
+  }
+  std::vector<SimplifyInput> prepared;
+  for (const Primitive& x : extra.primitives) prepared.push_back(prepareSimplify(x));
+  const TriangleSoup extraSoup = triangleSoup(extra);
+  std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter> extraSurface;
+
+  LodChain out;
+  out.levels.push_back(chain.levels[0]);
+  LodLevel& base = out.levels[0];
+  base.mesh = Mesh{};
+  base.triangles = triangleCount(mesh);
+  base.vertices = vertexCount(mesh);
+  base.milliseconds = 0;
+  base.sourceVertex.clear();
+  for (size_t k = 1; k < chain.levels.size(); ++k) {
+    const LodLevel& from = chain.levels[k];
+    // (1 + 1e-12) and twice the deviation: as carryChain.
+    const double carried = from.hausdorff * scale * (1 + 1e-12) + 2 * deviation;
+    // The extra triangles aim at the original level's own aim, then once
+    // more at the carried error if they came out above it.
+    double target = from.targetError * scale, extraError = 0, extraSimplifierError = 0;
+    size_t extraZeroArea = 0;
+    std::vector<SimplifiedPrimitive> extraLevel;
+    const auto t0 = std::chrono::steady_clock::now();
+    double measureMs = 0;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      extraLevel.clear();
+      Mesh simplified;
+      extraSimplifierError = 0, extraZeroArea = 0;
+      for (const SimplifyInput& in : prepared) {
+        extraLevel.push_back(simplifyPrepared(in, 0, target));
+        extraSimplifierError = std::max(extraSimplifierError, extraLevel.back().simplifierError);
+        extraZeroArea += extraLevel.back().zeroAreaRemoved;
+        simplified.primitives.push_back(extraLevel.back().primitive);
+      }
+      const auto t1 = std::chrono::steady_clock::now();
+      extraError = extra.primitives.empty()
+                       ? 0.0
+                       : certifiedError(extraSoup, extraSurface, triangleSoup(simplified), slack, s.threads);
+      measureMs += msSince(t1);
+      if (!(extraError > carried) || !(extraError > 0)) break;
+      target *= carried / extraError;
+    }
+    LodLevel level;
+    level.mesh.name = mesh.name;
+    level.mesh.weights = mesh.weights;
+    level.targetError = from.targetError * scale;
+    level.simplifierError = std::max(from.simplifierError * scale, extraSimplifierError);
+    level.hausdorff = std::max(carried, extraError);
+    level.zeroAreaRemoved = from.zeroAreaRemoved + extraZeroArea;
+    // Per primitive: the original level's triangles on the mesh's vertices,
+    // then the extra level's; as index lists over the vertices they use.
+    for (size_t i = 0; i < mesh.primitives.size(); ++i) {
+      std::vector<uint32_t> lod0Indices;
+      const std::vector<uint32_t>& vertexOf = part.vertexOf[i];
+      const std::vector<uint32_t> none;
+      const std::vector<uint32_t>& source = i < from.sourceVertex.size() ? from.sourceVertex[i] : none;
+      if (source.empty()) {
+        for (uint32_t v : original.primitives[i].indices) lod0Indices.push_back(vertexOf[v]);
+      } else {
+        for (uint32_t v : from.mesh.primitives[i].indices) lod0Indices.push_back(vertexOf[source[v]]);
+      }
+      // (Every vertex a triangle of the original uses has its place.)
+      for (uint32_t v : lod0Indices)
+        if (v >= mesh.primitives[i].vertexCount()) return std::nullopt;
+      for (size_t e = 0; e < extraOf.size(); ++e) {
+        if (extraOf[e] != i) continue;
+        const SimplifiedPrimitive& x = extraLevel[e];
+        if (x.sourceVertex.empty()) lod0Indices.insert(lod0Indices.end(), part.extra[i].begin(), part.extra[i].end());
+        else
+          for (uint32_t v : x.primitive.indices) lod0Indices.push_back(extraVertex[e][x.sourceVertex[v]]);
+      }
+      std::vector<uint32_t> compactOf(mesh.primitives[i].vertexCount(), UINT32_MAX), sourceVertex;
+      Primitive p;
+      p.mode = PrimitiveMode::Triangles;
+      p.hasIndices = true;
+      p.material = mesh.primitives[i].material;
+      for (uint32_t v : lod0Indices) {
+        if (compactOf[v] == UINT32_MAX) compactOf[v] = uint32_t(sourceVertex.size()), sourceVertex.push_back(v);
+        p.indices.push_back(compactOf[v]);
+      }
+      level.triangles += p.indices.size() / 3;
+      level.vertices += sourceVertex.size();
+      level.mesh.primitives.push_back(std::move(p));
+      level.sourceVertex.push_back(std::move(sourceVertex));
+    }
+    level.milliseconds = msSince(t0);
+    out.trials.push_back(LodTrial{int(k), level.targetError, level.simplifierError, level.hausdorff, level.triangles,
+                                  level.milliseconds - measureMs, measureMs, false});
+    // As buildLodChain: a level keeps at most 80 % of the previous one's triangles.
+    if (double(level.triangles) > 0.8 * double(out.levels.back().triangles)) continue;
+    out.trials.back().kept = true;
+    out.levels.push_back(std::move(level));
+  }
+  if (out.levels.size() < 2) return std::nullopt;
+  for (size_t k = 0; k < out.levels.size(); ++k) {
+    const BandError band =
+        celBandError(k == 0 ? mesh : indexLod0Streams(mesh, out.levels[k]), s.lights, s.bandThresholds);
     out.levels[k].band = band.hasNormals ? band.displacement : -1;
   }
   return out;

@@ -122,6 +122,21 @@ double carryTolerance(const LodChainSettings& settings);
 std::optional<LodChain> carryChain(const LodChain& chain, const Mesh& copy, double scale, double deviation,
                                    const LodChainSettings& settings);
 
+// Carrying a chain to a mesh that holds a similar copy of the chain's whole
+// mesh among extra triangles of its own (similar_part.h; settings as for
+// carryChain): each level is the original's level on the mesh's vertices
+// plus the extra triangles simplified alone (aiming at the original level's
+// aim, then once more at the carried error if they came out above it), its
+// error the larger of the carried error (as carryChain's) and the extra
+// triangles' own, measured against their LOD0 (certified: the distance of
+// a union is at most the larger of its parts'). A level keeping more than
+// 80 % of the previous one's triangles is left out. Trials list the levels
+// made, band errors are measured on the mesh. nullopt when the original has
+// no chain, or carryChain's deviation test fails, or no level is left.
+struct SimilarPart;
+std::optional<LodChain> carryChainToPart(const LodChain& chain, const Mesh& original, const Mesh& mesh,
+                                         const SimilarPart& part, const LodChainSettings& settings);
+
 // The error too small to matter (0.01 px at the near distance), mesh units:
 // the Hausdorff bound's absolute slack.
 double invisibleUnits(const LodChainSettings& settings);

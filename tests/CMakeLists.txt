@@ -222,5 +222,6 @@ toonbake_test(flat_change_bound_test flat_change_bound_test.cpp)
 toonbake_test(vertical_bound_test vertical_bound_test.cpp)
 # Meshes that are one mesh turned, moved and scaled: they carry one LOD chain.
 toonbake_test(similar_copy_test similar_copy_test.cpp)
+toonbake_test(similar_part_test similar_part_test.cpp)
 toonbake_test(triangle_grid_test triangle_grid_test.cpp)
 toonbake_test(cel_band_error_test cel_band_error_test.cpp)

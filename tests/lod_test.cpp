@@ -514,6 +514,13 @@ TEST(CelLod, MeshesOfEqualGeometryShareOneChainAndKeepTheirMaterials) {
   }
 }
 
+// v turned 30 degrees about (1, 2, 3): the similar copies' rotation.
+glm::dvec3 turn(glm::dvec3 v) {
+  const double angle = 30 * M_PI / 180;
+  const glm::dvec3 axis = glm::normalize(glm::dvec3(1, 2, 3));
+  return v * std::cos(angle) + glm::cross(axis, v) * std::sin(angle) + axis * glm::dot(axis, v) * (1 - std::cos(angle));
+}
+
 // A sphere turned 30 degrees, scaled by 1.3 and moved (as batching bakes a
 // copy's node transform into its vertices) carries the first one's chain:
 // the same index lists, errors 1.3 times the original's (plus twice the
@@ -521,11 +528,8 @@ TEST(CelLod, MeshesOfEqualGeometryShareOneChainAndKeepTheirMaterials) {
 // mirrored copy and one with a vertex moved by 1 mm build their own.
 TEST(CelLod, ASimilarCopyCarriesTheChainOfTheMeshItCopies) {
   Scene s = sceneWithMesh(uvSphere(96, 48));
-  const double angle = 30 * M_PI / 180, scale = 1.3;
-  const glm::dvec3 axis = glm::normalize(glm::dvec3(1, 2, 3)), move(5, -2, 1);
-  auto turn = [&](glm::dvec3 v) {
-    return v * std::cos(angle) + glm::cross(axis, v) * std::sin(angle) + axis * glm::dot(axis, v) * (1 - std::cos(angle));
-  };
+  const double scale = 1.3;
+  const glm::dvec3 move(5, -2, 1);
   Mesh similar = s.meshes[0], mirrored = s.meshes[0], nudged = s.meshes[0];
   for (Attribute& a : similar.primitives[0].attributes)
     for (size_t v = 0; a.components == 3 && v < a.count(); ++v) {
@@ -572,6 +576,67 @@ TEST(CelLod, ASimilarCopyCarriesTheChainOfTheMeshItCopies) {
     const HausdorffBound measured = hausdorffBound(copyLod0, triangleSoup(b), 0.01, 1);
     EXPECT_GE(carried, measured.lower);
     EXPECT_LE(carried, measured.upper * 1.01);
+  }
+}
+
+// A mesh holding the sphere turned, scaled by 1.3 and moved, after a small
+// sphere of its own (a cluster drawing another cluster's parts and one
+// more): it carries the first chain to that part and simplifies only the
+// small sphere. Each level's error is the larger of the two parts', at or
+// above the bound measured on the whole mesh and within 2 % of it.
+TEST(CelLod, AMeshHoldingASimilarCopyCarriesTheChainToThatPart) {
+  Scene s = sceneWithMesh(uvSphere(96, 48));
+  const double scale = 1.3;
+  const glm::dvec3 move(5, -2, 1);
+  Mesh holder = uvSphere(32, 16);
+  Primitive& p = holder.primitives[0];
+  for (size_t v = 0; v < p.attributes[0].count(); ++v) {
+    p.attributes[0].data[3 * v] = 0.4f * p.attributes[0].data[3 * v] - 3.0f;
+    p.attributes[0].data[3 * v + 1] *= 0.4f, p.attributes[0].data[3 * v + 2] *= 0.4f;
+  }
+  const size_t extraTriangles = p.indices.size() / 3;
+  const Primitive& sphere = s.meshes[0].primitives[0];
+  const uint32_t base = uint32_t(p.attributes[0].count());
+  for (size_t k = 0; k < p.attributes.size(); ++k) {
+    const Attribute& a = sphere.attributes[k];
+    for (size_t v = 0; v < a.count(); ++v) {
+      if (a.components != 3) {
+        p.attributes[k].data.insert(p.attributes[k].data.end(), a.data.begin() + ptrdiff_t(2 * v),
+                                    a.data.begin() + ptrdiff_t(2 * v + 2));
+        continue;
+      }
+      const glm::dvec3 x(a.data[3 * v], a.data[3 * v + 1], a.data[3 * v + 2]);
+      const glm::dvec3 y = a.semantic == "POSITION" ? scale * turn(x) + move : turn(x);
+      p.attributes[k].data.insert(p.attributes[k].data.end(), {float(y.x), float(y.y), float(y.z)});
+    }
+  }
+  for (uint32_t i : sphere.indices) p.indices.push_back(base + i);
+  s.meshes.push_back(holder);
+  addNodeInARow(s, 1);
+  const Json report = bakeCelLod(s, rangeOptions(0.3, 30));
+  EXPECT_EQ(report["totals"]["chains"].get<int>(), 2);
+  EXPECT_EQ(report["totals"]["meshesWithACarriedPart"].get<int>(), 1);
+  EXPECT_EQ(report["totals"]["meshesWithACarriedChain"].get<int>(), 0);
+  for (const Json& c : report["chains"]) {
+    if (c["mesh"].get<int>() != 1) continue;
+    EXPECT_EQ(c["chainOfMesh"], Json(0));
+    EXPECT_NEAR(c["similarCopy"]["scale"].get<double>(), scale, 1e-6);
+    EXPECT_EQ(c["similarCopy"]["extraTriangles"].get<size_t>(), extraTriangles);
+  }
+  size_t trials = 0;
+  for (const Json& t : report["trials"])
+    if (t["mesh"].get<int>() == 1) ++trials;
+  EXPECT_GT(trials, 0u);
+  const std::vector<int> ids = levelIds(s, 1);
+  ASSERT_FALSE(ids.empty());
+  const TriangleSoup lod0 = triangleSoup(s.meshes[1]);
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const Mesh& level = s.meshes[size_t(s.nodes[size_t(ids[i])].mesh)];
+    EXPECT_LT(triangleCount(level), triangleCount(s.meshes[1]));
+    const double reported = lodOf(s, 1)["levels"][i + 1]["hausdorffError"].get<double>();
+    const HausdorffBound measured = hausdorffBound(lod0, triangleSoup(level), 0.01, 1);
+    EXPECT_GE(reported, measured.lower) << i;
+    EXPECT_LE(reported, measured.upper * 1.02) << i;
   }
 }
 
