@@ -89,10 +89,8 @@ struct Search {
       for (int j = 0; j < count && !seen; ++j) seen = candidates[j] == t;
       if (seen) continue;
       candidates[count++] = t;
-      const dvec3* tri = to.triangle(t);
       double u = 0;
-      for (int j = 0; j < 3 && u < n.upper; ++j)
-        u = std::max(u, std::sqrt(triangleDistanceSq(n.c[j].p, tri[0], tri[1], tri[2])));
+      for (int j = 0; j < 3 && u < n.upper; ++j) u = std::max(u, std::sqrt(gridTriangleDistanceSq(to, t, n.c[j].p)));
       n.upper = std::min(n.upper, u);
     }
     for (int i = 0; i < count && n.upper > settled(); ++i)
@@ -188,19 +186,19 @@ struct Search {
     double side[3];
     for (int k = 0; k < 3; ++k) side[k] = glm::dot(n.c[k].p - e0, normal);
     double worst = 0;
-    auto at = [&](const dvec3& p, const dvec3* v) {
-      worst = std::max(worst, std::sqrt(triangleDistanceSq(p, v[0], v[1], v[2])));
+    auto at = [&](const dvec3& p, uint32_t t) {
+      worst = std::max(worst, std::sqrt(gridTriangleDistanceSq(to, t, p)));
       return worst <= stopAbove;
     };
     // Corners to their side's triangle; the cut points on crossing edges to both.
     for (int k = 0; k < 3; ++k)
-      if (!at(n.c[k].p, side[k] >= 0 ? v1 : v2)) return HUGE_VAL;
+      if (!at(n.c[k].p, side[k] >= 0 ? t1 : t2)) return HUGE_VAL;
     for (int k = 0; k < 3; ++k) {
       const int l = (k + 1) % 3;
       if ((side[k] >= 0) == (side[l] >= 0)) continue;
       const double f = side[k] / (side[k] - side[l]);
       const dvec3 q = n.c[k].p + f * (n.c[l].p - n.c[k].p);
-      if (!at(q, v1) || !at(q, v2)) return HUGE_VAL;
+      if (!at(q, t1) || !at(q, t2)) return HUGE_VAL;
     }
     return worst;
   }
@@ -275,8 +273,7 @@ Node rootNode(const TriangleSoup& from, size_t t, const std::vector<NearestTrian
     double best = HUGE_VAL;
     for (uint32_t i = search.to.incidentStart[w[k]]; i < search.to.incidentStart[w[k] + 1]; ++i) {
       const uint32_t candidate = search.to.incident[i];
-      const dvec3* tri = search.to.triangle(candidate);
-      const double d = triangleDistanceSq(inside, tri[0], tri[1], tri[2]);
+      const double d = gridTriangleDistanceSq(search.to, candidate, inside);
       if (d < best) best = d, c[k].nearest.triangle = candidate;
     }
   }

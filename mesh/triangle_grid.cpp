@@ -38,12 +38,19 @@ double segmentDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b) {
 // Squared distance from p to triangle abc (closest point by Voronoi regions,
 // after Ericson, Real-Time Collision Detection 5.1.5). Zero-area triangles
 // fall back to their edges, where the region test would divide by zero.
-double triangleDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b, const dvec3& c) {
+namespace {
+
+// Whether triangleDistanceSq takes abc as its edges (zero area up to rounding).
+bool edgesOnly(const dvec3& a, const dvec3& b, const dvec3& c) {
   const dvec3 ab = b - a, ac = c - a;
   const dvec3 n = glm::cross(ab, ac);
   const double longest = std::max({glm::dot(ab, ab), glm::dot(ac, ac), glm::dot(c - b, c - b)});
-  if (glm::dot(n, n) <= 1e-24 * longest * longest)
-    return std::min({segmentDistanceSq(p, a, b), segmentDistanceSq(p, b, c), segmentDistanceSq(p, a, c)});
+  return glm::dot(n, n) <= 1e-24 * longest * longest;
+}
+
+double distanceSq(const dvec3& p, const dvec3& a, const dvec3& b, const dvec3& c, bool asEdges) {
+  if (asEdges) return std::min({segmentDistanceSq(p, a, b), segmentDistanceSq(p, b, c), segmentDistanceSq(p, a, c)});
+  const dvec3 ab = b - a, ac = c - a;
   const dvec3 ap = p - a;
   const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
   if (d1 <= 0 && d2 <= 0) return glm::dot(ap, ap);
@@ -60,8 +67,20 @@ double triangleDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b, const 
   const double va = d3 * d6 - d5 * d4;
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return segmentDistanceSq(p, b, c);
   // Inside the face: distance to the plane.
+  const dvec3 n = glm::cross(ab, ac);
   const double h = glm::dot(ap, n);
   return h * h / glm::dot(n, n);
+}
+
+}  // namespace
+
+double triangleDistanceSq(const dvec3& p, const dvec3& a, const dvec3& b, const dvec3& c) {
+  return distanceSq(p, a, b, c, edgesOnly(a, b, c));
+}
+
+double gridTriangleDistanceSq(const TriangleGrid& g, size_t t, const dvec3& p) {
+  const dvec3* tri = g.triangle(t);
+  return distanceSq(p, tri[0], tri[1], tri[2], g.edgesOnly[t] != 0);
 }
 
 namespace {
@@ -212,6 +231,9 @@ TriangleGrid buildTriangleGrid(const TriangleSoup& s) {
   g.start.assign(cells + 1, 0);
   g.corners.resize(3 * s.triangleCount());
   for (size_t i = 0; i < 3 * s.triangleCount(); ++i) g.corners[i] = soupVertex(s, s.indices[i]);
+  g.edgesOnly.resize(s.triangleCount());
+  for (size_t t = 0; t < s.triangleCount(); ++t)
+    g.edgesOnly[t] = edgesOnly(g.corners[3 * t], g.corners[3 * t + 1], g.corners[3 * t + 2]) ? 1 : 0;
   g.planes.resize(s.triangleCount());
   for (size_t t = 0; t < s.triangleCount(); ++t) {
     const dvec3* tri = g.triangle(t);
@@ -303,8 +325,7 @@ NearestTriangle nearestTriangle(const TriangleGrid& g, const dvec3& p, double en
   uint32_t bestTriangle = UINT32_MAX;
   for (uint32_t t : hints) {
     if (t >= s.triangleCount() || t == bestTriangle) continue;
-    const dvec3* tri = g.triangle(t);
-    const double d = triangleDistanceSq(p, tri[0], tri[1], tri[2]);
+    const double d = gridTriangleDistanceSq(g, t, p);
     if (d < best) best = d, bestTriangle = t;
     if (best <= enoughSq) return {best, bestTriangle};
   }
@@ -343,8 +364,7 @@ NearestTriangle nearestTriangle(const TriangleGrid& g, const dvec3& p, double en
             const glm::dvec4& plane = g.planes[t];
             const double h = std::abs(plane.x * p[0] + plane.y * p[1] + plane.z * p[2] + plane.w) - g.planeSlack;
             if (h > 0 && h * h >= best) continue;
-            const dvec3* tri = g.triangle(t);
-            const double d = triangleDistanceSq(p, tri[0], tri[1], tri[2]);
+            const double d = gridTriangleDistanceSq(g, t, p);
             if (d < best) best = d, bestTriangle = uint32_t(t);
             if (best <= enoughSq) return {best, bestTriangle};
           }

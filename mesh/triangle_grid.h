@@ -29,6 +29,11 @@ glm::dvec3 soupVertex(const TriangleSoup& s, uint32_t i);
 // Voronoi regions); a zero-area triangle counts as its edges.
 double triangleDistanceSq(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c);
 
+struct TriangleGrid;
+// triangleDistanceSq to the grid's triangle t (the same bits, its zero-area
+// test made when the grid was built).
+double gridTriangleDistanceSq(const TriangleGrid& g, size_t t, const glm::dvec3& p);
+
 // Triangles of one soup binned by bounding box into a uniform grid, cells
 // about an average triangle's size (at most 512 per axis).
 struct TriangleGrid {
@@ -43,6 +48,9 @@ struct TriangleGrid {
   // without the index and float conversions (a fifth of a search's time).
   std::vector<glm::dvec3> corners;
   const glm::dvec3* triangle(size_t t) const { return &corners[3 * t]; }
+  // Per triangle whether triangleDistanceSq takes it as its edges (zero
+  // area): tested once here, not on every distance.
+  std::vector<uint8_t> edgesOnly;
   // Per triangle its plane: unit normal and offset (dot(n, p) + w is the
   // signed distance); zero for a zero-area triangle.
   std::vector<glm::dvec4> planes;
