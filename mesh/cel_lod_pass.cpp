@@ -548,7 +548,8 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
                           {"hausdorffError", t.hausdorff * settings.metresPerUnit},
                           {"simplifyMs", t.simplifyMs},
                           {"measureMs", t.measureMs},
-                          {"kept", t.kept}});
+                          {"kept", t.kept},
+                          {"certified", t.certified}});
     if (chain.levels.size() < 2) {
       skipped.push_back({{"mesh", m}, {"meshName", meshName}, {"reason", chain.noChainReason}});
       continue;
