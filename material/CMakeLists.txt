@@ -34,11 +34,14 @@ add_library(toonbake_material STATIC
   texture_atlas.cpp
   image_resample.cpp
   texture_resize.cpp
+  jpeg_decodes.cpp
   image_codec.cpp
   toon_materials.cpp
 )
 toonbake_layer(toonbake_material material)
-target_link_libraries(toonbake_material PUBLIC toonbake_scene PRIVATE ${CMAKE_DL_LIBS} toonbake_warnings PkgConfig::STB)
+# libjpeg-turbo: validating JPEG textures (jpeg_decodes.h).
+find_package(JPEG REQUIRED)
+target_link_libraries(toonbake_material PUBLIC toonbake_scene PRIVATE ${CMAKE_DL_LIBS} toonbake_warnings PkgConfig::STB JPEG::JPEG)
 # Where image_codec.cpp looks for the plugin (after $TOONBAKE_PLUGIN_DIR, before
 # <exe>/../lib/toonbake). Executables that can reach texture code also
 # add_dependencies() on toonbake_imagecodec (cli/, tests/); this one makes any

@@ -34,6 +34,7 @@
 
 #include "material/image_codec.h"
 #include "material/image_resample.h"
+#include "material/jpeg_decodes.h"
 #include "material/toon_materials.h"
 #include "scene/image_type.h"
 #include "scene/parallel_for.h"
@@ -241,10 +242,11 @@ struct ImageOutcome {
 };
 
 // A PNG or JPEG that needs no resize only has to prove that it decodes:
-// stb_image (the runtime's reader) does that without the codec plugin, whose
-// ~260 libraries take 0.3 s to load. Only a success is trusted; anything stb
-// refuses or cannot read (WebP, 16-bit or arithmetic-coded variants it lacks)
-// goes to the codec, which has the last word as before.
+// libjpeg-turbo for a JPEG (jpeg_decodes.h), else stb_image (the runtime's
+// reader), do that without the codec plugin, whose ~260 libraries take 0.3 s
+// to load. Only a success is trusted; anything both refuse or cannot read
+// (WebP, 16-bit variants) goes to the codec, which has the last word as
+// before.
 bool decodedWithoutCodec(const Image& img, const ToonOptions& options, ImageOutcome& o) {
   const std::string sniffed = sniffImageType(img.data);
   if ((img.mimeType != "image/png" && img.mimeType != "image/jpeg") || sniffed != img.mimeType) return false;
@@ -253,9 +255,13 @@ bool decodedWithoutCodec(const Image& img, const ToonOptions& options, ImageOutc
   const auto* bytes = reinterpret_cast<const stbi_uc*>(img.data.data());
   if (!stbi_info_from_memory(bytes, int(img.data.size()), &w, &h, &n) || w <= 0 || h <= 0) return false;
   if (options.maxTextureSize > 0 && std::max(w, h) > options.maxTextureSize) return false;
-  stbi_uc* pixels = stbi_load_from_memory(bytes, int(img.data.size()), &w, &h, &n, 0);
-  if (!pixels) return false;
-  stbi_image_free(pixels);
+  // A JPEG that libjpeg-turbo reads without a warning decodes (half stb's
+  // time on the asset yard's); stb has the word on the rest.
+  if (img.mimeType != "image/jpeg" || !jpegDecodes(img.data.data(), img.data.size())) {
+    stbi_uc* pixels = stbi_load_from_memory(bytes, int(img.data.size()), &w, &h, &n, 0);
+    if (!pixels) return false;
+    stbi_image_free(pixels);
+  }
   o.kind = ImageOutcome::Decoded;
   o.width = w;
   o.height = h;

@@ -9,6 +9,7 @@
 #include <iterator>
 
 #include "material/image_codec.h"
+#include "material/jpeg_decodes.h"
 #include "material/toon_materials.h"
 #include "scene/loader.h"
 #include "scene/writer.h"
@@ -503,7 +504,22 @@ TEST(ImageCodec, NoReferencedDecodableImageNeverLoadsThePlugin) {
   EXPECT_FALSE(mapped("libOpenImageIO"));
 }
 
-// A PNG or JPEG that needs no resize is proved to decode by stb_image: the
+// libjpeg-turbo's check (material/jpeg_decodes.h): a whole JPEG decodes;
+// one cut short anywhere, or not a JPEG at all, does not.
+TEST(JpegDecodes, AWholeJpegDecodesATruncatedOneDoesNot) {
+  REQUIRE_ASSETS();
+  const std::vector<uint8_t> jpeg = test::readBytes(asset("google-draco/testdata/InterpolationTest/glTF/l.jpg"));
+  ASSERT_GT(jpeg.size(), 1000u);
+  EXPECT_TRUE(jpegDecodes(jpeg.data(), jpeg.size()));
+  for (size_t keep : {size_t(2), size_t(100), jpeg.size() / 2, jpeg.size() - 2})
+    EXPECT_FALSE(jpegDecodes(jpeg.data(), keep)) << keep;
+  const uint8_t nope[] = {'n', 'o', 'p', 'e'};
+  EXPECT_FALSE(jpegDecodes(nope, sizeof nope));
+  EXPECT_FALSE(jpegDecodes(nope, 0));
+}
+
+// A PNG or JPEG that needs no resize is proved to decode by stb_image (a
+// JPEG by libjpeg-turbo first): the
 // plugin (0.3 s of loading) stays out. The same PNG with a resize, or one
 // stb refuses, goes through the plugin (the two tests after this one).
 TEST(ImageCodec, PngAndJpegNeedingNoResizeAreCheckedWithoutThePlugin) {
