@@ -140,6 +140,13 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
         r.samples += perTriangle;
         continue;
       }
+      // One normal at all three corners (a flat-shaded face): per pixel and
+      // per vertex N·L agree everywhere up to rounding (below the 1e-9 that
+      // counts), for every light.
+      if (std::equal(&N[0][0], &N[0][0] + 3, &N[1][0]) && std::equal(&N[0][0], &N[0][0] + 3, &N[2][0])) {
+        r.samples += perTriangle;
+        continue;
+      }
       // The shortest interpolated normal over the triangle: |sum b_i N_i| is
       // the distance from the origin to the triangle (N0, N1, N2).
       const double shortest = std::sqrt(triangleDistanceSq(glm::dvec3(0.0), glm::dvec3(N[0][0], N[0][1], N[0][2]),

@@ -11,6 +11,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+
+#include "scene/math.h"
 
 namespace toonbake {
 namespace {
@@ -106,6 +109,35 @@ TEST(CelBandError, ASmoothSphereMovesItsBandsLittle) {
   EXPECT_LT(smooth.displacement, creased.displacement);
   EXPECT_EQ(celBandError(reversed(m), sphereDirections(32), {1.0 / 3, 2.0 / 3}, 4, 1e12).displacement,
             smooth.displacement);
+}
+
+// Flat shading (one normal at a face's three corners, as the fixture's
+// props have): per pixel and per vertex N·L agree, no band moves, and every
+// lattice point of every light is counted.
+TEST(CelBandError, AFlatShadedMeshMovesNoBand) {
+  Mesh m = sphereWithCreases();
+  Primitive& p = m.primitives[0];
+  Attribute flatPos{"POSITION", 3, {}}, flatNrm{"NORMAL", 3, {}};
+  const std::vector<float>& pos = p.attributes[0].data;
+  for (size_t t = 0; t + 2 < p.indices.size(); t += 3) {
+    float c[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int j = 0; j < 3; ++j) c[k][j] = pos[3 * size_t(p.indices[t + size_t(k)]) + size_t(j)];
+    const glm::dvec3 n = glm::normalize(glm::cross(glm::dvec3(c[1][0] - c[0][0], c[1][1] - c[0][1], c[1][2] - c[0][2]),
+                                                   glm::dvec3(c[2][0] - c[0][0], c[2][1] - c[0][1], c[2][2] - c[0][2])));
+    for (int k = 0; k < 3; ++k) {
+      flatPos.data.insert(flatPos.data.end(), {c[k][0], c[k][1], c[k][2]});
+      flatNrm.data.insert(flatNrm.data.end(), {float(n.x), float(n.y), float(n.z)});
+    }
+  }
+  const size_t triangles = p.indices.size() / 3;
+  p.attributes = {flatPos, flatNrm};
+  p.indices.resize(3 * triangles);
+  std::iota(p.indices.begin(), p.indices.end(), 0u);
+  const BandError flat = celBandError(m, sphereDirections(32), {1.0 / 3, 2.0 / 3}, 4, 1e12);
+  ASSERT_TRUE(flat.hasNormals);
+  EXPECT_EQ(flat.displacement, 0.0);
+  EXPECT_EQ(flat.samples, triangles * 12 * 32);  // (4 + 1)(4 + 2) / 2 - 3 lattice points, 32 lights
 }
 
 }  // namespace
