@@ -103,20 +103,25 @@ BandError celBandError(const Mesh& mesh, const std::vector<Direction>& lights, c
       visits.push_back({l, uint32_t(pi), uint32_t(t)});
     }
   }
-  std::sort(visits.begin(), visits.end(), [](const Visit& a, const Visit& b) {
-    return a.longestSq > b.longestSq ||
-           (a.longestSq == b.longestSq && (a.primitive < b.primitive || (a.primitive == b.primitive && a.first < b.first)));
-  });
+  // A heap, not a sort: most meshes stop after a few of their longest
+  // triangles. Ties in mesh order, so the visits are in one order always.
+  auto before = [](const Visit& a, const Visit& b) {
+    return a.longestSq < b.longestSq ||
+           (a.longestSq == b.longestSq && (a.primitive > b.primitive || (a.primitive == b.primitive && a.first > b.first)));
+  };
+  std::make_heap(visits.begin(), visits.end(), before);
   const size_t perTriangle = size_t(pointsFor(s)) * lights.size();
-  for (size_t at = 0; at < visits.size(); ++at) {
-    if (std::sqrt(visits[at].longestSq) <= r.displacement) {
-      r.samples += (visits.size() - at) * perTriangle;
+  for (auto end = visits.end(); end != visits.begin(); --end) {
+    std::pop_heap(visits.begin(), end, before);
+    const Visit visit = *(end - 1);
+    if (std::sqrt(visit.longestSq) <= r.displacement) {
+      r.samples += size_t(end - visits.begin()) * perTriangle;
       break;
     }
-    const Primitive& p = mesh.primitives[visits[at].primitive];
+    const Primitive& p = mesh.primitives[visit.primitive];
     const Attribute* pos = p.find("POSITION");
     const Attribute* nrm = p.find("NORMAL");
-    const size_t t = visits[at].first;
+    const size_t t = visit.first;
     {
       uint32_t idx[3];
       for (int c = 0; c < 3; ++c) idx[c] = p.hasIndices ? p.indices[t + size_t(c)] : uint32_t(t + size_t(c));
