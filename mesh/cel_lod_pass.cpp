@@ -548,8 +548,7 @@ Json bakeCelLod(Scene& scene, const CelLodOptions& o) {
                           {"hausdorffError", t.hausdorff * settings.metresPerUnit},
                           {"simplifyMs", t.simplifyMs},
                           {"measureMs", t.measureMs},
-                          {"kept", t.kept},
-                          {"certified", t.certified}});
+                          {"kept", t.kept}});
     if (chain.levels.size() < 2) {
       skipped.push_back({{"mesh", m}, {"meshName", meshName}, {"reason", chain.noChainReason}});
       continue;

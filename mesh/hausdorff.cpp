@@ -139,41 +139,4 @@ HausdorffResult denseSampledHausdorff(const TriangleSoup& a, const TriangleSoup&
   return measure(a, buildTriangleGrid(a), b, buildTriangleGrid(b), spacing, threads, INT_MAX);
 }
 
-double quickLowerBound(const PreparedSurface& a, const TriangleSoup& b, int threads) {
-  const TriangleSoup& lod0 = *a.soup;
-  if (lod0.indices.empty() || b.indices.empty()) return lod0.indices.empty() == b.indices.empty() ? 0.0 : HUGE_VAL;
-  if (threads <= 0) threads = hardwareThreads();
-  const TriangleGrid gridB = buildTriangleGrid(b);
-  const size_t vertexCount = lod0.positions.size() / 3, triangles = b.triangleCount();
-  std::vector<uint8_t> referenced(vertexCount, 0);
-  for (uint32_t i : lod0.indices) referenced[i] = 1;
-  constexpr size_t kBlock = 1024;
-  const size_t vertexBlocks = (vertexCount + kBlock - 1) / kBlock, triangleBlocks = (triangles + kBlock - 1) / kBlock;
-  // One running maximum per block (the searches' early exit at it): the max
-  // over blocks is the same whatever ran where.
-  std::vector<double> worst(vertexBlocks + triangleBlocks, 0.0);
-  parallelFor(worst.size(), threads, [&](size_t blk) {
-    double m = 0;
-    if (blk < vertexBlocks) {
-      uint32_t previous = UINT32_MAX;
-      for (size_t v = blk * kBlock; v < std::min(vertexCount, (blk + 1) * kBlock); ++v) {
-        if (!referenced[v]) continue;
-        const NearestTriangle n = nearestTriangle(gridB, soupVertex(lod0, uint32_t(v)), m, {previous});
-        previous = n.triangle;
-        m = std::max(m, std::sqrt(n.distanceSq));
-      }
-    } else {
-      const size_t first = (blk - vertexBlocks) * kBlock;
-      for (size_t t = first; t < std::min(triangles, first + kBlock); ++t) {
-        const dvec3 p = soupVertex(b, b.indices[3 * t]), q = soupVertex(b, b.indices[3 * t + 1]),
-                    r = soupVertex(b, b.indices[3 * t + 2]);
-        for (const dvec3& x : {(p + q + r) / 3.0, (p + q) / 2.0, (q + r) / 2.0, (r + p) / 2.0})
-          m = std::max(m, nearestDistance(a.grid, x, m));
-      }
-    }
-    worst[blk] = m;
-  });
-  return *std::max_element(worst.begin(), worst.end());
-}
-
 }  // namespace toonbake

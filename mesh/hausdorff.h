@@ -46,15 +46,6 @@ HausdorffResult sampledHausdorff(const PreparedSurface& a, const TriangleSoup& b
 // Both grids built already (the certified bound reuses b's).
 HausdorffResult sampledHausdorff(const PreparedSurface& a, const PreparedSurface& b, double spacing, int threads);
 
-// A quick lower bound of the symmetric distance between LOD0 `a` and a level
-// `b`: every vertex of a to b, and the centroid and edge midpoints of every
-// triangle of b to a (where a level's farthest points usually are: inside
-// its long triangles). Each distance is exact, so the result is at or below
-// the true distance (on the asset yard's chains 83-99 % of the certified
-// bound, for a third or less of its cost). For deciding that a trial is too
-// coarse without certifying it. Identical for any thread count.
-double quickLowerBound(const PreparedSurface& a, const TriangleSoup& b, int threads = 1);
-
 // Every triangle on a lattice of `spacing` (no subdivision cap, no global
 // budget: the gap between samples is at most `spacing`, so the result is at
 // most spacing / sqrt(3) below the true distance). For independent checks.

@@ -133,7 +133,6 @@ namespace {
 constexpr double kBoundTolerance = 0.01;  // the LOD error: certified within 1 % ...
 constexpr double kInvisiblePx = 0.01;     // ... or 0.01 px at `near`, whichever is larger
 constexpr size_t kFloorFirstTriangles = 16384;  // meshes up to this size get the no-limit run first
-constexpr double kRetryRatio = 1.5;  // the first level is tried again when its error exceeds meshopt's by this
 
 double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -144,20 +143,10 @@ double msSince(std::chrono::steady_clock::time_point t) {
 // re-triangulated flat regions is bounded by its planes
 // (flat_change_bound.h), the others by searches (hausdorff_bound.h; LOD0's
 // search grid built on the first search and kept in `surface`).
-// With discardAbove > 0, a level whose quick lower bound (hausdorff.h)
-// exceeds it gets that bound instead, and `certified` false: it is too
-// coarse, and is not certified.
 double certifiedError(const TriangleSoup& lod0, std::unique_ptr<PreparedSurface, PreparedSurfaceDeleter>& surface,
-                      const TriangleSoup& level, double slack, int threads, double discardAbove = 0,
-                      bool* certified = nullptr) {
-  if (certified) *certified = true;
+                      const TriangleSoup& level, double slack, int threads) {
   if (const std::optional<FlatChangeBound> flat = flatChangeBound(lod0, level, slack)) return flat->bound;
   if (!surface) surface = prepareSurface(lod0);
-  if (discardAbove > 0)
-    if (const double quick = quickLowerBound(*surface, level, threads); quick > discardAbove) {
-      if (certified) *certified = false;
-      return quick;
-    }
   return hausdorffBound(*surface, level, kBoundTolerance, threads, slack).upper;
 }
 
@@ -235,15 +224,7 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       level = std::move(*spare);
       spare.reset();
       reusedTrial = spareTrial;
-      LodTrial& tried = chain.trials[size_t(spareTrial)];
-      if (!tried.certified) {
-        // Discarded on a quick lower bound: certified now that it is used.
-        const auto t = std::chrono::steady_clock::now();
-        level.hausdorff = certifiedError(lod0, lod0Surface, triangleSoup(level.mesh), slack, s.threads);
-        tried.hausdorff = level.hausdorff, tried.certified = true, tried.measureMs += msSince(t);
-        level.milliseconds += msSince(t);
-      }
-      trial = tried;
+      trial = chain.trials[size_t(spareTrial)];
       reduced =
           double(level.triangles) <= 0.8 * double(previousTriangles) && level.triangles > 0 && level.hausdorff > 0;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
@@ -290,26 +271,18 @@ LodChain buildLodChain(const Mesh& mesh, const LodChainSettings& s) {
       prepareMs = 0;
       trialFailed = trialFailed || !reduced;
       const auto t1 = std::chrono::steady_clock::now();
-      bool certified = true;
       if (reduced) {
         if (lod0.indices.empty()) lod0 = triangleSoup(mesh);
-        // The first level's uncalibrated try is discarded when its error
-        // exceeds meshopt's estimate by more than 1.5x (below): when a quick
-        // lower bound shows that already, it is not certified (its ratio
-        // only sets the calibration, and it is certified if reused).
-        const double discardAbove = k == 1 && attempt == 0 ? kRetryRatio * level.simplifierError : 0.0;
-        level.hausdorff =
-            certifiedError(lod0, lod0Surface, triangleSoup(level.mesh), slack, s.threads, discardAbove, &certified);
+        level.hausdorff = certifiedError(lod0, lod0Surface, triangleSoup(level.mesh), slack, s.threads);
       }
       const double measureMs = msSince(t1);
       level.milliseconds = simplifyMs + measureMs;
       sw = reduced ? switchDistance(level.hausdorff, s, s.pxThreshold) : HUGE_VAL;
       trial =
           LodTrial{k, target, level.simplifierError, level.hausdorff, level.triangles, simplifyMs, measureMs, false};
-      trial.certified = certified;
       const double ratio = reduced && level.simplifierError > 0 ? level.hausdorff / level.simplifierError : 1.0;
       if (reduced) calibration = std::max(1.0, ratio);
-      if (k != 1 || attempt == 1 || !(ratio > kRetryRatio)) break;
+      if (k != 1 || attempt == 1 || !(ratio > 1.5)) break;
       if (reduced) spare = level, spareTrial = int(chain.trials.size());
       chain.trials.push_back(trial);  // the uncalibrated try, not kept (unless reused below)
     }

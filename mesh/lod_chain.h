@@ -80,9 +80,6 @@ struct LodTrial {
   size_t triangles = 0;
   double simplifyMs = 0, measureMs = 0;
   bool kept = false;
-  // false: hausdorff is a quick lower bound (hausdorff.h, quickLowerBound)
-  // that showed the first level's uncalibrated try too coarse; not certified.
-  bool certified = true;
 };
 
 struct LodChain {

@@ -211,26 +211,5 @@ TEST(HausdorffBound, TheSameForAnyThreadCount) {
   }
 }
 
-// The quick lower bound (hausdorff.h) of the chord against the arc: the
-// arc's middle vertex is one of its samples, so it finds the distance; with
-// the two swapped only the arc's centroids and edge midpoints sample its
-// side, and it finds a little less. Never above the certified bound, the
-// same for any thread count.
-TEST(HausdorffBound, TheQuickLowerBoundIsAtOrBelowTheDistance) {
-  const double r = 10, half = kPi / 6, length = 75;
-  const double truth = r * (1 - std::cos(half));
-  const TriangleSoup arc = arcStrip(r, half, 400, length), chord = chordSlivers(r, half, 7, length);
-  const double quick = quickLowerBound(*prepareSurface(arc), chord, 1);
-  EXPECT_NEAR(quick, truth, 1e-6 * truth);
-  EXPECT_LE(quick, hausdorffBound(arc, chord, 0.01, 1).upper);
-  const double swapped = quickLowerBound(*prepareSurface(chord), arc, 1);
-  EXPECT_LT(swapped, truth);
-  EXPECT_GT(swapped, 0.999 * truth);
-  for (int threads : {2, 4}) {
-    EXPECT_EQ(quickLowerBound(*prepareSurface(arc), chord, threads), quick) << threads;
-    EXPECT_EQ(quickLowerBound(*prepareSurface(chord), arc, threads), swapped) << threads;
-  }
-}
-
 }  // namespace
 }  // namespace toonbake

@@ -640,24 +640,6 @@ TEST(CelLod, AMeshHoldingASimilarCopyCarriesTheChainToThatPart) {
   }
 }
 
-// On a smooth sphere the measured error runs above meshoptimizer's estimate
-// (2-3x): the first level's uncalibrated try is discarded on a quick lower
-// bound already above 1.5x the estimate, without being certified, and
-// lists that bound. Every kept trial is certified; the sphere's first
-// trial is one of the others.
-TEST(CelLod, TheFirstTryIsDiscardedOnAQuickLowerBound) {
-  Scene s = sceneWithMesh(uvSphere(96, 48));
-  const Json report = bakeCelLod(s, rangeOptions(0.3, 30));
-  ASSERT_GE(report["trials"].size(), 2u);
-  const Json& first = report["trials"][0];
-  EXPECT_EQ(first["level"], 1);
-  EXPECT_FALSE(first["kept"].get<bool>());
-  EXPECT_FALSE(first["certified"].get<bool>());
-  EXPECT_GT(first["hausdorffError"].get<double>(), 1.5 * first["simplifierError"].get<double>());
-  for (size_t i = 1; i < report["trials"].size(); ++i) EXPECT_TRUE(report["trials"][i]["certified"].get<bool>()) << i;
-  ASSERT_FALSE(levelIds(s, 0).empty());
-}
-
 TEST(CelLod, FileRoundTripInspectCountsOnlyLod0AndThreadsDoNotMatter) {
   const std::filesystem::path dir = test::freshDir("lod_roundtrip");
   std::vector<std::vector<uint8_t>> bytes;
