@@ -467,7 +467,11 @@ std::optional<LodChain> carryChainToPart(const LodChain& chain, const Mesh& orig
       for (size_t e = 0; e < extraOf.size(); ++e) {
         if (extraOf[e] != i) continue;
         const SimplifiedPrimitive& x = extraLevel[e];
-        if (x.sourceVertex.empty()) lod0Indices.insert(lod0Indices.end(), part.extra[i].begin(), part.extra[i].end());
+        // Passed through when it could not be simplified; simplified to
+        // nothing, it adds nothing (and its error is unbounded: the level is
+        // never selected).
+        if (!prepared[e].simplifiable)
+          lod0Indices.insert(lod0Indices.end(), part.extra[i].begin(), part.extra[i].end());
         else
           for (uint32_t v : x.primitive.indices) lod0Indices.push_back(extraVertex[e][x.sourceVertex[v]]);
       }
