@@ -10,7 +10,10 @@
 // band edge has left the triangle). The result is the max over the samples
 // and lights where f lies within 0.1 of a threshold (where a boundary runs for
 // that light or one close to it), in mesh units. Deterministic (fixed lattice
-// and lights).
+// and lights). Cost: the triangles are visited longest edge first, and the
+// rest skipped once no edge left is longer than the maximum (the cap), and a
+// flat-shaded face (one normal at its corners) at once; neither changes the
+// maximum.
 // Changes nothing. Triangles without NORMAL are not counted (hasNormals false).
 #pragma once
 
