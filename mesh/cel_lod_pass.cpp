@@ -282,7 +282,12 @@ bool planChain(const Scene& scene, size_t m, const std::vector<int>& users, cons
     skipped.push_back({{"mesh", m}, {"meshName", scene.meshes[m].name}, {"reason", "zero scale or no positions"}});
     return false;
   }
-  job = {m, std::move(frames), std::move(settings), keyLit, keyLocal, {}, -1, -1, {}, -1, {}};
+  job = ChainJob{};
+  job.mesh = m;
+  job.frames = std::move(frames);
+  job.settings = std::move(settings);
+  job.keyLit = keyLit;
+  job.keyLocal = keyLocal;
   return true;
 }
 

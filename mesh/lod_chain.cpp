@@ -378,25 +378,9 @@ std::optional<LodChain> carryChainToPart(const LodChain& chain, const Mesh& orig
   std::vector<std::vector<uint32_t>> extraVertex;
   for (size_t i = 0; i < mesh.primitives.size(); ++i) {
     if (part.extra[i].empty()) continue;
-    const Primitive& from = mesh.primitives[i];
-    std::vector<uint32_t> slot(from.vertexCount(), UINT32_MAX), used;
-    Primitive x;
-    x.mode = from.mode;
-    x.hasIndices = true;
-    x.material = from.material;
-    for (uint32_t v : part.extra[i]) {
-      if (slot[v] == UINT32_MAX) slot[v] = uint32_t(used.size()), used.push_back(v);
-      x.indices.push_back(slot[v]);
-    }
-    for (const Attribute& a : from.attributes) {
-      Attribute b = a;
-      const size_t c = size_t(a.components);
-      b.data.resize(used.size() * c);
-      for (size_t k = 0; k < used.size(); ++k)
-        std::copy_n(a.data.begin() + ptrdiff_t(c * used[k]), c, b.data.begin() + ptrdiff_t(c * k));
-      x.attributes.push_back(std::move(b));
-    }
-    extra.primitives.push_back(std::move(x));
+    std::vector<uint32_t> used;
+    std::vector<uint32_t> indices = compactIndices(part.extra[i], mesh.primitives[i].vertexCount(), used);
+    extra.primitives.push_back(primitiveOverVertices(mesh.primitives[i], used, std::move(indices)));
     extraOf.push_back(i);
     extraVertex.push_back(std::move(used));
   }
@@ -475,15 +459,12 @@ std::optional<LodChain> carryChainToPart(const LodChain& chain, const Mesh& orig
         else
           for (uint32_t v : x.primitive.indices) lod0Indices.push_back(extraVertex[e][x.sourceVertex[v]]);
       }
-      std::vector<uint32_t> compactOf(mesh.primitives[i].vertexCount(), UINT32_MAX), sourceVertex;
+      std::vector<uint32_t> sourceVertex;
       Primitive p;
       p.mode = PrimitiveMode::Triangles;
       p.hasIndices = true;
       p.material = mesh.primitives[i].material;
-      for (uint32_t v : lod0Indices) {
-        if (compactOf[v] == UINT32_MAX) compactOf[v] = uint32_t(sourceVertex.size()), sourceVertex.push_back(v);
-        p.indices.push_back(compactOf[v]);
-      }
+      p.indices = compactIndices(lod0Indices, mesh.primitives[i].vertexCount(), sourceVertex);
       level.triangles += p.indices.size() / 3;
       level.vertices += sourceVertex.size();
       level.mesh.primitives.push_back(std::move(p));

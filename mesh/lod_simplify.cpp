@@ -47,6 +47,18 @@ TriangleSoup triangleSoup(const Mesh& mesh) {
 
 namespace {
 
+// An attribute like a (semantic, shape, source type) with room for `count`
+// values and none copied.
+Attribute attributeShell(const Attribute& a, size_t count) {
+  Attribute b;
+  b.semantic = a.semantic;
+  b.components = a.components;
+  b.sourceType = a.sourceType;
+  b.sourceNormalized = a.sourceNormalized;
+  b.data.resize(count * size_t(a.components));
+  return b;
+}
+
 // Every attribute stream remapped through `remap` (old vertex -> new, ~0u = dropped).
 Primitive withVertices(const Primitive& src, const std::vector<unsigned int>& remap, size_t newCount,
                        std::vector<uint32_t> indices) {
@@ -58,12 +70,7 @@ Primitive withVertices(const Primitive& src, const std::vector<unsigned int>& re
   out.hasIndices = true;
   out.indices = std::move(indices);
   for (const Attribute& a : src.attributes) {
-    Attribute b;
-    b.semantic = a.semantic;
-    b.components = a.components;
-    b.sourceType = a.sourceType;
-    b.sourceNormalized = a.sourceNormalized;
-    b.data.resize(newCount * size_t(a.components));
+    Attribute b = attributeShell(a, newCount);
     const size_t n = a.count(), c = size_t(a.components);
     for (size_t v = 0; v < n; ++v)
       if (remap[v] != ~0u) std::copy_n(a.data.begin() + ptrdiff_t(v * c), c, b.data.begin() + ptrdiff_t(remap[v] * c));
@@ -73,6 +80,36 @@ Primitive withVertices(const Primitive& src, const std::vector<unsigned int>& re
 }
 
 }  // namespace
+
+std::vector<uint32_t> compactIndices(const std::vector<uint32_t>& indices, size_t vertexCount,
+                                     std::vector<uint32_t>& used) {
+  std::vector<uint32_t> slot(vertexCount, UINT32_MAX), out;
+  out.reserve(indices.size());
+  for (uint32_t v : indices) {
+    if (slot[v] == UINT32_MAX) slot[v] = uint32_t(used.size()), used.push_back(v);
+    out.push_back(slot[v]);
+  }
+  return out;
+}
+
+Primitive primitiveOverVertices(const Primitive& src, const std::vector<uint32_t>& vertices,
+                                std::vector<uint32_t> indices) {
+  Primitive out;
+  out.mode = src.mode;
+  out.material = src.material;
+  out.hasIndices = true;
+  out.indices = std::move(indices);
+  for (const Attribute& a : src.attributes) {
+    Attribute b = attributeShell(a, vertices.size());
+    b.encoding = a.encoding;
+    b.encodingNormalized = a.encodingNormalized;
+    const size_t c = size_t(a.components);
+    for (size_t k = 0; k < vertices.size(); ++k)
+      std::copy_n(a.data.begin() + ptrdiff_t(c * vertices[k]), c, b.data.begin() + ptrdiff_t(c * k));
+    out.attributes.push_back(std::move(b));
+  }
+  return out;
+}
 
 SimplifyInput prepareSimplify(const Primitive& p) {
   SimplifyInput in;

@@ -71,6 +71,16 @@ SimplifiedIndices simplifyIndices(const SimplifyInput& in, size_t targetTriangle
                                   bool lockBorder = true);
 SimplifiedPrimitive finishSimplified(const SimplifyInput& in, SimplifiedIndices simplified);
 
+// The vertices an index list uses, in order of first use (appended to
+// `used`), and the list over them: to take a subset of a primitive's
+// triangles, or a level's, as a primitive of its own.
+std::vector<uint32_t> compactIndices(const std::vector<uint32_t>& indices, size_t vertexCount,
+                                     std::vector<uint32_t>& used);
+// src's vertices `vertices` (in that order) with `indices` over them; mode,
+// material and attribute layout as src's.
+Primitive primitiveOverVertices(const Primitive& src, const std::vector<uint32_t>& vertices,
+                                std::vector<uint32_t> indices);
+
 // The triangles of a mesh's triangle primitives as one soup (positions in mesh units).
 TriangleSoup triangleSoup(const Mesh& mesh);
 TriangleSoup triangleSoup(const Primitive& p);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "mesh/lod_simplify.h"
 #include "scene/fnv1a.h"
 #include "scene/math.h"
 
@@ -87,19 +88,6 @@ std::optional<SimilarPart> similarPart(const Mesh& original, const MeshComponent
   if (original.primitives.size() != mesh.primitives.size() || original.weights != mesh.weights ||
       oc.size() != original.primitives.size() || mc.size() != mesh.primitives.size())
     return std::nullopt;
-  // Cheap first: every primitive's component shapes a subsequence of the mesh's.
-  for (size_t i = 0; i < oc.size(); ++i) {
-    const Primitive& p = original.primitives[i];
-    const Primitive& q = mesh.primitives[i];
-    if (!indexedTriangles(p) || !indexedTriangles(q) || oc[i].shape.empty() || p.indices.size() > q.indices.size() ||
-        p.attributes.size() != q.attributes.size())
-      return std::nullopt;
-    size_t next = 0;
-    for (uint64_t h : oc[i].shape) {
-      while (next < mc[i].shape.size() && mc[i].shape[next] != h) ++next;
-      if (next++ == mc[i].shape.size()) return std::nullopt;
-    }
-  }
   SimilarPart part;
   // The original's used vertices, and the same as the mesh has them: similarCopy compares the two.
   Mesh referenced, image;
@@ -107,6 +95,9 @@ std::optional<SimilarPart> similarPart(const Mesh& original, const MeshComponent
   for (size_t i = 0; i < original.primitives.size(); ++i) {
     const Primitive& p = original.primitives[i];
     const Primitive& q = mesh.primitives[i];
+    if (!indexedTriangles(p) || !indexedTriangles(q) || oc[i].shape.empty() || p.indices.size() > q.indices.size() ||
+        p.attributes.size() != q.attributes.size())
+      return std::nullopt;
     for (size_t k = 0; k < p.attributes.size(); ++k)
       if (p.attributes[k].semantic != q.attributes[k].semantic ||
           p.attributes[k].components != q.attributes[k].components)
@@ -114,7 +105,7 @@ std::optional<SimilarPart> similarPart(const Mesh& original, const MeshComponent
     const size_t n = p.vertexCount();
 
     // The original's components, each matched to the mesh's next one of the
-    // same shape.
+    // same shape (sameShifted compares the shapes' hashes first).
     const PrimitiveComponents &mine = oc[i], &theirs = mc[i];
     std::vector<uint8_t> matched(theirs.shape.size(), 0);
     std::vector<uint32_t> vertexOf(n, UINT32_MAX);
@@ -164,29 +155,15 @@ std::optional<SimilarPart> similarPart(const Mesh& original, const MeshComponent
     // The vertices the original's triangles use (the others have no place
     // in the mesh, and no level uses them), in both: similarCopy compares
     // those.
-    std::vector<uint32_t> used, slot(n, UINT32_MAX);
-    Primitive core = p, gathered = p;
-    core.indices.clear();
-    for (uint32_t v : p.indices) {
-      if (slot[v] == UINT32_MAX) slot[v] = uint32_t(used.size()), used.push_back(v);
-      core.indices.push_back(slot[v]);
+    std::vector<uint32_t> used;
+    std::vector<uint32_t> indices = compactIndices(p.indices, n, used);
+    std::vector<uint32_t> theirVertices(used.size());
+    for (size_t u = 0; u < used.size(); ++u) {
+      theirVertices[u] = vertexOf[used[u]];
+      if (theirVertices[u] >= q.vertexCount()) return std::nullopt;
     }
-    gathered.indices = core.indices;
-    for (size_t k = 0; k < p.attributes.size(); ++k) {
-      const Attribute& from = q.attributes[k];
-      const size_t c = size_t(from.components);
-      core.attributes[k].data.resize(used.size() * c);
-      gathered.attributes[k].data.resize(used.size() * c);
-      for (size_t u = 0; u < used.size(); ++u) {
-        if (size_t(vertexOf[used[u]]) >= from.count()) return std::nullopt;
-        std::copy_n(p.attributes[k].data.begin() + ptrdiff_t(c * used[u]), c,
-                    core.attributes[k].data.begin() + ptrdiff_t(c * u));
-        std::copy_n(from.data.begin() + ptrdiff_t(c * vertexOf[used[u]]), c,
-                    gathered.attributes[k].data.begin() + ptrdiff_t(c * u));
-      }
-    }
-    referenced.primitives.push_back(std::move(core));
-    image.primitives.push_back(std::move(gathered));
+    referenced.primitives.push_back(primitiveOverVertices(p, used, indices));
+    image.primitives.push_back(primitiveOverVertices(q, theirVertices, std::move(indices)));
     part.vertexOf.push_back(std::move(vertexOf));
   }
   if (part.extraTriangles == 0) return std::nullopt;
